@@ -1,0 +1,1 @@
+"""Writes a JSBSim aircraft definition from an aircraft data file (no JSBSim import)."""

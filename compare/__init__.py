@@ -1,0 +1,1 @@
+"""Where the linear and nonlinear sides meet: comparisons, reports and the CLI."""

@@ -1,0 +1,80 @@
+"""Arguments shared by several subcommands: aircraft file and flight condition."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+
+import numpy as np
+
+from linear import load_aircraft
+from linear.aircraft_data import AircraftData
+from linear.errors import InputError
+from linear.flight_condition import FlightCondition
+
+
+def add_aircraft_argument(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--aircraft", metavar="FILE", default=None,
+                        help="aircraft data file (TOML); default: the embedded RQ-4A")
+
+
+def add_condition_arguments(parser: argparse.ArgumentParser, density: bool = True) -> None:
+    g = parser.add_argument_group("flight condition (default: --condition mission)")
+    g.add_argument("--condition", metavar="NAME", default=None,
+                   help="named condition of the data file: mission (10,000 m, 320 kt TAS) or "
+                        "seed (10,000 ft, 320 kt TAS, where the report's tables hold)")
+    g.add_argument("--altitude-m", type=float, default=None, help="geometric altitude [m]")
+    g.add_argument("--speed-kt", type=float, default=None, help="true airspeed [kt]")
+    if density:
+        g.add_argument("--density-kg-m3", type=float, default=None,
+                       help="air density [kg/m^3] (default: ISA at the altitude)")
+
+
+def load_aircraft_arg(args) -> AircraftData:
+    return load_aircraft(args.aircraft)
+
+
+def resolve_condition(args, aircraft: AircraftData) -> FlightCondition:
+    """The FlightCondition the arguments ask for; InputError if they conflict."""
+    explicit = args.altitude_m is not None or args.speed_kt is not None
+    density = getattr(args, "density_kg_m3", None)
+    if args.condition is not None and explicit:
+        raise InputError("give either --condition or --altitude-m/--speed-kt, not both")
+    if explicit:
+        if args.altitude_m is None or args.speed_kt is None:
+            raise InputError("give both --altitude-m and --speed-kt (or --condition NAME)")
+        return FlightCondition.from_isa(args.altitude_m, args.speed_kt, density_kg_m3=density)
+    cond = FlightCondition.named(aircraft, args.condition or "mission")
+    if density is not None:
+        cond = FlightCondition.from_isa(cond.altitude_m, cond.speed_kt, density_kg_m3=density,
+                                        name=cond.name)
+    return cond
+
+
+def _jsonable(obj):
+    if isinstance(obj, dict):
+        return {str(k): _jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_jsonable(v) for v in obj]
+    if isinstance(obj, (complex, np.complexfloating)):
+        return [_jsonable(float(obj.real)), _jsonable(float(obj.imag))]
+    if isinstance(obj, np.ndarray):
+        return _jsonable(obj.tolist())
+    if isinstance(obj, (np.floating, float)):
+        v = float(obj)
+        return v if math.isfinite(v) else None
+    if isinstance(obj, np.integer):
+        return int(obj)
+    if isinstance(obj, np.bool_):
+        return bool(obj)
+    if hasattr(obj, "to_dict"):
+        return _jsonable(obj.to_dict())
+    return obj
+
+
+def print_json(obj) -> None:
+    """Print ``obj`` as JSON: complex numbers as [re, im], non-finite floats as null."""
+    json.dump(_jsonable(obj), sys.stdout, indent=2, allow_nan=False)
+    sys.stdout.write("\n")

@@ -1,0 +1,8 @@
+"""Small-perturbation linear models of an aircraft from its data file.
+
+Never imports JSBSim. Axes and sign conventions: :mod:`linear.conventions`;
+units: :mod:`linear.units`.
+"""
+from .aircraft_data import AircraftData, DataFileError, default_aircraft, load_aircraft
+
+__all__ = ["AircraftData", "DataFileError", "default_aircraft", "load_aircraft"]

@@ -1,0 +1,83 @@
+"""The aircraft's force and moment model built from the data file.
+
+This is the single definition of the aerodynamic and propulsive model that
+both sides implement: :mod:`linear` linearizes it in closed form, and
+:mod:`aircraft_xml` writes it as JSBSim functions. The derivatives of the
+data file are the first-order Taylor coefficients of this model about the
+reference condition (alpha_ref, V_ref, zero deflections), so at the
+reference the linearization *is* the report's small-perturbation model.
+
+Model (all angles rad, rates rad/s; hats: c_hat = c/(2V), b_hat = b/(2V))::
+
+    u_hat = V / V_ref - 1
+    CL = CL_ref + CL_alpha (alpha - alpha_ref) + CL_u u_hat
+         + CL_alphadot alphadot c_hat + CL_q q c_hat + CL_de de              (lift, wind axes)
+    CD = CD_ref + CD_alpha (alpha - alpha_ref) + CD_u u_hat + CD_de de      (drag, wind axes)
+    Cm = Cm0 + Cm_alpha (alpha - alpha_ref) + Cm_u u_hat
+         + Cm_alphadot alphadot c_hat + Cm_q q c_hat + Cm_de de            (pitch, body y)
+    CY = CY_beta beta + CY_p p b_hat + CY_r r b_hat + CY_da da + CY_dr dr   (body y force)
+    Cl = Cl_beta beta + Cl_p p b_hat + Cl_r r b_hat + Cl_da da + Cl_dr dr   (roll, body x)
+    Cn = (Cn_beta + CnT_beta) beta + Cn_p p b_hat + Cn_r r b_hat
+         + Cn_da da + Cn_dr dr                                             (yaw, body z)
+    T  = T_cmd (V / V_ref)^n_V (rho / rho_SL)^n_rho    along x_b rotated by thrust_angle,
+         acting thrust_offset_m above the CG: pitching moment -offset T
+
+Cm0 = -C_mTs anchors the pitching moment so that aerodynamic plus thrust
+moment vanish at the reference (C_mTs = -offset C_Ts / c, C_Ts = C_D_ref
+/ cos(alpha_ref + thrust_angle) in level flight); it does not depend on the
+density because both thrust and aerodynamic moment scale with q there.
+
+Rate derivatives act on body rates relative to the air; p and r
+derivatives stay fixed in body axes when the trim alpha moves away from
+alpha_ref (the data's stability axes are the body axes of the reference).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from .aircraft_data import AircraftData
+from .units import isa_density_kg_m3
+
+RHO_SEA_LEVEL_KG_M3 = isa_density_kg_m3(0.0)
+
+
+@dataclass(frozen=True)
+class AeroConstants:
+    """Constants of the force model derived from a data file (SI, rad)."""
+
+    alpha_ref_rad: float
+    speed_ref_mps: float
+    CL_ref: float
+    CD_ref: float
+    Cm0: float
+    CT_ref: float
+    CmT_ref: float
+
+    def to_dict(self) -> dict:
+        from dataclasses import asdict
+        return asdict(self)
+
+
+def aero_constants(aircraft: AircraftData) -> AeroConstants:
+    """Anchor constants of the model (see module docstring)."""
+    import math
+
+    ref = aircraft.reference
+    prop = aircraft.propulsion
+    CT_ref = ref.CD / math.cos(ref.alpha_rad + prop.thrust_angle_rad)
+    CmT_ref = -prop.thrust_offset_m * CT_ref / aircraft.geometry.chord_m
+    return AeroConstants(alpha_ref_rad=ref.alpha_rad, speed_ref_mps=ref.speed_mps, CL_ref=ref.CL,
+                         CD_ref=ref.CD, Cm0=-CmT_ref, CT_ref=CT_ref, CmT_ref=CmT_ref)
+
+
+def thrust_factor(aircraft: AircraftData, speed_mps: float, density_kg_m3: float) -> float:
+    """T / T_cmd = (V/V_ref)^n_V (rho/rho_SL)^n_rho [-]."""
+    prop = aircraft.propulsion
+    return ((speed_mps / aircraft.reference.speed_mps) ** prop.speed_exponent
+            * (density_kg_m3 / RHO_SEA_LEVEL_KG_M3) ** prop.density_exponent)
+
+
+def max_thrust_N(aircraft: AircraftData, speed_mps: float, density_kg_m3: float) -> float:
+    """Full-throttle thrust [N] at a speed and density."""
+    return aircraft.propulsion.max_thrust_sl_N * thrust_factor(aircraft, speed_mps, density_kg_m3)

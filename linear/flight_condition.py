@@ -1,0 +1,87 @@
+"""Flight conditions: altitude, true airspeed, density, gravity."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+
+from . import units
+from .errors import InputError
+
+
+@dataclass(frozen=True)
+class FlightCondition:
+    """A steady, level flight condition.
+
+    Attributes
+    ----------
+    altitude_m : float
+        Geometric altitude [m] (ISA evaluated at the geopotential altitude).
+    speed_mps : float
+        True airspeed [m/s].
+    density_kg_m3 : float
+        Air density [kg/m^3]; the ISA value unless given explicitly.
+    gravity_mps2 : float
+        Gravitational acceleration [m/s^2] used by the linear model.
+    name : str
+        ``mission``, ``seed``, or ``custom``.
+    density_is_isa : bool
+        Whether the density is the ISA value at ``altitude_m``.
+    """
+
+    altitude_m: float
+    speed_mps: float
+    density_kg_m3: float
+    gravity_mps2: float = units.G0_MPS2
+    name: str = "custom"
+    density_is_isa: bool = True
+
+    @classmethod
+    def from_isa(cls, altitude_m: float, speed_kt: float, density_kg_m3: float | None = None,
+                 name: str = "custom", gravity_mps2: float = units.G0_MPS2) -> "FlightCondition":
+        """Condition at a geometric altitude [m] and true airspeed [kt]."""
+        for label, value in (("altitude_m", altitude_m), ("speed_kt", speed_kt)):
+            if not isinstance(value, (int, float)) or not math.isfinite(value):
+                raise InputError(f"{label} must be a finite number, got {value!r}")
+        if not -500.0 <= altitude_m <= 30000.0:
+            raise InputError(f"altitude {altitude_m} m is outside -500 .. 30000 m; give "
+                             f"--altitude-m in that range")
+        if not 0.0 < speed_kt < 2000.0:
+            raise InputError(f"speed {speed_kt} kt must be positive and below 2000 kt")
+        is_isa = density_kg_m3 is None
+        if density_kg_m3 is None:
+            density_kg_m3 = units.isa_density_kg_m3(altitude_m)
+        elif not (math.isfinite(density_kg_m3) and 0.0 < density_kg_m3 < 2.0):
+            raise InputError(f"density {density_kg_m3} kg/m^3 must be positive and below 2 kg/m^3")
+        return cls(altitude_m=float(altitude_m), speed_mps=speed_kt * units.MPS_PER_KT,
+                   density_kg_m3=float(density_kg_m3), gravity_mps2=gravity_mps2, name=name,
+                   density_is_isa=is_isa)
+
+    @classmethod
+    def named(cls, aircraft, name: str) -> "FlightCondition":
+        """A named condition of the data file (``mission``, ``seed``, ...) with ISA density."""
+        c = aircraft.condition(name)
+        return cls.from_isa(c.altitude_m, c.speed_kt, name=name)
+
+    @property
+    def speed_kt(self) -> float:
+        """True airspeed [kt]."""
+        return self.speed_mps * units.KT_PER_MPS
+
+    @property
+    def dynamic_pressure_Pa(self) -> float:
+        """q = rho V^2 / 2 [Pa]."""
+        return 0.5 * self.density_kg_m3 * self.speed_mps**2
+
+    @property
+    def mach(self) -> float:
+        """Mach number [-] with the ISA speed of sound at the altitude."""
+        return self.speed_mps / units.isa_speed_of_sound_mps(self.altitude_m)
+
+    def to_dict(self) -> dict:
+        d = dataclasses.asdict(self)
+        d["speed_kt"] = self.speed_kt
+        d["dynamic_pressure_Pa"] = self.dynamic_pressure_Pa
+        d["mach"] = self.mach
+        return d

@@ -1,0 +1,9 @@
+import pytest
+
+from linear import default_aircraft
+
+
+@pytest.fixture(scope="session")
+def rq4a():
+    """The embedded RQ-4A data set."""
+    return default_aircraft()
