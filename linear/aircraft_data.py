@@ -31,6 +31,18 @@ from . import units
 from .errors import DataFileError
 
 SCHEMA_VERSION = 1
+#: Upper bound of reference and condition true airspeeds [kt] (as FlightCondition).
+MAX_SPEED_KT = 2000.0
+#: Largest plausible magnitude of a dimensionless derivative [1/rad]; larger
+#: values are almost always a unit error (e.g. per-degree values times 57.3).
+MAX_DERIVATIVE_PER_RAD = 1000.0
+#: Plausible range of the thrust speed exponent n in T ~ V^n [-]: from a
+#: fixed-pitch propeller at constant power (n = -1) with margin, to a ramjet.
+SPEED_EXPONENT_RANGE = (-3.0, 3.0)
+#: Plausible range of the thrust density exponent in T ~ (rho/rho_SL)^x [-].
+DENSITY_EXPONENT_RANGE = (0.0, 2.0)
+#: Largest thrust-line inclination to x_b [deg].
+MAX_THRUST_ANGLE_DEG = 30.0
 
 
 @dataclass(frozen=True)
@@ -284,7 +296,10 @@ class _Reader:
         if isinstance(raw, bool) or not isinstance(raw, (int, float)):
             allowed = "a number or \"derived\"" if derived_ok else "a number"
             self.fail(f"must be {allowed}, got {raw!r}", full)
-        value = float(raw)
+        try:
+            value = float(raw)
+        except OverflowError:   # TOML integers are unbounded in tomllib
+            self.fail(f"number {raw} is out of range; give a finite number", full)
         if not math.isfinite(value):
             self.fail(f"must be finite, got {value}", full)
         if rule == _POSITIVE and value <= 0.0:
@@ -340,6 +355,9 @@ def load_aircraft(path: str | Path | None = None) -> AircraftData:
         doc = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise DataFileError(f"not valid TOML: {exc}", path=shown) from None
+    except RecursionError:
+        raise DataFileError("not valid TOML for a data file: arrays or tables nested too "
+                            "deeply", path=shown) from None
     return parse_aircraft(doc, shown)
 
 
@@ -350,18 +368,25 @@ def default_aircraft() -> AircraftData:
 
 def parse_aircraft(doc: dict, path: str = "<dict>") -> AircraftData:
     """Validate a parsed data-file document (see :func:`load_aircraft`)."""
+    if not isinstance(doc, dict):
+        raise DataFileError(f"the document must be a TOML table (dict), got {type(doc).__name__}",
+                            path=path)
     r = _Reader(doc, path)
     r.no_unknown(doc, _TOP, "")
-    version = doc.get("schema_version")
-    if version != SCHEMA_VERSION:
-        r.fail(f"must be {SCHEMA_VERSION}, got {version!r}", "schema_version")
+    if "schema_version" not in doc:
+        r.fail(f"missing; put 'schema_version = {SCHEMA_VERSION}' at the top of the file",
+               "schema_version")
+    version = doc["schema_version"]
+    if isinstance(version, bool) or not isinstance(version, int) or version != SCHEMA_VERSION:
+        r.fail(f"must be the integer {SCHEMA_VERSION} (this loader reads schema version "
+               f"{SCHEMA_VERSION} only), got {version!r}", "schema_version")
 
     sec = r.section("aircraft")
     r.no_unknown(sec, ("name", "title", "reference"), "aircraft.")
     name = r.string(sec, "name", "aircraft.")
-    if not name or not all(c.isalnum() or c in "_-" for c in name):
-        r.fail("must be a non-empty identifier of letters, digits, '_' or '-' (it names "
-               "the JSBSim aircraft directory)", "aircraft.name")
+    if not name or not all((c.isascii() and c.isalnum()) or c in "_-" for c in name):
+        r.fail(f"must be a non-empty identifier of ASCII letters, digits, '_' or '-' (it "
+               f"names the JSBSim aircraft directory), got {name!r}", "aircraft.name")
     title = r.string(sec, "title", "aircraft.", required=False, default=name)
 
     sec = r.section("geometry")
@@ -382,6 +407,7 @@ def parse_aircraft(doc: dict, path: str = "<dict>") -> AircraftData:
     r.no_unknown(sec, _REFERENCE, "reference.")
     ref = {k: r.number(sec, k, "reference.", rule) for k, rule in _REFERENCE.items()}
     _check_altitude(r, ref["altitude_m"], "reference.altitude_m")
+    _check_speed(r, ref["speed_kt"], "reference.speed_kt")
     if not -20.0 < ref["alpha_deg"] < 30.0:
         r.fail(f"must be between -20 and 30 deg, got {ref['alpha_deg']}", "reference.alpha_deg")
     if not 0.0 < ref["CL"] < 3.0:
@@ -406,6 +432,7 @@ def parse_aircraft(doc: dict, path: str = "<dict>") -> AircraftData:
             alt = r.number(ctab, "altitude_m", prefix)
             _check_altitude(r, alt, prefix + "altitude_m")
             spd = r.number(ctab, "speed_kt", prefix, _POSITIVE)
+            _check_speed(r, spd, prefix + "speed_kt")
             note = r.string(ctab, "note", prefix, required=False)
             conditions[cname] = NamedCondition(cname, alt, spd * units.MPS_PER_KT, note)
     conditions.setdefault("reference", NamedCondition(
@@ -439,6 +466,12 @@ def parse_aircraft(doc: dict, path: str = "<dict>") -> AircraftData:
     for k in ("CY_beta", "Cl_beta", "Cn_beta", "CnT_beta", "Cl_da", "Cl_dr", "CY_da", "CY_dr",
               "Cn_da", "Cn_dr"):
         lat_vals[k] *= per
+    for group, vals in (("longitudinal", lon_vals), ("lateral", lat_vals)):
+        for k, v in vals.items():
+            if not abs(v) <= MAX_DERIVATIVE_PER_RAD:
+                r.fail(f"|value| {abs(v):.4g} per rad exceeds {MAX_DERIVATIVE_PER_RAD:.0f}: "
+                       f"implausible for a dimensionless derivative; check angle_unit "
+                       f"(per_rad or per_deg) and the value", f"derivatives.{group}.{k}")
     lon = LongitudinalDerivatives(**lon_vals)
     lat = LateralDerivatives(**lat_vals)
     if not lon.CL_alpha > 0.0:
@@ -449,14 +482,36 @@ def parse_aircraft(doc: dict, path: str = "<dict>") -> AircraftData:
     r.no_unknown(sec, _PROPULSION, "propulsion.")
     pr = {k: r.number(sec, k, "propulsion.", rule if rule != "derived_ok" else _FINITE,
                       derived_ok=(rule == "derived_ok")) for k, rule in _PROPULSION.items()}
+    if not abs(pr["thrust_angle_deg"]) <= MAX_THRUST_ANGLE_DEG:
+        r.fail(f"must be between -{MAX_THRUST_ANGLE_DEG:.0f} and {MAX_THRUST_ANGLE_DEG:.0f} deg "
+               f"(thrust-line inclination to x_b), got {pr['thrust_angle_deg']}",
+               "propulsion.thrust_angle_deg")
+    lo, hi = DENSITY_EXPONENT_RANGE
+    if not lo <= pr["density_exponent"] <= hi:
+        r.fail(f"must be between {lo} and {hi} (T ~ sigma^x; turbofans about 0.7), got "
+               f"{pr['density_exponent']}", "propulsion.density_exponent")
+    # level reference flight: thrust along its line balances drag,
+    # C_Ts cos(alpha_ref + thrust_angle) = C_Ds
     CTs = reference.CD / math.cos(reference.alpha_rad + math.radians(pr["thrust_angle_deg"]))
     if pr["speed_exponent"] is None:
-        # C_Tu = C_Ts (n - 2) for T ~ V^n  (thrust coefficient T/(q S) ~ V^(n-2))
+        # T ~ V^n  =>  C_T = T/(q S) ~ V^(n-2)  =>  C_Tu = dC_T/du_hat = (n - 2) C_Ts
         pr["speed_exponent"] = lon.CT_u / CTs + 2.0
+    lo, hi = SPEED_EXPONENT_RANGE
+    if not lo < pr["speed_exponent"] < hi:
+        how = ("derived from derivatives.longitudinal.CT_u and reference.CD as "
+               "n = CT_u/C_Ts + 2; check CT_u (about -2 C_Ts for a turbofan) or give the "
+               "exponent" if _is_derived(sec, "speed_exponent")
+               else "give a plausible exponent (0 for a turbofan, -1 for a propeller)")
+        r.fail(f"thrust speed exponent {pr['speed_exponent']:.4g} is outside {lo} .. {hi}; {how}",
+               "propulsion.speed_exponent")
     if pr["thrust_offset_m"] is None:
-        # C_mTu = C_mTs (n - 2);  C_mTs = -offset * C_Ts / c
+        # C_mT = -offset C_T / c  =>  C_mTu = (n - 2) C_mTs
+        if abs(pr["speed_exponent"] - 2.0) < 1e-6:
+            r.fail("cannot be derived: with speed_exponent = 2 (CT_u = 0) the thrust moment "
+                   "does not change with speed, so CmT_u carries no information on the "
+                   "thrust line; give thrust_offset_m [m] explicitly", "propulsion.thrust_offset_m")
         CmTs = lon.CmT_u / (pr["speed_exponent"] - 2.0)
-        pr["thrust_offset_m"] = -CmTs * geometry.chord_m / CTs
+        pr["thrust_offset_m"] = -CmTs * geometry.chord_m / (CTs * math.cos(math.radians(pr["thrust_angle_deg"])))
     if abs(pr["thrust_offset_m"]) > 0.5 * geometry.span_m:
         r.fail(f"thrust line {pr['thrust_offset_m']:.2f} m from the CG is implausible "
                f"(more than half the span); check CmT_u/CT_u or give thrust_offset_m",
@@ -481,21 +536,51 @@ def parse_aircraft(doc: dict, path: str = "<dict>") -> AircraftData:
                         controls=controls, provenance=r.provenance, source_path=path)
 
 
+def _is_derived(table: dict, key: str) -> bool:
+    """Whether ``table[key]`` is the string "derived" (bare or as a value table)."""
+    raw = table.get(key)
+    if isinstance(raw, dict):
+        raw = raw.get("value")
+    return raw == "derived"
+
+
 def _check_altitude(r: _Reader, altitude_m: float, name: str) -> None:
+    """Geometric altitude [m] inside the range the ISA model and JSBSim runs cover."""
     if not -500.0 <= altitude_m <= 30000.0:
         r.fail(f"must be between -500 and 30000 m, got {altitude_m}", name)
 
 
+def _check_speed(r: _Reader, speed_kt: float, name: str) -> None:
+    """True airspeed [kt] below the 2000 kt that FlightCondition accepts."""
+    if not speed_kt < MAX_SPEED_KT:
+        r.fail(f"must be below {MAX_SPEED_KT:.0f} kt (true airspeed), got {speed_kt}", name)
+
+
 def _check_inertia(r: _Reader, mass: MassProperties) -> None:
-    """Principal moments positive and satisfying the triangle inequality."""
-    principal = np.linalg.eigvalsh(mass.inertia_tensor_kg_m2())
-    if principal[0] <= 0.0:
-        r.fail(f"inertia tensor is not positive definite (principal moments {principal.round(1)}); "
-               f"|Ixz| must be below sqrt(Ixx Izz)", "mass.Ixz_kg_m2")
-    a, b, c = principal
-    # each principal moment must not exceed the sum of the other two (rel. 1e-9 slack)
-    if c > (a + b) * (1.0 + 1e-9):
-        r.fail(f"inertias violate the triangle inequality (largest principal moment {c:.1f} > "
-               f"sum of the other two {a + b:.1f} kg m^2); check Ixx, Iyy, Izz",
-               "mass.Izz_kg_m2" if mass.Izz_kg_m2 >= max(mass.Ixx_kg_m2, mass.Iyy_kg_m2)
-               else ("mass.Ixx_kg_m2" if mass.Ixx_kg_m2 >= mass.Iyy_kg_m2 else "mass.Iyy_kg_m2"))
+    """Inertia tensor positive definite; principal moments satisfy the triangle inequality.
+
+    The diagonal moments are checked first (naming the offending one), then
+    the principal moments, which differ only through Ixz (so a failure there
+    names ``mass.Ixz_kg_m2``).
+    """
+    Ixx, Iyy, Izz, Ixz = mass.Ixx_kg_m2, mass.Iyy_kg_m2, mass.Izz_kg_m2, mass.Ixz_kg_m2
+    # x-z block [[Ixx, -Ixz], [-Ixz, Izz]] is positive definite iff Ixz^2 < Ixx Izz
+    if not Ixz * Ixz < Ixx * Izz:
+        r.fail(f"inertia tensor is not positive definite: |Ixz| = {abs(Ixz):.1f} must be below "
+               f"sqrt(Ixx Izz) = {math.sqrt(Ixx * Izz):.1f} kg m^2; check Ixz_kg_m2 "
+               f"(and its units)", "mass.Ixz_kg_m2")
+    # each moment must not exceed the sum of the other two (rel. 1e-9 slack for rounding)
+    diag = {"mass.Ixx_kg_m2": Ixx, "mass.Iyy_kg_m2": Iyy, "mass.Izz_kg_m2": Izz}
+    name_max = max(diag, key=diag.get)
+    largest = diag[name_max]
+    others = sum(diag.values()) - largest
+    if largest > others * (1.0 + 1e-9):
+        r.fail(f"inertias violate the triangle inequality ({name_max.split('.')[1]} = "
+               f"{largest:.1f} > sum of the other two {others:.1f} kg m^2; no real mass "
+               f"distribution has these moments); check Ixx, Iyy, Izz", name_max)
+    with np.errstate(all="ignore"):
+        a, b, c = np.linalg.eigvalsh(mass.inertia_tensor_kg_m2() / largest) * largest
+    if not (a > 0.0 and c <= (a + b) * (1.0 + 1e-9)):
+        r.fail(f"with this Ixz the principal moments ({a:.1f}, {b:.1f}, {c:.1f} kg m^2) "
+               f"violate the triangle inequality (largest > sum of the other two); "
+               f"|Ixz| is too large for Ixx, Iyy, Izz", "mass.Ixz_kg_m2")
