@@ -1,0 +1,51 @@
+"""``rq4-verify audit``: data-consistency report of an aircraft data file.
+
+Prints one line per finding (severity, check, message), or with ``--json``
+an object ``{"aircraft": ..., "source": ..., "summary": {...}, "findings": [...]}``.
+
+Exit status: 0 whatever the findings (the audit is a report), unless
+``--fail-on warning`` or ``--fail-on error`` is given, in which case findings
+of that severity or worse exit 1. A data file that does not load exits 2.
+"""
+
+from __future__ import annotations
+
+from compare.audit import SEVERITIES, audit_aircraft, summarize
+
+from ._common import add_aircraft_argument, load_aircraft_arg, print_json
+
+NAME = "audit"
+HELP = ("check an aircraft data file for internal consistency (level-flight density, thrust, "
+        "derivative signs, static margin, Mach, roll mode); exits 0 unless --fail-on is given")
+
+
+def add_arguments(parser) -> None:
+    add_aircraft_argument(parser)
+    parser.add_argument("--json", action="store_true", help="print the findings as JSON")
+    parser.add_argument("--fail-on", choices=("never", "warning", "error"), default="never",
+                        help="exit 1 if a finding of this severity or worse is present "
+                             "(default: never; the audit is a report)")
+    parser.add_argument("--quiet", action="store_true",
+                        help="text output: omit findings with severity 'ok'")
+
+
+def run(args) -> int:
+    aircraft = load_aircraft_arg(args)
+    findings = audit_aircraft(aircraft)
+    summary = summarize(findings)
+    if args.json:
+        print_json({"aircraft": aircraft.name, "source": aircraft.source_path,
+                    "summary": summary, "findings": [f.to_dict() for f in findings]})
+    else:
+        print(f"audit of {aircraft.title} ({aircraft.source_path})")
+        width = max(len(f.check) for f in findings)
+        for f in findings:
+            if args.quiet and f.severity == "ok":
+                continue
+            print(f"{f.severity.upper():8s} {f.check:{width}s}  {f.message}")
+        print("summary: " + ", ".join(f"{summary[s]} {s}" for s in SEVERITIES))
+    if args.fail_on != "never":
+        threshold = SEVERITIES.index(args.fail_on)
+        if SEVERITIES.index(summary["worst"]) >= threshold:
+            return 1
+    return 0
