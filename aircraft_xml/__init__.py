@@ -1,1 +1,18 @@
-"""Writes a JSBSim aircraft definition from an aircraft data file (no JSBSim import)."""
+"""Writes a JSBSim aircraft definition from an aircraft data file (no JSBSim import).
+
+:func:`write_aircraft` writes ``<out_dir>/aircraft/<name>/<name>.xml`` plus its
+engine and thruster files; :func:`packaged_root` is the directory of the
+generated RQ-4A copy kept in the repository (``aircraft_xml/rq4a``).
+"""
+from importlib import resources
+from pathlib import Path
+
+from .writer import aircraft_element, aircraft_files, write_aircraft
+
+
+def packaged_root() -> Path:
+    """JSBSim root directory of the generated RQ-4A kept as package data."""
+    return Path(str(resources.files("aircraft_xml").joinpath("rq4a")))
+
+
+__all__ = ["aircraft_element", "aircraft_files", "packaged_root", "write_aircraft"]

@@ -1,0 +1,476 @@
+"""Write a JSBSim aircraft definition from an aircraft data file (never imports JSBSim).
+
+Layout written by :func:`write_aircraft` (``NAME`` = ``aircraft.name``)::
+
+    <out_dir>/aircraft/NAME/NAME.xml               the aircraft
+    <out_dir>/aircraft/NAME/engine/NAME_engine.xml <electric_engine>
+    <out_dir>/aircraft/NAME/engine/direct.xml      <direct> thruster
+
+``out_dir`` is a JSBSim root directory: ``FGFDMExec(str(out_dir))`` then
+``load_model(NAME)`` finds the aircraft, and JSBSim looks for engine and
+thruster files in ``aircraft/NAME/engine/`` before its engine path, so the
+aircraft directory is self-contained (``load_model_with_paths(NAME,
+out_dir/"aircraft", ...)`` works with any engine path).
+
+What the XML implements (the model of :mod:`linear.aero`, term by term)
+-----------------------------------------------------------------------
+* ``<planet>``: a non-rotating sphere of radius 1000 R_E (WGS84 semimajor
+  axis), J2 = 0 and GM = g0 R^2, so that gravity is g0 = 9.80665 m/s^2 at sea
+  level and g0 (1 - 2h/R) above it: relative residual 9.6e-7 at 3048 m and
+  3.1e-6 at 10 000 m (g = 9.806620 m/s^2). Curvature terms (transport rate
+  V/R ~ 3e-8 rad/s) are negligible; Earth rotation is absent, as in the
+  linear model.
+* ``<metrics>``: S, b, cbar in ft^2/ft; AERORP = VRP = CG = origin, so no
+  moment transfer arm exists.
+* ``<mass_balance negated_crossproduct_inertia="false">``: ``<ixz>`` holds
+  +integral(x z dm), the data's ``Ixz_kg_m2`` (the xz product is the same in
+  body axes, x fwd z down, and in JSBSim's structural frame, x aft z up,
+  because both axes flip). Units converted with the exact factors of
+  :mod:`linear.units`.
+* ``<aerodynamics>``: every derivative is one named function
+  ``aero/coefficient/<Derivative>`` giving its force [lbf] or moment
+  [lbf ft]; forces in DRAG/SIDE/LIFT (wind) axes, moments in ROLL/PITCH/YAW
+  (body) axes. SIDE = (CY + CD beta) q S, so that the body-axis side force
+  Y = SIDE cos(beta) - D sin(beta) equals CY q S to first order (the
+  residual is O(beta^2) relative, 1.5e-4 at 1 deg).
+* ``<propulsion>``: one ``<electric_engine>`` driving a ``direct`` thruster:
+  thrust [lbf] = throttle-pos-norm * P_W / 745.7 * 550 (FGElectric),
+  independent of speed, with P_W chosen so that throttle-pos-norm 1 gives
+  ``max_thrust_sl_N``. The FCS throttle channel sets throttle-pos-norm =
+  throttle-cmd-norm (V/V_ref)^n_V (rho/rho_SL)^n_rho, which is the thrust law
+  of :mod:`linear.aero`. The thruster sits ``thrust_offset_m`` above the CG
+  (structural z up) and is pitched ``thrust_angle_rad`` nose up.
+* ``<flight_control>``: surface [rad] = limit_rad * clip(cmd-norm +
+  trim-cmd-norm, -1, 1) for elevator (pitch trim, which FGTrim moves),
+  aileron (roll trim) and rudder (yaw trim), written to
+  ``fcs/elevator-pos-rad``, ``fcs/aileron-pos-rad``, ``fcs/rudder-pos-rad``;
+  positive positions are the data's positive deflections (see
+  :mod:`linear.conventions`). Optional first-order actuator lag.
+* ``<ground_reactions>``: three BOGEY contacts 2.5 m below the CG, sized to
+  rest the aircraft on the ground; far from the ground they do nothing.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import tempfile
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+from linear import units
+from linear.aero import RHO_SEA_LEVEL_KG_M3, aero_constants
+from linear.aircraft_data import AircraftData
+from linear.errors import InputError
+
+#: WGS84 semimajor axis [m]; the planet radius is PLANET_SCALE times it.
+WGS84_A_M = 6378137.0
+PLANET_SCALE = 1000.0
+PLANET_RADIUS_M = PLANET_SCALE * WGS84_A_M
+PLANET_GM_M3_S2 = units.G0_MPS2 * PLANET_RADIUS_M**2
+
+#: FGElectric's constants (src/models/propulsion/FGElectric.cpp, FGJSBBase.h):
+#: thrust[lbf] = throttle * P_W / HP_TO_WATTS_JSBSIM * HP_TO_FTLBS_JSBSIM.
+HP_TO_WATTS_JSBSIM = 745.7
+HP_TO_FTLBS_JSBSIM = 550.0
+
+#: Property names shared with :mod:`nonlinear` (surface positions in rad).
+ELEVATOR_POS_RAD = "fcs/elevator-pos-rad"
+AILERON_POS_RAD = "fcs/aileron-pos-rad"
+RUDDER_POS_RAD = "fcs/rudder-pos-rad"
+THROTTLE_FACTOR = "fcs/throttle-lapse-factor"
+
+#: Gear geometry: distance below the CG [m], longitudinal positions [m, x fwd].
+GEAR_DROP_M = 2.5
+GEAR_STATIC_DEFLECTION_M = 0.05
+
+
+def engine_file_name(aircraft: AircraftData) -> str:
+    """Base name of the engine file (``<name>_engine``)."""
+    return f"{aircraft.name}_engine"
+
+
+def _num(x: float) -> str:
+    """Shortest round-trip text of a float (deterministic across runs)."""
+    x = float(x)
+    if x == 0.0:
+        return "0.0"
+    return repr(x)
+
+
+def _sub(parent: ET.Element, tag: str, text=None, **attrib) -> ET.Element:
+    el = ET.SubElement(parent, tag, {k: str(v) for k, v in attrib.items()})
+    if text is not None:
+        el.text = text if isinstance(text, str) else _num(text)
+    return el
+
+
+def _location(parent: ET.Element, name: str | None, x_m: float, y_m: float, z_m: float,
+              tag: str = "location") -> ET.Element:
+    """A structural-frame location [m] (x aft, y right, z up)."""
+    attrib = {"unit": "M"}
+    if name is not None:
+        attrib = {"name": name, "unit": "M"}
+    loc = _sub(parent, tag, **attrib)
+    _sub(loc, "x", x_m)
+    _sub(loc, "y", y_m)
+    _sub(loc, "z", z_m)
+    return loc
+
+
+# --- expression builders (JSBSim <function> math elements) -------------------
+def _p(name: str) -> tuple:
+    return ("property", name)
+
+
+def _v(value: float) -> tuple:
+    return ("value", float(value))
+
+
+def _op(tag: str, *args) -> tuple:
+    return (tag, *args)
+
+
+def _emit(parent: ET.Element, expr: tuple) -> None:
+    tag, *args = expr
+    if tag in ("property", "value"):
+        _sub(parent, tag, args[0])
+        return
+    el = _sub(parent, tag)
+    for a in args:
+        _emit(el, a)
+
+
+def _function(parent: ET.Element, name: str, description: str, expr: tuple) -> ET.Element:
+    fn = _sub(parent, "function", name=name)
+    _sub(fn, "description", description)
+    _emit(fn, expr)
+    return fn
+
+
+QBAR_S = (_p("aero/qbar-psf"), _p("metrics/Sw-sqft"))
+
+
+def _alpha_increment(alpha_ref_rad: float) -> tuple:
+    return _op("difference", _p("aero/alpha-rad"), _v(alpha_ref_rad))
+
+
+def _u_hat(speed_ref_fps: float) -> tuple:
+    return _op("difference", _op("quotient", _p("velocities/vt-fps"), _v(speed_ref_fps)), _v(1.0))
+
+
+def _coefficient_terms(aircraft: AircraftData) -> dict[str, list[tuple[str, str, float, tuple | None]]]:
+    """Per axis: (name, description, derivative value, variable expression or None)."""
+    c = aero_constants(aircraft)
+    lon, lat = aircraft.longitudinal, aircraft.lateral
+    da = _alpha_increment(c.alpha_ref_rad)
+    uh = _u_hat(c.speed_ref_mps * units.FT_PER_M)
+    adot = _op("product", _p("aero/alphadot-rad_sec"), _p("aero/ci2vel"))
+    qh = _op("product", _p("velocities/q-aero-rad_sec"), _p("aero/ci2vel"))
+    ph = _op("product", _p("velocities/p-aero-rad_sec"), _p("aero/bi2vel"))
+    rh = _op("product", _p("velocities/r-aero-rad_sec"), _p("aero/bi2vel"))
+    de, dail, drud = _p(ELEVATOR_POS_RAD), _p(AILERON_POS_RAD), _p(RUDDER_POS_RAD)
+    beta = _p("aero/beta-rad")
+    drag = [
+        ("CD_ref", "Drag at the reference condition", c.CD_ref, None),
+        ("CD_alpha", "Drag due to alpha - alpha_ref [1/rad]", lon.CD_alpha, da),
+        ("CD_u", "Drag due to u_hat = V/V_ref - 1", lon.CD_u, uh),
+        ("CD_de", "Drag due to elevator [1/rad]", lon.CD_de, de),
+    ]
+    return {
+        "DRAG": drag,
+        "SIDE": [
+            ("CY_beta", "Side force due to beta [1/rad]", lat.CY_beta, beta),
+            ("CY_p", "Side force due to p b/(2V)", lat.CY_p, ph),
+            ("CY_r", "Side force due to r b/(2V)", lat.CY_r, rh),
+            ("CY_da", "Side force due to aileron [1/rad]", lat.CY_da, dail),
+            ("CY_dr", "Side force due to rudder [1/rad]", lat.CY_dr, drud),
+        ],
+        "LIFT": [
+            ("CL_ref", "Lift at the reference condition", c.CL_ref, None),
+            ("CL_alpha", "Lift due to alpha - alpha_ref [1/rad]", lon.CL_alpha, da),
+            ("CL_u", "Lift due to u_hat = V/V_ref - 1", lon.CL_u, uh),
+            ("CL_alphadot", "Lift due to alphadot cbar/(2V)", lon.CL_alphadot, adot),
+            ("CL_q", "Lift due to q cbar/(2V)", lon.CL_q, qh),
+            ("CL_de", "Lift due to elevator [1/rad]", lon.CL_de, de),
+        ],
+        "ROLL": [
+            ("Cl_beta", "Rolling moment due to beta [1/rad]", lat.Cl_beta, beta),
+            ("Cl_p", "Rolling moment due to p b/(2V)", lat.Cl_p, ph),
+            ("Cl_r", "Rolling moment due to r b/(2V)", lat.Cl_r, rh),
+            ("Cl_da", "Rolling moment due to aileron [1/rad]", lat.Cl_da, dail),
+            ("Cl_dr", "Rolling moment due to rudder [1/rad]", lat.Cl_dr, drud),
+        ],
+        "PITCH": [
+            ("Cm0", "Pitching moment anchor -CmT_ref (trims the thrust moment at the reference)",
+             c.Cm0, None),
+            ("Cm_alpha", "Pitching moment due to alpha - alpha_ref [1/rad]", lon.Cm_alpha, da),
+            ("Cm_u", "Pitching moment due to u_hat = V/V_ref - 1", lon.Cm_u, uh),
+            ("Cm_alphadot", "Pitching moment due to alphadot cbar/(2V)", lon.Cm_alphadot, adot),
+            ("Cm_q", "Pitching moment due to q cbar/(2V)", lon.Cm_q, qh),
+            ("Cm_de", "Pitching moment due to elevator [1/rad]", lon.Cm_de, de),
+        ],
+        "YAW": [
+            ("Cn_beta", "Yawing moment due to beta (aerodynamic Cn_beta + thrust CnT_beta) [1/rad]",
+             lat.Cn_beta + lat.CnT_beta, beta),
+            ("Cn_p", "Yawing moment due to p b/(2V)", lat.Cn_p, ph),
+            ("Cn_r", "Yawing moment due to r b/(2V)", lat.Cn_r, rh),
+            ("Cn_da", "Yawing moment due to aileron [1/rad]", lat.Cn_da, dail),
+            ("Cn_dr", "Yawing moment due to rudder [1/rad]", lat.Cn_dr, drud),
+        ],
+    }
+
+
+_AXIS_LENGTH = {"DRAG": None, "SIDE": None, "LIFT": None, "ROLL": "metrics/bw-ft",
+                "PITCH": "metrics/cbarw-ft", "YAW": "metrics/bw-ft"}
+
+
+def _term_expr(axis: str, value: float, var: tuple | None) -> tuple:
+    factors = list(QBAR_S)
+    if _AXIS_LENGTH[axis]:
+        factors.append(_p(_AXIS_LENGTH[axis]))
+    if var is not None:
+        factors.append(var)
+    factors.append(_v(value))
+    return _op("product", *factors)
+
+
+def _drag_coefficient_expr(drag_terms) -> tuple:
+    """Total CD [-] as one expression (used by the SIDE axis' CD*beta term)."""
+    parts = [(_v(v) if var is None else _op("product", var, _v(v))) for _, _, v, var in drag_terms]
+    return _op("sum", *parts)
+
+
+# --- sections -----------------------------------------------------------------
+def _fileheader(root: ET.Element, aircraft: AircraftData) -> None:
+    fh = _sub(root, "fileheader")
+    _sub(fh, "author", "rq4-verify aircraft_xml (generated)")
+    _sub(fh, "filecreationdate", "2000-01-01")
+    _sub(fh, "version", "1")
+    _sub(fh, "description", f"{aircraft.title}: linear-derivative model generated from the "
+                            f"aircraft data file; see aircraft_xml/writer.py")
+    _sub(fh, "note", "Do not edit: regenerate with 'rq4-verify xml --out DIR'.")
+
+
+def _planet(root: ET.Element) -> None:
+    pl = _sub(root, "planet", name="non-rotating-sphere")
+    _sub(pl, "description", "Non-rotating sphere of 1000 Earth radii, J2 = 0, "
+                            "GM = g0 R^2 (g = 9.80665 m/s^2 at sea level)")
+    _sub(pl, "semimajor_axis", PLANET_RADIUS_M, unit="M")
+    _sub(pl, "semiminor_axis", PLANET_RADIUS_M, unit="M")
+    _sub(pl, "rotation_rate", 0.0, unit="RAD/SEC")
+    _sub(pl, "GM", PLANET_GM_M3_S2 * units.FT_PER_M**3, unit="FT3/SEC2")
+    _sub(pl, "J2", 0.0)
+
+
+def _metrics(root: ET.Element, aircraft: AircraftData) -> None:
+    g = aircraft.geometry
+    m = _sub(root, "metrics")
+    _sub(m, "wingarea", g.wing_area_m2 * units.SQFT_PER_M2, unit="FT2")
+    _sub(m, "wingspan", g.span_m * units.FT_PER_M, unit="FT")
+    _sub(m, "chord", g.chord_m * units.FT_PER_M, unit="FT")
+    _location(m, "AERORP", 0.0, 0.0, 0.0)
+    _location(m, "EYEPOINT", 0.0, 0.0, 0.0)
+    _location(m, "VRP", 0.0, 0.0, 0.0)
+
+
+def _mass_balance(root: ET.Element, aircraft: AircraftData) -> None:
+    mp = aircraft.mass
+    k = units.SLUGFT2_PER_KGM2
+    mb = _sub(root, "mass_balance", negated_crossproduct_inertia="false")
+    _sub(mb, "ixx", mp.Ixx_kg_m2 * k, unit="SLUG*FT2")
+    _sub(mb, "iyy", mp.Iyy_kg_m2 * k, unit="SLUG*FT2")
+    _sub(mb, "izz", mp.Izz_kg_m2 * k, unit="SLUG*FT2")
+    _sub(mb, "ixy", 0.0, unit="SLUG*FT2")
+    _sub(mb, "ixz", mp.Ixz_kg_m2 * k, unit="SLUG*FT2")   # +integral(x z dm), attribute false
+    _sub(mb, "iyz", 0.0, unit="SLUG*FT2")
+    _sub(mb, "emptywt", mp.mass_kg * units.LB_PER_KG, unit="LBS")
+    _location(mb, "CG", 0.0, 0.0, 0.0)
+
+
+def _ground_reactions(root: ET.Element, aircraft: AircraftData) -> None:
+    weight_lbf = aircraft.mass.mass_kg * units.G0_MPS2 * units.LBF_PER_N
+    # three contacts: nose 10 % of the weight, mains 45 % each
+    spring_lbf_ft = weight_lbf / (GEAR_STATIC_DEFLECTION_M * units.FT_PER_M)
+    mass_slug = aircraft.mass.mass_kg * units.SLUG_PER_KG
+    damping = 2.0 * 0.5 * math.sqrt(spring_lbf_ft * mass_slug)   # ~ half critical
+    half_track = min(0.15 * aircraft.geometry.span_m, 4.0)
+    gr = _sub(root, "ground_reactions")
+    # structural frame: x aft, z up; nose ahead of the CG, mains slightly aft
+    for name, x, y, share in (("NOSE", -6.0, 0.0, 0.1), ("LEFT_MAIN", 0.7, -half_track, 0.45),
+                              ("RIGHT_MAIN", 0.7, half_track, 0.45)):
+        c = _sub(gr, "contact", type="BOGEY", name=name)
+        _location(c, None, x, y, -GEAR_DROP_M)
+        _sub(c, "static_friction", 0.8)
+        _sub(c, "dynamic_friction", 0.5)
+        _sub(c, "rolling_friction", 0.02)
+        _sub(c, "spring_coeff", spring_lbf_ft * share, unit="LBS/FT")
+        _sub(c, "damping_coeff", damping * share, unit="LBS/FT/SEC")
+        _sub(c, "max_steer", 0.0, unit="DEG")
+        _sub(c, "brake_group", "NONE")
+        _sub(c, "retractable", "0")
+
+
+def _propulsion(root: ET.Element, aircraft: AircraftData) -> None:
+    pr = aircraft.propulsion
+    p = _sub(root, "propulsion")
+    eng = _sub(p, "engine", file=engine_file_name(aircraft))   # no <location>: JSBSim uses the thruster's
+    thr = _sub(eng, "thruster", file="direct")
+    _location(thr, None, 0.0, 0.0, pr.thrust_offset_m)
+    orient = _sub(thr, "orient", unit="DEG")
+    _sub(orient, "roll", 0.0)
+    _sub(orient, "pitch", math.degrees(pr.thrust_angle_rad))
+    _sub(orient, "yaw", 0.0)
+
+
+def engine_element(aircraft: AircraftData) -> ET.Element:
+    """The ``<electric_engine>``: full throttle-pos-norm = max_thrust_sl_N."""
+    thrust_lbf = aircraft.propulsion.max_thrust_sl_N * units.LBF_PER_N
+    power_w = thrust_lbf * HP_TO_WATTS_JSBSIM / HP_TO_FTLBS_JSBSIM
+    eng = ET.Element("electric_engine", name=engine_file_name(aircraft))
+    _sub(eng, "power", power_w, unit="WATTS")
+    return eng
+
+
+def thruster_element() -> ET.Element:
+    """The ``direct`` thruster: thrust [lbf] = engine power [ft lbf/s] as given."""
+    return ET.Element("direct", name="direct")
+
+
+def _surface_channel(fcs: ET.Element, channel: str, surface: str, cmd: str, trim: str,
+                     limit_rad: float, out: str, lag_s: float | None) -> None:
+    ch = _sub(fcs, "channel", name=channel)
+    s = _sub(ch, "summer", name=f"fcs/{surface}-cmd-sum-norm")
+    _sub(s, "input", cmd)
+    _sub(s, "input", trim)
+    clip = _sub(s, "clipto")
+    _sub(clip, "min", -1.0)
+    _sub(clip, "max", 1.0)
+    g = _sub(ch, "pure_gain", name=f"fcs/{surface}-cmd-rad")
+    _sub(g, "input", f"fcs/{surface}-cmd-sum-norm")
+    _sub(g, "gain", limit_rad)
+    if lag_s is None:
+        _sub(g, "output", out)
+        return
+    lag = _sub(ch, "lag_filter", name=f"fcs/{surface}-actuator")
+    _sub(lag, "input", f"fcs/{surface}-cmd-rad")
+    _sub(lag, "c1", 1.0 / lag_s)
+    _sub(lag, "output", out)
+
+
+def _flight_control(root: ET.Element, aircraft: AircraftData, lag_s: float | None) -> None:
+    ctl = aircraft.controls
+    fcs = _sub(root, "flight_control", name=f"{aircraft.name} FCS")
+    _surface_channel(fcs, "Pitch", "elevator", "fcs/elevator-cmd-norm", "fcs/pitch-trim-cmd-norm",
+                     ctl.elevator_limit_rad, ELEVATOR_POS_RAD, lag_s)
+    _surface_channel(fcs, "Roll", "aileron", "fcs/aileron-cmd-norm", "fcs/roll-trim-cmd-norm",
+                     ctl.aileron_limit_rad, AILERON_POS_RAD, lag_s)
+    _surface_channel(fcs, "Yaw", "rudder", "fcs/rudder-cmd-norm", "fcs/yaw-trim-cmd-norm",
+                     ctl.rudder_limit_rad, RUDDER_POS_RAD, lag_s)
+    # throttle: T = T_cmd (V/V_ref)^n_V (rho/rho_SL)^n_rho, T_cmd = throttle-cmd * T_max,SL
+    pr = aircraft.propulsion
+    ch = _sub(fcs, "channel", name="Throttle")
+    f = _sub(ch, "fcs_function", name=THROTTLE_FACTOR)
+    fn = _sub(f, "function")
+    _sub(fn, "description", "(V/V_ref)^n_V (rho/rho_SL)^n_rho")
+    v_ref_fps = aircraft.reference.speed_mps * units.FT_PER_M
+    rho_sl_slugft3 = RHO_SEA_LEVEL_KG_M3 / units.KGM3_PER_SLUGFT3
+    _emit(fn, _op("product",
+                  _op("pow", _op("quotient", _p("velocities/vt-fps"), _v(v_ref_fps)),
+                      _v(pr.speed_exponent)),
+                  _op("pow", _op("quotient", _p("atmosphere/rho-slugs_ft3"), _v(rho_sl_slugft3)),
+                      _v(pr.density_exponent))))
+    thr = _sub(ch, "fcs_function", name="fcs/throttle-pos-computed-norm")
+    fn = _sub(thr, "function")
+    _emit(fn, _op("product", _p("fcs/throttle-cmd-norm"), _p(THROTTLE_FACTOR)))
+    _sub(thr, "output", "fcs/throttle-pos-norm")
+
+
+def _aerodynamics(root: ET.Element, aircraft: AircraftData) -> None:
+    terms = _coefficient_terms(aircraft)
+    aero = _sub(root, "aerodynamics")
+    for axis in ("DRAG", "SIDE", "LIFT", "ROLL", "PITCH", "YAW"):
+        ax = _sub(aero, "axis", name=axis)
+        for name, desc, value, var in terms[axis]:
+            _function(ax, f"aero/coefficient/{name}", desc, _term_expr(axis, value, var))
+        if axis == "SIDE":
+            _function(ax, "aero/coefficient/SIDE_CD_beta",
+                      "Wind-axis side force CD beta: makes the body side force CY q S "
+                      "(Y_b = SIDE cos(beta) - D sin(beta))",
+                      _op("product", *QBAR_S, _p("aero/beta-rad"),
+                          _drag_coefficient_expr(terms["DRAG"])))
+
+
+def aircraft_element(aircraft: AircraftData, actuator_lag_s: float | None = None) -> ET.Element:
+    """The ``<fdm_config>`` tree of the aircraft (see the module docstring)."""
+    if actuator_lag_s is not None and not (math.isfinite(actuator_lag_s) and actuator_lag_s > 0):
+        raise InputError(f"actuator lag must be a positive time constant [s], got {actuator_lag_s!r}")
+    root = ET.Element("fdm_config", name=aircraft.name, version="2.0", release="BETA")
+    _fileheader(root, aircraft)
+    _planet(root)
+    _metrics(root, aircraft)
+    _mass_balance(root, aircraft)
+    _ground_reactions(root, aircraft)
+    _propulsion(root, aircraft)
+    _flight_control(root, aircraft, actuator_lag_s)
+    _aerodynamics(root, aircraft)
+    return root
+
+
+def _to_text(el: ET.Element) -> str:
+    ET.indent(el, space="  ")
+    body = ET.tostring(el, encoding="unicode")
+    return '<?xml version="1.0" encoding="utf-8"?>\n' + body + "\n"
+
+
+def aircraft_files(aircraft: AircraftData, actuator_lag_s: float | None = None) -> dict[str, str]:
+    """Relative path -> XML text of every file :func:`write_aircraft` writes."""
+    name = aircraft.name
+    return {
+        f"aircraft/{name}/{name}.xml": _to_text(aircraft_element(aircraft, actuator_lag_s)),
+        f"aircraft/{name}/engine/{engine_file_name(aircraft)}.xml": _to_text(engine_element(aircraft)),
+        f"aircraft/{name}/engine/direct.xml": _to_text(thruster_element()),
+    }
+
+
+def _atomic_write_text(path: Path, text: str) -> None:
+    """Write beside ``path`` and rename into place (readers never see half a file)."""
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    except OSError as exc:
+        raise InputError(f"cannot write into '{path.parent}': {exc.strerror}; "
+                         f"choose a writable output directory") from None
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as fh:
+            fh.write(text)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def write_aircraft(aircraft: AircraftData, out_dir: str | Path,
+                   actuator_lag_s: float | None = None) -> Path:
+    """Write the JSBSim aircraft directory of ``aircraft`` under ``out_dir``.
+
+    Parameters
+    ----------
+    aircraft : AircraftData
+        The validated data file.
+    out_dir : str or Path
+        JSBSim root directory to write into (created if needed).
+    actuator_lag_s : float, optional
+        First-order actuator time constant [s] for all surfaces; ``None``
+        (default) connects commands to surfaces directly.
+
+    Returns
+    -------
+    Path
+        The aircraft XML, ``<out_dir>/aircraft/<name>/<name>.xml``.
+    """
+    out = Path(out_dir)
+    for rel, text in aircraft_files(aircraft, actuator_lag_s).items():
+        _atomic_write_text(out / rel, text)
+    return out / "aircraft" / aircraft.name / f"{aircraft.name}.xml"

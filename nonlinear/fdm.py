@@ -1,0 +1,123 @@
+"""Creating a JSBSim FGFDMExec on a generated aircraft, with its log captured.
+
+JSBSim 1.3.3 routes its messages through an ``FGLogger`` (``jsbsim.set_logger``,
+thread-local); :class:`LogRecorder` keeps every record with its level so that
+tests can assert that a model loads without warnings. Note: FGInertial opens
+an (empty) WARN record whenever a ``<planet>`` is loaded, so only WARN and
+ERROR records with text count as warnings (see :meth:`LogRecorder.warnings`).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import jsbsim
+
+from aircraft_xml import write_aircraft
+from linear.aircraft_data import AircraftData
+from linear.errors import InputError
+
+#: JSBSim's default integration step [s].
+DEFAULT_DT_S = 1.0 / 120.0
+
+
+class LogRecorder(jsbsim.FGLogger):
+    """An FGLogger that stores ``(level, text)`` of every JSBSim log record."""
+
+    def __init__(self):
+        super().__init__()
+        self.records: list[tuple[int, str]] = []
+        self._level = int(jsbsim.LogLevel.INFO)
+        self._text = ""
+
+    def set_level(self, level):
+        self._level = int(level)
+        self._text = ""
+
+    def file_location(self, filename, line):
+        self._text += f"[{filename}:{line}] "
+
+    def message(self, msg):
+        self._text += msg
+
+    def format(self, fmt):
+        pass
+
+    def flush(self):
+        self.records.append((self._level, self._text))
+        self._text = ""
+
+    def warnings(self) -> list[str]:
+        """Texts of WARN/ERROR/FATAL records with content, and of any record saying 'warning'."""
+        bad = int(jsbsim.LogLevel.WARN)
+        out = []
+        for level, text in self.records:
+            stripped = text.strip()
+            if not stripped:
+                continue
+            if (bad <= level < int(jsbsim.LogLevel.STDOUT)) or "warning" in stripped.lower():
+                out.append(stripped)
+        return out
+
+    def text(self) -> str:
+        return "".join(t for _, t in self.records)
+
+
+@contextlib.contextmanager
+def recording_log():
+    """Route JSBSim's log of this thread into a :class:`LogRecorder` while inside."""
+    recorder = LogRecorder()
+    previous = jsbsim.get_logger() if hasattr(jsbsim, "get_logger") else None
+    jsbsim.set_logger(recorder)
+    try:
+        yield recorder
+    finally:
+        if previous is not None:
+            jsbsim.set_logger(previous)
+
+
+@dataclass
+class LoadedModel:
+    """An FGFDMExec with the aircraft loaded, and where its files live."""
+
+    fdm: jsbsim.FGFDMExec
+    root_dir: Path
+    aircraft: AircraftData
+    log: list[tuple[int, str]] = field(default_factory=list)
+
+
+def load_model(aircraft: AircraftData, root_dir: str | Path | None = None, debug_level: int = 0,
+               write: bool = True, dt_s: float = DEFAULT_DT_S) -> LoadedModel:
+    """Write (unless ``write`` is False) and load the aircraft in a fresh FGFDMExec.
+
+    Parameters
+    ----------
+    aircraft : AircraftData
+        The data file to build the JSBSim model from.
+    root_dir : str or Path, optional
+        JSBSim root directory (``aircraft/<name>/<name>.xml`` inside). ``None``
+        writes into a new temporary directory (kept for the process lifetime).
+    debug_level : int
+        JSBSim debug level during loading (1 prints the configuration).
+    write : bool
+        Write the XML with :func:`aircraft_xml.write_aircraft` first.
+    dt_s : float
+        Integration step [s].
+    """
+    if root_dir is None:
+        root_dir = tempfile.mkdtemp(prefix=f"rq4verify-{aircraft.name}-")
+    root = Path(root_dir)
+    if write:
+        write_aircraft(aircraft, root)
+    with recording_log() as rec:
+        fdm = jsbsim.FGFDMExec(str(root))
+        fdm.set_debug_level(debug_level)
+        ok = fdm.load_model(aircraft.name)
+    if not ok:
+        raise InputError(f"JSBSim could not load aircraft '{aircraft.name}' from {root}: "
+                         + " | ".join(rec.warnings() or [rec.text()[-500:]]))
+    fdm.set_dt(dt_s)
+    return LoadedModel(fdm=fdm, root_dir=root, aircraft=aircraft, log=rec.records)
