@@ -20,9 +20,10 @@ Model (all angles rad, rates rad/s; hats: c_hat = c/(2V), b_hat = b/(2V))::
     Cn = (Cn_beta + CnT_beta) beta + Cn_p p b_hat + Cn_r r b_hat
          + Cn_da da + Cn_dr dr                                             (yaw, body z)
     T  = T_cmd (V / V_ref)^n_V (rho / rho_SL)^n_rho    along x_b rotated by thrust_angle,
-         acting thrust_offset_m above the CG: pitching moment -offset T
+         through the point thrust_offset_m above the CG: pitching moment -offset T cos(thrust_angle)
 
-Cm0 = -C_mTs anchors the pitching moment so that aerodynamic plus thrust
+CL_ref is the data's C_L, or, with ``reference.anchor_condition``, the
+level-flight C_L at that condition (see :func:`anchored_CL`). Cm0 = -C_mTs anchors the pitching moment so that aerodynamic plus thrust
 moment vanish at the reference (C_mTs = -offset C_Ts / c, C_Ts = C_D_ref
 / cos(alpha_ref + thrust_angle) in level flight); it does not depend on the
 density because both thrust and aerodynamic moment scale with q there.
@@ -59,6 +60,44 @@ class AeroConstants:
         return asdict(self)
 
 
+#: Largest relative difference between the data's C_L and the level-flight C_L
+#: at the anchor condition that anchoring may absorb (the printing precision of
+#: a 3-decimal C_L of order 0.1 is ~0.3 %).
+ANCHOR_CL_RTOL = 0.01
+
+
+def anchored_CL(aircraft: AircraftData) -> float:
+    """C_L at alpha_ref of the force model [-].
+
+    Without ``reference.anchor_condition`` this is the data's C_L. With it,
+    C_L = W/(q S) - C_D tan(alpha_ref + thrust_angle) at that condition (ISA
+    density, standard gravity), so that the condition is an exact level trim at
+    alpha_ref with zero elevator. The data's C_L must agree within
+    :data:`ANCHOR_CL_RTOL`.
+    """
+    import math
+
+    from .errors import DataFileError
+    from .units import G0_MPS2
+
+    ref = aircraft.reference
+    if ref.anchor_condition is None:
+        return ref.CL
+    c = aircraft.condition(ref.anchor_condition)
+    qS = 0.5 * isa_density_kg_m3(c.altitude_m) * c.speed_mps**2 * aircraft.geometry.wing_area_m2
+    cl = (aircraft.mass.mass_kg * G0_MPS2 / qS
+          - ref.CD * math.tan(ref.alpha_rad + aircraft.propulsion.thrust_angle_rad))
+    if abs(cl - ref.CL) > ANCHOR_CL_RTOL * abs(ref.CL):
+        raise DataFileError(f"level flight at condition '{ref.anchor_condition}' needs C_L = {cl:.4f}, "
+                            f"not {ref.CL} within {ANCHOR_CL_RTOL:.0%}; remove anchor_condition or fix "
+                            f"the condition", field_name="reference.anchor_condition",
+                            path=aircraft.source_path)
+    if abs(c.speed_mps - ref.speed_mps) > 1e-9 * ref.speed_mps:
+        raise DataFileError("the anchor condition must fly at the reference speed",
+                            field_name="reference.anchor_condition", path=aircraft.source_path)
+    return cl
+
+
 def aero_constants(aircraft: AircraftData) -> AeroConstants:
     """Anchor constants of the model (see module docstring)."""
     import math
@@ -66,8 +105,8 @@ def aero_constants(aircraft: AircraftData) -> AeroConstants:
     ref = aircraft.reference
     prop = aircraft.propulsion
     CT_ref = ref.CD / math.cos(ref.alpha_rad + prop.thrust_angle_rad)
-    CmT_ref = -prop.thrust_offset_m * CT_ref / aircraft.geometry.chord_m
-    return AeroConstants(alpha_ref_rad=ref.alpha_rad, speed_ref_mps=ref.speed_mps, CL_ref=ref.CL,
+    CmT_ref = -prop.thrust_offset_m * CT_ref * math.cos(prop.thrust_angle_rad) / aircraft.geometry.chord_m
+    return AeroConstants(alpha_ref_rad=ref.alpha_rad, speed_ref_mps=ref.speed_mps, CL_ref=anchored_CL(aircraft),
                          CD_ref=ref.CD, Cm0=-CmT_ref, CT_ref=CT_ref, CmT_ref=CmT_ref)
 
 

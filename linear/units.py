@@ -72,14 +72,16 @@ def geopotential_altitude_m(altitude_geometric_m: float) -> float:
     return r0 * altitude_geometric_m / (r0 + altitude_geometric_m)
 
 
-def isa(altitude_geometric_m: float) -> tuple[float, float, float]:
+def isa(altitude_geometric_m: float, geopotential: bool = False) -> tuple[float, float, float]:
     """ISA temperature [K], pressure [Pa] and density [kg/m^3] at a geometric altitude.
 
     The altitude is *geometric* and is converted to geopotential before the
     layer formulas are applied, as JSBSim 1.3 does (rho(10 000 m) = 0.413512 kg/m^3).
-    Valid from -5 km to 84 km.
+    With ``geopotential=True`` the altitude is taken as geopotential already,
+    as printed standard-atmosphere tables are (rho(10,000 ft) = 0.904637 kg/m^3
+    instead of 0.904773). Valid from -5 km to 84 km.
     """
-    h = geopotential_altitude_m(altitude_geometric_m)
+    h = altitude_geometric_m if geopotential else geopotential_altitude_m(altitude_geometric_m)
     if not -5000.0 <= h <= 84000.0:
         raise ValueError(f"altitude {altitude_geometric_m} m is outside the ISA range (-5 km .. 84 km)")
     p = _P0_PA
@@ -97,9 +99,9 @@ def isa(altitude_geometric_m: float) -> tuple[float, float, float]:
     return t, p, rho
 
 
-def isa_density_kg_m3(altitude_geometric_m: float) -> float:
-    """ISA density [kg/m^3] at a geometric altitude [m]."""
-    return isa(altitude_geometric_m)[2]
+def isa_density_kg_m3(altitude_geometric_m: float, geopotential: bool = False) -> float:
+    """ISA density [kg/m^3] at a geometric (or, if asked, geopotential) altitude [m]."""
+    return isa(altitude_geometric_m, geopotential)[2]
 
 
 def isa_speed_of_sound_mps(altitude_geometric_m: float) -> float:
