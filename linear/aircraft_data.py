@@ -94,6 +94,9 @@ class ReferenceCondition:
     CL: float
     CD: float
     flight_path_rad: float
+    #: Named condition at which the force model is anchored so that level
+    #: flight holds exactly at alpha_ref (CL_ref = W/(q S) there); None: CL as given.
+    anchor_condition: str | None = None
 
     @property
     def speed_kt(self) -> float:
@@ -404,8 +407,9 @@ def parse_aircraft(doc: dict, path: str = "<dict>") -> AircraftData:
     _check_inertia(r, mass)
 
     sec = r.section("reference")
-    r.no_unknown(sec, _REFERENCE, "reference.")
+    r.no_unknown(sec, (*_REFERENCE, "anchor_condition"), "reference.")
     ref = {k: r.number(sec, k, "reference.", rule) for k, rule in _REFERENCE.items()}
+    anchor = r.string(sec, "anchor_condition", "reference.", required=False) or None
     _check_altitude(r, ref["altitude_m"], "reference.altitude_m")
     _check_speed(r, ref["speed_kt"], "reference.speed_kt")
     if not -20.0 < ref["alpha_deg"] < 30.0:
@@ -419,7 +423,7 @@ def parse_aircraft(doc: dict, path: str = "<dict>") -> AircraftData:
     reference = ReferenceCondition(
         altitude_m=ref["altitude_m"], speed_mps=ref["speed_kt"] * units.MPS_PER_KT,
         alpha_rad=math.radians(ref["alpha_deg"]), CL=ref["CL"], CD=ref["CD"],
-        flight_path_rad=math.radians(ref["flight_path_deg"]))
+        flight_path_rad=math.radians(ref["flight_path_deg"]), anchor_condition=anchor)
 
     conditions: dict[str, NamedCondition] = {}
     if "conditions" in doc:
@@ -439,6 +443,9 @@ def parse_aircraft(doc: dict, path: str = "<dict>") -> AircraftData:
         "reference", reference.altitude_m, reference.speed_mps, "the data file's reference condition"))
     conditions.setdefault("mission", NamedCondition(
         "mission", reference.altitude_m, reference.speed_mps, "the reference condition as stated"))
+    if anchor is not None and anchor not in conditions:
+        r.fail(f"names no condition (known: {', '.join(sorted(conditions))}); add a "
+               f"[conditions.{anchor}] table or remove anchor_condition", "reference.anchor_condition")
 
     sec = r.section("derivatives")
     r.no_unknown(sec, ("angle_unit", "axes", "longitudinal_rate_length", "lateral_rate_length",
