@@ -1,0 +1,625 @@
+"""The aircraft data-file loader: one test per validation rule.
+
+Bad files are built by loading ``linear/data/rq4a.toml`` with tomllib,
+editing the dict, and either validating it with ``parse_aircraft(doc)`` or
+writing it back with the small writer of ``test_aircraft_data_writer``.
+Every rejection asserts that the DataFileError names the offending field.
+"""
+
+from __future__ import annotations
+
+import copy
+import datetime as dt
+import math
+import tomllib
+from importlib import resources
+
+import pytest
+
+from linear import units
+from linear.aircraft_data import (
+    MAX_DERIVATIVE_PER_RAD, AircraftData, DataFileError, load_aircraft, parse_aircraft)
+from test_aircraft_data_writer import dumps
+
+RQ4A_TEXT = resources.files("linear").joinpath("data/rq4a.toml").read_text(encoding="utf-8")
+RQ4A_DOC = tomllib.loads(RQ4A_TEXT)
+
+
+@pytest.fixture
+def doc() -> dict:
+    """A fresh, editable copy of the parsed RQ-4A data file."""
+    return copy.deepcopy(RQ4A_DOC)
+
+
+def _path(dotted: str) -> list[str]:
+    return dotted.split(".")
+
+
+def set_value(doc: dict, dotted: str, value) -> dict:
+    """Set a number's value, keeping its provenance table if it has one."""
+    *parents, key = _path(dotted)
+    table = doc
+    for p in parents:
+        table = table[p]
+    if isinstance(table.get(key), dict) and "value" in table[key]:
+        table[key]["value"] = value
+    else:
+        table[key] = value
+    return doc
+
+
+def get_value(doc: dict, dotted: str):
+    *parents, key = _path(dotted)
+    table = doc
+    for p in parents:
+        table = table[p]
+    v = table[key]
+    return v["value"] if isinstance(v, dict) and "value" in v else v
+
+
+def delete(doc: dict, dotted: str) -> dict:
+    *parents, key = _path(dotted)
+    table = doc
+    for p in parents:
+        table = table[p]
+    del table[key]
+    return doc
+
+
+def rejects(doc: dict, field: str, *fragments: str) -> DataFileError:
+    """parse_aircraft(doc) raises DataFileError naming ``field`` and containing ``fragments``."""
+    with pytest.raises(DataFileError) as info:
+        parse_aircraft(doc, "edited.toml")
+    err = info.value
+    msg = str(err)
+    assert err.field_name == field, f"expected field {field!r}, got {err.field_name!r}: {msg}"
+    assert f"field '{field}'" in msg, msg
+    assert msg.startswith("edited.toml: "), msg
+    for frag in fragments:
+        assert frag in msg, f"{frag!r} not in {msg!r}"
+    assert "\n" not in msg
+    return err
+
+
+def _leaves(table: dict, prefix: str = ""):
+    """Dotted names of every value of a document (value tables count as one value)."""
+    for k, v in table.items():
+        if isinstance(v, dict) and "value" not in v:
+            yield from _leaves(v, f"{prefix}{k}.")
+        else:
+            yield f"{prefix}{k}"
+
+
+OPTIONAL = {"aircraft.title", "aircraft.reference", "reference.anchor_condition", "conditions.mission.note",
+            "conditions.seed.note", "derivatives.longitudinal_rate_length",
+            "derivatives.lateral_rate_length", "controls.elevator_sign", "controls.aileron_sign",
+            "controls.rudder_sign"}
+NUMBERS = [name for name in _leaves(RQ4A_DOC)
+           if isinstance(get_value(RQ4A_DOC, name), (int, float))
+           and name != "schema_version"]
+POSITIVE = ["geometry.wing_area_m2", "geometry.chord_m", "geometry.span_m", "mass.mass_kg",
+            "mass.Ixx_kg_m2", "mass.Iyy_kg_m2", "mass.Izz_kg_m2", "reference.speed_kt",
+            "reference.CD", "conditions.seed.speed_kt", "propulsion.max_thrust_sl_N",
+            "controls.elevator_limit_deg", "controls.aileron_limit_deg",
+            "controls.rudder_limit_deg"]
+
+
+# --- the file itself -------------------------------------------------------------------
+
+def test_rq4a_file_loads_in_si(rq4a: AircraftData):
+    assert rq4a.name == "rq4a"
+    assert rq4a.geometry.wing_area_m2 == 48.68
+    assert rq4a.reference.speed_mps == pytest.approx(320.0 * 1852.0 / 3600.0, rel=1e-12)
+    assert rq4a.reference.altitude_m == 10000.0
+    assert rq4a.mass.Ixz_kg_m2 == -1660.0
+    assert rq4a.lateral.CY_beta == -0.296
+    assert rq4a.controls.rudder_limit_rad == pytest.approx(math.radians(25.0), rel=1e-12)
+    assert set(rq4a.conditions) == {"mission", "seed", "reference"}
+    assert rq4a.conditions["seed"].altitude_m == 3048.0
+    assert rq4a.provenance["derivatives.lateral.CY_beta"].source == "Table 2.4 (printed +0.296)"
+
+
+def test_written_copy_loads_like_the_embedded_file(tmp_path, rq4a):
+    path = tmp_path / "copy.toml"
+    path.write_text(dumps(RQ4A_DOC), encoding="utf-8")
+    loaded = load_aircraft(path)
+    assert loaded.source_path == str(path)
+    assert loaded.to_dict() | {"source_path": ""} == rq4a.to_dict() | {"source_path": ""}
+
+
+# --- file-level errors -----------------------------------------------------------------
+
+def test_missing_file(tmp_path):
+    with pytest.raises(DataFileError, match="file not found") as info:
+        load_aircraft(tmp_path / "nope.toml")
+    assert "nope.toml" in str(info.value)
+
+
+def test_directory_is_not_a_file(tmp_path):
+    with pytest.raises(DataFileError, match="file not found"):
+        load_aircraft(tmp_path)
+
+
+@pytest.mark.parametrize("text, fragment", [
+    ("schema_version = = 1\n", "not valid TOML"),
+    ("[geometry\nchord_m = 1\n", "not valid TOML"),
+    ("a = 1\na = 2\n", "not valid TOML"),
+    ("a = " + "[" * 5000 + "]" * 5000 + "\n", "nested too deeply"),
+], ids=["double-equals", "unclosed-header", "duplicate-key", "deep-nesting"])
+def test_invalid_toml(tmp_path, text, fragment):
+    path = tmp_path / "bad.toml"
+    path.write_text(text, encoding="utf-8")
+    with pytest.raises(DataFileError, match=fragment) as info:
+        load_aircraft(path)
+    assert str(path) in str(info.value)
+
+
+def test_invalid_utf8(tmp_path):
+    path = tmp_path / "latin1.toml"
+    path.write_bytes(b"schema_version = 1\n# \xe9\xff\n")
+    with pytest.raises(DataFileError, match="cannot read file"):
+        load_aircraft(path)
+
+
+def test_document_not_a_table():
+    with pytest.raises(DataFileError, match="must be a TOML table"):
+        parse_aircraft(["not", "a", "dict"])
+
+
+# --- schema version, sections, fields ----------------------------------------------------
+
+@pytest.mark.parametrize("version", [2, 0, "1", 1.0, True, [1]],
+                         ids=["2", "0", "string", "float", "bool", "list"])
+def test_wrong_schema_version(doc, version):
+    doc["schema_version"] = version
+    rejects(doc, "schema_version", "must be the integer 1")
+
+
+def test_missing_schema_version(doc):
+    del doc["schema_version"]
+    rejects(doc, "schema_version", "missing", "schema_version = 1")
+
+
+@pytest.mark.parametrize("section", ["aircraft", "geometry", "mass", "reference", "derivatives",
+                                     "propulsion", "controls", "derivatives.longitudinal",
+                                     "derivatives.lateral"])
+def test_missing_section(doc, section):
+    delete(doc, section)
+    rejects(doc, section, "missing section", f"[{section}]")
+
+
+@pytest.mark.parametrize("section", ["geometry", "mass", "conditions", "derivatives.lateral"])
+def test_section_not_a_table(doc, section):
+    set_value(doc, section, 5)
+    rejects(doc, section, "must be a table")
+
+
+def test_conditions_are_optional(doc):
+    del doc["conditions"]
+    del doc["reference"]["anchor_condition"]
+    ac = parse_aircraft(doc)
+    # the reference condition stands in for "mission"
+    assert ac.conditions["mission"].altitude_m == 10000.0
+    assert ac.condition("reference").speed_kt == pytest.approx(320.0, rel=1e-12)
+
+
+def test_anchor_condition_must_name_a_condition(doc):
+    doc["reference"]["anchor_condition"] = "cruise"
+    rejects(doc, "reference.anchor_condition", "names no condition",
+            "known: mission, reference, seed")
+
+
+def test_condition_not_a_table(doc):
+    doc["conditions"]["cruise"] = 3.0
+    rejects(doc, "conditions.cruise", "must be a table with altitude_m and speed_kt")
+
+
+def test_unknown_condition_lookup(rq4a):
+    with pytest.raises(DataFileError, match=r"known: mission, reference, seed") as info:
+        rq4a.condition("cruise")
+    assert info.value.field_name == "conditions.cruise"
+
+
+@pytest.mark.parametrize("name", [n for n in _leaves(RQ4A_DOC)
+                                  if n not in OPTIONAL and n != "schema_version"])
+def test_missing_field(doc, name):
+    delete(doc, name)
+    rejects(doc, name, "missing")
+
+
+@pytest.mark.parametrize("name", sorted(OPTIONAL))
+def test_optional_field_may_be_omitted(doc, name):
+    delete(doc, name)
+    parse_aircraft(doc)
+
+
+@pytest.mark.parametrize("section, wrong, right", [
+    ("geometry", "wing_area", "wing_area_m2"),
+    ("mass", "Ixx_kgm2", "Ixx_kg_m2"),
+    ("reference", "altitude_ft", "altitude_m"),
+    ("derivatives.longitudinal", "CL_alfa", "CL_alpha"),
+    ("derivatives.lateral", "Cn_betta", "Cn_beta"),
+    ("propulsion", "speed_exp", "speed_exponent"),
+    ("controls", "elevator_limit_rad", "elevator_limit_deg"),
+    ("conditions.seed", "altitude_ft", "altitude_m"),
+    ("aircraft", "titel", "title"),
+], ids=lambda x: x if isinstance(x, str) and "." not in x else None)
+def test_unknown_field_did_you_mean(doc, section, wrong, right):
+    table = doc
+    for p in _path(section):
+        table = table[p]
+    table[wrong] = 1.0
+    rejects(doc, f"{section}.{wrong}", "unknown field", f"did you mean '{right}'?")
+
+
+def test_unknown_field_without_close_match_lists_allowed(doc):
+    doc["geometry"]["zzzz"] = 1.0
+    rejects(doc, "geometry.zzzz", "unknown field", "allowed: wing_area_m2, chord_m, span_m")
+
+
+def test_unknown_top_level_table(doc):
+    doc["geometri"] = {}
+    rejects(doc, "geometri", "did you mean 'geometry'?")
+
+
+def test_unknown_key_in_value_table(doc):
+    doc["geometry"]["chord_m"]["unit"] = "m"
+    rejects(doc, "geometry.chord_m", "unknown key(s) ['unit']", "use value, source, note")
+
+
+def test_value_table_without_value(doc):
+    doc["geometry"]["chord_m"] = {"source": "Table 2.1"}
+    rejects(doc, "geometry.chord_m", "no 'value'")
+
+
+@pytest.mark.parametrize("key", ["source", "note"])
+def test_provenance_must_be_strings(doc, key):
+    doc["geometry"]["chord_m"][key] = 5
+    rejects(doc, "geometry.chord_m", "'source' and 'note' must be strings")
+
+
+# --- types and finiteness of numbers -----------------------------------------------------
+
+@pytest.mark.parametrize("bad", ["48.68", [48.68], {"x": 1}, dt.date(2021, 5, 1), "derived"],
+                         ids=["string", "list", "table", "date", "derived-not-allowed"])
+@pytest.mark.parametrize("name", ["geometry.wing_area_m2", "mass.Ixz_kg_m2", "reference.CL",
+                                  "derivatives.longitudinal.Cm_q", "derivatives.lateral.Cn_dr",
+                                  "conditions.seed.altitude_m", "propulsion.thrust_angle_deg"])
+def test_non_number(doc, name, bad):
+    if isinstance(bad, dict) and name.startswith("conditions"):
+        bad = {"value": {"x": 1}}  # a bare field: put the table inside a value table
+    set_value(doc, name, bad)
+    rejects(doc, name, "must be a number")
+
+
+@pytest.mark.parametrize("name", NUMBERS)
+def test_bool_is_not_a_number(doc, name):
+    set_value(doc, name, True)
+    rejects(doc, name, "must be a number", "got True")
+
+
+@pytest.mark.parametrize("bad", [math.nan, math.inf, -math.inf], ids=["nan", "inf", "-inf"])
+@pytest.mark.parametrize("name", NUMBERS)
+def test_non_finite(doc, name, bad):
+    set_value(doc, name, bad)
+    rejects(doc, name, "must be finite")
+
+
+def test_nan_and_inf_from_a_toml_file(tmp_path):
+    """TOML itself spells nan and inf; the loader rejects them, not tomllib."""
+    text = RQ4A_TEXT.replace("span_m = { value = 35.42,", "span_m = { value = nan,")
+    assert text != RQ4A_TEXT
+    path = tmp_path / "nan.toml"
+    path.write_text(text, encoding="utf-8")
+    with pytest.raises(DataFileError, match=r"field 'geometry.span_m': must be finite, got nan"):
+        load_aircraft(path)
+    path.write_text(RQ4A_TEXT.replace("mass_kg = { value = 9375.0,", "mass_kg = { value = -inf,"),
+                    encoding="utf-8")
+    with pytest.raises(DataFileError, match=r"field 'mass.mass_kg': must be finite, got -inf"):
+        load_aircraft(path)
+
+
+def test_integer_too_large_for_a_float(doc):
+    # tomllib reads unbounded integers; float(10**400) would raise OverflowError
+    set_value(doc, "mass.mass_kg", 10**400)
+    rejects(doc, "mass.mass_kg", "out of range")
+
+
+def test_integers_are_accepted_as_numbers(doc):
+    set_value(doc, "mass.mass_kg", 9375)
+    assert parse_aircraft(doc).mass.mass_kg == 9375.0
+
+
+# --- physical ranges ---------------------------------------------------------------------
+
+@pytest.mark.parametrize("bad", [0.0, -1.0], ids=["zero", "negative"])
+@pytest.mark.parametrize("name", POSITIVE)
+def test_non_positive(doc, name, bad):
+    set_value(doc, name, bad)
+    rejects(doc, name, "must be positive", f"got {bad}")
+
+
+def test_ixz_makes_tensor_not_positive_definite(doc):
+    # |Ixz| > sqrt(Ixx Izz) = 188 566 kg m^2
+    set_value(doc, "mass.Ixz_kg_m2", 2.0e5)
+    rejects(doc, "mass.Ixz_kg_m2", "not positive definite", "188566.0")
+
+
+def test_ixz_breaks_principal_triangle_inequality(doc):
+    # diagonal moments fine, but Ixz = 1e5 gives principal moments 45 466, 87 569,
+    # 291 851: 291 851 > 45 466 + 87 569
+    set_value(doc, "mass.Ixz_kg_m2", 1.0e5)
+    rejects(doc, "mass.Ixz_kg_m2", "principal moments", "triangle inequality")
+
+
+@pytest.mark.parametrize("name, value", [
+    ("mass.Izz_kg_m2", 300000.0), ("mass.Ixx_kg_m2", 300000.0), ("mass.Iyy_kg_m2", 400000.0)])
+def test_triangle_inequality(doc, name, value):
+    set_value(doc, name, value)
+    rejects(doc, name, "triangle inequality")
+
+
+def test_triangle_inequality_allows_a_flat_body(doc):
+    # a planar mass distribution has Izz = Ixx + Iyy exactly: allowed
+    set_value(doc, "mass.Izz_kg_m2", 168907.0 + 45466.0)
+    set_value(doc, "mass.Ixz_kg_m2", 0.0)
+    assert parse_aircraft(doc).mass.Izz_kg_m2 == 214373.0
+
+
+@pytest.mark.parametrize("bad", ["plus", "", 1])
+def test_ixz_convention_invalid(doc, bad):
+    doc["mass"]["Ixz_convention"] = bad
+    rejects(doc, "mass.Ixz_convention",
+            *(("must be one of integral_xz_dm, negative_integral_xz_dm",) if isinstance(bad, str)
+              else ("must be a string",)))
+
+
+def test_negative_ixz_convention_flips_the_sign(doc):
+    doc["mass"]["Ixz_convention"] = "negative_integral_xz_dm"
+    set_value(doc, "mass.Ixz_kg_m2", 1660.0)
+    ac = parse_aircraft(doc)
+    assert ac.mass.Ixz_kg_m2 == -1660.0     # stored as +integral(x z dm)
+    assert ac.mass.inertia_tensor_kg_m2()[0, 2] == 1660.0
+    assert ac.provenance["mass.Ixz_kg_m2"].source == "Table 2.2 (I_xzb)"
+
+
+@pytest.mark.parametrize("bad", [30.0, -20.0, 45.0], ids=["30", "-20", "45"])
+def test_alpha_range(doc, bad):
+    set_value(doc, "reference.alpha_deg", bad)
+    rejects(doc, "reference.alpha_deg", "between -20 and 30 deg")
+
+
+@pytest.mark.parametrize("bad", [0.0, -0.1, 3.0, 5.0])
+def test_CL_range(doc, bad):
+    set_value(doc, "reference.CL", bad)
+    rejects(doc, "reference.CL", "between 0 and 3")
+
+
+@pytest.mark.parametrize("bad, fragment", [(1.0, "below 1"), (2.5, "below 1"),
+                                           (0.0, "positive")])
+def test_CD_range(doc, bad, fragment):
+    set_value(doc, "reference.CD", bad)
+    rejects(doc, "reference.CD", fragment)
+
+
+@pytest.mark.parametrize("bad", [2.0, -0.5, 1e-6])
+def test_non_level_flight_path(doc, bad):
+    set_value(doc, "reference.flight_path_deg", bad)
+    rejects(doc, "reference.flight_path_deg", "only level reference flight")
+
+
+@pytest.mark.parametrize("name", ["reference.altitude_m", "conditions.seed.altitude_m",
+                                  "conditions.mission.altitude_m"])
+@pytest.mark.parametrize("bad", [-501.0, 30000.1, 1e6])
+def test_altitude_range(doc, name, bad):
+    set_value(doc, name, bad)
+    rejects(doc, name, "between -500 and 30000 m")
+
+
+@pytest.mark.parametrize("name", ["reference.speed_kt", "conditions.seed.speed_kt"])
+def test_speed_upper_bound(doc, name):
+    set_value(doc, name, 2500.0)
+    rejects(doc, name, "below 2000 kt")
+
+
+def test_new_condition_is_loaded(doc):
+    doc["conditions"]["cruise"] = {"altitude_m": 18000.0, "speed_kt": 340.0, "note": "ceiling"}
+    c = parse_aircraft(doc).condition("cruise")
+    assert (c.altitude_m, c.note) == (18000.0, "ceiling")
+    assert c.speed_mps == pytest.approx(340.0 * units.MPS_PER_KT, rel=1e-12)
+
+
+def test_CL_alpha_must_be_positive(doc):
+    set_value(doc, "derivatives.longitudinal.CL_alpha", -6.5)
+    rejects(doc, "derivatives.longitudinal.CL_alpha", "must be positive")
+
+
+@pytest.mark.parametrize("name", ["aircraft.name"])
+@pytest.mark.parametrize("bad", ["Global Hawk", "", "rq4a/../x", "ñandú"])
+def test_aircraft_name_is_an_identifier(doc, name, bad):
+    doc["aircraft"]["name"] = bad
+    rejects(doc, name, "identifier")
+
+
+# --- derivatives: units and axes ---------------------------------------------------------
+
+ANGLE_DERIVATIVES = {
+    "longitudinal": ("CD_alpha", "CL_alpha", "Cm_alpha", "CD_de", "CL_de", "Cm_de"),
+    "lateral": ("CY_beta", "Cl_beta", "Cn_beta", "CnT_beta", "Cl_da", "Cl_dr", "CY_da",
+                "CY_dr", "Cn_da", "Cn_dr"),
+}
+
+
+def test_angle_unit_per_deg_scales_angle_derivatives_only(doc, rq4a):
+    doc["derivatives"]["angle_unit"] = "per_deg"
+    ac = parse_aircraft(doc)
+    per_deg = 180.0 / math.pi   # 57.2958: a per-degree value is this many times larger per rad
+    for group, names in ANGLE_DERIVATIVES.items():
+        new, old = getattr(ac, group), getattr(rq4a, group)
+        for n in names:
+            assert getattr(new, n) == pytest.approx(getattr(old, n) * per_deg, rel=1e-12), n
+    # rate, speed and alpha-dot derivatives are per unit of a dimensionless rate: unchanged
+    for n in ("CD_u", "CT_u", "CL_u", "CL_alphadot", "CL_q", "Cm_u", "Cm_alphadot", "Cm_q",
+              "CmT_u"):
+        assert getattr(ac.longitudinal, n) == getattr(rq4a.longitudinal, n), n
+    for n in ("CY_p", "CY_r", "Cl_p", "Cl_r", "Cn_p", "Cn_r"):
+        assert getattr(ac.lateral, n) == getattr(rq4a.lateral, n), n
+    assert ac.longitudinal.CL_alpha == pytest.approx(376.89, abs=0.01)
+
+
+def test_per_deg_file_of_per_deg_values_equals_per_rad_file(doc, rq4a):
+    doc["derivatives"]["angle_unit"] = "per_deg"
+    for group, names in ANGLE_DERIVATIVES.items():
+        for n in names:
+            name = f"derivatives.{group}.{n}"
+            set_value(doc, name, get_value(doc, name) * math.pi / 180.0)
+    ac = parse_aircraft(doc)
+    assert ac.longitudinal.Cm_alpha == pytest.approx(-2.701, rel=1e-12)
+    assert ac.lateral.Cn_dr == pytest.approx(0.020, rel=1e-12)
+    assert ac.lateral.Cl_p == -0.567
+
+
+@pytest.mark.parametrize("bad", ["per_grad", "rad", 1])
+def test_angle_unit_invalid(doc, bad):
+    doc["derivatives"]["angle_unit"] = bad
+    rejects(doc, "derivatives.angle_unit", "per_rad" if isinstance(bad, str) else "string")
+
+
+def test_per_deg_applied_to_per_rad_values_is_implausible(doc):
+    # CL_alpha = 20 "per degree" would be 1146 per rad
+    doc["derivatives"]["angle_unit"] = "per_deg"
+    set_value(doc, "derivatives.longitudinal.CL_alpha", 20.0)
+    rejects(doc, "derivatives.longitudinal.CL_alpha", f"exceeds {MAX_DERIVATIVE_PER_RAD:.0f}",
+            "angle_unit")
+
+
+def test_derivative_magnitude(doc):
+    set_value(doc, "derivatives.lateral.Cn_r", -5000.0)
+    rejects(doc, "derivatives.lateral.Cn_r", "implausible")
+
+
+def test_stability_axes_with_nonzero_alpha_rejected(doc):
+    set_value(doc, "reference.alpha_deg", 2.0)
+    rejects(doc, "derivatives.axes", "alpha_deg = 0", "axes = \"body\"")
+
+
+def test_body_axes_with_nonzero_alpha_accepted(doc):
+    set_value(doc, "reference.alpha_deg", 2.0)
+    doc["derivatives"]["axes"] = "body"
+    assert parse_aircraft(doc).reference.alpha_rad == pytest.approx(math.radians(2.0), rel=1e-12)
+
+
+@pytest.mark.parametrize("name, bad", [("derivatives.axes", "wind"),
+                                       ("derivatives.longitudinal_rate_length", "chord"),
+                                       ("derivatives.lateral_rate_length", "span")])
+def test_derivative_choices(doc, name, bad):
+    set_value(doc, name, bad)
+    rejects(doc, name, "must be one of")
+
+
+# --- derived propulsion values -----------------------------------------------------------
+
+def test_derived_speed_exponent_and_thrust_offset(rq4a):
+    # n = C_Tu / C_Ts + 2 with C_Ts = C_Ds (level, alpha = epsilon = 0):
+    # (-0.051 + 0.052) / 0.026 = 1/26
+    assert rq4a.propulsion.speed_exponent == pytest.approx(1.0 / 26.0, rel=1e-9)
+    assert rq4a.propulsion.speed_exponent == pytest.approx(0.0385, abs=5e-5)
+    # C_mTs = C_mTu / (n - 2) = -0.02243; offset = -C_mTs c / C_Ts
+    CmTs = 0.044 / (1.0 / 26.0 - 2.0)
+    assert rq4a.propulsion.thrust_offset_m == pytest.approx(-CmTs * 1.48 / 0.026, rel=1e-9)
+    assert rq4a.propulsion.thrust_offset_m == pytest.approx(1.277, abs=5e-4)
+    assert rq4a.propulsion.thrust_offset_m / rq4a.geometry.chord_m == pytest.approx(0.863, abs=1e-3)
+
+
+def test_explicit_propulsion_values_are_used(doc):
+    set_value(doc, "propulsion.speed_exponent", -0.5)
+    set_value(doc, "propulsion.thrust_offset_m", 0.75)
+    prop = parse_aircraft(doc).propulsion
+    assert (prop.speed_exponent, prop.thrust_offset_m) == (-0.5, 0.75)
+
+
+def test_derived_offset_uses_explicit_exponent(doc):
+    set_value(doc, "propulsion.speed_exponent", -1.0)
+    # offset = C_mTu c / ((2 - n) C_Ts) = 0.044 * 1.48 / (3 * 0.026)
+    assert parse_aircraft(doc).propulsion.thrust_offset_m == pytest.approx(
+        0.044 * 1.48 / (3.0 * 0.026), rel=1e-12)
+
+
+@pytest.mark.parametrize("edit", [
+    {"derivatives.longitudinal.CmT_u": 1.0},          # offset 29 m
+    {"propulsion.thrust_offset_m": 20.0},              # > b/2 = 17.7 m
+    {"propulsion.thrust_offset_m": -18.0},
+], ids=["derived", "explicit", "explicit-below"])
+def test_implausible_thrust_offset(doc, edit):
+    for k, v in edit.items():
+        set_value(doc, k, v)
+    rejects(doc, "propulsion.thrust_offset_m", "implausible", "half the span")
+
+
+def test_thrust_offset_not_derivable_when_CT_u_is_zero(doc):
+    # n = 2: C_mTu = (n - 2) C_mTs = 0 carries no thrust-line information
+    # (this used to raise ZeroDivisionError)
+    set_value(doc, "derivatives.longitudinal.CT_u", 0.0)
+    rejects(doc, "propulsion.thrust_offset_m", "cannot be derived", "give thrust_offset_m")
+
+
+def test_thrust_offset_given_when_CT_u_is_zero(doc):
+    set_value(doc, "derivatives.longitudinal.CT_u", 0.0)
+    set_value(doc, "propulsion.thrust_offset_m", 1.0)
+    assert parse_aircraft(doc).propulsion.speed_exponent == pytest.approx(2.0, rel=1e-12)
+
+
+@pytest.mark.parametrize("edit, fragment", [
+    ({"derivatives.longitudinal.CT_u": 0.5}, "derived from"),   # n = 21.2
+    ({"propulsion.speed_exponent": -4.0}, "give a plausible exponent"),
+], ids=["derived", "explicit"])
+def test_implausible_speed_exponent(doc, edit, fragment):
+    for k, v in edit.items():
+        set_value(doc, k, v)
+    rejects(doc, "propulsion.speed_exponent", "outside -3.0 .. 3.0", fragment)
+
+
+@pytest.mark.parametrize("name, bad, fragment", [
+    ("propulsion.thrust_angle_deg", 60.0, "between -30 and 30 deg"),
+    ("propulsion.thrust_angle_deg", -90.0, "between -30 and 30 deg"),
+    ("propulsion.density_exponent", -0.1, "between 0.0 and 2.0"),
+    ("propulsion.density_exponent", 3.0, "between 0.0 and 2.0"),
+])
+def test_propulsion_ranges(doc, name, bad, fragment):
+    set_value(doc, name, bad)
+    rejects(doc, name, fragment)
+
+
+def test_derived_string_must_be_exact(doc):
+    set_value(doc, "propulsion.speed_exponent", "Derived")
+    rejects(doc, "propulsion.speed_exponent", "must be a number or \"derived\"")
+
+
+# --- controls ----------------------------------------------------------------------------
+
+@pytest.mark.parametrize("name", ["controls.elevator_limit_deg", "controls.aileron_limit_deg",
+                                  "controls.rudder_limit_deg"])
+@pytest.mark.parametrize("bad, fragment", [(0.0, "positive"), (-5.0, "positive"),
+                                           (90.0, "below 90 deg"), (120.0, "below 90 deg")])
+def test_control_limits(doc, name, bad, fragment):
+    set_value(doc, name, bad)
+    rejects(doc, name, fragment)
+
+
+@pytest.mark.parametrize("name", ["controls.elevator_sign", "controls.rudder_sign"])
+def test_control_sign_text_must_be_a_string(doc, name):
+    set_value(doc, name, 1)
+    rejects(doc, name, "must be a string")
+
+
+# --- a bad file through load_aircraft ----------------------------------------------------
+
+def test_bad_file_message_names_file_and_field(tmp_path, doc):
+    set_value(doc, "mass.Ixx_kg_m2", -168907.0)
+    path = tmp_path / "bad.toml"
+    path.write_text(dumps(doc), encoding="utf-8")
+    with pytest.raises(DataFileError) as info:
+        load_aircraft(path)
+    assert str(info.value) == (f"{path}: field 'mass.Ixx_kg_m2': must be positive, "
+                               f"got -168907.0")
+    assert isinstance(info.value, ValueError)
