@@ -221,6 +221,19 @@ def _coefficient_terms(aircraft: AircraftData) -> dict[str, list[tuple[str, str,
     }
 
 
+def coefficient_properties(aircraft: AircraftData) -> dict[str, tuple[str, ...]]:
+    """Per axis (DRAG, SIDE, LIFT, ROLL, PITCH, YAW): the JSBSim properties of its functions.
+
+    Forces [lbf] for DRAG/SIDE/LIFT, moments [lbf ft] for ROLL/PITCH/YAW; the
+    sum over an axis divided by q S (times b or cbar) is the coefficient.
+    SIDE includes ``aero/coefficient/SIDE_CD_beta``.
+    """
+    out = {axis: tuple(f"aero/coefficient/{name}" for name, *_ in terms)
+           for axis, terms in _coefficient_terms(aircraft).items()}
+    out["SIDE"] = out["SIDE"] + ("aero/coefficient/SIDE_CD_beta",)
+    return out
+
+
 _AXIS_LENGTH = {"DRAG": None, "SIDE": None, "LIFT": None, "ROLL": "metrics/bw-ft",
                 "PITCH": "metrics/cbarw-ft", "YAW": "metrics/bw-ft"}
 
