@@ -1,0 +1,115 @@
+"""A bad ``--aircraft`` file: exit code 2, one line on stderr naming the field, no traceback.
+
+Runs the real command line in a subprocess (``python -m compare.cli``, the
+same entry point as the ``rq4-verify`` script) for every subcommand that
+takes ``--aircraft``, so a new subcommand is covered as soon as it exists.
+"""
+
+from __future__ import annotations
+
+import argparse
+import copy
+import json
+import subprocess
+import sys
+import tomllib
+from importlib import resources
+
+import pytest
+
+from compare.cli import EXIT_BAD_INPUT, build_parser, main
+from test_aircraft_data_writer import dumps
+
+RQ4A_DOC = tomllib.loads(
+    resources.files("linear").joinpath("data/rq4a.toml").read_text(encoding="utf-8"))
+
+
+def _subcommands_with_aircraft() -> list[str]:
+    """Subcommands that accept --aircraft and need no other required argument."""
+    parser = build_parser()
+    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    names = []
+    for name, p in sorted(sub.choices.items()):
+        opts = {o for a in p._actions for o in a.option_strings}
+        required = [a for a in p._actions
+                    if (a.required or not a.option_strings) and "--aircraft" not in a.option_strings]
+        if "--aircraft" in opts and not required:
+            names.append(name)
+    return names
+
+
+COMMANDS = _subcommands_with_aircraft()
+
+
+def _bad_files(tmp_path):
+    """(file, field or text the message must name) for several kinds of bad file."""
+    doc = copy.deepcopy(RQ4A_DOC)
+    doc["mass"]["Ixx_kg_m2"]["value"] = -5.0
+    neg = tmp_path / "negative_ixx.toml"
+    neg.write_text(dumps(doc), encoding="utf-8")
+
+    doc = copy.deepcopy(RQ4A_DOC)
+    doc["derivatives"]["lateral"]["Cn_betta"] = 0.007
+    typo = tmp_path / "typo.toml"
+    typo.write_text(dumps(doc), encoding="utf-8")
+
+    doc = copy.deepcopy(RQ4A_DOC)
+    doc["geometry"]["span_m"]["value"] = float("nan")
+    nan = tmp_path / "nan.toml"
+    nan.write_text(dumps(doc), encoding="utf-8")
+
+    broken = tmp_path / "broken.toml"
+    broken.write_text("schema_version = = 1\n", encoding="utf-8")
+    return [
+        (neg, "field 'mass.Ixx_kg_m2': must be positive"),
+        (typo, "field 'derivatives.lateral.Cn_betta': unknown field; did you mean 'Cn_beta'?"),
+        (nan, "field 'geometry.span_m': must be finite"),
+        (broken, "not valid TOML"),
+        (tmp_path / "missing.toml", "file not found"),
+    ]
+
+
+def _run(*argv: str) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "compare.cli", *argv], capture_output=True,
+                          text=True, timeout=120)
+
+
+def test_audit_is_discovered():
+    assert "audit" in COMMANDS
+
+
+@pytest.mark.parametrize("command", COMMANDS)
+def test_bad_aircraft_file_exits_2_with_one_line(tmp_path, command):
+    for path, expected in _bad_files(tmp_path):
+        proc = _run(command, "--aircraft", str(path))
+        assert proc.returncode == EXIT_BAD_INPUT, (command, path.name, proc.stderr)
+        assert "Traceback" not in proc.stderr, proc.stderr
+        lines = proc.stderr.strip().splitlines()
+        assert len(lines) == 1, proc.stderr
+        assert lines[0].startswith(f"rq4-verify {command}: error: {path}"), lines[0]
+        assert expected in lines[0], (expected, lines[0])
+        assert proc.stdout == "", proc.stdout
+
+
+def test_audit_json_with_bad_file_prints_nothing_on_stdout(tmp_path):
+    path, expected = _bad_files(tmp_path)[0]
+    proc = _run("audit", "--aircraft", str(path), "--json")
+    assert proc.returncode == 2 and proc.stdout == ""
+    assert expected in proc.stderr
+
+
+def test_in_process_main_returns_2(tmp_path, capsys):
+    path, expected = _bad_files(tmp_path)[1]
+    assert main(["audit", "--aircraft", str(path)]) == EXIT_BAD_INPUT
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and expected in err
+
+
+def test_good_file_exits_0_and_prints_json(tmp_path):
+    path = tmp_path / "rq4a.toml"
+    path.write_text(dumps(RQ4A_DOC), encoding="utf-8")
+    proc = _run("audit", "--aircraft", str(path), "--json")
+    assert proc.returncode == 0, proc.stderr
+    out = json.loads(proc.stdout)
+    assert out["source"] == str(path)
+    assert out["summary"]["error"] >= 1     # the 10,000 m / 10,000 ft inconsistency
