@@ -241,8 +241,9 @@ def _thrust(ac: AircraftData) -> list[AuditFinding]:
         f"C_Tu = {lon.CT_u:g} vs -2 C_Ts = {expected:.4f}: speed exponent n = C_Tu/C_Ts + 2 "
         f"= {n:.4f} ({what}); the data file uses n = {prop.speed_exponent:.4f}"))
 
-    # C_mT = -z_T C_T / c  =>  C_mTs = -z_T C_Ts / c,  C_mTu = (n - 2) C_mTs
-    CmTs = -prop.thrust_offset_m * CTs / geo.chord_m
+    # thrust line z_T above the CG at x_CG, inclined epsilon (linear.aero):
+    # C_mT = -z_T C_T cos(epsilon) / c  =>  C_mTu = (n - 2) C_mTs
+    CmTs = -prop.thrust_offset_m * CTs * math.cos(prop.thrust_angle_rad) / geo.chord_m
     expected_m = (prop.speed_exponent - 2.0) * CmTs
     dev_m = lon.CmT_u - expected_m
     sev_m = "ok" if abs(dev_m) <= 2 * PRINTED_PRECISION else "warning"

@@ -538,9 +538,16 @@ def parse_aircraft(doc: dict, path: str = "<dict>") -> AircraftData:
         r.string(sec, k, "controls.", required=False)
     controls = Controls(*(math.radians(c[k]) for k in _CONTROLS))
 
-    return AircraftData(name=name, title=title, geometry=geometry, mass=mass, reference=reference,
-                        conditions=conditions, longitudinal=lon, lateral=lat, propulsion=propulsion,
-                        controls=controls, provenance=r.provenance, source_path=path)
+    aircraft = AircraftData(name=name, title=title, geometry=geometry, mass=mass,
+                            reference=reference, conditions=conditions, longitudinal=lon,
+                            lateral=lat, propulsion=propulsion, controls=controls,
+                            provenance=r.provenance, source_path=path)
+    if anchor is not None:
+        # fail at load, not at first use: the anchor condition must fly at the
+        # reference speed and need the data's C_L within the printing precision
+        from .aero import anchored_CL   # aero imports this module
+        anchored_CL(aircraft)
+    return aircraft
 
 
 def _is_derived(table: dict, key: str) -> bool:

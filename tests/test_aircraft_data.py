@@ -623,3 +623,21 @@ def test_bad_file_message_names_file_and_field(tmp_path, doc):
     assert str(info.value) == (f"{path}: field 'mass.Ixx_kg_m2': must be positive, "
                                f"got -168907.0")
     assert isinstance(info.value, ValueError)
+
+
+# --- anchor condition (checked at load time) ---------------------------------------------
+
+def test_anchor_condition_needs_the_reference_CL(doc):
+    # at 10,000 m level flight needs C_L = 0.337, not 0.154
+    doc["reference"]["anchor_condition"] = "mission"
+    rejects(doc, "reference.anchor_condition", "needs C_L = 0.3371")
+
+
+def test_anchor_condition_must_fly_at_the_reference_speed(doc):
+    # 3048 m at 321 kt needs C_L = 0.1531, within 1 % of 0.154, but the speed differs
+    doc["conditions"]["seed"]["speed_kt"] = 321.0
+    rejects(doc, "reference.anchor_condition", "reference speed")
+
+
+def test_anchor_condition_seed_loads(rq4a):
+    assert rq4a.reference.anchor_condition == "seed"
