@@ -50,6 +50,9 @@ def main(argv: list[str] | None = None) -> int:
     except Rq4VerifyError as exc:
         print(f"rq4-verify {args.command}: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    except BrokenPipeError:   # output piped into head & co.
+        sys.stderr.close()
+        return EXIT_OK
     except KeyboardInterrupt:
         print(f"rq4-verify {args.command}: interrupted", file=sys.stderr)
         return 130

@@ -143,9 +143,12 @@ def trim_level(aircraft: AircraftData, condition: FlightCondition) -> TrimPoint:
                 (qS * g.chord_m * Cm - d * T * math.cos(eps)) / (W * g.chord_m)]
 
     alpha0 = k.alpha_ref_rad + (W / qS - k.CL_ref) / ac.longitudinal.CL_alpha
+    where = f"{condition.altitude_m:.0f} m, {condition.speed_kt:.1f} kt TAS"
+    if not ALPHA_LIMITS_RAD[0] - 0.1 <= alpha0 <= ALPHA_LIMITS_RAD[1] + 0.1:
+        raise TrimError(f"no level trim at {where}: level flight needs C_L = {W / qS:.3f} "
+                        f"(alpha about {math.degrees(alpha0):.0f} deg), outside -5..20 deg")
     x0 = [alpha0, 0.0, qS * k.CD_ref / 1e3]
     sol, info, ier, msg = fsolve(residual, x0, full_output=True, xtol=1e-13)
-    where = f"{condition.altitude_m:.0f} m, {condition.speed_kt:.1f} kt TAS"
     if ier != 1 or max(abs(r) for r in residual(sol)) > 1e-9:
         raise TrimError(f"analytic level trim did not converge at {where}: {msg}")
     alpha, de, thrust_kN = sol

@@ -1,0 +1,80 @@
+"""``rq4-verify linear``: modes and factored transfer functions at a flight condition."""
+
+from __future__ import annotations
+
+import math
+
+from linear.model import build_linear_model
+from linear.transfer import ALL_PAIRS
+
+from ._common import (add_aircraft_argument, add_condition_arguments, load_aircraft_arg,
+                      print_json, resolve_condition)
+
+NAME = "linear"
+HELP = "analytic trim, modes and factored transfer functions at a condition"
+
+
+def add_arguments(parser):
+    add_aircraft_argument(parser)
+    add_condition_arguments(parser)
+    parser.add_argument("--altitude-coupled", action="store_true",
+                        help="add the altitude state (density gradient) to the longitudinal model")
+    parser.add_argument("--json", action="store_true", help="print JSON instead of tables")
+
+
+def linear_report(aircraft, condition, altitude_coupled: bool = False) -> dict:
+    """The ``linear --json`` document."""
+    lm = build_linear_model(aircraft, condition, altitude_coupled=altitude_coupled)
+    c = condition
+    tfs = {}
+    for out, inp in ALL_PAIRS:
+        f = lm.factored(out, inp)
+        tfs[f.name] = f.to_dict()
+    return {
+        "aircraft": aircraft.name,
+        "condition": {"name": c.name, "altitude_m": c.altitude_m, "density_kg_m3": c.density_kg_m3,
+                      "speed_mps": c.speed_mps, "speed_kt": c.speed_kt, "mach": c.mach,
+                      "CL": lm.trim.CL, "density_is_isa": c.density_is_isa},
+        "trim": lm.trim.to_dict(),
+        "modes": lm.modes.to_dict(),
+        "transfer_functions": tfs,
+    }
+
+
+def _fmt(x, nd=4):
+    return "-" if x is None else f"{x:.{nd}g}"
+
+
+def run(args) -> int:
+    aircraft = load_aircraft_arg(args)
+    condition = resolve_condition(args, aircraft)
+    doc = linear_report(aircraft, condition, args.altitude_coupled)
+    if args.json:
+        print_json(doc)
+        return 0
+    c, t = doc["condition"], doc["trim"]
+    print(f"{aircraft.title}: {c['altitude_m']:.0f} m, {c['speed_kt']:.1f} kt TAS, "
+          f"rho {c['density_kg_m3']:.5f} kg/m^3, Mach {c['mach']:.3f}")
+    print(f"trim: alpha {t['alpha_deg']:.4f} deg, elevator {t['elevator_deg']:.4f} deg, "
+          f"thrust {t['thrust_N']:.1f} N, C_L {t['CL']:.5f}, C_D {t['CD']:.5f}")
+    print("\nmode           wn [rad/s]   zeta      tau [s]    period [s]")
+    for name, m in doc["modes"].items():
+        if m is None:
+            print(f"{name:<14} (none)")
+            continue
+        print(f"{name:<14} {_fmt(m['wn_rad_s']):>10}   {_fmt(m['zeta']):>7}   {_fmt(m['tau_s']):>9}"
+              f"   {_fmt(m['period_s']):>9}")
+    print("\ntransfer function    gain               zeros (tau [s] | wn [rad/s], zeta)")
+    for name, f in doc["transfer_functions"].items():
+        zs = []
+        for x in f["factors"]:
+            if x["role"] != "zero":
+                continue
+            if x["kind"] == "origin":
+                zs.append("s")
+            elif x["kind"] == "real":
+                zs.append(f"tau {x['tau_s']:.4g}{' (NMP)' if x['nonminimum_phase'] else ''}")
+            else:
+                zs.append(f"[{x['wn_rad_s']:.4g}, {x['zeta']:.3g}]")
+        print(f"{name:<20} {f['gain']:>10.5g} {f['gain_unit']:<12} {'; '.join(zs)}")
+    return 0
