@@ -201,6 +201,14 @@ def _level_flight(ac: AircraftData) -> list[AuditFinding]:
         f"level flight at the stated {ref.altitude_m:.0f} m and {ref.speed_kt:.1f} kt needs "
         f"C_L = {CL_needed:.4f}; the derivatives were taken at C_L = {ref.CL:g}"))
 
+    if ref.anchor_condition is not None:
+        from linear.aero import anchored_CL
+        CL_anchor = anchored_CL(ac)
+        out.append(AuditFinding(
+            "anchor_CL", "info", CL_anchor, ref.CL, "-",
+            f"the force model takes C_L at alpha_ref = {CL_anchor:.5f} (level flight at "
+            f"condition '{ref.anchor_condition}') instead of the printed {ref.CL:g}"))
+
     for name, cond in sorted(ac.conditions.items()):
         if name == "reference":
             continue
