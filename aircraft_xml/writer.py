@@ -414,13 +414,19 @@ def _aerodynamics(root: ET.Element, aircraft: AircraftData) -> None:
                           _drag_coefficient_expr(terms["DRAG"])))
 
 
-def aircraft_element(aircraft: AircraftData, actuator_lag_s: float | None = None) -> ET.Element:
-    """The ``<fdm_config>`` tree of the aircraft (see the module docstring)."""
+def aircraft_element(aircraft: AircraftData, actuator_lag_s: float | None = None,
+                     planet: bool = True) -> ET.Element:
+    """The ``<fdm_config>`` tree of the aircraft (see the module docstring).
+
+    ``planet=False`` omits the ``<planet>`` element, leaving JSBSim's default
+    rotating WGS84 Earth (only to measure the effect of Earth rotation).
+    """
     if actuator_lag_s is not None and not (math.isfinite(actuator_lag_s) and actuator_lag_s > 0):
         raise InputError(f"actuator lag must be a positive time constant [s], got {actuator_lag_s!r}")
     root = ET.Element("fdm_config", name=aircraft.name, version="2.0", release="BETA")
     _fileheader(root, aircraft)
-    _planet(root)
+    if planet:
+        _planet(root)
     _metrics(root, aircraft)
     _mass_balance(root, aircraft)
     _ground_reactions(root, aircraft)
@@ -436,11 +442,12 @@ def _to_text(el: ET.Element) -> str:
     return '<?xml version="1.0" encoding="utf-8"?>\n' + body + "\n"
 
 
-def aircraft_files(aircraft: AircraftData, actuator_lag_s: float | None = None) -> dict[str, str]:
+def aircraft_files(aircraft: AircraftData, actuator_lag_s: float | None = None,
+                   planet: bool = True) -> dict[str, str]:
     """Relative path -> XML text of every file :func:`write_aircraft` writes."""
     name = aircraft.name
     return {
-        f"aircraft/{name}/{name}.xml": _to_text(aircraft_element(aircraft, actuator_lag_s)),
+        f"aircraft/{name}/{name}.xml": _to_text(aircraft_element(aircraft, actuator_lag_s, planet)),
         f"aircraft/{name}/engine/{engine_file_name(aircraft)}.xml": _to_text(engine_element(aircraft)),
         f"aircraft/{name}/engine/direct.xml": _to_text(thruster_element()),
     }
@@ -465,7 +472,7 @@ def _atomic_write_text(path: Path, text: str) -> None:
 
 
 def write_aircraft(aircraft: AircraftData, out_dir: str | Path,
-                   actuator_lag_s: float | None = None) -> Path:
+                   actuator_lag_s: float | None = None, planet: bool = True) -> Path:
     """Write the JSBSim aircraft directory of ``aircraft`` under ``out_dir``.
 
     Parameters
@@ -477,6 +484,9 @@ def write_aircraft(aircraft: AircraftData, out_dir: str | Path,
     actuator_lag_s : float, optional
         First-order actuator time constant [s] for all surfaces; ``None``
         (default) connects commands to surfaces directly.
+    planet : bool
+        Write the non-rotating planet (default). ``False`` leaves JSBSim's
+        rotating WGS84 Earth, for measuring the Earth-rotation effect only.
 
     Returns
     -------
@@ -484,6 +494,6 @@ def write_aircraft(aircraft: AircraftData, out_dir: str | Path,
         The aircraft XML, ``<out_dir>/aircraft/<name>/<name>.xml``.
     """
     out = Path(out_dir)
-    for rel, text in aircraft_files(aircraft, actuator_lag_s).items():
+    for rel, text in aircraft_files(aircraft, actuator_lag_s, planet).items():
         _atomic_write_text(out / rel, text)
     return out / "aircraft" / aircraft.name / f"{aircraft.name}.xml"

@@ -90,7 +90,7 @@ class LoadedModel:
 
 
 def load_model(aircraft: AircraftData, root_dir: str | Path | None = None, debug_level: int = 0,
-               write: bool = True, dt_s: float = DEFAULT_DT_S) -> LoadedModel:
+               write: bool = True, dt_s: float = DEFAULT_DT_S, planet: bool = True) -> LoadedModel:
     """Write (unless ``write`` is False) and load the aircraft in a fresh FGFDMExec.
 
     Parameters
@@ -106,12 +106,14 @@ def load_model(aircraft: AircraftData, root_dir: str | Path | None = None, debug
         Write the XML with :func:`aircraft_xml.write_aircraft` first.
     dt_s : float
         Integration step [s].
+    planet : bool
+        Passed to :func:`aircraft_xml.write_aircraft` (False: JSBSim's rotating Earth).
     """
     if root_dir is None:
         root_dir = tempfile.mkdtemp(prefix=f"rq4verify-{aircraft.name}-")
     root = Path(root_dir)
     if write:
-        write_aircraft(aircraft, root)
+        write_aircraft(aircraft, root, planet=planet)
     with recording_log() as rec:
         fdm = jsbsim.FGFDMExec(str(root))
         fdm.set_debug_level(debug_level)
