@@ -1,0 +1,36 @@
+"""``rq4-verify linearize``: analytic modes against JSBSim's linearization at the same trim."""
+
+from __future__ import annotations
+
+import tempfile
+
+from ._common import (add_aircraft_argument, add_condition_arguments, load_aircraft_arg,
+                      print_json, resolve_condition)
+
+NAME = "linearize"
+HELP = ("trim and linearize the JSBSim model and compare its modes with the analytic model "
+        "(exit 1 if a mode differs beyond tolerance)")
+
+
+def add_arguments(parser):
+    add_aircraft_argument(parser)
+    add_condition_arguments(parser, density=False)
+    parser.add_argument("--method", default="central_difference",
+                        choices=("central_difference", "fglinearization", "fglinearization_raw"),
+                        help="JSBSim linearization: our central differences (default), "
+                             "FGLinearization with the alpha-dot loop restored, or raw")
+    parser.add_argument("--json", action="store_true", help="print the comparison as JSON")
+
+
+def run(args) -> int:
+    from compare.linearize import compare_linearization, format_comparison
+
+    aircraft = load_aircraft_arg(args)
+    condition = resolve_condition(args, aircraft)
+    with tempfile.TemporaryDirectory(prefix="rq4verify-lin-") as tmp:
+        cmp = compare_linearization(aircraft, condition, method=args.method, root_dir=tmp)
+    if args.json:
+        print_json(cmp.to_dict())
+    else:
+        print(format_comparison(cmp))
+    return 0 if cmp.ok else 1

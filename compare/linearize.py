@@ -1,0 +1,216 @@
+"""The analytic linear model against JSBSim's linearization at the same trim.
+
+:func:`compare_linearization` trims the generated aircraft in JSBSim,
+linearizes it (:mod:`nonlinear.linearize`) and builds the analytic model
+(:func:`linear.model.build_linear_model`) at the *same* condition: the
+altitude and TAS asked for, with the density and gravity JSBSim actually
+used (``match_atmosphere=True``; JSBSim's ISA constants differ from
+:mod:`linear.units` by ~7e-6 in density, its gravity on the generated planet
+by ~1e-6). Both sets of matrices are classified with
+:func:`linear.modes.identify_modes`, so the modes are keyed identically,
+and compared mode by mode (relative differences) and element by element.
+
+Tolerances (:data:`MODE_RTOL`): 0.5 % for short period, phugoid and Dutch
+roll (omega, zeta) and the roll time constant; 5 % for the spiral time
+constant, a near-cancellation root (tau ~ 2e4 s at the seed condition) that
+moves by 2e-4 relative for a 2e-7 rad change in trim alpha, i.e. within
+FGTrim's 1e-3 ft/s^2 tolerance.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from linear.aircraft_data import AircraftData
+from linear.flight_condition import FlightCondition
+from linear.model import build_linear_model
+from linear.modes import Modes, identify_modes
+
+#: Relative tolerance per (mode, quantity).
+MODE_RTOL = {
+    ("short_period", "wn_rad_s"): 0.005, ("short_period", "zeta"): 0.005,
+    ("phugoid", "wn_rad_s"): 0.005, ("phugoid", "zeta"): 0.005,
+    ("dutch_roll", "wn_rad_s"): 0.005, ("dutch_roll", "zeta"): 0.005,
+    ("roll", "tau_s"): 0.005, ("spiral", "tau_s"): 0.05,
+}
+
+
+@dataclass(frozen=True)
+class ModeDifference:
+    """One modal quantity on both sides."""
+
+    mode: str
+    quantity: str
+    analytic: float | None
+    jsbsim: float | None
+    rel_diff: float | None
+    rtol: float
+    ok: bool
+
+    def to_dict(self) -> dict:
+        return dataclasses.asdict(self)
+
+
+@dataclass(frozen=True)
+class ElementDifference:
+    """One state-space matrix element on both sides (SI units)."""
+
+    system: str
+    matrix: str
+    row: str
+    column: str
+    analytic: float
+    jsbsim: float
+    abs_diff: float
+    ratio: float | None
+
+    def to_dict(self) -> dict:
+        return dataclasses.asdict(self)
+
+
+@dataclass(frozen=True, eq=False)
+class LinearizationComparison:
+    """Analytic vs JSBSim linearization at one condition.
+
+    ``*_altitude`` fields are the altitude-coupled (5-state) longitudinal
+    models on both sides; ``modes`` compares the 4-state (constant-density)
+    models.
+    """
+
+    condition: FlightCondition
+    jsbsim_trim: object
+    analytic_trim: object
+    analytic_modes: Modes
+    jsbsim_modes: Modes
+    analytic_modes_altitude: Modes
+    jsbsim_modes_altitude: Modes
+    modes: tuple[ModeDifference, ...]
+    modes_altitude: tuple[ModeDifference, ...]
+    elements: tuple[ElementDifference, ...]
+    method: str
+
+    @property
+    def ok(self) -> bool:
+        return all(m.ok for m in self.modes)
+
+    def worst_elements(self, n: int = 8) -> list[ElementDifference]:
+        """Elements with the largest |ratio - 1| (among elements above 1e-9 in size)."""
+        sized = [e for e in self.elements if e.ratio is not None and abs(e.analytic) > 1e-9]
+        return sorted(sized, key=lambda e: abs(e.ratio - 1.0), reverse=True)[:n]
+
+    def to_dict(self) -> dict:
+        return {
+            "condition": self.condition.to_dict(),
+            "method": self.method,
+            "trim": {"jsbsim": self.jsbsim_trim.to_dict(), "analytic": self.analytic_trim.to_dict()},
+            "analytic": {"modes": self.analytic_modes.to_dict(),
+                         "modes_altitude_coupled": self.analytic_modes_altitude.to_dict()},
+            "jsbsim": {"modes": self.jsbsim_modes.to_dict(),
+                       "modes_altitude_coupled": self.jsbsim_modes_altitude.to_dict()},
+            "comparison": {"ok": self.ok, "modes": [m.to_dict() for m in self.modes],
+                           "modes_altitude_coupled": [m.to_dict() for m in self.modes_altitude],
+                           "elements": [e.to_dict() for e in self.elements]},
+        }
+
+
+def _quantity(modes: Modes, mode: str, quantity: str) -> float | None:
+    m = getattr(modes, mode)
+    return None if m is None else getattr(m, quantity)
+
+
+def compare_modes(analytic: Modes, jsbsim: Modes, rtol: dict | None = None) -> tuple[ModeDifference, ...]:
+    """Mode-by-mode relative differences (jsbsim / analytic - 1)."""
+    rtol = rtol or MODE_RTOL
+    out = []
+    for (mode, q), tol in rtol.items():
+        a, j = _quantity(analytic, mode, q), _quantity(jsbsim, mode, q)
+        if a is None or j is None or not (math.isfinite(a) and math.isfinite(j)) or a == 0.0:
+            out.append(ModeDifference(mode, q, a, j, None, tol, a is None and j is None))
+            continue
+        rel = j / a - 1.0
+        out.append(ModeDifference(mode, q, a, j, rel, tol, abs(rel) <= tol))
+    return tuple(out)
+
+
+def compare_elements(system: str, analytic, jsbsim) -> list[ElementDifference]:
+    """A and B element by element, matched by state and input names."""
+    out = []
+    a_states, j_states = list(analytic.state_labels), list(jsbsim.state_labels)
+    a_in, j_in = list(analytic.input_labels), list(jsbsim.input_labels)
+    for mat, cols_a, cols_j in (("A", a_states, j_states), ("B", a_in, j_in)):
+        Ma, Mj = np.asarray(getattr(analytic, mat)), np.asarray(getattr(jsbsim, mat))
+        for r in a_states:
+            for c in cols_a:
+                va = float(Ma[a_states.index(r), cols_a.index(c)])
+                vj = float(Mj[j_states.index(r), cols_j.index(c)])
+                ratio = vj / va if abs(va) > 1e-12 else None
+                out.append(ElementDifference(system, mat, r, c, va, vj, abs(vj - va), ratio))
+    return out
+
+
+def compare_linearization(aircraft: AircraftData, condition: FlightCondition,
+                          method: str = "central_difference", root_dir=None,
+                          match_atmosphere: bool = True) -> LinearizationComparison:
+    """Trim and linearize in JSBSim, build the analytic model there, compare.
+
+    Parameters
+    ----------
+    method : str
+        :func:`nonlinear.linearize.linearize` method.
+    match_atmosphere : bool
+        Build the analytic model with JSBSim's trim density and gravity
+        (default) instead of the nominal ISA ones of ``condition``.
+    """
+    from nonlinear.linearize import linearize   # JSBSim side
+
+    lin = linearize(aircraft, condition, root_dir=root_dir, method=method)
+    trim = lin.trim
+    cond = condition
+    if match_atmosphere:
+        cond = FlightCondition.from_isa(condition.altitude_m, condition.speed_kt,
+                                        density_kg_m3=trim.density_kg_m3, name=condition.name,
+                                        gravity_mps2=trim.gravity_mps2)
+    lm = build_linear_model(aircraft, cond)
+    lm_h = build_linear_model(aircraft, cond, altitude_coupled=True)
+    j_modes = identify_modes(lin.longitudinal, lin.lateral)
+    j_modes_h = identify_modes(lin.longitudinal_altitude, lin.lateral)
+    elements = (compare_elements("longitudinal", lm.longitudinal, lin.longitudinal)
+                + compare_elements("lateral", lm.lateral, lin.lateral))
+    return LinearizationComparison(
+        condition=condition, jsbsim_trim=trim, analytic_trim=lm.trim,
+        analytic_modes=lm.modes, jsbsim_modes=j_modes,
+        analytic_modes_altitude=lm_h.modes, jsbsim_modes_altitude=j_modes_h,
+        modes=compare_modes(lm.modes, j_modes), modes_altitude=compare_modes(lm_h.modes, j_modes_h),
+        elements=tuple(elements), method=lin.method)
+
+
+def format_comparison(cmp: LinearizationComparison) -> str:
+    """A side-by-side text table of both eigen-sets."""
+    c, t = cmp.condition, cmp.jsbsim_trim
+    lines = [f"condition {c.name}: {c.altitude_m:.0f} m (geometric), {c.speed_kt:.1f} kt TAS; "
+             f"JSBSim rho {t.density_kg_m3:.6f} kg/m^3, g {t.gravity_mps2:.6f} m/s^2",
+             f"trim (JSBSim / analytic): alpha {t.alpha_deg:.5f} / {cmp.analytic_trim.alpha_deg:.5f} deg, "
+             f"elevator {t.elevator_deg:.4f} / {math.degrees(cmp.analytic_trim.elevator_rad):.4f} deg, "
+             f"throttle {t.throttle:.5f} / {cmp.analytic_trim.throttle:.5f}",
+             f"JSBSim linearization: {cmp.method}",
+             "",
+             f"{'mode':<14}{'quantity':<10}{'analytic':>14}{'JSBSim':>14}{'diff %':>10}{'tol %':>8}  ok"]
+    for label, diffs in (("4-state (constant density)", cmp.modes),
+                         ("5-state (altitude-coupled)", cmp.modes_altitude)):
+        lines.append(f"-- {label}")
+        for m in diffs:
+            a = "-" if m.analytic is None else f"{m.analytic:.6g}"
+            j = "-" if m.jsbsim is None else f"{m.jsbsim:.6g}"
+            r = "-" if m.rel_diff is None else f"{100 * m.rel_diff:+.4f}"
+            lines.append(f"{m.mode:<14}{m.quantity:<10}{a:>14}{j:>14}{r:>10}{100 * m.rtol:>8.1f}  "
+                         f"{'yes' if m.ok else 'NO'}")
+    lines.append("")
+    lines.append("largest element ratios (JSBSim/analytic):")
+    for e in cmp.worst_elements(6):
+        lines.append(f"  {e.system}.{e.matrix}[{e.row},{e.column}]: analytic {e.analytic:.6g}, "
+                     f"JSBSim {e.jsbsim:.6g}, ratio {e.ratio:.6f}")
+    return "\n".join(lines)
