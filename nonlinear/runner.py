@@ -1,0 +1,238 @@
+"""Nonlinear runs: control inputs flown in JSBSim from a trim, logged as deviations.
+
+Inputs are deviations from the trimmed surface deflections [rad], with the
+sign conventions of :mod:`linear.conventions`; they are added to the trimmed
+normalized commands through each surface's limit (the FCS maps command-norm x
+limit -> rad). Time histories are pandas DataFrames of deviations from trim,
+sampled at a fixed output rate, with units in the column names:
+
+``t_s``, ``u_mps`` (true-airspeed deviation, equal to the stability-axis u
+perturbation to first order), ``alpha_deg``, ``theta_deg``, ``q_dps``,
+``beta_deg``, ``p_dps``, ``r_dps``, ``phi_deg``, ``psi_deg``, ``h_m``,
+``elevator_deg``, ``aileron_deg``, ``rudder_deg``.
+
+Runs are deterministic: fixed step, no noise, a fresh trim per run.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+from typing import Sequence
+
+import numpy as np
+import pandas as pd
+
+from linear import units
+from linear.aircraft_data import AircraftData
+from linear.errors import InputError
+from linear.flight_condition import FlightCondition
+
+from .fdm import DEFAULT_DT_S, LoadedModel, load_model
+from .trim import TrimResult, trim_fdm
+
+SURFACES = ("elevator", "aileron", "rudder")
+_CMD = {s: f"fcs/{s}-cmd-norm" for s in SURFACES}
+_POS = {s: f"fcs/{s}-pos-rad" for s in SURFACES}
+
+#: (column, JSBSim property, factor from the property's unit to the column's unit)
+LOGGED = (
+    ("u_mps", "velocities/vt-fps", units.M_PER_FT),
+    ("alpha_deg", "aero/alpha-rad", units.DEG_PER_RAD),
+    ("theta_deg", "attitude/theta-rad", units.DEG_PER_RAD),
+    ("q_dps", "velocities/q-rad_sec", units.DEG_PER_RAD),
+    ("beta_deg", "aero/beta-rad", units.DEG_PER_RAD),
+    ("p_dps", "velocities/p-rad_sec", units.DEG_PER_RAD),
+    ("r_dps", "velocities/r-rad_sec", units.DEG_PER_RAD),
+    ("phi_deg", "attitude/phi-rad", units.DEG_PER_RAD),
+    ("psi_deg", "attitude/psi-rad", units.DEG_PER_RAD),
+    ("h_m", "position/h-sl-ft", units.M_PER_FT),
+    ("elevator_deg", _POS["elevator"], units.DEG_PER_RAD),
+    ("aileron_deg", _POS["aileron"], units.DEG_PER_RAD),
+    ("rudder_deg", _POS["rudder"], units.DEG_PER_RAD),
+)
+#: Column of each linear-model state (SI) and the factor SI -> column unit.
+STATE_COLUMNS = {"V": ("u_mps", 1.0), "alpha": ("alpha_deg", units.DEG_PER_RAD),
+                 "theta": ("theta_deg", units.DEG_PER_RAD), "q": ("q_dps", units.DEG_PER_RAD),
+                 "h": ("h_m", 1.0), "beta": ("beta_deg", units.DEG_PER_RAD),
+                 "p": ("p_dps", units.DEG_PER_RAD), "r": ("r_dps", units.DEG_PER_RAD),
+                 "phi": ("phi_deg", units.DEG_PER_RAD), "psi": ("psi_deg", units.DEG_PER_RAD)}
+
+
+@dataclass(frozen=True)
+class InputSignal:
+    """A control input on one surface, as a deviation from trim.
+
+    Attributes
+    ----------
+    surface : {"elevator", "aileron", "rudder"}
+    kind : {"step", "ramp", "doublet", "sampled"}
+        ``ramp`` is the report's saturated ramp: 0 -> amplitude over
+        ``ramp_time_s``, then held. ``doublet``: +amplitude for ``width_s``,
+        then -amplitude for ``width_s``, then 0. ``sampled``: linear
+        interpolation of (``times_s``, ``values_rad``), held after the end.
+    amplitude_rad : float
+        Step height / ramp plateau / doublet amplitude [rad].
+    start_s : float
+        Time the input begins [s].
+    """
+
+    surface: str
+    kind: str = "step"
+    amplitude_rad: float = math.radians(1.0)
+    start_s: float = 0.0
+    ramp_time_s: float = 10.0
+    width_s: float = 1.0
+    times_s: tuple = ()
+    values_rad: tuple = ()
+
+    def __post_init__(self):
+        if self.surface not in SURFACES:
+            raise InputError(f"input surface must be one of {', '.join(SURFACES)}, got '{self.surface}'")
+        if self.kind not in ("step", "ramp", "doublet", "sampled"):
+            raise InputError(f"input kind must be step, ramp, doublet or sampled, got '{self.kind}'")
+        if self.kind == "ramp" and not self.ramp_time_s > 0:
+            raise InputError("ramp_time_s must be positive")
+        if self.kind == "sampled" and (len(self.times_s) < 2 or len(self.times_s) != len(self.values_rad)):
+            raise InputError("a sampled input needs matching times_s and values_rad (at least 2)")
+
+    def value_rad(self, t_s):
+        """Deflection deviation [rad] at time(s) ``t_s`` [s]."""
+        t = np.asarray(t_s, dtype=float) - self.start_s
+        a = self.amplitude_rad
+        if self.kind == "step":
+            v = np.where(t >= 0.0, a, 0.0)
+        elif self.kind == "ramp":
+            v = a * np.clip(t / self.ramp_time_s, 0.0, 1.0)
+        elif self.kind == "doublet":
+            v = np.where((t >= 0) & (t < self.width_s), a,
+                         np.where((t >= self.width_s) & (t < 2 * self.width_s), -a, 0.0))
+        else:
+            v = np.interp(t, np.asarray(self.times_s), np.asarray(self.values_rad), left=0.0)
+        return v if np.ndim(t_s) else float(v)
+
+    @classmethod
+    def from_degrees(cls, surface: str, kind: str = "step", amplitude_deg: float = 1.0, **kw):
+        return cls(surface=surface, kind=kind, amplitude_rad=math.radians(amplitude_deg), **kw)
+
+    def to_dict(self) -> dict:
+        d = dataclasses.asdict(self)
+        d["amplitude_deg"] = math.degrees(self.amplitude_rad)
+        return d
+
+
+@dataclass(frozen=True, eq=False)
+class NonlinearRun:
+    """A nonlinear run: the trim it started from, its inputs and the time history."""
+
+    trim: TrimResult
+    inputs: tuple
+    dt_s: float
+    output_rate_hz: float
+    history: pd.DataFrame = field(repr=False)
+    baseline_subtracted: bool = False
+
+    def to_dict(self) -> dict:
+        return {"trim": self.trim.to_dict(), "inputs": [i.to_dict() for i in self.inputs],
+                "dt_s": self.dt_s, "output_rate_hz": self.output_rate_hz,
+                "baseline_subtracted": self.baseline_subtracted,
+                "duration_s": float(self.history["t_s"].iloc[-1])}
+
+
+class Simulator:
+    """A loaded, trimmed JSBSim model that flies input sequences from its trim.
+
+    Re-trims before each run (``fdm.reset_to_initial_conditions`` does not
+    restore trimmed controls), so runs are independent and deterministic.
+    """
+
+    def __init__(self, aircraft: AircraftData, condition: FlightCondition, root_dir=None,
+                 dt_s: float = DEFAULT_DT_S):
+        self.aircraft = aircraft
+        self.condition = condition
+        self.dt_s = dt_s
+        self.model: LoadedModel = load_model(aircraft, root_dir, dt_s=dt_s)
+        self.trim = self._trim()
+
+    def _trim(self) -> TrimResult:
+        fdm = self.model.fdm
+        trim = trim_fdm(self.model, self.condition)
+        fdm.set_dt(self.dt_s)
+        return trim
+
+    def run(self, inputs: Sequence[InputSignal], duration_s: float, output_rate_hz: float = 20.0,
+            subtract_baseline: bool = False) -> NonlinearRun:
+        """Fly ``inputs`` for ``duration_s`` [s]; deviations from trim every 1/output_rate_hz s.
+
+        ``subtract_baseline`` also flies the same time without input and
+        subtracts it, removing the slow drift of the residual trim accelerations.
+        """
+        if not duration_s > 0:
+            raise InputError(f"duration must be positive, got {duration_s} s")
+        steps_per_sample = max(1, int(round(1.0 / (output_rate_hz * self.dt_s))))
+        if abs(steps_per_sample * self.dt_s * output_rate_hz - 1.0) > 1e-9:
+            raise InputError(f"output rate {output_rate_hz} Hz is not a whole divisor of the "
+                             f"integration rate {1.0 / self.dt_s:g} Hz")
+        hist = self._fly(tuple(inputs), duration_s, steps_per_sample)
+        if subtract_baseline:
+            base = self._fly((), duration_s, steps_per_sample)
+            cols = [c for c in hist.columns if c != "t_s"]
+            hist[cols] = hist[cols].to_numpy() - base[cols].to_numpy()
+        return NonlinearRun(trim=self.trim, inputs=tuple(inputs), dt_s=self.dt_s,
+                            output_rate_hz=output_rate_hz, history=hist,
+                            baseline_subtracted=subtract_baseline)
+
+    def _fly(self, inputs, duration_s, steps_per_sample) -> pd.DataFrame:
+        fdm = self.model.fdm
+        self._trim()
+        cmd0 = {s: fdm[_CMD[s]] for s in SURFACES}
+        limit = {"elevator": self.aircraft.controls.elevator_limit_rad,
+                 "aileron": self.aircraft.controls.aileron_limit_rad,
+                 "rudder": self.aircraft.controls.rudder_limit_rad}
+        n_steps = int(round(duration_s / self.dt_s))
+        n_samples = n_steps // steps_per_sample + 1
+        props = [p for _, p, _ in LOGGED]
+        data = np.empty((n_samples, len(props)))
+        t_step = np.arange(n_steps + 1) * self.dt_s
+        # per-surface command sequences, precomputed (input at the start of each step)
+        driven = sorted({i.surface for i in inputs})
+        cmd = {s: cmd0[s] + sum(i.value_rad(t_step) for i in inputs if i.surface == s) / limit[s]
+               for s in driven}
+        for s in driven:
+            if np.max(np.abs(cmd[s])) > 1.0:
+                raise InputError(f"{s} input saturates its +/-{math.degrees(limit[s]):.0f} deg limit; "
+                                 f"use a smaller amplitude")
+        changing = {s: np.nonzero(np.diff(cmd[s], prepend=np.nan))[0] for s in driven}
+        change_at = {}
+        for s, idx in changing.items():
+            for k in idx:
+                change_at.setdefault(int(k), []).append(s)
+        run = fdm.run
+        row = 0
+        for k in range(n_steps + 1):
+            for s in change_at.get(k, ()):
+                fdm[_CMD[s]] = cmd[s][k]
+            if k % steps_per_sample == 0:
+                data[row] = [fdm[p] for p in props]
+                row += 1
+            if k < n_steps and not run():
+                raise InputError(f"JSBSim stopped the run at t = {k * self.dt_s:.2f} s")
+        factors = np.array([f for _, _, f in LOGGED])
+        data = data[:row] * factors
+        trim_row = data[0].copy()
+        hist = pd.DataFrame(data - trim_row, columns=[c for c, _, _ in LOGGED])
+        hist.insert(0, "t_s", np.arange(row) * steps_per_sample * self.dt_s)
+        # angles that wrap: keep psi continuous
+        hist["psi_deg"] = np.degrees(np.unwrap(np.radians(hist["psi_deg"].to_numpy())))
+        for s in SURFACES:
+            hist[f"{s}_deg"] = hist[f"{s}_deg"].to_numpy()
+        return hist
+
+
+def run_nonlinear(aircraft: AircraftData, condition: FlightCondition, inputs: Sequence[InputSignal],
+                  duration_s: float, output_rate_hz: float = 20.0, dt_s: float = DEFAULT_DT_S,
+                  subtract_baseline: bool = False, root_dir=None) -> NonlinearRun:
+    """Trim at ``condition`` and fly ``inputs`` (see :meth:`Simulator.run`)."""
+    sim = Simulator(aircraft, condition, root_dir=root_dir, dt_s=dt_s)
+    return sim.run(inputs, duration_s, output_rate_hz, subtract_baseline)
