@@ -1,0 +1,180 @@
+"""The generated JSBSim aircraft: up to date, well formed, loads cleanly, implements the data."""
+
+import math
+import subprocess
+import sys
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from aircraft_xml import aircraft_files, packaged_root, write_aircraft
+from aircraft_xml.writer import PLANET_GM_M3_S2, PLANET_RADIUS_M
+from linear import units
+from linear.flight_condition import FlightCondition
+
+
+def test_repo_copy_matches_generator(rq4a):
+    """aircraft_xml/rq4a is what the generator writes now (regenerate: rq4-verify xml --out aircraft_xml/rq4a)."""
+    root = packaged_root()
+    expected = aircraft_files(rq4a)
+    on_disk = {str(p.relative_to(root)): p.read_text(encoding="utf-8")
+               for p in root.rglob("*") if p.is_file()}
+    assert sorted(on_disk) == sorted(expected)
+    for rel, text in expected.items():
+        assert on_disk[rel] == text, f"{rel} is stale: run 'rq4-verify xml --out aircraft_xml/rq4a'"
+
+
+def test_write_layout_and_determinism(rq4a, tmp_path):
+    p = write_aircraft(rq4a, tmp_path / "a")
+    assert p == tmp_path / "a" / "aircraft" / "rq4a" / "rq4a.xml"
+    write_aircraft(rq4a, tmp_path / "b")
+    for f in (tmp_path / "a").rglob("*.xml"):
+        assert f.read_bytes() == (tmp_path / "b" / f.relative_to(tmp_path / "a")).read_bytes()
+
+
+def test_xml_values_are_the_data(rq4a):
+    root = ET.fromstring(aircraft_files(rq4a)["aircraft/rq4a/rq4a.xml"].split("\n", 1)[1])
+    mb = root.find("mass_balance")
+    assert mb.get("negated_crossproduct_inertia") == "false"
+    k = units.SLUGFT2_PER_KGM2
+    assert float(mb.find("ixz").text) == pytest.approx(rq4a.mass.Ixz_kg_m2 * k, rel=1e-15)
+    assert float(mb.find("ixx").text) == pytest.approx(rq4a.mass.Ixx_kg_m2 * 0.7375621492772656, rel=1e-12)
+    assert float(mb.find("emptywt").text) == pytest.approx(9375.0 / 0.45359237, rel=1e-15)
+    m = root.find("metrics")
+    assert float(m.find("wingarea").text) * 0.3048**2 == pytest.approx(48.68, rel=1e-14)
+    names = [f.get("name") for f in root.iter("function") if f.get("name") is not None]
+    assert len(names) == len(set(names))
+    # every derivative of the data is one named function
+    for d in ("CL_alpha", "CL_alphadot", "CL_q", "Cm_alphadot", "Cm_q", "CY_beta", "Cl_p", "Cn_r",
+              "Cl_da", "Cn_dr"):
+        assert f"aero/coefficient/{d}" in names
+    axes = [a.get("name") for a in root.find("aerodynamics").findall("axis")]
+    assert axes == ["DRAG", "SIDE", "LIFT", "ROLL", "PITCH", "YAW"]
+    # thrust line above the CG (structural z up)
+    z = float(root.find("propulsion/engine/thruster/location/z").text)
+    assert z == pytest.approx(rq4a.propulsion.thrust_offset_m) and z > 0
+
+
+def test_planet_gravity_residual():
+    """GM = g0 R^2 on R = 1000 R_E: g(h) = g0 (1 - 2h/R) to first order."""
+    for h, rel in ((3048.0, 9.6e-7), (10000.0, 3.1e-6)):
+        g = PLANET_GM_M3_S2 / (PLANET_RADIUS_M + h) ** 2
+        assert 1.0 - g / units.G0_MPS2 == pytest.approx(2.0 * h / PLANET_RADIUS_M, rel=1e-5)
+        assert 1.0 - g / units.G0_MPS2 == pytest.approx(rel, abs=0.05e-6)   # the docstring's numbers
+
+
+_LOAD_SCRIPT = r"""
+import sys, jsbsim
+fdm = jsbsim.FGFDMExec(sys.argv[1])
+fdm.set_debug_level(1)
+ok = fdm.load_model("rq4a")
+fdm["ic/h-sl-ft"] = 10000.0
+fdm["ic/vt-kts"] = 320.0
+fdm.run_ic()
+print("LOADED", ok, flush=True)
+"""
+
+
+def test_loads_without_warnings_debug_level_1(rq4a, tmp_path):
+    """Load in a fresh process at debug level 1 (JSBSIM_DEBUG=1): no line says 'warning'."""
+    write_aircraft(rq4a, tmp_path)
+    script = tmp_path / "load.py"
+    script.write_text(_LOAD_SCRIPT)
+    proc = subprocess.run([sys.executable, str(script), str(tmp_path)], capture_output=True,
+                          text=True, timeout=120, env={"JSBSIM_DEBUG": "1", "PATH": ""})
+    out = proc.stdout + proc.stderr
+    assert proc.returncode == 0, out[-2000:]
+    assert "LOADED True" in out
+    assert "Mass and Balance" in out      # debug level 1 really printed the configuration
+    bad = [line for line in out.splitlines() if "warning" in line.lower()]
+    assert not bad, bad
+
+
+def test_loads_without_warning_records(rq4a, tmp_path):
+    """Same check through JSBSim's logger: no WARN/ERROR record with text."""
+    from nonlinear.fdm import load_model
+    m = load_model(rq4a, tmp_path, debug_level=1)
+    from nonlinear.fdm import LogRecorder
+    rec = LogRecorder()
+    rec.records = m.log
+    assert len(m.log) > 20
+    assert rec.warnings() == []
+
+
+@pytest.fixture(scope="module")
+def seed_trimmed(tmp_path_factory, rq4a):
+    from nonlinear.fdm import load_model
+    from nonlinear.trim import trim_fdm
+    model = load_model(rq4a, tmp_path_factory.mktemp("seed"))
+    trim = trim_fdm(model, FlightCondition.named(rq4a, "seed"))
+    return model, trim
+
+
+def _pass(fdm):
+    fdm.suspend_integration()
+    for _ in range(3):
+        fdm.run()
+    fdm.resume_integration()
+
+
+@pytest.mark.parametrize("surface", ["rudder", "aileron"])
+def test_ixz_sign_surface_step(seed_trimmed, rq4a, surface):
+    """p_dot, r_dot after a surface step equal J^-1 M with Ixz = +integral(xz dm) = -1660 kg m^2."""
+    model, _ = seed_trimmed
+    fdm = model.fdm
+    fdm[f"fcs/{surface}-cmd-norm"] = 0.2
+    _pass(fdm)
+    lbfft_to_Nm = 1.0 / (units.LBF_PER_N * units.FT_PER_M)
+    L = fdm["moments/l-total-lbsft"] * lbfft_to_Nm
+    N = fdm["moments/n-total-lbsft"] * lbfft_to_Nm
+    pdot, rdot = fdm["accelerations/pdot-rad_sec2"], fdm["accelerations/rdot-rad_sec2"]
+    fdm[f"fcs/{surface}-cmd-norm"] = 0.0
+    _pass(fdm)
+    mp = rq4a.mass
+    J = np.array([[mp.Ixx_kg_m2, -mp.Ixz_kg_m2], [-mp.Ixz_kg_m2, mp.Izz_kg_m2]])
+    expected = np.linalg.solve(J, [L, N])
+    Jflip = np.array([[mp.Ixx_kg_m2, mp.Ixz_kg_m2], [mp.Ixz_kg_m2, mp.Izz_kg_m2]])
+    flipped = np.linalg.solve(Jflip, [L, N])
+    # rel 1e-6: exact unit factors; JSBSim's lbm->slug constant differs by 1.4e-8
+    np.testing.assert_allclose([pdot, rdot], expected, rtol=1e-6, err_msg=f"{surface}: J^-1 M")
+    # the flipped sign is distinguishable: the cross-coupled rate differs by far more than 1e-6
+    small = 0 if surface == "rudder" else 1     # the rate driven only through Ixz and the small cross-derivative
+    other = [pdot, rdot][small]
+    assert abs(other - flipped[small]) > 1e-3 * abs(other)
+
+
+def test_surface_signs_and_limits(seed_trimmed, rq4a):
+    """+1 normalized command = +limit rad; +aileron rolls right, +rudder yaws right, +elevator pitches down."""
+    model, _ = seed_trimmed
+    fdm = model.fdm
+    base = {k: fdm[f"accelerations/{k}dot-rad_sec2"] for k in "pqr"}
+    for cmd, pos, limit, acc, sign in (
+            ("elevator", "fcs/elevator-pos-rad", rq4a.controls.elevator_limit_rad, "q", -1),
+            ("aileron", "fcs/aileron-pos-rad", rq4a.controls.aileron_limit_rad, "p", +1),
+            ("rudder", "fcs/rudder-pos-rad", rq4a.controls.rudder_limit_rad, "r", +1)):
+        before = fdm[pos]
+        fdm[f"fcs/{cmd}-cmd-norm"] = 0.1
+        _pass(fdm)
+        assert fdm[pos] - before == pytest.approx(0.1 * limit, rel=1e-12)
+        assert sign * (fdm[f"accelerations/{acc}dot-rad_sec2"] - base[acc]) > 0
+        fdm[f"fcs/{cmd}-cmd-norm"] = 0.0
+        _pass(fdm)
+
+
+def test_thrust_law(rq4a, tmp_path):
+    """Full throttle = max_thrust_sl_N (V/V_ref)^n_V (rho/rho_SL)^n_rho, as linear.aero.max_thrust_N."""
+    from linear.aero import max_thrust_N
+    from nonlinear.fdm import load_model
+    fdm = load_model(rq4a, tmp_path).fdm
+    for h_m, v_kt in ((0.0, 320.0), (10000.0, 320.0), (3048.0, 250.0)):
+        fdm["ic/h-sl-ft"] = h_m * units.FT_PER_M
+        fdm["ic/vt-fps"] = v_kt * units.MPS_PER_KT * units.FT_PER_M
+        fdm["fcs/throttle-cmd-norm"] = 1.0
+        fdm.run_ic()
+        _pass(fdm)
+        rho = fdm["atmosphere/rho-slugs_ft3"] * units.KGM3_PER_SLUGFT3
+        T = fdm["propulsion/engine/thrust-lbs"] / units.LBF_PER_N
+        # rel 1e-9: JSBSim's own rho enters both sides
+        assert T == pytest.approx(max_thrust_N(rq4a, v_kt * units.MPS_PER_KT, rho), rel=1e-9)
