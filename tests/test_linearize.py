@@ -1,0 +1,129 @@
+"""JSBSim's linearization of the generated RQ-4A against the analytic model (same trim)."""
+
+import json
+
+import numpy as np
+import pytest
+
+from compare.cli import main
+from compare.linearize import compare_linearization
+from linear.flight_condition import FlightCondition
+from nonlinear.fdm import load_model
+from nonlinear.linearize import central_difference, fglinearization
+from nonlinear.trim import trim_fdm
+
+
+@pytest.fixture(scope="module")
+def comparisons(rq4a, tmp_path_factory):
+    return {n: compare_linearization(rq4a, FlightCondition.named(rq4a, n),
+                                     root_dir=tmp_path_factory.mktemp(n))
+            for n in ("seed", "mission")}
+
+
+def _table(diffs):
+    return "\n".join(f"{d.mode}.{d.quantity}: analytic {d.analytic}, JSBSim {d.jsbsim}, "
+                     f"diff {d.rel_diff}" for d in diffs)
+
+
+@pytest.mark.parametrize("name", ["seed", "mission"])
+def test_modes_agree(comparisons, name):
+    """0.5 % on SP, phugoid, Dutch roll (omega, zeta) and roll tau; 5 % on spiral tau."""
+    cmp = comparisons[name]
+    bad = [d for d in cmp.modes if not d.ok]
+    assert len(cmp.modes) == 8
+    assert not bad, _table(bad)
+    bad_h = [d for d in cmp.modes_altitude if not d.ok]
+    assert not bad_h, _table(bad_h)
+
+
+@pytest.mark.parametrize("name", ["seed", "mission"])
+def test_elements_agree(comparisons, name):
+    """A and B element by element: the same model, so equal to FD/trim precision."""
+    for e in comparisons[name].elements:
+        # 1e-4 relative (central-difference truncation, ISA-constant and trim residuals)
+        # plus 2e-6 absolute: elements such as A[beta,p] = sin(alpha_trim) carry the trim
+        # alpha itself, which FGTrim fixes only to ~1e-6 rad (w-dot tolerance 1e-3 ft/s^2)
+        assert e.abs_diff <= 1e-4 * abs(e.analytic) + 2e-6, e
+
+
+def test_seed_modes_match_report_tables(comparisons):
+    """Report Tables 4.1/5.1 at printed precision (tau_S at 3 significant figures, see below)."""
+    m = comparisons["seed"].jsbsim_modes
+    assert round(m.short_period.wn_rad_s, 2) == 7.39
+    assert round(m.short_period.zeta, 2) == 0.26
+    assert round(m.phugoid.wn_rad_s, 2) == 0.13
+    assert round(m.phugoid.zeta, 2) == 0.15
+    assert round(m.roll.tau_s, 3) == 0.131
+    assert round(m.dutch_roll.wn_rad_s, 3) == 0.913
+    assert round(m.dutch_roll.zeta, 3) == 0.176
+    # ERRATA-style note: printed 19730 s; JSBSim gives 19712 s and the analytic model 19716 s
+    # (0.09 % below): the spiral root is a near-cancellation whose 4th digit is below the
+    # printing precision of the derivatives (3 decimals), so it is checked to 3 figures.
+    assert float(f"{m.spiral.tau_s:.3g}") == float(f"{19730:.3g}")
+    assert m.spiral.tau_s == pytest.approx(19730.0, rel=2e-3)
+
+
+def test_altitude_coupling_raises_phugoid_frequency(comparisons):
+    """Density gradient: the 5-state phugoid is faster than the 4-state one (physics notes)."""
+    for name, lo, hi in (("seed", 0.02, 0.04), ("mission", 0.04, 0.07)):
+        c = comparisons[name]
+        shift = c.jsbsim_modes_altitude.phugoid.wn_rad_s / c.jsbsim_modes.phugoid.wn_rad_s - 1
+        assert lo < shift < hi, (name, shift)
+        assert c.jsbsim_modes_altitude.height is not None
+
+
+@pytest.fixture(scope="module")
+def seed_model(rq4a, tmp_path_factory):
+    model = load_model(rq4a, tmp_path_factory.mktemp("fglin"))
+    trim = trim_fdm(model, FlightCondition.named(rq4a, "seed"))
+    return model, trim
+
+
+def test_fglinearization_alphadot_correction(seed_model):
+    """Raw FGLinearization misses the alpha-dot loop in the alpha row; corrected it equals ours."""
+    model, trim = seed_model
+    cd = central_difference(model, trim)
+    raw = fglinearization(model, trim, correct_alphadot=False)
+    fixed = fglinearization(model, trim, correct_alphadot=True)
+    ia = list(cd.longitudinal.state_labels).index("alpha")
+    # the raw alpha row is (1 + k) too large, k = Z_alphadot/(m V) ~ 8e-4 at the seed condition
+    k = raw.longitudinal.A[ia, ia] / cd.longitudinal.A[ia, ia] - 1.0
+    assert 7e-4 < k < 9e-4
+    np.testing.assert_allclose(fixed.longitudinal.A, cd.longitudinal.A, rtol=1e-5, atol=1e-8)
+    np.testing.assert_allclose(fixed.lateral.A, cd.lateral.A, rtol=1e-5, atol=1e-8)
+    np.testing.assert_allclose(fixed.longitudinal.B, cd.longitudinal.B, rtol=1e-5, atol=1e-8)
+    # the simulation is not left frozen (issue #989)
+    assert model.fdm.get_delta_t() > 0.0
+
+
+def test_finite_difference_step_insensitive(seed_model):
+    """Quadrupling every step changes no mode by more than 1e-6 relative (spiral: 1e-5)."""
+    from nonlinear.linearize import DEFAULT_STEPS
+    model, trim = seed_model
+    a = central_difference(model, trim).modes()
+    b = central_difference(model, trim, steps={k: 4 * v for k, v in DEFAULT_STEPS.items()}).modes()
+    for name, m in a.items():
+        other = getattr(b, name)
+        for q in ("wn_rad_s", "zeta", "tau_s"):
+            va, vb = getattr(m, q), getattr(other, q)
+            if va is not None:
+                assert vb == pytest.approx(va, rel=1e-5 if name == "spiral" else 1e-6), (name, q)
+
+
+def test_state_names_and_units(seed_model):
+    model, trim = seed_model
+    lin = central_difference(model, trim)
+    assert list(lin.longitudinal.state_labels) == ["V", "alpha", "theta", "q"]
+    assert list(lin.longitudinal_altitude.state_labels) == ["V", "alpha", "theta", "q", "h"]
+    assert list(lin.lateral.state_labels) == ["beta", "p", "r", "phi", "psi"]
+    assert list(lin.lateral.input_labels) == ["aileron", "rudder"]
+    # SI: the V row's theta entry is -g [m/s^2]
+    assert lin.longitudinal.A[0, 2] == pytest.approx(-trim.gravity_mps2, rel=1e-6)
+
+
+def test_cli_linearize_json(capsys):
+    assert main(["linearize", "--condition", "seed", "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert set(("condition", "trim", "analytic", "jsbsim")) <= set(d)
+    assert set(d["analytic"]["modes"]) == set(d["jsbsim"]["modes"])
+    assert d["jsbsim"]["modes"]["short_period"]["wn_rad_s"] == pytest.approx(7.394, abs=1e-3)
