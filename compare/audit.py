@@ -430,5 +430,11 @@ def audit_aircraft(aircraft: AircraftData) -> list[AuditFinding]:
     """
     findings: list[AuditFinding] = []
     for check in (_level_flight, _thrust, _signs, _static_margin, _mach, _roll_mode, _geometry):
-        findings.extend(check(aircraft))
+        try:
+            findings.extend(check(aircraft))
+        except (ZeroDivisionError, OverflowError, ValueError) as exc:
+            # extreme but loadable values (e.g. a 1e-200 m span): report, don't crash
+            findings.append(AuditFinding(
+                check.__name__.lstrip("_"), "error", None, None, "-",
+                f"could not be computed ({type(exc).__name__}: {exc}); the data are extreme"))
     return findings

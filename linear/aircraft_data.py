@@ -1,7 +1,7 @@
 """Aircraft data file: schema, loader and validation.
 
-A data file is TOML (schema version 1, documented in README.md, section
-"Aircraft data file"). Each numeric entry is either a bare number or an
+A data file is TOML (schema version 1, documented in ``docs/data-file.md``,
+linked from README.md, section "Aircraft data file"). Each numeric entry is either a bare number or an
 inline table ``{value = ..., source = "...", note = "..."}``; the loader keeps
 ``source``/``note`` as :class:`Provenance`. The embedded default is the RQ-4A
 (``linear/data/rq4a.toml``), loaded with :func:`default_aircraft`.
@@ -31,8 +31,9 @@ from . import units
 from .errors import DataFileError
 
 SCHEMA_VERSION = 1
-#: Upper bound of reference and condition true airspeeds [kt] (as FlightCondition).
-MAX_SPEED_KT = 2000.0
+#: Bounds of reference and condition true airspeeds [kt]: the upper one as
+#: FlightCondition; below 1 kt no aircraft flies (and q S underflows).
+MIN_SPEED_KT, MAX_SPEED_KT = 1.0, 2000.0
 #: Largest plausible magnitude of a dimensionless derivative [1/rad]; larger
 #: values are almost always a unit error (e.g. per-degree values times 57.3).
 MAX_DERIVATIVE_PER_RAD = 1000.0
@@ -264,7 +265,7 @@ class _Reader:
         parent = self.doc if parent is None else parent
         full = f"{prefix}{name}"
         if name not in parent:
-            self.fail(f"missing section; add a [{full}] table (see README, 'Aircraft data file')", full)
+            self.fail(f"missing section; add a [{full}] table (see docs/data-file.md)", full)
         value = parent[name]
         if not isinstance(value, dict):
             self.fail(f"must be a table, got {type(value).__name__}", full)
@@ -565,9 +566,10 @@ def _check_altitude(r: _Reader, altitude_m: float, name: str) -> None:
 
 
 def _check_speed(r: _Reader, speed_kt: float, name: str) -> None:
-    """True airspeed [kt] below the 2000 kt that FlightCondition accepts."""
-    if not speed_kt < MAX_SPEED_KT:
-        r.fail(f"must be below {MAX_SPEED_KT:.0f} kt (true airspeed), got {speed_kt}", name)
+    """True airspeed [kt] in 1 .. 2000 kt (FlightCondition accepts below 2000 kt)."""
+    if not MIN_SPEED_KT <= speed_kt < MAX_SPEED_KT:
+        r.fail(f"must be between {MIN_SPEED_KT:.0f} and {MAX_SPEED_KT:.0f} kt (true airspeed), "
+               f"got {speed_kt}", name)
 
 
 def _check_inertia(r: _Reader, mass: MassProperties) -> None:

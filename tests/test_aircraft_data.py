@@ -417,9 +417,10 @@ def test_altitude_range(doc, name, bad):
 
 
 @pytest.mark.parametrize("name", ["reference.speed_kt", "conditions.seed.speed_kt"])
-def test_speed_upper_bound(doc, name):
-    set_value(doc, name, 2500.0)
-    rejects(doc, name, "below 2000 kt")
+@pytest.mark.parametrize("bad", [2500.0, 2000.0, 0.5, 1e-243])
+def test_speed_range(doc, name, bad):
+    set_value(doc, name, bad)
+    rejects(doc, name, "between 1 and 2000 kt")
 
 
 def test_new_condition_is_loaded(doc):

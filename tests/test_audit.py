@@ -324,12 +324,15 @@ _NUMERIC = [("derivatives", g, k) for g in ("longitudinal", "lateral")
             for k in RQ4A_DOC["derivatives"][g]] + [
     ("reference", "CL"), ("reference", "CD"), ("reference", "altitude_m"),
     ("reference", "speed_kt"), ("mass", "Ixz_kg_m2"), ("geometry", "chord_m"),
+    ("geometry", "span_m"), ("geometry", "wing_area_m2"), ("mass", "mass_kg"),
     ("propulsion", "thrust_angle_deg")]
 
 
 @settings(max_examples=200, deadline=None)
 @given(st.lists(st.tuples(st.sampled_from(_NUMERIC),
-                          st.floats(-1e4, 1e4, allow_nan=False)), min_size=1, max_size=5))
+                          st.one_of(st.floats(-1e4, 1e4, allow_nan=False),
+                                    st.sampled_from([1e-300, 1e-200, 1e300, 5e-324]))),
+                min_size=1, max_size=5))
 def test_audit_never_raises_on_loadable_files(edits):
     doc = copy.deepcopy(RQ4A_DOC)
     doc["reference"].pop("anchor_condition")
