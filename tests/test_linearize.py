@@ -127,3 +127,22 @@ def test_cli_linearize_json(capsys):
     assert set(("condition", "trim", "analytic", "jsbsim")) <= set(d)
     assert set(d["analytic"]["modes"]) == set(d["jsbsim"]["modes"])
     assert d["jsbsim"]["modes"]["short_period"]["wn_rad_s"] == pytest.approx(7.394, abs=1e-3)
+
+
+def test_rotating_earth_shift_is_measurable(rq4a, tmp_path):
+    """JSBSim's default rotating WGS84 Earth (g 9.783 m/s^2 at 10 km over the equator) moves the
+    mission trim alpha by ~1 % and the seed spiral by ~9 %: why the generated planet does not rotate."""
+    out = {}
+    for planet in (True, False):
+        for name in ("seed", "mission"):
+            model = load_model(rq4a, tmp_path / f"{name}-{planet}", planet=planet)
+            trim = trim_fdm(model, FlightCondition.named(rq4a, name))
+            out[planet, name] = (trim, central_difference(model, trim).modes())
+    t_flat, t_rot = out[True, "mission"][0], out[False, "mission"][0]
+    assert t_rot.gravity_mps2 == pytest.approx(9.7834, abs=1e-3)
+    assert -0.015 < t_rot.alpha_rad / t_flat.alpha_rad - 1.0 < -0.005
+    s_flat, s_rot = out[True, "seed"][1].spiral.tau_s, out[False, "seed"][1].spiral.tau_s
+    assert -0.12 < s_rot / s_flat - 1.0 < -0.06
+    # the oscillatory modes move by well under 1 %
+    p_flat, p_rot = out[True, "mission"][1].phugoid.wn_rad_s, out[False, "mission"][1].phugoid.wn_rad_s
+    assert abs(p_rot / p_flat - 1.0) < 0.01
