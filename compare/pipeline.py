@@ -1,0 +1,244 @@
+"""The main validation job: audit -> linear -> XML -> trim -> linearization -> runs -> report.
+
+:func:`run_validation` computes; :mod:`compare.report` writes. Each stage's
+wall time is recorded (``ValidationResult.timings_s``) for the benchmark.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import os
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable
+
+from linear.aircraft_data import AircraftData
+from linear.flight_condition import FlightCondition
+from linear.model import LinearModel, build_linear_model
+
+from .checks import Check, absolute_check, relative_check
+
+#: Tolerances of the analytic-vs-JSBSim linearization checks. Both linearize the
+#: same force model at the same trim; what is left is the trim residual
+#: (FGTrim stops at |w'| < 1e-3 ft/s^2), central-difference truncation and the
+#: planet (non-rotating sphere of 1000 Earth radii: g varies by 3e-6 over 10 km).
+#: The spiral root is a near-cancellation that moves ~4e5 s per degree of trim
+#: pitch attitude, hence its looser tolerance.
+MODE_TOLERANCE_PCT = 0.5
+SPIRAL_TOLERANCE_PCT = 5.0
+#: Trim agreement: alpha and elevator [deg], thrust [%].
+TRIM_ANGLE_TOLERANCE_DEG = 0.01
+TRIM_THRUST_TOLERANCE_PCT = 0.5
+
+
+@dataclass(frozen=True, eq=False)
+class ValidationResult:
+    """Everything the main job measured (see :mod:`compare.report` for the files)."""
+
+    aircraft: AircraftData
+    condition: FlightCondition
+    checks: tuple
+    audit: tuple
+    linear_model: LinearModel
+    jsbsim_trim: object | None
+    jsbsim_modes: object | None
+    histories: dict = field(default_factory=dict)
+    figures: dict = field(default_factory=dict)
+    timings_s: dict = field(default_factory=dict)
+    notes: tuple = ()
+    versions: dict = field(default_factory=dict)
+
+    @property
+    def passed(self) -> bool:
+        return all(c.passed for c in self.checks)
+
+    def summary(self) -> dict:
+        c = self.condition
+        return {
+            "aircraft": self.aircraft.name,
+            "condition": {"name": c.name, "altitude_m": c.altitude_m, "speed_kt": c.speed_kt,
+                          "speed_mps": c.speed_mps, "density_kg_m3": c.density_kg_m3},
+            "passed": self.passed,
+            "n_checks": len(self.checks),
+            "n_failed": sum(not k.passed for k in self.checks),
+            "checks": [k.to_dict() for k in self.checks],
+            "audit": [a.to_dict() for a in self.audit],
+            "analytic": self.linear_model.to_dict(),
+            "jsbsim": {"trim": None if self.jsbsim_trim is None else self.jsbsim_trim.to_dict(),
+                       "modes": None if self.jsbsim_modes is None else self.jsbsim_modes.to_dict()},
+            "timings_s": dict(self.timings_s),
+            "notes": list(self.notes),
+            "versions": dict(self.versions),
+        }
+
+
+def versions() -> dict:
+    """Versions of the package and its numerical dependencies."""
+    from importlib import metadata
+
+    out = {"python": sys.version.split()[0]}
+    for dist in ("rq4-verify", "jsbsim", "control", "numpy", "scipy", "pandas", "matplotlib"):
+        try:
+            out[dist] = metadata.version(dist)
+        except metadata.PackageNotFoundError:
+            out[dist] = None
+    return out
+
+
+def mode_checks(analytic, jsbsim, stage: str = "linearization", label: str = "") -> list[Check]:
+    """Mode-by-mode relative checks of two :class:`linear.modes.Modes`."""
+    checks = []
+    for name, ref in analytic.items():
+        if name == "height":
+            continue
+        got = getattr(jsbsim, name)
+        tol = SPIRAL_TOLERANCE_PCT if name == "spiral" else MODE_TOLERANCE_PCT
+        fields = ("wn_rad_s", "zeta") if ref.wn_rad_s is not None else ("tau_s",)
+        for f in fields:
+            key = f"modes{label}.{name}.{f}"
+            if got is None or getattr(got, f) is None:
+                checks.append(Check(key, stage, None, tol, "%", False, getattr(ref, f), None,
+                                    f"JSBSim linearization has no {name} mode"))
+                continue
+            checks.append(relative_check(key, stage, getattr(got, f), getattr(ref, f), tol,
+                                         note="JSBSim linearization vs analytic model at the same trim"))
+    return checks
+
+
+def _progress(total: int, quiet: bool):
+    if quiet or os.environ.get("CI"):
+        return None
+    try:
+        from tqdm import tqdm
+    except ImportError:   # pragma: no cover
+        return None
+    return tqdm(total=total, desc="rq4-verify run", unit="stage", leave=False, file=sys.stderr)
+
+
+def run_validation(aircraft: AircraftData, condition: FlightCondition, work_dir: str | Path,
+                   quiet: bool = True, amplitude_deg: float = 1.0,
+                   stages: tuple[str, ...] | None = None) -> ValidationResult:
+    """Run the whole validation at one condition.
+
+    Parameters
+    ----------
+    work_dir : path
+        Where the JSBSim aircraft is written (``work_dir/jsbsim``).
+    amplitude_deg : float
+        Amplitude of the surface steps and ramps [deg].
+    stages : tuple of str, optional
+        Subset of ``audit, linear, xml, trim, linearization, time_domain,
+        frequency`` (default: all available).
+    """
+    from .audit import audit_aircraft
+
+    all_stages = ("audit", "linear", "xml", "trim", "linearization", "time_domain", "frequency")
+    stages = stages or all_stages
+    timings: dict[str, float] = {}
+    checks: list[Check] = []
+    notes: list[str] = []
+    figures: dict = {}
+    histories: dict = {}
+    bar = _progress(len(stages), quiet)
+
+    def stage(name: str, fn: Callable[[], object]):
+        if name not in stages:
+            return None
+        if bar is not None:
+            bar.set_postfix_str(name)
+        t0 = time.perf_counter()
+        try:
+            return fn()
+        finally:
+            timings[name] = time.perf_counter() - t0
+            if bar is not None:
+                bar.update(1)
+
+    audit = stage("audit", lambda: audit_aircraft(aircraft)) or []
+    lm = stage("linear", lambda: build_linear_model(aircraft, condition))
+    if lm is None:
+        lm = build_linear_model(aircraft, condition)
+    jsb_dir = Path(work_dir) / "jsbsim"
+
+    def _xml():
+        from aircraft_xml import write_aircraft
+        return write_aircraft(aircraft, jsb_dir)
+
+    stage("xml", _xml)
+
+    def _trim():
+        from nonlinear.fdm import load_model
+        from nonlinear.trim import trim_fdm
+        model = load_model(aircraft, jsb_dir, write=not (jsb_dir / "aircraft").exists())
+        return trim_fdm(model, condition)
+
+    jtrim = stage("trim", _trim)
+    if jtrim is not None:
+        t = lm.trim
+        checks += [
+            absolute_check("trim.alpha_deg", "trim", jtrim.alpha_deg, t.alpha_deg,
+                           TRIM_ANGLE_TOLERANCE_DEG, "deg", "JSBSim FGTrim vs analytic level trim"),
+            absolute_check("trim.elevator_deg", "trim", jtrim.elevator_deg, t.elevator_deg,
+                           TRIM_ANGLE_TOLERANCE_DEG, "deg", "JSBSim FGTrim vs analytic level trim"),
+            relative_check("trim.thrust_N", "trim", jtrim.thrust_N, t.thrust_N,
+                           TRIM_THRUST_TOLERANCE_PCT, "JSBSim FGTrim vs analytic level trim"),
+        ]
+
+    def _linearize():
+        from nonlinear.linearize import linearize
+        return linearize(aircraft, condition, root_dir=jsb_dir)
+
+    lin = stage("linearization", _linearize)
+    jmodes = None
+    if lin is not None:
+        jmodes = lin.modes()
+        checks += mode_checks(lm.modes, jmodes)
+        lm_h = build_linear_model(aircraft, condition, altitude_coupled=True)
+        checks += mode_checks(lm_h.modes, lin.modes(altitude_coupled=True), label="_altitude_coupled")
+        from .plots import mode_map_figure
+        figures["modes"] = mode_map_figure(lm, lin)
+
+    def _time_domain():
+        try:
+            from . import timeseries
+        except ImportError:
+            notes.append("time-domain validation not available in this build")
+            return None
+        if not hasattr(timeseries, "pipeline_stage"):
+            notes.append("time-domain validation module has no pipeline stage yet")
+            return None
+        return timeseries.pipeline_stage(aircraft, condition, jsb_dir, amplitude_deg=amplitude_deg)
+
+    td = stage("time_domain", _time_domain)
+    if td is not None:
+        checks += list(td.checks)
+        histories.update(td.histories)
+        figures.update(td.figures)
+        notes += list(getattr(td, "notes", ()))
+
+    def _frequency():
+        try:
+            from . import freqresp
+        except ImportError:
+            notes.append("frequency-domain validation not available in this build")
+            return None
+        if not hasattr(freqresp, "pipeline_stage"):
+            notes.append("frequency-domain validation module has no pipeline stage yet")
+            return None
+        return freqresp.pipeline_stage(aircraft, condition, jsb_dir)
+
+    fd = stage("frequency", _frequency)
+    if fd is not None:
+        checks += list(fd.checks)
+        histories.update(getattr(fd, "histories", {}))
+        figures.update(fd.figures)
+        notes += list(getattr(fd, "notes", ()))
+    if bar is not None:
+        bar.close()
+    return ValidationResult(aircraft=aircraft, condition=condition, checks=tuple(checks),
+                            audit=tuple(audit), linear_model=lm, jsbsim_trim=jtrim,
+                            jsbsim_modes=jmodes, histories=histories, figures=figures,
+                            timings_s=timings, notes=tuple(notes), versions=versions())

@@ -1,0 +1,160 @@
+"""Writes the main job's output folder: report.html, report.md, summary.json, CSV, PNG.
+
+Every file is written atomically (temporary file + rename), so an interrupted
+run never leaves a half-written report.
+"""
+
+from __future__ import annotations
+
+import base64
+import html
+import json
+import math
+from pathlib import Path
+
+from .commands._common import _jsonable
+from .io import atomic_write_bytes, atomic_write_text, ensure_dir
+from .plots import figure_png_bytes
+
+
+def _fmt(x, nd=5):
+    if x is None:
+        return "-"
+    if isinstance(x, bool):
+        return "yes" if x else "no"
+    if isinstance(x, float):
+        if not math.isfinite(x):
+            return "-"
+        return f"{x:.{nd}g}"
+    return str(x)
+
+
+def _mode_rows(result):
+    a = result.linear_model.modes
+    j = result.jsbsim_modes
+    rows = []
+    for name, m in a.items():
+        jm = getattr(j, name, None) if j is not None else None
+        if m.wn_rad_s is not None:
+            rows.append((name, "wn [rad/s]", m.wn_rad_s, jm.wn_rad_s if jm else None))
+            rows.append((name, "zeta [-]", m.zeta, jm.zeta if jm else None))
+        else:
+            rows.append((name, "tau [s]", m.tau_s, jm.tau_s if jm else None))
+    return rows
+
+
+def markdown_report(result, figure_files: dict) -> str:
+    c = result.condition
+    s = result.summary()
+    lines = [f"# rq4-verify validation report: {result.aircraft.title}", "",
+             f"Condition **{c.name}**: {c.altitude_m:.0f} m geometric altitude, {c.speed_kt:.1f} kt TAS, "
+             f"ISA density {c.density_kg_m3:.5f} kg/m³, Mach {c.mach:.3f}.", "",
+             f"**Verdict: {'PASS' if result.passed else 'FAIL'}** — {s['n_checks'] - s['n_failed']} of "
+             f"{s['n_checks']} checks passed.", "",
+             "Versions: " + ", ".join(f"{k} {v}" for k, v in result.versions.items()), ""]
+    lines += ["## Audit of the data file", "", "| check | severity | value | expected | unit | finding |",
+              "|---|---|---|---|---|---|"]
+    for f in result.audit:
+        lines.append(f"| {f.check} | {f.severity} | {_fmt(f.value)} | {_fmt(f.expected)} | {f.unit} | "
+                     f"{f.message} |")
+    t = result.linear_model.trim
+    jt = result.jsbsim_trim
+    lines += ["", "## Trim", "", "| quantity | analytic | JSBSim |", "|---|---|---|"]
+    for label, a, j in (("alpha [deg]", t.alpha_deg, jt and jt.alpha_deg),
+                        ("elevator [deg]", t.elevator_deg, jt and jt.elevator_deg),
+                        ("thrust [N]", t.thrust_N, jt and jt.thrust_N),
+                        ("throttle [-]", t.throttle, jt and jt.throttle),
+                        ("C_L [-]", t.CL, jt and jt.CL), ("C_D [-]", t.CD, jt and jt.CD)):
+        lines.append(f"| {label} | {_fmt(a, 6)} | {_fmt(j, 6)} |")
+    lines += ["", "## Modes (analytic vs JSBSim linearization at the same trim)", "",
+              "| mode | quantity | analytic | JSBSim |", "|---|---|---|---|"]
+    for name, q, a, j in _mode_rows(result):
+        lines.append(f"| {name} | {q} | {_fmt(a, 6)} | {_fmt(j, 6)} |")
+    lines += ["", "## Checks", "", "| check | stage | value | tolerance | unit | passed | note |",
+              "|---|---|---|---|---|---|---|"]
+    for k in result.checks:
+        lines.append(f"| {k.name} | {k.stage} | {_fmt(k.value, 3)} | {_fmt(k.tolerance, 3)} | {k.unit} | "
+                     f"{'PASS' if k.passed else '**FAIL**'} | {k.note} |")
+    if result.notes:
+        lines += ["", "## Notes", ""] + [f"- {n}" for n in result.notes]
+    if figure_files:
+        lines += ["", "## Figures", ""]
+        for name, fname in figure_files.items():
+            lines.append(f"![{name}]({fname})")
+    lines += ["", "## Stage timings", "", "| stage | wall time [s] |", "|---|---|"]
+    lines += [f"| {k} | {v:.2f} |" for k, v in result.timings_s.items()]
+    return "\n".join(lines) + "\n"
+
+
+_CSS = """body{font-family:system-ui,sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;color:#222}
+table{border-collapse:collapse;margin:1em 0;font-size:90%}td,th{border:1px solid #ccc;padding:3px 8px}
+th{background:#f0f0f0}.pass{color:#176617;font-weight:bold}.fail{color:#b00;font-weight:bold}
+img{max-width:100%}code{background:#f6f6f6}"""
+
+
+def html_report(result, figures_png: dict) -> str:
+    """Self-contained HTML (figures embedded as base64 PNG)."""
+    md = markdown_report(result, {})
+    out = ["<!doctype html><html><head><meta charset='utf-8'>",
+           f"<title>rq4-verify: {html.escape(result.aircraft.title)}</title><style>{_CSS}</style></head><body>"]
+    table_open = False
+    for line in md.splitlines():
+        if line.startswith("|"):
+            cells = [c.strip() for c in line.strip("|").split("|")]
+            if set("".join(cells)) <= set("-"):
+                continue
+            if not table_open:
+                out.append("<table>")
+                table_open = True
+                out.append("<tr>" + "".join(f"<th>{html.escape(c)}</th>" for c in cells) + "</tr>")
+                continue
+            tds = []
+            for c in cells:
+                cls = " class='pass'" if c == "PASS" else (" class='fail'" if c == "**FAIL**" else "")
+                tds.append(f"<td{cls}>{html.escape(c.replace('**', ''))}</td>")
+            out.append("<tr>" + "".join(tds) + "</tr>")
+            continue
+        if table_open:
+            out.append("</table>")
+            table_open = False
+        if line.startswith("# "):
+            out.append(f"<h1>{html.escape(line[2:])}</h1>")
+        elif line.startswith("## "):
+            out.append(f"<h2>{html.escape(line[3:])}</h2>")
+        elif line.startswith("- "):
+            out.append(f"<li>{html.escape(line[2:])}</li>")
+        elif line.strip():
+            text = html.escape(line).replace("**", "")
+            out.append(f"<p>{text}</p>")
+    if table_open:
+        out.append("</table>")
+    if figures_png:
+        out.append("<h2>Figures</h2>")
+        for name, png in figures_png.items():
+            b64 = base64.b64encode(png).decode("ascii")
+            out.append(f"<h3>{html.escape(name)}</h3><img alt='{html.escape(name)}' "
+                       f"src='data:image/png;base64,{b64}'>")
+    out.append("</body></html>")
+    return "\n".join(out) + "\n"
+
+
+def write_report(result, out_dir: str | Path) -> dict:
+    """Write the output folder; returns ``{kind: path}`` of what was written."""
+    out = ensure_dir(out_dir)
+    written = {}
+    pngs = {name: figure_png_bytes(fig) for name, fig in result.figures.items()}
+    fig_dir = ensure_dir(out / "figures") if pngs else None
+    figure_files = {}
+    for name, png in pngs.items():
+        p = atomic_write_bytes(fig_dir / f"{name}.png", png)
+        figure_files[name] = f"figures/{p.name}"
+        written[f"figure:{name}"] = p
+    if result.histories:
+        hdir = ensure_dir(out / "histories")
+        for name, df in result.histories.items():
+            written[f"history:{name}"] = atomic_write_text(hdir / f"{name}.csv", df.to_csv(index=False))
+    written["summary"] = atomic_write_text(
+        out / "summary.json", json.dumps(_jsonable(result.summary()), indent=2, allow_nan=False) + "\n")
+    written["markdown"] = atomic_write_text(out / "report.md", markdown_report(result, figure_files))
+    written["html"] = atomic_write_text(out / "report.html", html_report(result, pngs))
+    return written
