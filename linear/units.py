@@ -76,7 +76,9 @@ def isa(altitude_geometric_m: float, geopotential: bool = False) -> tuple[float,
     """ISA temperature [K], pressure [Pa] and density [kg/m^3] at a geometric altitude.
 
     The altitude is *geometric* and is converted to geopotential before the
-    layer formulas are applied, as JSBSim 1.3 does (rho(10 000 m) = 0.413512 kg/m^3).
+    layer formulas are applied, as JSBSim 1.3 does: rho(10 000 m) = 0.413510
+    kg/m^3 here, 0.4135122 in JSBSim (4.6e-6 higher: its gas constant and unit
+    factors are rounded differently; comparisons carry JSBSim's own density).
     With ``geopotential=True`` the altitude is taken as geopotential already,
     as printed standard-atmosphere tables are (rho(10,000 ft) = 0.904637 kg/m^3
     instead of 0.904773). Valid from -5 km to 84 km.
