@@ -386,7 +386,6 @@ def _report_factored(entries, function):
     """The report's own factored TF, from its printed Table 4.x factors (for error diagnosis)."""
     from linear.transfer import Factor, FactoredTF
 
-    v = {e.quantity: e.value for e in entries if e.kind in ("tf_factor", "mode") and e.given}
     modes = {e.quantity: e.value for e in entries if e.table == "4.1" and e.kind == "mode"}
     fac = []
     if function in ("theta/elevator", "q/elevator"):
@@ -410,7 +409,6 @@ def _report_factored(entries, function):
         fac.append(Factor("pole", "complex", complex(-z * wn, wn * math.sqrt(1 - z * z)),
                           wn_rad_s=wn, zeta=z))
     origin_f = [Factor("zero", "origin", 0j)] * origin
-    del v
     return FactoredTF(function, gain, "", origin, np.array([]), np.array([]), tuple(origin_f + fac))
 
 
@@ -454,8 +452,9 @@ def _check_asymptote(ctx: _Seed, e: SeedEntry, entries) -> SeedCheck:
                                      f"{10 ** ((-37 - gain_db) / 20):.4f} rad/s)")
         if what == "slope_dB_per_dec":   # origin zero, above its break 0: the initial slope
             ours = 20.0 * f.origin_order
-            return _asym_verdict(e, ours, f"an origin zero gives +{ours:.0f} dB/dec (until the first "
-                                          f"break, {rows[0].break_rad_s:.3g} rad/s)", own=20.0)
+            return _asym_verdict(e, ours, f"the whole-function asymptote just above omega_b = 0 "
+                                          f"(origin zero, up to the first break at "
+                                          f"{rows[0].break_rad_s:.3g} rad/s)", own=20.0)
         ours = k_phase
         note = ("phase of K" + (" s" if f.origin_order else "") + f" (K = {f.gain:.3g}"
                 + (", -180 deg for its sign" if f.gain < 0 else "") + ")")

@@ -270,12 +270,16 @@ def test_table_5_1_lateral_modes_and_p_aileron_factors(checks):
 
 @pytest.mark.parametrize("table, printed", [("5.2", -55.59), ("5.6", -94.79),
                                             ("5.10", -112.77), ("5.14", -79.83)])
-def test_tables_5_2_5_6_5_10_5_14_inv_tau_S_column_is_at_omega_tau_S(checks, table, printed):
+def test_tables_5_2_5_6_5_10_5_14_inv_tau_S_column_is_at_omega_tau_S(checks, rq4a, table, printed):
     # ERRATA: the "|G(1/tau_S)|" column is |G(j omega)| at omega = tau_S = 19 730 rad/s
+    function = {"5.2": ("p", "aileron"), "5.6": ("r", "aileron"), "5.10": ("beta", "rudder"),
+                "5.14": ("r", "rudder")}[table]
+    g = reference_model(rq4a, SEED).transfer_function(*function, units="report")
+    # 0.025 dB: 0.01 dB print; beta/dr's high-frequency gain is the least certain (-112.79 here)
+    assert 20 * math.log10(abs(g(1j * 19730.0))) == pytest.approx(printed, abs=0.025)
     c = checks[(table, "mag_at_inv_tau_S_dB")]
     assert c.verdict == "erratum"
-    assert f"{printed:.2f} dB at the printed tau_S" in c.note or f"{printed + 0.01:.2f}" in c.note \
-        or f"{printed - 0.01:.2f}" in c.note or f"{printed - 0.02:.2f}" in c.note
+    assert c.value > 0.0                                 # the true |G(j/tau_S)| is large and positive
 
 
 @pytest.mark.parametrize("table, function, printed", [
