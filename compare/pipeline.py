@@ -21,15 +21,7 @@ from linear.model import LinearModel, build_linear_model
 
 from .checks import Check, absolute_check, relative_check
 
-#: Tolerances of the analytic-vs-JSBSim linearization checks. Both linearize the
-#: same force model at the same trim; what is left is the trim residual
-#: (FGTrim stops at |w'| < 1e-3 ft/s^2), central-difference truncation and the
-#: planet (non-rotating sphere of 1000 Earth radii: g varies by 3e-6 over 10 km).
-#: The spiral root is a near-cancellation that moves ~4e5 s per degree of trim
-#: pitch attitude, hence its looser tolerance.
-MODE_TOLERANCE_PCT = 0.5
-SPIRAL_TOLERANCE_PCT = 5.0
-#: Trim agreement: alpha and elevator [deg], thrust [%].
+#: Trim agreement (FGTrim stops at |w'| < 1e-3 ft/s^2, i.e. ~1e-5 deg of alpha): alpha and elevator [deg], thrust [%].
 TRIM_ANGLE_TOLERANCE_DEG = 0.01
 TRIM_THRUST_TOLERANCE_PCT = 0.5
 
@@ -89,22 +81,20 @@ def versions() -> dict:
 
 
 def mode_checks(analytic, jsbsim, stage: str = "linearization", label: str = "") -> list[Check]:
-    """Mode-by-mode relative checks of two :class:`linear.modes.Modes`."""
+    """Mode-by-mode relative checks of two :class:`linear.modes.Modes`.
+
+    Uses :func:`compare.linearize.compare_modes` and its tolerances
+    (:data:`compare.linearize.MODE_RTOL`).
+    """
+    from .linearize import compare_modes
+
     checks = []
-    for name, ref in analytic.items():
-        if name == "height":
-            continue
-        got = getattr(jsbsim, name)
-        tol = SPIRAL_TOLERANCE_PCT if name == "spiral" else MODE_TOLERANCE_PCT
-        fields = ("wn_rad_s", "zeta") if ref.wn_rad_s is not None else ("tau_s",)
-        for f in fields:
-            key = f"modes{label}.{name}.{f}"
-            if got is None or getattr(got, f) is None:
-                checks.append(Check(key, stage, None, tol, "%", False, getattr(ref, f), None,
-                                    f"JSBSim linearization has no {name} mode"))
-                continue
-            checks.append(relative_check(key, stage, getattr(got, f), getattr(ref, f), tol,
-                                         note="JSBSim linearization vs analytic model at the same trim"))
+    for d in compare_modes(analytic, jsbsim):
+        value = None if d.rel_diff is None else abs(d.rel_diff) * 100.0
+        checks.append(Check(name=f"modes{label}.{d.mode}.{d.quantity}", stage=stage, value=value,
+                            tolerance=d.rtol * 100.0, unit="%", passed=bool(d.ok),
+                            reference=d.analytic, measured=d.jsbsim,
+                            note="JSBSim linearization vs analytic model at the same trim"))
     return checks
 
 
@@ -188,54 +178,40 @@ def run_validation(aircraft: AircraftData, condition: FlightCondition, work_dir:
         ]
 
     def _linearize():
-        from nonlinear.linearize import linearize
-        return linearize(aircraft, condition, root_dir=jsb_dir)
+        from .linearize import compare_linearization
+        return compare_linearization(aircraft, condition, root_dir=jsb_dir)
 
-    lin = stage("linearization", _linearize)
+    cmp = stage("linearization", _linearize)
     jmodes = None
-    if lin is not None:
-        jmodes = lin.modes()
-        checks += mode_checks(lm.modes, jmodes)
-        lm_h = build_linear_model(aircraft, condition, altitude_coupled=True)
-        checks += mode_checks(lm_h.modes, lin.modes(altitude_coupled=True), label="_altitude_coupled")
+    if cmp is not None:
+        jmodes = cmp.jsbsim_modes
+        checks += mode_checks(cmp.analytic_modes, cmp.jsbsim_modes)
+        checks += mode_checks(cmp.analytic_modes_altitude, cmp.jsbsim_modes_altitude,
+                              label="_altitude_coupled")
         from .plots import mode_map_figure
-        figures["modes"] = mode_map_figure(lm, lin)
+        figures["modes"] = mode_map_figure(lm, cmp)
 
-    def _time_domain():
+    def _optional(module_name: str, label: str, *args, **kwargs):
+        """Stages provided by modules that may not be in this build."""
+        import importlib
         try:
-            from . import timeseries
+            module = importlib.import_module(f"{__package__}.{module_name}")
         except ImportError:
-            notes.append("time-domain validation not available in this build")
+            module = None
+        if module is None or not hasattr(module, "pipeline_stage"):
+            notes.append(f"{label} validation is not available in this build")
             return None
-        if not hasattr(timeseries, "pipeline_stage"):
-            notes.append("time-domain validation module has no pipeline stage yet")
-            return None
-        return timeseries.pipeline_stage(aircraft, condition, jsb_dir, amplitude_deg=amplitude_deg)
+        return module.pipeline_stage(aircraft, condition, jsb_dir, *args, **kwargs)
 
-    td = stage("time_domain", _time_domain)
-    if td is not None:
-        checks += list(td.checks)
-        histories.update(td.histories)
-        figures.update(td.figures)
-        notes += list(getattr(td, "notes", ()))
-
-    def _frequency():
-        try:
-            from . import freqresp
-        except ImportError:
-            notes.append("frequency-domain validation not available in this build")
-            return None
-        if not hasattr(freqresp, "pipeline_stage"):
-            notes.append("frequency-domain validation module has no pipeline stage yet")
-            return None
-        return freqresp.pipeline_stage(aircraft, condition, jsb_dir)
-
-    fd = stage("frequency", _frequency)
-    if fd is not None:
-        checks += list(fd.checks)
-        histories.update(getattr(fd, "histories", {}))
-        figures.update(fd.figures)
-        notes += list(getattr(fd, "notes", ()))
+    for name, module_name, label, kwargs in (
+            ("time_domain", "timeseries", "time-domain", {"amplitude_deg": amplitude_deg}),
+            ("frequency", "freqresp", "frequency-domain", {})):
+        res = stage(name, lambda: _optional(module_name, label, **kwargs))
+        if res is not None:
+            checks += list(res.checks)
+            histories.update(getattr(res, "histories", {}))
+            figures.update(getattr(res, "figures", {}))
+            notes += list(getattr(res, "notes", ()))
     if bar is not None:
         bar.close()
     return ValidationResult(aircraft=aircraft, condition=condition, checks=tuple(checks),

@@ -9,19 +9,26 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 
-def mode_map_figure(linear_model, linearization):
-    """s-plane map of the analytic and JSBSim eigenvalues (longitudinal and lateral)."""
+def mode_map_figure(linear_model, comparison):
+    """s-plane map of analytic and JSBSim eigenvalues.
+
+    ``comparison`` is a :class:`compare.linearize.LinearizationComparison`.
+    """
     fig, axes = plt.subplots(1, 2, figsize=(10, 4.2), constrained_layout=True)
-    pairs = ((linear_model.longitudinal, linearization.longitudinal, "longitudinal"),
-             (linear_model.lateral, linearization.lateral, "lateral-directional"))
-    for ax, (a, j, title) in zip(axes, pairs):
-        ea = np.linalg.eigvals(np.asarray(a.A))
-        ej = np.linalg.eigvals(np.asarray(j.A))
+    pairs = (([comparison.analytic_modes, comparison.jsbsim_modes], ("short_period", "phugoid"),
+              "longitudinal"),
+             ([comparison.analytic_modes, comparison.jsbsim_modes], ("roll", "spiral", "dutch_roll"),
+              "lateral-directional"))
+    for ax, (mm, names, title) in zip(axes, pairs):
+        ea, ej = ([np.array([getattr(m, n).eigenvalue for n in names if getattr(m, n)]) for m in mm])
+        ea, ej = np.concatenate([ea, ea.conj()]), np.concatenate([ej, ej.conj()])
         ax.plot(ea.real, ea.imag, "o", mfc="none", ms=10, label="analytic")
         ax.plot(ej.real, ej.imag, "x", ms=8, label="JSBSim linearization")
         ax.axvline(0.0, color="0.6", lw=0.8)
         ax.axhline(0.0, color="0.6", lw=0.8)
         ax.set_xscale("symlog", linthresh=1e-3)
+        re_all = np.concatenate([ea.real, ej.real])
+        ax.set_xlim(min(re_all.min() * 3.0, -1e-2), max(re_all.max() * 3.0, 1e-2))
         ax.set_xlabel("real part [1/s] (symlog)")
         ax.set_ylabel("imaginary part [rad/s]")
         ax.set_title(f"{title} eigenvalues")

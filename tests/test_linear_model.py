@@ -169,5 +169,5 @@ def test_altitude_coupling_raises_phugoid_frequency(rq4a):
 def test_printed_table_density_at_10000_ft():
     # ISA tables list geopotential altitude: 0.9046 kg/m^3 at 10,000 ft (report's value)
     assert isa_density_kg_m3(3048.0, geopotential=True) == pytest.approx(0.9046, abs=5e-5)
-    # JSBSim and this project evaluate geometric altitude: 0.413512 at 10,000 m
+    # geometric altitude as JSBSim: 0.413510 here, 0.4135122 in JSBSim (its rounder constants)
     assert isa_density_kg_m3(10000.0) == pytest.approx(0.413512, abs=3e-6)
