@@ -603,11 +603,12 @@ def _peak_investigation(ctx, e, ep, et, peak, t_peak, y_at, what) -> str:
         txt += f", and |{ep.printed}| exceeds the true extreme |{peak:.4g}|, which no sampling can do"
     if e.function not in ("r/aileron", "beta/rudder"):
         return txt + "; unexplained"
-    txt += (". Not the printed factored TF either (rebuilt from Tables 5.1 and "
-            f"{ '5.5' if e.function == 'r/aileron' else '5.9'} it gives the same extreme to 0.3 %), "
-            "nor the C_Ybeta = +0.296 or Ixz = +1660 variants (r/da -0.943 at 1.51 s, -0.976 at "
-            "1.65 s; beta/dr -4.75 at 3.52 s, -3.81 at 3.46 s). The matching ramp values (Tables "
-            "5.8, 5.12) rule out a model difference; unexplained")
+    txt += (". Not the printed factored TF either (rebuilt from Tables 5.1 and 5.5 / 5.9: "
+            "r/da -0.981 at 1.60 s, beta/dr -3.798 at 3.456 s), nor the C_Ybeta = +0.296 or "
+            "Ixz = +1660 variants (trimmed model: r/da -0.943 at 1.51 s, -0.976 at 1.65 s; "
+            "beta/dr -4.75 at 3.52 s, -3.81 at 3.46 s), nor any other lateral step or ramp "
+            "(beta, p, r, phi to aileron or rudder). The ramp tables 5.8 and 5.12, which match, "
+            "make a model difference unlikely; unexplained")
     return txt
 
 
@@ -630,13 +631,18 @@ def _check_settling(ctx: _Seed, e: SeedEntry, m) -> SeedCheck:
     # zero steady value (q/de, p/da): 2 % of what?
     peak = abs(m.peak)
     band_rel = _band_for(tf, e.kind, 0.0, e.value) / peak
+    horizon = ""
+    if e.function == "p/aileron":
+        horizon = (f" (6 tau_S = {6 * ctx.lateral_tau_S_s:.3g} s, the order of an automatic step "
+                   f"horizon for a 2e4-s spiral, rounds to the printed 1.2e5 s)")
     return SeedCheck(e.table, e.quantity, e.printed, ours, e.unit, "mismatch",
                      f"zero steady value, so no '2 % of y_st' band exists; 2 % of the largest "
                      f"|y| ({peak:.3g}) gives {_fmt(ours, 4)} s. The printed {e.printed} s needs a "
                      f"band of {100 * band_rel:.3f} % of the largest |y|; no 2 %/5 % criterion (of "
                      f"y_st, of the peak, of the peak error) gives it. Probably the end of the "
-                     f"report's record (a zero-width band never settles) or a tiny numerical "
-                     f"y_final; not reproducible without the report's time vector")
+                     f"report's record: a band of 2 % of y_st = 0 has zero width, so the last "
+                     f"sample outside it is the last sample{horizon}; not reproducible "
+                     f"without the report's time vectors")
 
 
 def _band_for(tf, kind, steady, t_s) -> float:
