@@ -47,3 +47,55 @@ def figure_png_bytes(fig, dpi: int = 110) -> bytes:
     fig.savefig(buf, format="png", dpi=dpi)
     plt.close(fig)
     return buf.getvalue()
+
+
+def bode_nichols_figure(factored_name: str, bode, modal_marks: dict | None = None):
+    """Bode magnitude/phase and Nichols chart of one transfer function.
+
+    Parameters
+    ----------
+    bode : pandas.DataFrame
+        :func:`linear.frequency.bode_data` output (omega_rad_s, magnitude_db, phase_deg).
+    modal_marks : dict, optional
+        ``{label: omega_rad_s}`` frequencies to mark (modal frequencies).
+    """
+    fig = plt.figure(figsize=(11, 4.5), constrained_layout=True)
+    gs = fig.add_gridspec(2, 2, width_ratios=(1.4, 1))
+    ax_m, ax_p, ax_n = fig.add_subplot(gs[0, 0]), fig.add_subplot(gs[1, 0]), fig.add_subplot(gs[:, 1])
+    w = bode["omega_rad_s"].to_numpy()
+    ax_m.semilogx(w, bode["magnitude_db"], color="C0")
+    ax_p.semilogx(w, bode["phase_deg"], color="C0")
+    ax_n.plot(bode["phase_deg"], bode["magnitude_db"], color="C0")
+    for label, wm in (modal_marks or {}).items():
+        if w[0] <= wm <= w[-1]:
+            mag = np.interp(np.log(wm), np.log(w), bode["magnitude_db"])
+            ph = np.interp(np.log(wm), np.log(w), bode["phase_deg"])
+            ax_m.axvline(wm, color="0.6", ls=":", lw=0.8)
+            ax_m.annotate(label, (wm, mag), textcoords="offset points", xytext=(3, 4), fontsize=8)
+            ax_n.plot(ph, mag, "o", color="C1", ms=4)
+            ax_n.annotate(label, (ph, mag), textcoords="offset points", xytext=(3, 3), fontsize=8)
+    ax_m.set_ylabel("magnitude [dB]")
+    ax_p.set_ylabel("phase [deg]")
+    ax_p.set_xlabel("frequency [rad/s]")
+    ax_n.set_xlabel("phase [deg]")
+    ax_n.set_ylabel("magnitude [dB]")
+    ax_n.set_title("Nichols")
+    for ax in (ax_m, ax_p, ax_n):
+        ax.grid(True, which="both", alpha=0.3)
+    ax_m.set_title(f"Bode: {factored_name}")
+    return fig
+
+
+def response_figure(name: str, step, ramp, unit: str, t_max_s: float | None = None):
+    """Unit-step and saturated-ramp responses (DataFrames with t_s, input, output)."""
+    fig, axes = plt.subplots(1, 2, figsize=(11, 3.8), constrained_layout=True, sharey=True)
+    for ax, df, title in ((axes[0], step, "unit step"), (axes[1], ramp, "saturated ramp 0→1 in 10 s")):
+        d = df if t_max_s is None else df[df.t_s <= t_max_s]
+        ax.plot(d.t_s, d.output, color="C0", label=name)
+        ax.plot(d.t_s, d.input, color="0.5", ls="-.", lw=0.8, label="input [deg]")
+        ax.set_xlabel("time [s]")
+        ax.set_title(title)
+        ax.grid(True, alpha=0.3)
+    axes[0].set_ylabel(f"response [{unit}]")
+    axes[0].legend(loc="best")
+    return fig

@@ -20,6 +20,9 @@ def add_arguments(parser):
     parser.add_argument("--altitude-coupled", action="store_true",
                         help="add the altitude state (density gradient) to the longitudinal model")
     parser.add_argument("--json", action="store_true", help="print JSON instead of tables")
+    parser.add_argument("--out", metavar="DIR", default=None,
+                        help="also write Bode/Nichols and step/ramp figures (PNG) of the report's "
+                             "eight transfer functions into DIR")
 
 
 def linear_report(aircraft, condition, altitude_coupled: bool = False) -> dict:
@@ -45,10 +48,44 @@ def _fmt(x, nd=4):
     return "-" if x is None else f"{x:.{nd}g}"
 
 
+def write_figures(aircraft, condition, out_dir) -> list:
+    """Bode/Nichols and step/ramp PNGs of the report's functions; returns the paths."""
+    from linear.conventions import PRESENTATION_UNITS
+    from linear.frequency import bode_data
+    from linear.responses import simulate
+    from linear.transfer import REPORT_PAIRS
+
+    from ..io import atomic_write_bytes, ensure_dir
+    from ..plots import bode_nichols_figure, figure_png_bytes, response_figure
+
+    out = ensure_dir(out_dir)
+    lm = build_linear_model(aircraft, condition)
+    m = lm.modes
+    marks = {"w_P": m.phugoid and m.phugoid.wn_rad_s, "w_SP": m.short_period and m.short_period.wn_rad_s,
+             "w_DR": m.dutch_roll and m.dutch_roll.wn_rad_s, "1/tau_R": m.roll and 1.0 / m.roll.tau_s,
+             "1/|tau_S|": m.spiral and 1.0 / abs(m.spiral.tau_s)}
+    paths = []
+    for o, i in REPORT_PAIRS:
+        tf = lm.transfer_function(o, i, units="report")
+        lon = i == "elevator"
+        keep = ("w_P", "w_SP") if lon else ("w_DR", "1/tau_R", "1/|tau_S|")
+        fig = bode_nichols_figure(f"{o}/{i} [{lm.factored(o, i).gain_unit}]", bode_data(tf),
+                                  {k: v for k, v in marks.items() if k in keep and v})
+        paths.append(atomic_write_bytes(out / f"bode_{o}_{i}.png", figure_png_bytes(fig)))
+        t_final = None if lon else 120.0   # lateral: the early response (spiral ~1e4 s)
+        unit = PRESENTATION_UNITS["u" if o == "u" else o]
+        fig = response_figure(f"{o}/{i}", simulate(tf, "step", t_final_s=t_final),
+                              simulate(tf, "ramp", t_final_s=t_final), unit)
+        paths.append(atomic_write_bytes(out / f"response_{o}_{i}.png", figure_png_bytes(fig)))
+    return paths
+
+
 def run(args) -> int:
     aircraft = load_aircraft_arg(args)
     condition = resolve_condition(args, aircraft)
     doc = linear_report(aircraft, condition, args.altitude_coupled)
+    if args.out:
+        write_figures(aircraft, condition, args.out)
     if args.json:
         print_json(doc)
         return 0
