@@ -174,7 +174,13 @@ class Simulator:
         if abs(steps_per_sample * self.dt_s * output_rate_hz - 1.0) > 1e-9:
             raise InputError(f"output rate {output_rate_hz} Hz is not a whole divisor of the "
                              f"integration rate {1.0 / self.dt_s:g} Hz")
-        hist = self._fly(tuple(inputs), duration_s, steps_per_sample)
+        try:
+            hist = self._fly(tuple(inputs), duration_s, steps_per_sample)
+        except InputError:
+            # a diverged run leaves NaN in the FDM state: FGTrim cannot recover from it,
+            # so load a fresh model before the next run
+            self.model = load_model(self.aircraft, self.model.root_dir, write=False, dt_s=self.dt_s)
+            raise
         if subtract_baseline:
             base = self._fly((), duration_s, steps_per_sample)
             cols = [c for c in hist.columns if c != "t_s"]
@@ -215,6 +221,10 @@ class Simulator:
                 fdm[_CMD[s]] = cmd[s][k]
             if k % steps_per_sample == 0:
                 data[row] = [fdm[p] for p in props]
+                if not np.all(np.isfinite(data[row])):
+                    raise InputError(f"the run diverged (non-finite state) at t = {k * self.dt_s:.2f} s "
+                                     f"(h {data[0][props.index('position/h-sl-ft')] * units.M_PER_FT:.0f} m at "
+                                     f"trim); use a smaller amplitude or a shorter duration")
                 row += 1
             if k < n_steps and not run():
                 raise InputError(f"JSBSim stopped the run at t = {k * self.dt_s:.2f} s")

@@ -1,0 +1,500 @@
+"""Nonlinear (JSBSim) step, ramp and doublet responses against the linear model.
+
+The same input is flown in JSBSim (:mod:`nonlinear.runner`) and through the
+linear model built **at JSBSim's trim** (:func:`model_at_trim`: the analytic
+model at the condition with the density and gravity JSBSim used), sampled on
+the nonlinear run's output grid and returned as a DataFrame with the runner's
+columns (deviations from trim, units in the names).
+
+How the linear response is sampled
+----------------------------------
+JSBSim holds each command over one integration step (``dt`` = 1/120 s), so the
+linear model is discretized exactly with a zero-order hold on the same step
+(``control.c2d(..., "zoh")``) and driven by the same staircase. A command set
+before frame k changes the accelerations computed in frame k, which
+:class:`FGPropagate` integrates only in frame k+1: the input acts one frame
+late. ``input_delay_steps=1`` (default) models that. Measured effect of the
+shift (0.1 deg inputs): NRMSE of p after an aileron step 0.25 % -> 0.16 %
+(seed), 0.25 % -> 0.20 % (mission), of q after an elevator step
+0.20 % -> 0.18 %; the slow channels change by < 0.01 %: the shift is real but
+small against the tolerances.
+
+Metrics (:class:`ChannelAgreement`)
+-----------------------------------
+* NRMSE = RMS(y_nl - y_lin) / (max y_lin - min y_lin) over the channel's window.
+* Peak: the largest |y| of each response in the window (signed) and its time;
+  the error is relative to |linear peak|, the time error t_nl - t_lin [s].
+* Steady value: only where the linear response has settled inside the window
+  (last exit from its 2 % band before 90 % of the window); the nonlinear steady
+  value is the mean over the settled part.
+
+Windows (:class:`Window`), from the physics
+-------------------------------------------
+* Longitudinal: ``phugoid_periods`` damped phugoid periods of the linear model.
+* Lateral: at most ``dutch_roll_periods`` Dutch-roll periods, and ended when the
+  linear |phi| or |beta| first exceeds a_max = sqrt(2 f tol), f the
+  ``small_angle_fraction``, tol the NRMSE tolerance of the run's amplitude
+  class: the largest dropped term, 1 - cos a ~ a^2/2, then stays below f tol.
+  The near-neutral spiral makes the lateral steady state (gains 1e3-1e5)
+  unreachable, so the window ends while the motion is still small.
+
+All numbers are in :mod:`compare.data` ``tolerances.toml``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import tomllib
+from dataclasses import dataclass, field
+from importlib import resources
+from typing import Sequence
+
+import control as ct
+import numpy as np
+import pandas as pd
+
+from linear import units
+from linear.aircraft_data import AircraftData
+from linear.errors import InputError
+from linear.flight_condition import FlightCondition
+from linear.model import LinearModel, build_linear_model
+
+#: Column of each model state in the runner's history, and the factor SI -> column unit
+#: (the same mapping as ``nonlinear.runner.STATE_COLUMNS``; repeated so that this
+#: module can be used without JSBSim).
+STATE_COLUMNS = {"V": ("u_mps", 1.0), "alpha": ("alpha_deg", units.DEG_PER_RAD),
+                 "theta": ("theta_deg", units.DEG_PER_RAD), "q": ("q_dps", units.DEG_PER_RAD),
+                 "h": ("h_m", 1.0), "beta": ("beta_deg", units.DEG_PER_RAD),
+                 "p": ("p_dps", units.DEG_PER_RAD), "r": ("r_dps", units.DEG_PER_RAD),
+                 "phi": ("phi_deg", units.DEG_PER_RAD), "psi": ("psi_deg", units.DEG_PER_RAD)}
+SUBSYSTEM_OF_SURFACE = {"elevator": "longitudinal", "aileron": "lateral", "rudder": "lateral"}
+#: The report's ramp reaches its plateau at 10 s (section 4.1.5).
+REPORT_RAMP_TIME_S = 10.0
+SETTLING_BAND = 0.02
+
+
+class ToleranceFileError(ValueError):
+    """The tolerances file is missing a key or holds a bad value."""
+
+
+# --------------------------------------------------------------------------- tolerances
+@dataclass(frozen=True)
+class Tolerances:
+    """The parsed ``tolerances.toml`` (see the file for every reason)."""
+
+    data: dict = field(repr=False)
+
+    @classmethod
+    def load(cls, path=None) -> "Tolerances":
+        """Read ``path`` or the packaged ``compare/data/tolerances.toml``."""
+        try:
+            if path is None:
+                text = resources.files("compare").joinpath("data/tolerances.toml").read_text()
+            else:
+                with open(path, encoding="utf-8") as fh:
+                    text = fh.read()
+            data = tomllib.loads(text)
+        except (OSError, tomllib.TOMLDecodeError) as exc:
+            raise ToleranceFileError(f"cannot read tolerances file {path or 'package data'}: "
+                                     f"{exc}") from exc
+        return cls(data)
+
+    def get(self, *keys):
+        d = self.data
+        for k in keys:
+            if not isinstance(d, dict) or k not in d:
+                raise ToleranceFileError(f"tolerances.toml has no [{'.'.join(keys[:-1])}] "
+                                         f"{keys[-1]}; add it with its reason")
+            d = d[k]
+        return d
+
+    def amplitude_class(self, amplitude_deg: float) -> str | None:
+        """Name of the NRMSE class of an input amplitude [deg] (None: above every class)."""
+        classes = sorted(self.get("nrmse").items(), key=lambda kv: kv[1]["amplitude_deg"])
+        for name, c in classes:
+            if abs(amplitude_deg) <= c["amplitude_deg"] * (1 + 1e-9):
+                return name
+        return None
+
+    def nrmse(self, amplitude_deg: float, column: str) -> float | None:
+        """NRMSE tolerance [-] of ``column`` for an input of ``amplitude_deg``."""
+        name = self.amplitude_class(amplitude_deg)
+        return None if name is None else float(self.get("nrmse", name, column))
+
+    def small_angle_bound_rad(self, nrmse_tolerance: float) -> float:
+        """a_max = sqrt(2 f tol) [rad] (see [window] small_angle_fraction)."""
+        return math.sqrt(2.0 * self.get("window", "small_angle_fraction") * nrmse_tolerance)
+
+
+# --------------------------------------------------------------------------- linear side
+def model_at_trim(aircraft: AircraftData, condition: FlightCondition, density_kg_m3: float,
+                  gravity_mps2: float, altitude_coupled: bool = False) -> LinearModel:
+    """The analytic model at ``condition`` with JSBSim's trim density [kg/m^3] and gravity [m/s^2]."""
+    cond = FlightCondition.from_isa(condition.altitude_m, condition.speed_kt,
+                                    density_kg_m3=density_kg_m3, name=condition.name,
+                                    gravity_mps2=gravity_mps2)
+    return build_linear_model(aircraft, cond, altitude_coupled=altitude_coupled)
+
+
+def _subsystem(model: LinearModel, surface: str) -> ct.StateSpace:
+    try:
+        return getattr(model, SUBSYSTEM_OF_SURFACE[surface])
+    except KeyError:
+        raise InputError(f"unknown surface '{surface}'; use elevator, aileron or rudder") from None
+
+
+def linear_response(model: LinearModel, inputs: Sequence, t_s, dt_s: float,
+                    input_delay_steps: int = 1) -> pd.DataFrame:
+    """The linear model's response to ``inputs`` on the sample times ``t_s``.
+
+    Parameters
+    ----------
+    model : LinearModel
+    inputs : sequence of nonlinear.runner.InputSignal (or anything with
+        ``surface`` and ``value_rad(t)``), all on one subsystem.
+    t_s : array_like
+        Output times [s], multiples of ``dt_s`` from 0.
+    dt_s : float
+        JSBSim's integration step [s]: the zero-order-hold step of the input.
+    input_delay_steps : int
+        Frames by which the input acts late (1 for JSBSim, see module doc).
+
+    Returns
+    -------
+    pandas.DataFrame
+        ``t_s`` and the runner's columns of the subsystem's states (deviations:
+        u_mps [m/s], angles [deg], rates [deg/s], h_m [m]) and the input
+        columns ``<surface>_deg`` as applied (after the delay).
+    """
+    inputs = tuple(inputs)
+    if not inputs:
+        raise InputError("linear_response needs at least one input")
+    subs = {SUBSYSTEM_OF_SURFACE[i.surface] for i in inputs}
+    if len(subs) != 1:
+        raise InputError("inputs must all drive one subsystem (elevator, or aileron/rudder)")
+    sys = _subsystem(model, inputs[0].surface)
+    t_s = np.asarray(t_s, dtype=float)
+    k_out = np.rint(t_s / dt_s).astype(int)
+    if np.any(np.abs(k_out * dt_s - t_s) > 1e-6 * dt_s + 1e-9):
+        raise InputError("output times must be multiples of the integration step dt_s")
+    n = int(k_out[-1]) + 1
+    k = np.arange(n)
+    u = np.zeros((sys.ninputs, n))
+    labels = list(sys.input_labels)
+    for i in inputs:
+        u[labels.index(i.surface)] += i.value_rad((k - input_delay_steps) * dt_s)
+    sysd = ct.c2d(ct.ss(sys.A, sys.B, sys.C, sys.D), dt_s, method="zoh")
+    Ad, Bd = np.asarray(sysd.A), np.asarray(sysd.B)
+    x = np.zeros((n, sys.nstates))
+    Bu = (Bd @ u).T
+    for j in range(n - 1):
+        x[j + 1] = Ad @ x[j] + Bu[j]
+    y = x @ np.asarray(sys.C).T
+    out = {"t_s": t_s}
+    for idx, name in enumerate(sys.output_labels):
+        col, f = STATE_COLUMNS[name]
+        out[col] = y[k_out, idx] * f
+    for idx, name in enumerate(labels):
+        out[f"{name}_deg"] = np.degrees(u[idx, k_out])
+    return pd.DataFrame(out)
+
+
+# --------------------------------------------------------------------------- windows
+@dataclass(frozen=True)
+class Window:
+    """A comparison window [s] and why it ends there."""
+
+    start_s: float
+    end_s: float
+    limited_by: str
+    detail: str
+
+    def to_dict(self) -> dict:
+        return dataclasses.asdict(self)
+
+
+def longitudinal_window(model: LinearModel, tol: Tolerances) -> Window:
+    """``phugoid_periods`` damped phugoid periods of ``model``."""
+    ph = model.modes.phugoid
+    n = tol.get("window", "phugoid_periods")
+    if ph is None or ph.period_s is None:
+        raise InputError("the longitudinal model has no oscillatory phugoid to size the window")
+    return Window(0.0, n * ph.period_s, "phugoid_periods",
+                  f"{n:g} phugoid periods of {ph.period_s:.1f} s (omega {ph.wn_rad_s:.4f} rad/s)")
+
+
+def lateral_window(model: LinearModel, linear: pd.DataFrame, nrmse_tolerance: float,
+                   tol: Tolerances) -> Window:
+    """Dutch-roll periods, cut where the linear |phi| or |beta| exceeds a_max (module doc)."""
+    dr = model.modes.dutch_roll
+    n = tol.get("window", "dutch_roll_periods")
+    if dr is None or dr.period_s is None:
+        raise InputError("the lateral model has no Dutch roll to size the window")
+    end, by = n * dr.period_s, "dutch_roll_periods"
+    detail = f"{n:g} Dutch-roll periods of {dr.period_s:.2f} s"
+    a_max = tol.small_angle_bound_rad(nrmse_tolerance)
+    t = linear["t_s"].to_numpy()
+    for col in ("phi_deg", "beta_deg"):
+        over = np.nonzero(np.abs(np.radians(linear[col].to_numpy())) > a_max)[0]
+        if over.size and t[over[0]] < end:
+            end, by = float(t[over[0]]), f"small_angle_{col.split('_')[0]}"
+            detail = (f"linear |{col.split('_')[0]}| reaches {math.degrees(a_max):.2f} deg = "
+                      f"sqrt(2 x {tol.get('window', 'small_angle_fraction'):g} x "
+                      f"{nrmse_tolerance:g}) rad (1 - cos a = a^2/2 stays below that fraction "
+                      f"of the tolerance)")
+    return Window(0.0, end, by, detail)
+
+
+def lateral_duration_s(model: LinearModel, tol: Tolerances) -> float:
+    """Longest lateral window: ``dutch_roll_periods`` periods [s]."""
+    return tol.get("window", "dutch_roll_periods") * model.modes.dutch_roll.period_s
+
+
+# --------------------------------------------------------------------------- metrics
+@dataclass(frozen=True)
+class ChannelAgreement:
+    """Agreement of one channel over its window (values in the column's unit).
+
+    Attributes
+    ----------
+    channel : str
+        Column name (unit in the suffix).
+    window : Window
+    nrmse : float
+        RMS(nonlinear - linear) / peak-to-peak(linear) over the window [-].
+    tolerance : float or None
+        NRMSE tolerance of the run's amplitude class [-].
+    rms_error, peak_to_peak_linear : float
+    peak_linear, peak_nonlinear : float
+        Largest-|y| value of each response in the window (signed).
+    t_peak_linear_s, t_peak_nonlinear_s : float
+    peak_error_rel : float
+        (peak_nl - peak_lin) / |peak_lin| [-].
+    t_peak_error_s : float
+        t_peak_nl - t_peak_lin [s].
+    steady_linear, steady_nonlinear, steady_error_rel : float or None
+        Where the linear response settles inside the window.
+    """
+
+    channel: str
+    window: Window
+    nrmse: float
+    tolerance: float | None
+    rms_error: float
+    peak_to_peak_linear: float
+    peak_linear: float
+    t_peak_linear_s: float
+    peak_nonlinear: float
+    t_peak_nonlinear_s: float
+    peak_error_rel: float
+    t_peak_error_s: float
+    steady_linear: float | None = None
+    steady_nonlinear: float | None = None
+    steady_error_rel: float | None = None
+
+    @property
+    def ok(self) -> bool | None:
+        return None if self.tolerance is None else bool(self.nrmse <= self.tolerance)
+
+    def to_dict(self) -> dict:
+        d = dataclasses.asdict(self)
+        d["window"] = self.window.to_dict()
+        d["ok"] = self.ok
+        return d
+
+
+def _settle_time_s(t, y, steady: float, t_end: float) -> float | None:
+    """Time after which y stays within the 2 % band of ``steady``, if before 0.9 t_end [s]."""
+    out = np.nonzero(np.abs(y - steady) > SETTLING_BAND * abs(steady))[0]
+    if not out.size:
+        return float(t[0])
+    if out[-1] + 1 >= len(t):
+        return None
+    t_set = float(t[out[-1] + 1])
+    return t_set if t_set <= 0.9 * t_end else None
+
+
+def channel_agreement(t_s, linear, nonlinear, channel: str, window: Window,
+                      tolerance: float | None = None, steady_linear: float | None = None
+                      ) -> ChannelAgreement:
+    """Metrics of one channel: arrays of the linear and nonlinear responses on times ``t_s`` [s].
+
+    ``steady_linear`` is the linear model's final value (DC gain x final input)
+    when it exists; the steady metrics are filled only if the linear response
+    has settled to it inside the window.
+    """
+    t = np.asarray(t_s, dtype=float)
+    w = (t >= window.start_s - 1e-9) & (t <= window.end_s + 1e-9)
+    if w.sum() < 3:
+        raise InputError(f"window {window.start_s:g}..{window.end_s:g} s holds fewer than 3 "
+                         f"samples of {channel}")
+    tw, yl, yn = t[w], np.asarray(linear, float)[w], np.asarray(nonlinear, float)[w]
+    rms = float(np.sqrt(np.mean((yn - yl) ** 2)))
+    ptp = float(np.ptp(yl))
+    nrmse = rms / ptp if ptp > 0 else math.inf
+    il, inl = int(np.argmax(np.abs(yl))), int(np.argmax(np.abs(yn)))
+    pk_l, pk_n = float(yl[il]), float(yn[inl])
+    kw = {}
+    if steady_linear is not None and math.isfinite(steady_linear) and steady_linear != 0.0:
+        t_set = _settle_time_s(tw, yl, steady_linear, window.end_s)
+        if t_set is not None:
+            ss_n = float(np.mean(yn[tw >= t_set]))
+            kw = dict(steady_linear=float(steady_linear), steady_nonlinear=ss_n,
+                      steady_error_rel=(ss_n - steady_linear) / abs(steady_linear))
+    return ChannelAgreement(channel=channel, window=window, nrmse=nrmse, tolerance=tolerance,
+                            rms_error=rms, peak_to_peak_linear=ptp, peak_linear=pk_l,
+                            t_peak_linear_s=float(tw[il]), peak_nonlinear=pk_n,
+                            t_peak_nonlinear_s=float(tw[inl]),
+                            peak_error_rel=(pk_n - pk_l) / abs(pk_l) if pk_l else math.inf,
+                            t_peak_error_s=float(tw[inl] - tw[il]), **kw)
+
+
+# --------------------------------------------------------------------------- comparisons
+@dataclass(frozen=True, eq=False)
+class RunComparison:
+    """One nonlinear run against one linear model, channel by channel.
+
+    Attributes
+    ----------
+    label : str
+        e.g. ``elevator step 0.1 deg``.
+    model_label : str
+        ``4-state``, ``altitude-coupled``, ``report`` ...
+    amplitude_deg : float
+    channels : tuple of ChannelAgreement
+    input_delay_steps : int
+    linear, nonlinear : pandas.DataFrame
+        The two histories (runner columns).
+    """
+
+    label: str
+    model_label: str
+    condition_name: str
+    surface: str
+    kind: str
+    amplitude_deg: float
+    input_delay_steps: int
+    channels: tuple
+    linear: pd.DataFrame = field(repr=False)
+    nonlinear: pd.DataFrame = field(repr=False)
+
+    def channel(self, name: str) -> ChannelAgreement:
+        for c in self.channels:
+            if c.channel == name:
+                return c
+        raise KeyError(f"no channel '{name}' in {self.label} ({self.model_label})")
+
+    @property
+    def ok(self) -> bool:
+        return all(c.ok is not False for c in self.channels)
+
+    def worst(self, n: int = 5) -> list[ChannelAgreement]:
+        """Channels sorted by NRMSE / tolerance, worst first."""
+        def key(c):
+            return c.nrmse / c.tolerance if c.tolerance else c.nrmse
+        return sorted(self.channels, key=key, reverse=True)[:n]
+
+    def to_pandas(self) -> pd.DataFrame:
+        rows = []
+        for c in self.channels:
+            d = c.to_dict()
+            win = d.pop("window")
+            rows.append({"case": self.label, "model": self.model_label, **d,
+                         "window_end_s": win["end_s"], "window_limited_by": win["limited_by"]})
+        return pd.DataFrame(rows)
+
+    def to_dict(self) -> dict:
+        return {"label": self.label, "model": self.model_label,
+                "condition": self.condition_name, "surface": self.surface, "kind": self.kind,
+                "amplitude_deg": self.amplitude_deg, "input_delay_steps": self.input_delay_steps,
+                "ok": self.ok, "channels": [c.to_dict() for c in self.channels]}
+
+
+def _steady_of(sys: ct.StateSpace, state: str, input_name: str, final_input_rad: float):
+    """DC gain x final input in SI, or None when the subsystem is not asymptotically stable."""
+    keep = [i for i, s in enumerate(sys.state_labels) if s != "psi"]
+    A = np.asarray(sys.A)[np.ix_(keep, keep)]
+    if state == "psi" or np.any(np.linalg.eigvals(A).real >= 0.0):
+        return None
+    B = np.asarray(sys.B)[keep, list(sys.input_labels).index(input_name)]
+    x_ss = -np.linalg.solve(A, B) * final_input_rad
+    names = [sys.state_labels[i] for i in keep]
+    return float(x_ss[names.index(state)])
+
+
+def compare_run(run_history: pd.DataFrame, dt_s: float, inputs: Sequence, model: LinearModel,
+                model_label: str, tol: Tolerances, condition_name: str = "",
+                input_delay_steps: int = 1, windows: dict | None = None) -> RunComparison:
+    """Compare a nonlinear history with ``model`` on the input's subsystem.
+
+    Parameters
+    ----------
+    run_history : DataFrame
+        ``NonlinearRun.history`` (deviations from trim).
+    dt_s : float
+        The run's integration step [s].
+    inputs : sequence of InputSignal (one subsystem)
+    windows : dict, optional
+        {"longitudinal"|"lateral": Window} to use instead of the physics-chosen
+        ones (the linearity envelope fixes them across amplitudes).
+    """
+    inputs = tuple(inputs)
+    first = inputs[0]
+    amp_deg = max(abs(math.degrees(i.amplitude_rad)) for i in inputs)
+    sub = SUBSYSTEM_OF_SURFACE[first.surface]
+    sys = _subsystem(model, first.surface)
+    t = run_history["t_s"].to_numpy()
+    lin = linear_response(model, inputs, t, dt_s, input_delay_steps)
+    cls_tol = {col: tol.nrmse(amp_deg, col) for col, _ in STATE_COLUMNS.values()}
+    if windows and sub in windows:
+        window = windows[sub]
+    elif sub == "longitudinal":
+        window = longitudinal_window(model, tol)
+    else:
+        strict = min(v for k, v in cls_tol.items() if v is not None and k in
+                     ("beta_deg", "p_dps", "r_dps", "phi_deg", "psi_deg")) \
+            if any(v is not None for v in cls_tol.values()) else tol.get("envelope", "nrmse")
+        window = lateral_window(model, lin, strict, tol)
+    final = {}
+    for i in inputs:
+        final[i.surface] = final.get(i.surface, 0.0) + float(i.value_rad(1e9))
+    chans = []
+    for state in sys.output_labels:
+        col, f = STATE_COLUMNS[state]
+        steady = None
+        if len(final) == 1:
+            (surf, u_end), = final.items()
+            s = _steady_of(sys, state, surf, u_end) if u_end != 0.0 else None
+            steady = None if s is None else s * f
+        chans.append(channel_agreement(t, lin[col].to_numpy(), run_history[col].to_numpy(), col,
+                                       window, cls_tol[col], steady))
+    label = f"{first.surface} {first.kind} {amp_deg:g} deg"
+    return RunComparison(label=label, model_label=model_label, condition_name=condition_name,
+                         surface=first.surface, kind=first.kind, amplitude_deg=amp_deg,
+                         input_delay_steps=input_delay_steps, channels=tuple(chans), linear=lin,
+                         nonlinear=run_history)
+
+
+def format_table(comparisons: Sequence[RunComparison], worst_only: int | None = None) -> str:
+    """Plain-text table of per-channel metrics (worst channels first if ``worst_only``)."""
+    lines = [f"{'case':<26} {'model':<17} {'channel':<10} {'NRMSE %':>8} {'tol %':>6} "
+             f"{'peak lin':>10} {'peak nl':>10} {'dt_pk s':>8} {'steady err %':>12} "
+             f"{'window s':>9} limited by"]
+    rows = []
+    for cmp_ in comparisons:
+        chans = cmp_.worst(worst_only) if worst_only else cmp_.channels
+        for c in chans:
+            rows.append((cmp_, c))
+    if worst_only:
+        rows.sort(key=lambda rc: rc[1].nrmse / (rc[1].tolerance or 1.0), reverse=True)
+        rows = rows[:worst_only]
+    for cmp_, c in rows:
+        tol = "-" if c.tolerance is None else f"{100 * c.tolerance:.1f}"
+        ss = "-" if c.steady_error_rel is None else f"{100 * c.steady_error_rel:+.2f}"
+        flag = "" if c.ok is not False else "  FAIL"
+        lines.append(f"{cmp_.label:<26} {cmp_.model_label:<17} {c.channel:<10} "
+                     f"{100 * c.nrmse:>8.3f} {tol:>6} {c.peak_linear:>10.4g} "
+                     f"{c.peak_nonlinear:>10.4g} {c.t_peak_error_s:>8.2f} {ss:>12} "
+                     f"{c.window.end_s:>9.1f} {c.window.limited_by}{flag}")
+    return "\n".join(lines)
