@@ -197,9 +197,7 @@ class Simulator:
                  "aileron": self.aircraft.controls.aileron_limit_rad,
                  "rudder": self.aircraft.controls.rudder_limit_rad}
         n_steps = int(round(duration_s / self.dt_s))
-        n_samples = n_steps // steps_per_sample + 1
         props = [p for _, p, _ in LOGGED]
-        data = np.empty((n_samples, len(props)))
         t_step = np.arange(n_steps + 1) * self.dt_s
         # per-surface command sequences, precomputed (input at the start of each step)
         driven = sorted({i.surface for i in inputs})
@@ -214,20 +212,42 @@ class Simulator:
         for s, idx in changing.items():
             for k in idx:
                 change_at.setdefault(int(k), []).append(s)
+        # The loop below is the benchmarked hot path (bench/run_bench.py): per sample,
+        # set the commands that change at that step, read LOGGED, then run the steps
+        # up to the next sample in a tight loop; only windows with a command change
+        # inside them take the per-step path. Same order of events as stepping k by k:
+        # commands at step k, then the sample (k % steps_per_sample == 0), then run().
+        writes = {k: [(_CMD[s], cmd[s][k]) for s in ss] for k, ss in change_at.items()}
+        busy = {k // steps_per_sample for k in writes if k % steps_per_sample}
         run = fdm.run
-        row = 0
-        for k in range(n_steps + 1):
-            for s in change_at.get(k, ()):
-                fdm[_CMD[s]] = cmd[s][k]
-            if k % steps_per_sample == 0:
-                data[row] = [fdm[p] for p in props]
-                if not np.all(np.isfinite(data[row])):
-                    raise InputError(f"the run diverged (non-finite state) at t = {k * self.dt_s:.2f} s "
-                                     f"(h {data[0][props.index('position/h-sl-ft')] * units.M_PER_FT:.0f} m at "
-                                     f"trim); use a smaller amplitude or a shorter duration")
-                row += 1
-            if k < n_steps and not run():
-                raise InputError(f"JSBSim stopped the run at t = {k * self.dt_s:.2f} s")
+        get = fdm.__getitem__
+        isfinite = math.isfinite
+        h_col = props.index("position/h-sl-ft")
+        rows = []
+        for k0 in range(0, n_steps + 1, steps_per_sample):
+            for p, v in writes.get(k0, ()):
+                fdm[p] = v
+            values = [get(p) for p in props]
+            if not isfinite(sum(values)):   # a NaN or inf anywhere makes the sum non-finite
+                h_ft = (rows[0] if rows else values)[h_col]
+                raise InputError(f"the run diverged (non-finite state) at t = {k0 * self.dt_s:.2f} s "
+                                 f"(h {h_ft * units.M_PER_FT:.0f} m at "
+                                 f"trim); use a smaller amplitude or a shorter duration")
+            rows.append(values)
+            k_end = min(k0 + steps_per_sample, n_steps)
+            if k0 // steps_per_sample in busy:
+                for k in range(k0, k_end):
+                    if k > k0:
+                        for p, v in writes.get(k, ()):
+                            fdm[p] = v
+                    if not run():
+                        raise InputError(f"JSBSim stopped the run at t = {k * self.dt_s:.2f} s")
+            else:
+                for k in range(k0, k_end):
+                    if not run():
+                        raise InputError(f"JSBSim stopped the run at t = {k * self.dt_s:.2f} s")
+        row = len(rows)
+        data = np.array(rows)
         factors = np.array([f for _, _, f in LOGGED])
         data = data[:row] * factors
         trim_row = data[0].copy()

@@ -1,0 +1,634 @@
+#!/usr/bin/env python
+"""Benchmark of rq4-verify (issue #7): JSBSim floor, runner overhead, main job, sweep scaling.
+
+Usage::
+
+    python bench/run_bench.py [--quick] [--out bench/results.json]
+
+Prints a table and writes ``bench/results.json`` (atomically: a temporary file
+in the same folder, then ``os.replace``). Not a test: the test suite never runs
+it. Only public tools are used (stdlib, ``/usr/bin/time -v`` when present,
+else ``resource.getrusage(RUSAGE_CHILDREN)``).
+
+What is measured
+----------------
+1. **Floor**: a bare ``fdm.run()`` loop on the generated RQ-4A trimmed at the
+   mission condition, 300 s simulated at dt = 1/120 s, no property reads; and
+   the same loop doing exactly the JSBSim work the runner does: the properties
+   of :data:`nonlinear.runner.LOGGED` read at 20 Hz, the elevator command set
+   when it changes (once, at t = 0, for a step; as the runner does), plus a
+   variant that sets the command at every step.
+2. **Runner**: ``Simulator.run([1 deg elevator step], 300 s, output_rate_hz=20)``.
+   The trim is *included in both* the floor and the runner timings
+   (``Simulator.run`` re-trims before every run, so the floor calls
+   ``trim_fdm`` + ``set_dt`` first too); the model load is excluded from both.
+   The trim time is measured on its own as well, so the ratio without it is
+   reported too. The variants run interleaved (A B C A B C ...) in one process;
+   medians and ratios of medians are quoted, plus the ratio's spread over the
+   rounds.
+3. **Main job**: ``rq4-verify run --quiet --out <tmp>`` as a subprocess: wall
+   time, peak RSS and the share of each stage from its ``summary.json``
+   ``timings_s``; the remainder (interpreter start, imports, report writing) is
+   split using a subprocess that only imports what the job imports.
+4. **Sweep**: ``rq4-verify sweep`` at ``--jobs 1`` and ``--jobs 2`` when the
+   command exists, else a local ``ProcessPoolExecutor`` over trim +
+   linearization points; points per second, parallel efficiency
+   t1 / (2 t2), and time against the number of points.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import platform
+import shutil
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parent.parent
+if str(REPO) not in sys.path:            # a fresh clone works with or without the editable install
+    sys.path.insert(0, str(REPO))
+
+DURATION_S = 300.0
+OUTPUT_RATE_HZ = 20.0
+STEP_DEG = 1.0
+
+
+# --------------------------------------------------------------------------- helpers
+
+def median(xs):
+    return statistics.median(xs) if xs else None
+
+
+def spread(xs):
+    """(min, max) and relative half-range of a sample."""
+    if not xs:
+        return None
+    m = statistics.median(xs)
+    return {"min": min(xs), "max": max(xs), "median": m, "n": len(xs),
+            "rel_half_range": (max(xs) - min(xs)) / (2 * m) if m else None}
+
+
+def loadavg():
+    try:
+        return list(os.getloadavg())
+    except OSError:
+        return None
+
+
+def machine_info() -> dict:
+    cpu = platform.processor() or platform.machine()
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.lower().startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    try:
+        usable = len(os.sched_getaffinity(0))
+    except AttributeError:
+        usable = os.cpu_count()
+    from importlib import metadata
+
+    def ver(dist):
+        try:
+            return metadata.version(dist)
+        except metadata.PackageNotFoundError:
+            return None
+
+    mem_gb = None
+    try:
+        for line in Path("/proc/meminfo").read_text().splitlines():
+            if line.startswith("MemTotal:"):
+                mem_gb = int(line.split()[1]) / 1024 ** 2
+    except OSError:
+        pass
+    try:
+        commit = subprocess.run(["git", "-C", str(REPO), "rev-parse", "--short", "HEAD"],
+                                capture_output=True, text=True, timeout=10).stdout.strip() or None
+    except (OSError, subprocess.SubprocessError):
+        commit = None
+    return {"cpu_model": cpu, "logical_cpus": os.cpu_count(), "usable_cpus": usable,
+            "memory_gb": mem_gb, "platform": platform.platform(),
+            "python": platform.python_version(), "python_implementation": platform.python_implementation(),
+            "jsbsim": ver("jsbsim"), "numpy": ver("numpy"), "pandas": ver("pandas"),
+            "rq4_verify": ver("rq4-verify"), "git_commit": commit}
+
+
+def write_json_atomic(path: Path, obj) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "w") as f:
+            json.dump(obj, f, indent=2, allow_nan=False, default=_jsonable)
+            f.write("\n")
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        with _suppress():
+            os.unlink(tmp)
+        raise
+
+
+class _suppress:
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        return True
+
+
+def _jsonable(o):
+    if hasattr(o, "tolist"):
+        return o.tolist()
+    if isinstance(o, Path):
+        return str(o)
+    raise TypeError(f"not JSON serializable: {type(o)}")
+
+
+def _finite(obj):
+    """Replace non-finite floats by None (allow_nan=False in the JSON)."""
+    if isinstance(obj, dict):
+        return {k: _finite(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_finite(v) for v in obj]
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return None
+    return obj
+
+
+# --------------------------------------------------------------------------- 1 + 2: floor, runner
+
+def bench_floor_runner(rounds: int, duration_s: float = DURATION_S) -> dict:
+    """Interleaved floor / floor-with-reads / runner timings in this process."""
+    import numpy as np
+
+    from linear import load_aircraft
+    from linear.flight_condition import FlightCondition
+    from nonlinear.fdm import DEFAULT_DT_S, load_model
+    from nonlinear.runner import _CMD, LOGGED, InputSignal, Simulator
+    from nonlinear.trim import trim_fdm
+
+    aircraft = load_aircraft(None)
+    condition = FlightCondition.named(aircraft, "mission")
+    dt = DEFAULT_DT_S
+    n_steps = int(round(duration_s / dt))
+    per_sample = int(round(1.0 / (OUTPUT_RATE_HZ * dt)))
+    n_samples = n_steps // per_sample + 1
+    props = [p for _, p, _ in LOGGED]
+    elevator_cmd = _CMD["elevator"]
+    step_norm = math.radians(STEP_DEG) / aircraft.controls.elevator_limit_rad
+
+    t0 = time.perf_counter()
+    work = tempfile.TemporaryDirectory(prefix="rq4bench-floor-")
+    model = load_model(aircraft, Path(work.name) / "floor")   # the floor's own FGFDMExec
+    load_s = time.perf_counter() - t0
+    fdm = model.fdm
+    t0 = time.perf_counter()
+    sim = Simulator(aircraft, condition, root_dir=Path(work.name) / "sim")  # excluded from the timings
+    sim_init_s = time.perf_counter() - t0
+    inputs = [InputSignal.from_degrees("elevator", "step", STEP_DEG)]
+
+    def trim():
+        trim_fdm(model, condition)
+        fdm.set_dt(dt)
+
+    def floor_bare():
+        t = time.perf_counter()
+        trim()
+        run = fdm.run
+        for _ in range(n_steps):
+            run()
+        return time.perf_counter() - t, None
+
+    def floor_reads():
+        """The runner's JSBSim work, nothing else: cmd set on change, LOGGED read at 20 Hz."""
+        t = time.perf_counter()
+        trim()
+        run = fdm.run
+        get = fdm.__getitem__
+        rows = [None] * n_samples
+        cmd0 = fdm[elevator_cmd]
+        fdm[elevator_cmd] = cmd0 + step_norm          # a step at t = 0: one change
+        rng = range(per_sample)
+        for i in range(n_samples - 1):
+            rows[i] = [get(p) for p in props]
+            for _ in rng:
+                run()
+        rows[-1] = [get(p) for p in props]
+        return time.perf_counter() - t, rows
+
+    def floor_reads_cmd_every_step():
+        t = time.perf_counter()
+        trim()
+        run = fdm.run
+        get = fdm.__getitem__
+        rows = [None] * n_samples
+        cmd = fdm[elevator_cmd] + step_norm
+        rng = range(per_sample)
+        for i in range(n_samples - 1):
+            rows[i] = [get(p) for p in props]
+            for _ in rng:
+                fdm[elevator_cmd] = cmd
+                run()
+        rows[-1] = [get(p) for p in props]
+        return time.perf_counter() - t, rows
+
+    def runner():
+        t = time.perf_counter()
+        res = sim.run(inputs, duration_s, output_rate_hz=OUTPUT_RATE_HZ)
+        return time.perf_counter() - t, res
+
+    def trim_only():
+        t = time.perf_counter()
+        trim()
+        return time.perf_counter() - t, None
+
+    variants = {"floor_bare": floor_bare, "floor_reads": floor_reads,
+                "floor_reads_cmd_every_step": floor_reads_cmd_every_step,
+                "runner": runner, "trim_only": trim_only}
+    # warm-up (first-call costs, caches), not recorded
+    last = {name: fn()[1] for name, fn in variants.items()}
+    raw = {name: [] for name in variants}
+    for _ in range(rounds):
+        for name, fn in variants.items():          # A B C D E A B C D E ...
+            dt_s, out = fn()
+            raw[name].append(dt_s)
+            last[name] = out
+
+    # the floor with reads did the runner's JSBSim work: same samples
+    factors = np.array([f for _, _, f in LOGGED])
+    floor_hist = np.array(last["floor_reads"]) * factors
+    floor_hist -= floor_hist[0]
+    run_hist = last["runner"].history[[c for c, _, _ in LOGGED]].to_numpy()
+    same = floor_hist.shape == run_hist.shape
+    max_diff = float(np.max(np.abs(floor_hist - run_hist))) if same else None
+    # psi is unwrapped in the runner; it stays near 0 here
+
+    work.cleanup()
+    med = {k: median(v) for k, v in raw.items()}
+    ratio_rounds = [r / f for r, f in zip(raw["runner"], raw["floor_reads"])]
+    ratio_no_trim_rounds = [(r - t) / (f - t) for r, f, t in
+                            zip(raw["runner"], raw["floor_reads"], raw["trim_only"])]
+    return {
+        "settings": {"duration_s": duration_s, "dt_s": dt, "n_steps": n_steps,
+                     "output_rate_hz": OUTPUT_RATE_HZ, "n_samples": n_samples,
+                     "n_logged_properties": len(props), "input": f"{STEP_DEG} deg elevator step at t = 0",
+                     "rounds": rounds, "order": list(variants),
+                     "trim": "included in the floor and the runner timings (Simulator.run re-trims); "
+                             "model load excluded from both"},
+        "load_model_s": load_s, "simulator_init_s": sim_init_s,
+        "raw_s": raw, "median_s": med,
+        "spread": {k: spread(v) for k, v in raw.items()},
+        "floor_us_per_step": med["floor_bare"] / n_steps * 1e6,
+        "floor_reads_us_per_step": med["floor_reads"] / n_steps * 1e6,
+        "floor_us_per_step_without_trim": (med["floor_bare"] - med["trim_only"]) / n_steps * 1e6,
+        "runner_us_per_step": med["runner"] / n_steps * 1e6,
+        "reads_cost_us_per_sample": (med["floor_reads"] - med["floor_bare"]) / n_samples * 1e6,
+        "runner_overhead_ratio": med["runner"] / med["floor_reads"],
+        "runner_overhead_ratio_per_round": spread(ratio_rounds),
+        "runner_overhead_ratio_without_trim": ((med["runner"] - med["trim_only"])
+                                               / (med["floor_reads"] - med["trim_only"])),
+        "runner_overhead_ratio_without_trim_per_round": spread(ratio_no_trim_rounds),
+        "runner_vs_floor_bare_ratio": med["runner"] / med["floor_bare"],
+        "runner_vs_floor_cmd_every_step_ratio": med["runner"] / med["floor_reads_cmd_every_step"],
+        # equal up to rounding of the trim-row subtraction (column units: m, deg, deg/s)
+        "floor_matches_runner_samples": bool(same and max_diff is not None and max_diff <= 1e-9),
+        "floor_vs_runner_max_abs_diff": max_diff,
+    }
+
+
+# --------------------------------------------------------------------------- 3: main job
+
+def _cli_cmd(*args) -> list[str]:
+    return [sys.executable, "-c", "import sys; from compare.cli import main; sys.exit(main())", *args]
+
+
+def _timed_subprocess(cmd, cwd) -> dict:
+    """Wall time, peak RSS [MB] and exit code of ``cmd`` (``/usr/bin/time -v`` if present)."""
+    gnu_time = shutil.which("time", path="/usr/bin")
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join(
+        [str(REPO)] + [p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if p]), CI="1")
+    if gnu_time:
+        with tempfile.NamedTemporaryFile("r", suffix=".time", delete=False) as tf:
+            tfile = tf.name
+        full = [gnu_time, "-v", "-o", tfile, *cmd]
+    else:
+        full = cmd
+    import resource
+    before = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
+    t0 = time.perf_counter()
+    proc = subprocess.run(full, cwd=cwd, env=env, capture_output=True, text=True)
+    wall = time.perf_counter() - t0
+    out = {"wall_s": wall, "returncode": proc.returncode, "stderr_tail": proc.stderr[-2000:]}
+    if gnu_time:
+        txt = Path(tfile).read_text()
+        os.unlink(tfile)
+        for line in txt.splitlines():
+            line = line.strip()
+            if line.startswith("Maximum resident set size"):
+                out["peak_rss_mb"] = int(line.rsplit(":", 1)[1]) / 1024
+            elif line.startswith("Elapsed (wall clock) time"):
+                out["time_v_elapsed"] = line.rsplit(": ", 1)[1]
+            elif line.startswith("User time"):
+                out["user_s"] = float(line.rsplit(":", 1)[1])
+            elif line.startswith("System time"):
+                out["sys_s"] = float(line.rsplit(":", 1)[1])
+        out["rss_source"] = "/usr/bin/time -v"
+    else:
+        after = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
+        # ru_maxrss of children is the max over all waited-for children [KiB on Linux]
+        out["peak_rss_mb"] = max(after, before) / 1024
+        out["rss_source"] = ("resource.getrusage(RUSAGE_CHILDREN) (max over children so far; "
+                             "an upper bound)")
+    return out
+
+
+_IMPORTS_OF_MAIN_JOB = ("import compare.cli, compare.commands.run, compare.pipeline, compare.report, "
+                        "compare.audit, compare.plots, linear.model, nonlinear.fdm, nonlinear.trim, "
+                        "nonlinear.linearize, nonlinear.runner, matplotlib.pyplot\n"
+                        "for m in ('compare.timeseries', 'compare.freqresp', 'compare.linearize'):\n"
+                        "    try:\n        __import__(m)\n    except ImportError:\n        pass\n")
+
+
+def bench_main_job(reps: int) -> dict:
+    runs = []
+    with tempfile.TemporaryDirectory(prefix="rq4bench-main-") as tmp:
+        for i in range(reps):
+            out_dir = Path(tmp) / f"out{i}"
+            r = _timed_subprocess(_cli_cmd("run", "--quiet", "--out", str(out_dir)), cwd=tmp)
+            summary = out_dir / "summary.json"
+            if summary.exists():
+                d = json.loads(summary.read_text())
+                r["timings_s"] = d.get("timings_s", {})
+                r["passed"] = d.get("passed")
+                r["notes"] = d.get("notes", [])
+            runs.append(r)
+        imports = [_timed_subprocess([sys.executable, "-c", _IMPORTS_OF_MAIN_JOB], cwd=tmp)
+                   for _ in range(reps)]
+        bare = [_timed_subprocess([sys.executable, "-c", "pass"], cwd=tmp) for _ in range(reps)]
+    ok = [r for r in runs if "timings_s" in r]
+    wall = median([r["wall_s"] for r in runs])
+    stages = sorted({k for r in ok for k in r["timings_s"]})
+    stage_med = {k: median([r["timings_s"].get(k, 0.0) for r in ok]) for k in stages}
+    imports_s = median([r["wall_s"] for r in imports])
+    startup_s = median([r["wall_s"] for r in bare])
+    stage_sum = sum(stage_med.values())
+    # wall = interpreter start + imports + stages + report writing (+ arg parsing, temp dirs)
+    other = wall - imports_s - stage_sum
+    parts = {**{f"stage:{k}": v for k, v in stage_med.items()},
+             "imports (incl. interpreter start)": imports_s,
+             "report writing and rest": other}
+    shares = {k: v / wall for k, v in parts.items()}
+    dominant = max(parts, key=parts.get)
+    dominant_stage = max(stage_med, key=stage_med.get) if stage_med else None
+    return {"command": "rq4-verify run --quiet --out <tmp>", "reps": reps, "runs": runs,
+            "import_only_runs": imports, "interpreter_start_runs": bare,
+            "wall_s_median": wall, "wall_s_spread": spread([r["wall_s"] for r in runs]),
+            "peak_rss_mb_max": max(r.get("peak_rss_mb", 0.0) for r in runs),
+            "stage_s_median": stage_med, "stages_sum_s": stage_sum,
+            "imports_s_median": imports_s, "interpreter_start_s_median": startup_s,
+            "imports_peak_rss_mb": max(r.get("peak_rss_mb", 0.0) for r in imports),
+            "parts_s": parts, "shares": shares, "dominant_part": dominant,
+            "dominant_stage": dominant_stage, "all_exit_0": all(r["returncode"] == 0 for r in runs)}
+
+
+# --------------------------------------------------------------------------- 4: sweep
+
+def _sweep_point(alt_speed):
+    """One local sweep point: load, trim and linearize the RQ-4A (fallback measurement)."""
+    altitude_m, speed_kt = alt_speed
+    from linear import load_aircraft
+    from linear.flight_condition import FlightCondition
+    from nonlinear.linearize import linearize
+    aircraft = load_aircraft(None)
+    cond = FlightCondition.from_isa(altitude_m, speed_kt)
+    with tempfile.TemporaryDirectory(prefix="rq4bench-pt-") as root:
+        lin = linearize(aircraft, cond, root_dir=root)
+        return lin.modes() is not None
+
+
+def _warm_worker(_i=None):
+    import nonlinear.linearize  # noqa: F401  (imports paid once per worker, like a real pool)
+    return os.getpid()
+
+
+def _grid(n: int) -> list[tuple[float, float]]:
+    """n conditions around the mission point (all trimmable)."""
+    return [(8000.0 + 4000.0 * (i % 5) / 4, 280.0 + 80.0 * (i // 5 % 5) / 4) for i in range(n)]
+
+
+def sweep_command_help() -> str | None:
+    try:
+        p = subprocess.run(_cli_cmd("sweep", "--help"), capture_output=True, text=True, timeout=120,
+                           cwd=REPO, env=dict(os.environ, CI="1"))
+    except (OSError, subprocess.SubprocessError):
+        return None
+    return p.stdout if p.returncode == 0 and "--jobs" in p.stdout else None
+
+
+def bench_sweep_local(sizes, jobs_list, rounds) -> dict:
+    """ProcessPoolExecutor over trim + linearize points (the sweep command is absent)."""
+    raw = {f"jobs{j}": {str(n): [] for n in sizes} for j in jobs_list}
+    pools = {j: ProcessPoolExecutor(max_workers=j) for j in jobs_list}
+    try:
+        for j, pool in pools.items():       # workers started and warmed up outside the timings
+            list(pool.map(_warm_worker, range(j)))
+            list(pool.map(_sweep_point, _grid(j)))
+        for _ in range(rounds):
+            for n in sizes:
+                for j, pool in pools.items():   # interleaved jobs 1 / jobs 2
+                    pts = _grid(n)
+                    t0 = time.perf_counter()
+                    ok = list(pool.map(_sweep_point, pts, chunksize=1))
+                    raw[f"jobs{j}"][str(n)].append(time.perf_counter() - t0)
+                    assert all(ok)
+    finally:
+        for pool in pools.values():
+            pool.shutdown()
+    return _sweep_summary(raw, sizes, jobs_list, "local ProcessPoolExecutor over load+trim+linearize "
+                          "points (rq4-verify sweep not available); worker start-up excluded")
+
+
+def bench_sweep_command(sizes, jobs_list, rounds, help_text) -> dict:
+    raw = {f"jobs{j}": {str(n): [] for n in sizes} for j in jobs_list}
+    runs = []
+    with tempfile.TemporaryDirectory(prefix="rq4bench-sweep-") as tmp:
+        for _ in range(rounds):
+            for n in sizes:
+                for j in jobs_list:
+                    out = Path(tmp) / f"n{n}_j{j}"
+                    args = _sweep_args(help_text, n, j, out)
+                    r = _timed_subprocess(_cli_cmd("sweep", *args), cwd=tmp)
+                    r["args"] = args
+                    runs.append(r)
+                    raw[f"jobs{j}"][str(n)].append(r["wall_s"])
+    res = _sweep_summary(raw, sizes, jobs_list, "rq4-verify sweep as a subprocess (wall time incl. "
+                         "interpreter start and imports)")
+    res["runs"] = runs
+    res["peak_rss_mb_max"] = max(r.get("peak_rss_mb", 0.0) for r in runs)
+    res["all_exit_0"] = all(r["returncode"] in (0, 1) for r in runs)
+    return res
+
+
+def _sweep_args(help_text: str, n: int, jobs: int, out: Path) -> list[str]:
+    """Arguments of ``rq4-verify sweep`` for n points (adapted to the options it offers)."""
+    args = ["--jobs", str(jobs), "--out", str(out)]
+    if "--quiet" in help_text:
+        args.append("--quiet")
+    if "--altitudes-m" in help_text and "--speeds-kt" in help_text:
+        alts = sorted({a for a, _ in _grid(n)})
+        spds = sorted({s for _, s in _grid(n)})
+        # a full grid: pick the sizes so that the product is n
+        na = min(len(alts), n)
+        ns = max(1, n // na)
+        args += ["--altitudes-m", ",".join(f"{a:g}" for a in alts[:na]),
+                 "--speeds-kt", ",".join(f"{s:g}" for s in spds[:ns])]
+    elif "--points" in help_text:
+        args += ["--points", str(n)]
+    return args
+
+
+def _sweep_summary(raw, sizes, jobs_list, method) -> dict:
+    med = {jk: {n: median(v) for n, v in d.items()} for jk, d in raw.items()}
+    big = str(max(sizes))
+    t1 = med.get("jobs1", {}).get(big)
+    t2 = med.get("jobs2", {}).get(big)
+    eff = t1 / (2 * t2) if t1 and t2 else None
+    eff_rounds = None
+    if "jobs1" in raw and "jobs2" in raw:
+        eff_rounds = spread([a / (2 * b) for a, b in zip(raw["jobs1"][big], raw["jobs2"][big])])
+    pps = {jk: {n: int(n) / t for n, t in d.items()} for jk, d in med.items()}
+    # time against points: least-squares t = a + b n per jobs setting
+    fits = {}
+    for jk, d in med.items():
+        xs = [int(n) for n in d]
+        ys = [d[n] for n in d]
+        if len(xs) >= 2:
+            xm, ym = statistics.fmean(xs), statistics.fmean(ys)
+            b = sum((x - xm) * (y - ym) for x, y in zip(xs, ys)) / sum((x - xm) ** 2 for x in xs)
+            a = ym - b * xm
+            fits[jk] = {"fixed_s": a, "per_point_s": b,
+                        "max_rel_residual": max(abs(a + b * x - y) / y for x, y in zip(xs, ys))}
+    return {"method": method, "sizes": list(sizes), "jobs": list(jobs_list), "raw_s": raw,
+            "median_s": med, "points_per_s": pps, "efficiency_at_size": int(big),
+            "sweep_parallel_efficiency": eff, "sweep_parallel_efficiency_per_round": eff_rounds,
+            "efficiency_by_size": {n: med["jobs1"][n] / (2 * med["jobs2"][n])
+                                   for n in med.get("jobs1", {}) if "jobs2" in med},
+            "linear_fit": fits}
+
+
+# --------------------------------------------------------------------------- table + main
+
+def print_table(res: dict) -> None:
+    fr = res["floor_runner"]
+    m = fr["median_s"]
+    sp = fr["spread"]
+    lines = [f"machine: {res['machine']['cpu_model']}, {res['machine']['usable_cpus']} CPUs, "
+             f"Python {res['machine']['python']}, JSBSim {res['machine']['jsbsim']}",
+             f"{'measure':<46} {'median':>10} {'min':>10} {'max':>10}"]
+
+    def row(name, key, unit="s"):
+        s = sp[key]
+        lines.append(f"{name:<46} {s['median']:>9.4f}{unit} {s['min']:>9.4f}{unit} {s['max']:>9.4f}{unit}")
+
+    row("floor: trim + bare run() x %d" % fr["settings"]["n_steps"], "floor_bare")
+    row("floor: + LOGGED reads @20 Hz, cmd on change", "floor_reads")
+    row("floor: + LOGGED reads, cmd every step", "floor_reads_cmd_every_step")
+    row("runner: Simulator.run (1 deg elevator step)", "runner")
+    row("trim_fdm + set_dt alone", "trim_only")
+    r = fr["runner_overhead_ratio_per_round"]
+    lines += [f"floor {fr['floor_us_per_step']:.2f} us/step (with reads {fr['floor_reads_us_per_step']:.2f}); "
+              f"runner {fr['runner_us_per_step']:.2f} us/step",
+              f"runner overhead ratio (vs floor with reads, trim in both): {res['runner_overhead_ratio']:.3f} "
+              f"[per round {r['min']:.3f}..{r['max']:.3f}]  target <= 1.3",
+              f"  without trim in either: {fr['runner_overhead_ratio_without_trim']:.3f}; "
+              f"vs bare floor: {fr['runner_vs_floor_bare_ratio']:.3f}; floor samples == runner samples: "
+              f"{fr['floor_matches_runner_samples']}"]
+    mj = res.get("main_job")
+    if mj:
+        lines.append(f"main job: wall {mj['wall_s_median']:.2f} s (median of {mj['reps']}), "
+                     f"peak RSS {mj['peak_rss_mb_max']:.0f} MB, exit 0: {mj['all_exit_0']}")
+        for k, v in sorted(mj["parts_s"].items(), key=lambda kv: -kv[1]):
+            lines.append(f"  {k:<40} {v:8.3f} s  {100 * mj['shares'][k]:5.1f} %")
+    sw = res.get("sweep")
+    if sw:
+        lines.append(f"sweep ({sw['method']}):")
+        for jk, d in sw["median_s"].items():
+            lines.append("  " + jk + ": " + ", ".join(f"{n} pts {t:.2f} s ({sw['points_per_s'][jk][n]:.1f}/s)"
+                                                     for n, t in d.items()))
+        e = sw["sweep_parallel_efficiency"]
+        lines.append(f"  parallel efficiency t1/(2 t2) at {sw['efficiency_at_size']} points: "
+                     f"{e:.3f}  target >= 0.85" if e else "  parallel efficiency: n/a")
+    print("\n".join(lines), flush=True)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--quick", action="store_true", help="fewer repetitions (under a minute)")
+    ap.add_argument("--out", default=str(REPO / "bench" / "results.json"), help="results JSON path")
+    ap.add_argument("--no-sweep", action="store_true", help="skip the sweep measurement")
+    ap.add_argument("--no-main-job", action="store_true", help="skip the main-job measurement")
+    args = ap.parse_args(argv)
+    t_start = time.perf_counter()
+    q = args.quick
+    res = {"quick": q, "machine": machine_info(), "loadavg_start": loadavg(),
+           "started_utc": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())}
+
+    print("floor / runner ...", file=sys.stderr, flush=True)
+    fr = bench_floor_runner(rounds=3 if q else 9)
+    res["floor_runner"] = fr
+    res["runner_overhead_ratio"] = fr["runner_overhead_ratio"]
+    res["floor_us_per_step"] = fr["floor_us_per_step"]
+
+    if not args.no_main_job:
+        print("main job ...", file=sys.stderr, flush=True)
+        mj = bench_main_job(reps=1 if q else 3)
+        res["main_job"] = mj
+        res["main_job_wall_s"] = mj["wall_s_median"]
+        res["main_job_peak_rss_mb"] = mj["peak_rss_mb_max"]
+    else:
+        res["main_job_wall_s"] = res["main_job_peak_rss_mb"] = None
+
+    if not args.no_sweep:
+        print("sweep ...", file=sys.stderr, flush=True)
+        help_text = sweep_command_help()
+        sizes = (4, 8, 16) if q else (16, 32, 64)
+        rounds = 1 if q else 3
+        if help_text:
+            sw = bench_sweep_command(sizes, (1, 2), rounds, help_text)
+        else:
+            sw = bench_sweep_local(sizes, (1, 2), rounds)
+        res["sweep"] = sw
+        res["sweep_parallel_efficiency"] = sw["sweep_parallel_efficiency"]
+    else:
+        res["sweep_parallel_efficiency"] = None
+
+    res["loadavg_end"] = loadavg()
+    res["bench_wall_s"] = time.perf_counter() - t_start
+    res["targets"] = {"runner_overhead_ratio_max": 1.3, "sweep_parallel_efficiency_min": 0.85,
+                      "main_job_peak_rss_mb_max": 1024}
+    res["targets_met"] = {
+        "runner_overhead_ratio": res["runner_overhead_ratio"] <= 1.3,
+        "sweep_parallel_efficiency": (None if res["sweep_parallel_efficiency"] is None
+                                      else res["sweep_parallel_efficiency"] >= 0.85),
+        "main_job_peak_rss_mb": (None if res["main_job_peak_rss_mb"] is None
+                                 else res["main_job_peak_rss_mb"] < 1024)}
+    print_table(res)
+    out = Path(args.out)
+    write_json_atomic(out, _finite(res))
+    print(f"wrote {out} in {res['bench_wall_s']:.0f} s", file=sys.stderr)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
