@@ -1,0 +1,67 @@
+"""``rq4-verify sweep``: trim, linearize and compare modes over an altitude x speed grid."""
+
+from __future__ import annotations
+
+import sys
+
+from ._common import add_aircraft_argument
+
+NAME = "sweep"
+HELP = ("trim sweep over an altitude x speed grid: analytic and JSBSim trim, linearization and "
+        "modes at every point; sweep.csv/.html and figures; resumable "
+        "(exit 0 no point fails a check, 1 one does, 2 bad input)")
+
+
+def add_executor_arguments(parser) -> None:
+    """--jobs, --scheduler and --quiet (shared with ``batch``)."""
+    from ..executor import default_jobs
+    parser.add_argument("--jobs", type=int, default=None, metavar="N",
+                        help=f"local worker processes (default {default_jobs()}: the CPUs, at most 8)")
+    parser.add_argument("--scheduler", metavar="ADDRESS", default=None,
+                        help="run on the Dask cluster of this scheduler (tcp://host:8786) instead")
+    parser.add_argument("--quiet", action="store_true",
+                        help="no progress bar and no summary (also no bar when CI is set)")
+
+
+def executor_from_args(args):
+    from ..executor import ExecutorSpec, default_jobs
+    return ExecutorSpec(jobs=default_jobs() if args.jobs is None else args.jobs,
+                        scheduler=args.scheduler)
+
+
+def add_arguments(parser):
+    add_aircraft_argument(parser)
+    parser.add_argument("--altitude-m", metavar="START:STOP:STEP", default="3000:15000:1000",
+                        help="geometric altitudes [m], inclusive range (default 3000:15000:1000)")
+    parser.add_argument("--speed-kt", metavar="START:STOP:STEP", default="200:400:20",
+                        help="true airspeeds [kt], inclusive range (default 200:400:20)")
+    parser.add_argument("--out", metavar="DIR", default="sweep", help="output folder (default ./sweep)")
+    add_executor_arguments(parser)
+
+
+def run(args) -> int:
+    from ..io import ensure_dir
+    from ..sweep import (ALTITUDE_RANGE_M, SPEED_RANGE_KT, STATUS_MISMATCH, STATUS_ERROR,
+                         AircraftSource, parse_range, run_sweep, write_sweep)
+
+    source = AircraftSource.load(args.aircraft)
+    altitudes = parse_range(args.altitude_m, "--altitude-m", ALTITUDE_RANGE_M, "m")
+    speeds = parse_range(args.speed_kt, "--speed-kt", SPEED_RANGE_KT, "kt")
+    executor = executor_from_args(args)
+    out = ensure_dir(args.out)
+    result = run_sweep(source, altitudes, speeds, out, executor=executor, quiet=args.quiet)
+    written = write_sweep(result, out)
+    if not args.quiet:
+        c = result.counts()
+        print(f"{'PASS' if result.passed else 'FAIL'}: {len(result.points)} points "
+              f"({len(altitudes)} altitudes x {len(speeds)} speeds): {c['validated']} validated, "
+              f"{c['mismatch']} mismatch, {c['no_trim']} no trim, {c['error']} error; "
+              f"computed {result.n_computed}, reused {result.n_reused} "
+              f"({result.wall_time_s:.1f} s on {executor.describe()})")
+        print(f"table: {written['csv']}")
+        print(f"report: {written['html']}")
+        for p in result.points:
+            if p.status in (STATUS_MISMATCH, STATUS_ERROR):
+                print(f"  {p.status.upper()} {p.altitude_m:g} m, {p.speed_kt:g} kt: {p.reason}",
+                      file=sys.stderr)
+    return 0 if result.passed else 1

@@ -1,0 +1,195 @@
+"""Running independent tasks: in this process, on local processes, or on a Dask cluster.
+
+The sweep (:mod:`compare.sweep`) and the batch (:mod:`compare.batch`) hand a
+list of picklable tasks and a top-level task function to :func:`run_tasks`;
+what runs them is an :class:`ExecutorSpec`:
+
+* ``jobs=1`` and no scheduler: one after the other, in this process;
+* ``jobs=N`` (N > 1): a :class:`concurrent.futures.ProcessPoolExecutor` of
+  N processes started with ``spawn`` (a fresh interpreter each: no JSBSim
+  state or thread inherited from the parent; each task builds its own JSBSim
+  in its own temporary directory);
+* ``scheduler="tcp://host:8786"``: a :class:`dask.distributed.Client`
+  connected to that scheduler (``pip install 'rq4-verify[dask]'``).
+
+Results come back to the parent in completion order through ``on_result``
+(the parent is the only writer of output files, so a remote worker needs no
+shared file system), and :func:`run_tasks` returns them in *task* order: the
+tables built from them do not depend on the executor or on timing.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import multiprocessing
+import os
+import sys
+from dataclasses import dataclass
+from typing import Callable, Sequence
+
+from linear.errors import InputError, Rq4VerifyError
+
+#: Largest accepted --jobs.
+MAX_JOBS = 256
+
+
+class ExecutionError(Rq4VerifyError, RuntimeError):
+    """The executor itself failed (a worker process died, the cluster went away)."""
+
+
+@dataclass(frozen=True)
+class ExecutorSpec:
+    """Where tasks run.
+
+    Attributes
+    ----------
+    jobs : int
+        Local worker processes (1 = in this process). Ignored with a scheduler.
+    scheduler : str or None
+        Address of a Dask scheduler (``tcp://host:port``); None = local.
+    """
+
+    jobs: int = 1
+    scheduler: str | None = None
+
+    def __post_init__(self):
+        if isinstance(self.jobs, bool) or not isinstance(self.jobs, int) or not 1 <= self.jobs <= MAX_JOBS:
+            raise InputError(f"--jobs must be an integer from 1 to {MAX_JOBS}, got {self.jobs!r}")
+        if self.scheduler is not None and not str(self.scheduler).strip():
+            raise InputError("--scheduler must be a Dask scheduler address such as tcp://host:8786")
+
+    @property
+    def kind(self) -> str:
+        """``"serial"``, ``"processes"`` or ``"dask"``."""
+        if self.scheduler:
+            return "dask"
+        return "serial" if self.jobs == 1 else "processes"
+
+    def describe(self) -> str:
+        return {"serial": "1 process", "processes": f"{self.jobs} local processes",
+                "dask": f"Dask scheduler {self.scheduler}"}[self.kind]
+
+    def to_dict(self) -> dict:
+        return {"jobs": self.jobs, "scheduler": self.scheduler, "kind": self.kind}
+
+
+def default_jobs() -> int:
+    """Default ``--jobs``: the number of CPUs, at most 8."""
+    return max(1, min(8, os.cpu_count() or 1))
+
+
+def progress_enabled(quiet: bool) -> bool:
+    """Progress bars are shown unless ``--quiet`` or the environment variable CI is set."""
+    return not quiet and not os.environ.get("CI")
+
+
+def _progress(total: int, desc: str, quiet: bool):
+    if not progress_enabled(quiet) or total == 0:
+        return None
+    from tqdm import tqdm
+    return tqdm(total=total, desc=desc, unit="task", file=sys.stderr, dynamic_ncols=True)
+
+
+def run_tasks(fn: Callable, tasks: Sequence, spec: ExecutorSpec,
+              on_result: Callable[[int, object], None] | None = None,
+              desc: str = "rq4-verify", quiet: bool = True) -> list:
+    """Run ``fn(task)`` for every task; return the results in task order.
+
+    Parameters
+    ----------
+    fn : callable
+        A module-level function (it is pickled to the workers). It should
+        catch the errors of its own task and return them as data: an
+        exception escaping it stops the whole run.
+    tasks : sequence
+        Picklable task descriptions.
+    spec : ExecutorSpec
+    on_result : callable, optional
+        ``on_result(index, result)``, called in this process as each task
+        completes (completion order), e.g. to save it at once.
+    desc : str
+        Label of the progress bar.
+    quiet : bool
+        No progress bar (nor when the environment variable CI is set).
+
+    Raises
+    ------
+    InputError
+        The Dask scheduler cannot be reached, or dask.distributed is missing.
+    ExecutionError
+        A worker process died.
+    """
+    tasks = list(tasks)
+    results: list = [None] * len(tasks)
+    bar = _progress(len(tasks), desc, quiet)
+
+    def done(i, res):
+        results[i] = res
+        if on_result is not None:
+            on_result(i, res)
+        if bar is not None:
+            bar.update(1)
+
+    try:
+        if not tasks:
+            return results
+        if spec.kind == "dask":
+            _run_dask(fn, tasks, spec.scheduler, done)
+        elif spec.kind == "processes":
+            _run_processes(fn, tasks, spec.jobs, done)
+        else:
+            for i, task in enumerate(tasks):
+                done(i, fn(task))
+    finally:
+        if bar is not None:
+            bar.close()
+    return results
+
+
+def _run_processes(fn, tasks, jobs, done) -> None:
+    ctx = multiprocessing.get_context("spawn")
+    pool = cf.ProcessPoolExecutor(max_workers=min(jobs, len(tasks)), mp_context=ctx)
+    try:
+        futures = {pool.submit(fn, t): i for i, t in enumerate(tasks)}
+        for fut in cf.as_completed(futures):
+            try:
+                res = fut.result()
+            except cf.process.BrokenProcessPool as exc:
+                raise ExecutionError(f"a worker process died ({exc}); re-run the same command "
+                                     f"to finish the remaining tasks") from None
+            done(futures[fut], res)
+    except BaseException:
+        pool.shutdown(wait=False, cancel_futures=True)
+        raise
+    pool.shutdown(wait=True)
+
+
+def connect_dask(address: str, timeout_s: float = 10.0):
+    """A :class:`distributed.Client` on ``address``; InputError if that is impossible."""
+    try:
+        from distributed import Client
+    except ImportError:
+        raise InputError("--scheduler needs dask.distributed: pip install 'rq4-verify[dask]'") from None
+    try:
+        return Client(address, timeout=f"{timeout_s}s", set_as_default=False)
+    except (OSError, TimeoutError, ValueError, TypeError) as exc:
+        raise InputError(f"cannot connect to the Dask scheduler at '{address}' "
+                         f"({type(exc).__name__}: {exc}); start one with 'dask scheduler' or check "
+                         f"--scheduler") from None
+
+
+def _run_dask(fn, tasks, address, done) -> None:
+    from distributed import as_completed
+
+    client = connect_dask(address)
+    try:
+        futures = client.map(fn, tasks, pure=False)
+        index = {f.key: i for i, f in enumerate(futures)}
+        try:
+            for fut in as_completed(futures):
+                done(index[fut.key], fut.result())
+        except BaseException:
+            client.cancel(futures)
+            raise
+    finally:
+        client.close()
