@@ -498,3 +498,323 @@ def format_table(comparisons: Sequence[RunComparison], worst_only: int | None = 
                      f"{c.peak_nonlinear:>10.4g} {c.t_peak_error_s:>8.2f} {ss:>12} "
                      f"{c.window.end_s:>9.1f} {c.window.limited_by}{flag}")
     return "\n".join(lines)
+
+
+# --------------------------------------------------------------------------- static gains
+@dataclass(frozen=True)
+class GainCheck:
+    """Static gain of ``output/elevator`` against a long nonlinear run, or why it cannot be checked.
+
+    Attributes
+    ----------
+    channel : str
+    gain_4state, gain_altitude_coupled : float or None
+        Linear static gains [column unit per deg of input].
+    nonlinear_end : float or None
+        Nonlinear end value per deg after ``duration_s`` [column unit / deg].
+    nonlinear_at_4state_settling : float or None
+        Nonlinear value per deg at the 4-state model's settling time.
+    error_rel_altitude_coupled : float or None
+        (nonlinear_end - gain_altitude_coupled) / |gain_altitude_coupled|.
+    reachable : bool
+    reason : str
+    """
+
+    channel: str
+    input: str
+    gain_4state: float | None
+    gain_altitude_coupled: float | None
+    nonlinear_end: float | None
+    nonlinear_at_4state_settling: float | None
+    error_rel_altitude_coupled: float | None
+    duration_s: float | None
+    reachable: bool
+    reason: str
+
+    def to_dict(self) -> dict:
+        return dataclasses.asdict(self)
+
+
+def _gain(sys, state, input_name):
+    s = _steady_of(sys, state, input_name, 1.0)
+    return None if s is None else s * STATE_COLUMNS[state][1] * units.RAD_PER_DEG
+
+
+def longitudinal_gains(sim, model4: LinearModel, model_h: LinearModel, tol: Tolerances,
+                       amplitude_deg: float = 0.1) -> tuple[GainCheck, ...]:
+    """u, alpha, theta per elevator: linear static gains vs a run of 6 height-mode time constants.
+
+    The 4-state gains are the constant-density steady state: the aircraft
+    then descends steadily (gamma = theta - alpha != 0), which in the real
+    atmosphere carries it into denser air, so the nonlinear run drifts on
+    along the height mode (tau 640-760 s) to the altitude-coupled steady
+    state: level flight lower down, at a lower TAS (u changes sign). Only that
+    one is reachable; the nonlinear value at the 4-state settling time is
+    reported next to the 4-state gain to show the drift.
+    """
+    from nonlinear.runner import InputSignal   # JSBSim side
+
+    n_tau = tol.get("gains", "height_time_constants")
+    tau_h = model_h.modes.height.tau_s
+    duration = n_tau * tau_h
+    inp = InputSignal.from_degrees("elevator", "step", amplitude_deg)
+    run = sim.run([inp], duration, output_rate_hz=_divisor_rate(sim.dt_s, 1.0))
+    h = run.history
+    t = h["t_s"].to_numpy()
+    tail = t >= duration - model_h.modes.phugoid.period_s
+    out = []
+    for state in ("V", "alpha", "theta"):
+        col = STATE_COLUMNS[state][0]
+        g4 = _gain(model4.longitudinal, state, "elevator")
+        gh = _gain(model_h.longitudinal, state, "elevator")
+        y = h[col].to_numpy() / amplitude_deg
+        end = float(np.mean(y[tail]))
+        lin4 = linear_response(model4, [inp], t, sim.dt_s)[col].to_numpy() / amplitude_deg
+        t_set = _settle_time_s(t, lin4, g4, t[-1]) if g4 else None
+        at4 = float(np.interp(t_set, t, y)) if t_set is not None else None
+        out.append(GainCheck(
+            channel=col, input="elevator", gain_4state=g4, gain_altitude_coupled=gh,
+            nonlinear_end=end, nonlinear_at_4state_settling=at4,
+            error_rel_altitude_coupled=(end - gh) / abs(gh) if gh else None,
+            duration_s=duration, reachable=True,
+            reason=(f"{n_tau:g} height-mode time constants ({tau_h:.0f} s) at {amplitude_deg:g} deg: "
+                    f"residual e^-{n_tau:g}; the 4-state gain is not a steady state of the "
+                    f"nonlinear run (density gradient), value at its settling time "
+                    f"{'-' if t_set is None else f'{t_set:.0f} s'} shown")))
+    return tuple(out)
+
+
+def lateral_gains_unreachable(model: LinearModel) -> tuple[GainCheck, ...]:
+    """Lateral static gains: why no nonlinear run can reach them."""
+    sp = model.modes.spiral
+    out = []
+    for inp in ("aileron", "rudder"):
+        for state in ("beta", "p", "r", "phi"):
+            g = _gain(model.lateral, state, inp)
+            if sp.tau_s < 0:
+                why = (f"spiral unstable (tau {sp.tau_s:.0f} s): no static gain exists; the "
+                       f"response diverges")
+            else:
+                why = (f"spiral tau {sp.tau_s:.3g} s: the steady state needs ~{4 * sp.tau_s:.2g} s "
+                       f"and is {'-' if g is None else f'{g:.3g}'} per deg, far outside small "
+                       f"perturbations (bank and sideslip of 10^2-10^5 deg)")
+            out.append(GainCheck(channel=STATE_COLUMNS[state][0], input=inp, gain_4state=g,
+                                 gain_altitude_coupled=g, nonlinear_end=None,
+                                 nonlinear_at_4state_settling=None, error_rel_altitude_coupled=None,
+                                 duration_s=None, reachable=False, reason=why))
+    return tuple(out)
+
+
+def _divisor_rate(dt_s: float, wanted_hz: float) -> float:
+    n = max(1, int(math.floor(1.0 / (dt_s * wanted_hz))))
+    return 1.0 / (n * dt_s)
+
+
+# --------------------------------------------------------------------------- linearity envelope
+@dataclass(frozen=True)
+class EnvelopePoint:
+    """NRMSE of one channel at one amplitude (fixed windows)."""
+
+    surface: str
+    channel: str
+    amplitude_deg: float
+    nrmse: float
+    window_end_s: float
+
+    def to_dict(self) -> dict:
+        return dataclasses.asdict(self)
+
+
+@dataclass(frozen=True)
+class EnvelopeLimit:
+    """Amplitude [deg] at which a channel's NRMSE crosses ``tolerance`` (log-log interpolation)."""
+
+    surface: str
+    channel: str
+    tolerance: float
+    amplitude_limit_deg: float | None
+    note: str
+
+    def to_dict(self) -> dict:
+        return dataclasses.asdict(self)
+
+
+def linearity_envelope(sim, model: LinearModel, tol: Tolerances, kind: str = "step",
+                       surfaces=("elevator", "aileron", "rudder"), amplitudes_deg=None):
+    """NRMSE vs input amplitude, windows fixed at those of the 1 deg input.
+
+    Returns
+    -------
+    (tuple of EnvelopePoint, tuple of EnvelopeLimit)
+    """
+    from nonlinear.runner import InputSignal   # JSBSim side
+
+    amps = tuple(amplitudes_deg or tol.get("envelope", "amplitudes_deg"))
+    limit_tol = tol.get("envelope", "nrmse")
+    points, limits = [], []
+    for surf in surfaces:
+        ref = InputSignal.from_degrees(surf, kind, 1.0, ramp_time_s=REPORT_RAMP_TIME_S)
+        sub = SUBSYSTEM_OF_SURFACE[surf]
+        if sub == "longitudinal":
+            window = longitudinal_window(model, tol)
+        else:
+            t = np.arange(0.0, lateral_duration_s(model, tol) + 1e-9, 1.0 / 40.0)
+            window = lateral_window(model, linear_response(model, [ref], t, sim.dt_s),
+                                    tol.get("envelope", "nrmse"), tol)
+        per_channel = {}
+        for a in amps:
+            inp = InputSignal.from_degrees(surf, kind, a, ramp_time_s=REPORT_RAMP_TIME_S)
+            try:
+                run = sim.run([inp], window.end_s, 40.0)
+            except InputError:
+                continue
+            cmp_ = compare_run(run.history, sim.dt_s, [inp], model, "envelope", tol,
+                               windows={sub: window})
+            for c in cmp_.channels:
+                points.append(EnvelopePoint(surf, c.channel, a, c.nrmse, window.end_s))
+                per_channel.setdefault(c.channel, []).append((a, c.nrmse))
+        for ch, vals in per_channel.items():
+            lim, note = None, f"NRMSE stays below {limit_tol:g} up to {vals[-1][0]:g} deg"
+            for (a0, e0), (a1, e1) in zip(vals, vals[1:]):
+                if e0 <= limit_tol < e1:
+                    lim = math.exp(math.log(a0) + (math.log(limit_tol) - math.log(e0))
+                                   * (math.log(a1) - math.log(a0)) / (math.log(e1) - math.log(e0)))
+                    note = f"crosses {limit_tol:g} between {a0:g} and {a1:g} deg"
+                    break
+            if vals[0][1] > limit_tol:
+                lim, note = vals[0][0], f"already above {limit_tol:g} at {vals[0][0]:g} deg"
+            limits.append(EnvelopeLimit(surf, ch, limit_tol, lim, note))
+    return tuple(points), tuple(limits)
+
+
+# --------------------------------------------------------------------------- seed tables
+_SEED_CHANNEL = {"u": "u_mps", "alpha": "alpha_deg", "theta": "theta_deg", "q": "q_dps",
+                 "p": "p_dps", "r": "r_dps", "beta": "beta_deg"}
+
+
+@dataclass(frozen=True)
+class SeedReproduction:
+    """One step/ramp cell of the report's Tables 4.4-4.19, 5.3-5.16 against the nonlinear run.
+
+    ``verdict``: ``reproduced`` (within ``[seed_tables]`` tolerances), ``differs``
+    (within reach but outside them; ``reason`` says by how much and why) or
+    ``unreachable`` (the quantity does not exist in a small-perturbation
+    nonlinear run; ``reason`` says why). ``nonlinear`` is in the printed unit.
+    """
+
+    table: str
+    function: str
+    kind: str
+    quantity: str
+    printed: float
+    nonlinear: float | None
+    verdict: str
+    reason: str
+
+    def to_dict(self) -> dict:
+        return dataclasses.asdict(self)
+
+
+def load_seed_step_entries() -> list[dict]:
+    """The step/ramp entries of ``compare/data/seed_tables.toml`` that print a value."""
+    text = resources.files("compare").joinpath("data/seed_tables.toml").read_text()
+    return [e for e in tomllib.loads(text)["entry"]
+            if e["kind"] in ("step", "ramp") and e.get("given", True)]
+
+
+def _half_unit(printed: str) -> float:
+    mant = printed.lower().split("e")[0]
+    dec = len(mant.split(".")[1]) if "." in mant else 0
+    exp = int(printed.lower().split("e")[1]) if "e" in printed.lower() else 0
+    return 0.5 * 10.0 ** (exp - dec)
+
+
+def seed_table_reproduction(sim, model: LinearModel, tol: Tolerances) -> tuple[SeedReproduction, ...]:
+    """Fly the report's 1 deg steps and 10 s ramps at the seed condition and judge every cell.
+
+    ``model`` is the linear model at JSBSim's seed trim (altitude-coupled, for
+    the windows and the explanations).
+    """
+    from nonlinear.runner import InputSignal   # JSBSim side
+
+    entries = load_seed_step_entries()
+    tv, tr, ta = (tol.get("seed_tables", k) for k in ("value_rel", "time_rel", "time_abs_s"))
+    runs, windows = {}, {}
+    for surf in ("elevator", "aileron", "rudder"):
+        for kind in ("step", "ramp"):
+            inp = InputSignal.from_degrees(surf, kind, 1.0, ramp_time_s=REPORT_RAMP_TIME_S)
+            sub = SUBSYSTEM_OF_SURFACE[surf]
+            if sub == "longitudinal":
+                w = longitudinal_window(model, tol)
+            else:
+                t = np.arange(0.0, lateral_duration_s(model, tol) + 1e-9, 1.0 / 120.0)
+                w = lateral_window(model, linear_response(model, [inp], t, sim.dt_s),
+                                   tol.nrmse(1.0, "phi_deg"), tol)
+            runs[(surf, kind)] = sim.run([inp], max(w.end_s, 1.0), 120.0).history
+            windows[(surf, kind)] = w
+    spiral = model.modes.spiral
+    tau_h = model.modes.height.tau_s
+    out = []
+    for e in entries:
+        out_name, surf = e["function"].split("/")
+        col = _SEED_CHANNEL[out_name]
+        h, w = runs[(surf, e["kind"])], windows[(surf, e["kind"])]
+        printed = float(e["printed"])
+        q = e["quantity"]
+        t = h["t_s"].to_numpy()
+        y = h[col].to_numpy()
+        inside = t <= w.end_s + 1e-9
+        lateral = SUBSYSTEM_OF_SURFACE[surf] == "lateral"
+        key = dict(table=e["table"], function=e["function"], kind=e["kind"], quantity=q,
+                   printed=printed)
+        if q in ("peak", "t_peak_s"):
+            peak_entry = next(x for x in entries if x["table"] == e["table"] and x["quantity"] == "peak")
+            t_entry = next((x for x in entries if x["table"] == e["table"]
+                            and x["quantity"] == "t_peak_s"), None)
+            t_printed = float(t_entry["printed"]) if t_entry else None
+            if t_printed is not None and t_printed > w.end_s:
+                why = (f"printed t_p = {t_printed:g} s is past the small-perturbation window "
+                       f"({w.end_s:.1f} s: {w.detail})")
+                if lateral:
+                    why += f"; near-neutral spiral (tau {spiral.tau_s:.3g} s) keeps rolling"
+                out.append(SeedReproduction(**key, nonlinear=None, verdict="unreachable", reason=why))
+                continue
+            sense = math.copysign(1.0, float(peak_entry["printed"]))
+            i = int(np.argmax(sense * y[inside]))
+            val = float(y[i]) if q == "peak" else float(t[i])
+            lim = (tv * abs(printed) + _half_unit(e["printed"]) if q == "peak"
+                   else tr * abs(printed) + ta)
+            err = val - printed
+            ok = abs(err) <= lim
+            out.append(SeedReproduction(
+                **key, nonlinear=val, verdict="reproduced" if ok else "differs",
+                reason=(f"nonlinear {val:.4g} vs printed {printed:g} (error {err:+.3g}, allowed "
+                        f"{lim:.3g})" + ("" if ok else _seed_why(e, val, printed)))))
+            continue
+        if q == "steady" and printed == 0.0 and not lateral:
+            last = t >= w.end_s - model.modes.phugoid.period_s
+            pk = float(np.max(np.abs(y[inside])))
+            val = float(np.mean(y[last & inside]))
+            ok = abs(val) <= SETTLING_BAND * pk
+            out.append(SeedReproduction(**key, nonlinear=val, verdict="reproduced" if ok else "differs",
+                                        reason=f"mean over the last phugoid period of the window "
+                                               f"{val:.3g} (2 % of the peak {pk:.3g} allowed)"))
+            continue
+        if lateral:
+            why = (f"spiral tau {spiral.tau_s:.3g} s: the steady state (static gain "
+                   f"10^3-10^5 per deg) takes ~10^5 s and lies at bank/sideslip far beyond "
+                   f"small perturbations; a 1 deg input leaves the window at {w.end_s:.1f} s")
+        else:
+            why = (f"4-state (constant-density) steady state; the nonlinear aircraft descends into "
+                   f"denser air and drifts on along the height mode (tau {tau_h:.0f} s) to the "
+                   f"altitude-coupled steady state, 2350 m lower for 1 deg: neither the printed "
+                   f"{q} nor the overshoot defined on it exists in the run")
+        out.append(SeedReproduction(**key, nonlinear=None, verdict="unreachable", reason=why))
+    return tuple(out)
+
+
+def _seed_why(e, val, printed) -> str:
+    if e["function"].split("/")[1] == "elevator" and e["quantity"] in ("peak", "t_peak_s"):
+        return ("; cause: the report's constant-density model, phugoid omega 0.1315 vs 0.1353 rad/s "
+                "with the density gradient (the altitude-coupled model reproduces the run)")
+    return "; the report reads its lateral peaks off a coarse time grid (seed-findings.md)"
