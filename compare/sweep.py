@@ -80,7 +80,8 @@ def package_version() -> str:
         return "unknown"
 
 
-def parse_range(text: str, option: str, bounds: tuple[float, float], unit: str) -> tuple[float, ...]:
+def parse_range(text: str, option: str, bounds: tuple[float, float], unit: str,
+                open_interval: bool = False) -> tuple[float, ...]:
     """Grid values of an inclusive ``start:stop:step`` range (or one value).
 
     Parameters
@@ -91,9 +92,11 @@ def parse_range(text: str, option: str, bounds: tuple[float, float], unit: str) 
     option : str
         The option's name, for the error message (``--altitude-m``).
     bounds : (float, float)
-        Accepted values ``lo <= v <= hi`` (``lo < v`` for a zero ``lo``).
+        Accepted values ``lo <= v <= hi``.
     unit : str
         Unit named in messages.
+    open_interval : bool
+        Accept ``lo < v < hi`` instead (speeds).
 
     Returns
     -------
@@ -139,8 +142,10 @@ def parse_range(text: str, option: str, bounds: tuple[float, float], unit: str) 
     values = [round(v, 9) + 0.0 for v in values]
     lo, hi = bounds
     for v in values:
-        if not ((lo < v if lo == 0.0 else lo <= v) and v <= hi):
-            raise InputError(f"{option} '{text}': {v:g} {unit} is outside {lo:g}..{hi:g} {unit}")
+        inside = lo < v < hi if open_interval else lo <= v <= hi
+        if not inside:
+            raise InputError(f"{option} '{text}': {v:g} {unit} is "
+                             f"{'not strictly inside' if open_interval else 'outside'} {lo:g}..{hi:g} {unit}")
     return tuple(values)
 
 
@@ -334,7 +339,7 @@ class PointResult:
         Name of the check closest to (or furthest beyond) its tolerance.
     n_checks, n_failed : int
     wall_time_s : float
-        Compute time of the point [s] (kept out of the CSV: it varies).
+        Compute time of the point [s] (kept out of the CSV and of ``==``: it varies).
     aircraft_sha256, version : str
         Inputs of the key, for the record.
     """
@@ -352,7 +357,7 @@ class PointResult:
     worst_check: str = ""
     n_checks: int = 0
     n_failed: int = 0
-    wall_time_s: float = 0.0
+    wall_time_s: float = field(default=0.0, compare=False)
     aircraft_sha256: str = ""
     version: str = ""
 

@@ -46,7 +46,7 @@ def run(args) -> int:
 
     source = AircraftSource.load(args.aircraft)
     altitudes = parse_range(args.altitude_m, "--altitude-m", ALTITUDE_RANGE_M, "m")
-    speeds = parse_range(args.speed_kt, "--speed-kt", SPEED_RANGE_KT, "kt")
+    speeds = parse_range(args.speed_kt, "--speed-kt", SPEED_RANGE_KT, "kt", open_interval=True)
     executor = executor_from_args(args)
     out = ensure_dir(args.out)
     result = run_sweep(source, altitudes, speeds, out, executor=executor, quiet=args.quiet)
