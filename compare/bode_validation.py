@@ -75,11 +75,13 @@ class SweepSettings:
     n_lines : int
         Lines requested per record (log-spaced harmonics).
     n_periods, settle_periods : int
-        Periods averaged / discarded per record. Two settling periods: the
-        first is the fade-in, the second lets the phugoid (tau 115-125 s at
-        the mission condition) and the slow height mode kicked by the fade-in
-        settle; with one, the lowest q/de lines lose coherence (gamma^2 0.74
-        at 0.011 rad/s) and err by 2 dB.
+        Periods averaged / discarded per record. ``settle_periods`` is the
+        least number discarded: the fade-in, then at least one period (or
+        5 time constants of the slowest mode the record rings, if longer) at
+        full amplitude. With only the fade-in period, the lowest q/de lines
+        lose coherence (gamma^2 0.74 at 0.011 rad/s) and err by 2 dB: the
+        phugoid (tau 115-125 s at the mission condition) and the slow height
+        mode it kicked have not settled.
     output_rate_hz : float
         Logging rate [Hz]; must divide both integration rates.
     coherence_min : float
@@ -169,13 +171,15 @@ def plan_records(linear_model, surface: str, settings: SweepSettings):
     out = []
     for a, b, dt in parts:
         period = 2.0 * math.pi / a
-        # a record above the channel's lowest band has slow modes below it that
-        # its fade-in would ring: fade over three periods (settle two more)
-        least = settings.settle_periods + (2 if a > lo else 0)
-        settle = max(least,
-                     math.ceil(settle_time_s(linear_model, surface, a) / period - 1e-9))
+        # fade-in, then settling at full amplitude. A record above the channel's
+        # lowest band has slow modes below it that a quick fade-in would ring
+        # (phugoid under the elevator high record): fade over three periods.
+        fade = 3 if a > lo else 1
+        settle = fade + max(settings.settle_periods - 1,
+                            math.ceil(settle_time_s(linear_model, surface, a) / period - 1e-9))
         sig = ex.multisine(surface, a, b, math.radians(0.1), n_lines=settings.n_lines,
-                           n_periods=settings.n_periods, settle_periods=settle, dt_s=dt)
+                           n_periods=settings.n_periods, settle_periods=settle,
+                           fade_periods=fade, dt_s=dt)
         sig = ex.scale_to_limits(sig, linear_model)
         out.append((sig, (a * (1 - 1e-9), b * (1 + 1e-9) if b == hi else b)))
     return band, out
