@@ -353,53 +353,94 @@ def _timed_subprocess(cmd, cwd) -> dict:
     return out
 
 
-_IMPORTS_OF_MAIN_JOB = ("import compare.cli, compare.commands.run, compare.pipeline, compare.report, "
-                        "compare.audit, compare.plots, linear.model, nonlinear.fdm, nonlinear.trim, "
-                        "nonlinear.linearize, nonlinear.runner, matplotlib.pyplot\n"
-                        "for m in ('compare.timeseries', 'compare.freqresp', 'compare.linearize'):\n"
-                        "    try:\n        __import__(m)\n    except ImportError:\n        pass\n")
+#: Runs ``compare.cli.main`` (what the ``rq4-verify`` console script calls) and records
+#: its own timings. argv: timing-file, replay-file-or-"-", then the CLI arguments.
+#: Without a replay file it runs the job as is and saves the modules it imported;
+#: with one it first imports those modules (timed), so the stage timings of that
+#: run are computation only and the import cost is measured in the same process.
+_MAIN_WRAPPER = r"""
+import importlib, json, sys, time
+t0 = time.perf_counter()
+timing_file, replay = sys.argv[1], sys.argv[2]
+before = set(sys.modules)
+if replay != "-":
+    for name in json.load(open(replay)):
+        try:
+            importlib.import_module(name)
+        except Exception:
+            pass
+t1 = time.perf_counter()
+from compare.cli import main
+rc = main(sys.argv[3:])
+t2 = time.perf_counter()
+mods = [m for m in sys.modules if m not in before and m != "__main__"]
+json.dump({"imports_s": t1 - t0, "main_s": t2 - t1, "modules": mods}, open(timing_file, "w"))
+sys.exit(rc)
+"""
 
 
-def bench_main_job(reps: int) -> dict:
-    runs = []
+def bench_main_job(reps: int, breakdown_reps: int) -> dict:
+    """``rq4-verify run --quiet --out <tmp>``: wall, peak RSS, and where the time goes."""
+    runs, replays = [], []
     with tempfile.TemporaryDirectory(prefix="rq4bench-main-") as tmp:
-        for i in range(reps):
-            out_dir = Path(tmp) / f"out{i}"
-            r = _timed_subprocess(_cli_cmd("run", "--quiet", "--out", str(out_dir)), cwd=tmp)
+        modules_file = Path(tmp) / "modules.json"
+
+        def one(i, replay):
+            out_dir = Path(tmp) / f"out{i}{'_replay' if replay else ''}"
+            tfile = Path(tmp) / f"timing{i}{'_replay' if replay else ''}.json"
+            cmd = [sys.executable, "-c", _MAIN_WRAPPER, str(tfile),
+                   str(modules_file) if replay else "-", "run", "--quiet", "--out", str(out_dir)]
+            r = _timed_subprocess(cmd, cwd=tmp)
+            if tfile.exists():
+                t = json.loads(tfile.read_text())
+                r["in_process_imports_s"] = t["imports_s"]
+                r["in_process_main_s"] = t["main_s"]
+                r["n_modules_imported"] = len(t["modules"])
+                if not replay and not modules_file.exists():
+                    modules_file.write_text(json.dumps(t["modules"]))
             summary = out_dir / "summary.json"
             if summary.exists():
                 d = json.loads(summary.read_text())
                 r["timings_s"] = d.get("timings_s", {})
                 r["passed"] = d.get("passed")
                 r["notes"] = d.get("notes", [])
-            runs.append(r)
-        imports = [_timed_subprocess([sys.executable, "-c", _IMPORTS_OF_MAIN_JOB], cwd=tmp)
-                   for _ in range(reps)]
-        bare = [_timed_subprocess([sys.executable, "-c", "pass"], cwd=tmp) for _ in range(reps)]
-    ok = [r for r in runs if "timings_s" in r]
+            r["loadavg_after"] = loadavg()
+            return r
+
+        for i in range(max(reps, breakdown_reps)):      # interleaved: plain, replay, plain, ...
+            if i < reps:
+                runs.append(one(i, False))
+            if i < breakdown_reps and modules_file.exists():
+                replays.append(one(i, True))
     wall = median([r["wall_s"] for r in runs])
-    stages = sorted({k for r in ok for k in r["timings_s"]})
-    stage_med = {k: median([r["timings_s"].get(k, 0.0) for r in ok]) for k in stages}
-    imports_s = median([r["wall_s"] for r in imports])
-    startup_s = median([r["wall_s"] for r in bare])
-    stage_sum = sum(stage_med.values())
-    # wall = interpreter start + imports + stages + report writing (+ arg parsing, temp dirs)
-    other = wall - imports_s - stage_sum
-    parts = {**{f"stage:{k}": v for k, v in stage_med.items()},
-             "imports (incl. interpreter start)": imports_s,
-             "report writing and rest": other}
-    shares = {k: v / wall for k, v in parts.items()}
-    dominant = max(parts, key=parts.get)
-    dominant_stage = max(stage_med, key=stage_med.get) if stage_med else None
-    return {"command": "rq4-verify run --quiet --out <tmp>", "reps": reps, "runs": runs,
-            "import_only_runs": imports, "interpreter_start_runs": bare,
-            "wall_s_median": wall, "wall_s_spread": spread([r["wall_s"] for r in runs]),
-            "peak_rss_mb_max": max(r.get("peak_rss_mb", 0.0) for r in runs),
-            "stage_s_median": stage_med, "stages_sum_s": stage_sum,
-            "imports_s_median": imports_s, "interpreter_start_s_median": startup_s,
-            "imports_peak_rss_mb": max(r.get("peak_rss_mb", 0.0) for r in imports),
-            "parts_s": parts, "shares": shares, "dominant_part": dominant,
-            "dominant_stage": dominant_stage, "all_exit_0": all(r["returncode"] == 0 for r in runs)}
+    out = {"command": "rq4-verify run --quiet --out <tmp> (compare.cli.main in a fresh interpreter, "
+                      "as the console script runs it)",
+           "reps": reps, "runs": runs, "breakdown_runs": replays,
+           "wall_s_median": wall, "wall_s_spread": spread([r["wall_s"] for r in runs]),
+           "peak_rss_mb_max": max(r.get("peak_rss_mb", 0.0) for r in runs),
+           "all_exit_0": all(r["returncode"] == 0 for r in runs),
+           "stage_s_median_plain": {k: median([r["timings_s"].get(k, 0.0) for r in runs if "timings_s" in r])
+                                    for k in sorted({k for r in runs for k in r.get("timings_s", {})})}}
+    ok = [r for r in replays if "timings_s" in r and "in_process_main_s" in r]
+    if ok:
+        stages = sorted({k for r in ok for k in r["timings_s"]})
+        stage_med = {k: median([r["timings_s"].get(k, 0.0) for r in ok]) for k in stages}
+        b_wall = median([r["wall_s"] for r in ok])
+        imports_s = median([r["in_process_imports_s"] for r in ok])
+        main_s = median([r["in_process_main_s"] for r in ok])
+        stage_sum = sum(stage_med.values())
+        parts = {**{f"stage:{k}": v for k, v in stage_med.items()},
+                 "imports (numpy, scipy, control, pandas, matplotlib, jsbsim, project)": imports_s,
+                 "report writing, arg parsing, temp dirs": main_s - stage_sum,
+                 "interpreter start and exit": b_wall - imports_s - main_s}
+        out.update({"breakdown_wall_s_median": b_wall, "stage_s_median": stage_med,
+                    "stages_sum_s": stage_sum, "imports_s_median": imports_s,
+                    "parts_s": parts, "shares": {k: v / b_wall for k, v in parts.items()},
+                    "dominant_part": max(parts, key=parts.get),
+                    "dominant_stage": max(stage_med, key=stage_med.get) if stage_med else None,
+                    "breakdown_method": "same job with its own imported modules imported first "
+                                        "(timed in-process): stage times are then compute only"})
+    return out
 
 
 # --------------------------------------------------------------------------- 4: sweep
@@ -459,47 +500,68 @@ def bench_sweep_local(sizes, jobs_list, rounds) -> dict:
                           "points (rq4-verify sweep not available); worker start-up excluded")
 
 
-def bench_sweep_command(sizes, jobs_list, rounds, help_text) -> dict:
-    raw = {f"jobs{j}": {str(n): [] for n in sizes} for j in jobs_list}
+def bench_sweep_command(sizes, jobs_list, rounds, help_text, jobs2_sizes=None) -> dict:
+    """``rq4-verify sweep`` subprocesses, fresh output folder each (the sweep resumes from it).
+
+    ``jobs2_sizes``: the sizes run with more than one job (default: all).
+    """
+    plan = [(n, j) for n in sizes for j in jobs_list
+            if j == 1 or jobs2_sizes is None or n in jobs2_sizes]
+    raw = {f"jobs{j}": {str(n): [] for n, jj in plan if jj == j} for j in jobs_list}
+    internal = {f"jobs{j}": {str(n): [] for n, jj in plan if jj == j} for j in jobs_list}
     runs = []
     with tempfile.TemporaryDirectory(prefix="rq4bench-sweep-") as tmp:
-        for _ in range(rounds):
-            for n in sizes:
-                for j in jobs_list:
-                    out = Path(tmp) / f"n{n}_j{j}"
+        for r_i in range(rounds):
+            for n, j in plan:                  # interleaved: jobs 1, jobs 2, jobs 1, ...
+                if True:
+                    out = Path(tmp) / f"r{r_i}_n{n}_j{j}"
                     args = _sweep_args(help_text, n, j, out)
                     r = _timed_subprocess(_cli_cmd("sweep", *args), cwd=tmp)
                     r["args"] = args
+                    r["loadavg_after"] = loadavg()
+                    summary = out / "sweep.json"
+                    if summary.exists():
+                        d = json.loads(summary.read_text())
+                        r["n_points"] = d.get("n_points")
+                        r["n_computed"] = d.get("n_computed")
+                        r["counts"] = d.get("counts")
+                        r["internal_wall_s"] = d.get("wall_time_s")
+                        if r["internal_wall_s"] is not None:
+                            internal[f"jobs{j}"][str(n)].append(r["internal_wall_s"])
                     runs.append(r)
                     raw[f"jobs{j}"][str(n)].append(r["wall_s"])
-    res = _sweep_summary(raw, sizes, jobs_list, "rq4-verify sweep as a subprocess (wall time incl. "
-                         "interpreter start and imports)")
+    res = _sweep_summary(raw, sizes, jobs_list, "rq4-verify sweep as a subprocess, fresh --out each "
+                         "(wall time incl. interpreter start, imports, worker spawn, writing)")
+    res["internal"] = _sweep_summary(internal, sizes, jobs_list,
+                                     "the sweep's own wall_time_s from sweep.json (run_sweep only: "
+                                     "worker spawn included, parent start-up and writing excluded)")
     res["runs"] = runs
     res["peak_rss_mb_max"] = max(r.get("peak_rss_mb", 0.0) for r in runs)
-    res["all_exit_0"] = all(r["returncode"] in (0, 1) for r in runs)
+    res["all_exit_0_or_1"] = all(r["returncode"] in (0, 1) for r in runs)
+    res["all_points_computed"] = all(r.get("n_computed") == r.get("n_points") for r in runs)
     return res
 
 
+def _grid_shape(n: int) -> tuple[int, int]:
+    """(altitudes, speeds) with product n, as square as possible, altitudes >= speeds."""
+    ns = max(d for d in range(1, int(math.isqrt(n)) + 1) if n % d == 0)
+    return n // ns, ns
+
+
 def _sweep_args(help_text: str, n: int, jobs: int, out: Path) -> list[str]:
-    """Arguments of ``rq4-verify sweep`` for n points (adapted to the options it offers)."""
+    """Arguments of ``rq4-verify sweep`` for an n-point grid around the mission condition."""
     args = ["--jobs", str(jobs), "--out", str(out)]
     if "--quiet" in help_text:
         args.append("--quiet")
-    if "--altitudes-m" in help_text and "--speeds-kt" in help_text:
-        alts = sorted({a for a, _ in _grid(n)})
-        spds = sorted({s for _, s in _grid(n)})
-        # a full grid: pick the sizes so that the product is n
-        na = min(len(alts), n)
-        ns = max(1, n // na)
-        args += ["--altitudes-m", ",".join(f"{a:g}" for a in alts[:na]),
-                 "--speeds-kt", ",".join(f"{s:g}" for s in spds[:ns])]
-    elif "--points" in help_text:
-        args += ["--points", str(n)]
+    na, ns = _grid_shape(n)
+    # 6000 m + 250 m steps, 290 kt + 10 kt steps: all trimmable, near the mission point
+    args += ["--altitude-m", f"6000:{6000 + 250 * (na - 1)}:250",
+             "--speed-kt", f"290:{290 + 10 * (ns - 1)}:10"]
     return args
 
 
 def _sweep_summary(raw, sizes, jobs_list, method) -> dict:
-    med = {jk: {n: median(v) for n, v in d.items()} for jk, d in raw.items()}
+    med = {jk: {n: median(v) for n, v in d.items() if v} for jk, d in raw.items()}
     big = str(max(sizes))
     t1 = med.get("jobs1", {}).get(big)
     t2 = med.get("jobs2", {}).get(big)
@@ -519,11 +581,16 @@ def _sweep_summary(raw, sizes, jobs_list, method) -> dict:
             a = ym - b * xm
             fits[jk] = {"fixed_s": a, "per_point_s": b,
                         "max_rel_residual": max(abs(a + b * x - y) / y for x, y in zip(xs, ys))}
+    marginal = None
+    if "jobs1" in fits and "jobs2" in fits and fits["jobs2"]["per_point_s"] > 0:
+        marginal = fits["jobs1"]["per_point_s"] / (2 * fits["jobs2"]["per_point_s"])
     return {"method": method, "sizes": list(sizes), "jobs": list(jobs_list), "raw_s": raw,
+            "marginal_parallel_efficiency": marginal,
             "median_s": med, "points_per_s": pps, "efficiency_at_size": int(big),
             "sweep_parallel_efficiency": eff, "sweep_parallel_efficiency_per_round": eff_rounds,
             "efficiency_by_size": {n: med["jobs1"][n] / (2 * med["jobs2"][n])
-                                   for n in med.get("jobs1", {}) if "jobs2" in med},
+                                   for n in med.get("jobs1", {})
+                                   if med["jobs1"][n] and med.get("jobs2", {}).get(n)},
             "linear_fit": fits}
 
 
@@ -558,8 +625,8 @@ def print_table(res: dict) -> None:
     if mj:
         lines.append(f"main job: wall {mj['wall_s_median']:.2f} s (median of {mj['reps']}), "
                      f"peak RSS {mj['peak_rss_mb_max']:.0f} MB, exit 0: {mj['all_exit_0']}")
-        for k, v in sorted(mj["parts_s"].items(), key=lambda kv: -kv[1]):
-            lines.append(f"  {k:<40} {v:8.3f} s  {100 * mj['shares'][k]:5.1f} %")
+        for k, v in sorted(mj.get("parts_s", {}).items(), key=lambda kv: -kv[1]):
+            lines.append(f"  {k:<66} {v:7.3f} s {100 * mj['shares'][k]:5.1f} %")
     sw = res.get("sweep")
     if sw:
         lines.append(f"sweep ({sw['method']}):")
@@ -569,6 +636,27 @@ def print_table(res: dict) -> None:
         e = sw["sweep_parallel_efficiency"]
         lines.append(f"  parallel efficiency t1/(2 t2) at {sw['efficiency_at_size']} points: "
                      f"{e:.3f}  target >= 0.85" if e else "  parallel efficiency: n/a")
+        for jk, f in sw["linear_fit"].items():
+            lines.append(f"  {jk}: t = {f['fixed_s']:.2f} s + {1e3 * f['per_point_s']:.1f} ms x points")
+        if sw.get("marginal_parallel_efficiency"):
+            lines.append(f"  marginal (per-point) efficiency: {sw['marginal_parallel_efficiency']:.3f}")
+        if "internal" in sw:
+            i = sw["internal"]
+            lines.append("  sweep's own wall_time_s: " + "; ".join(
+                jk + ": " + ", ".join(f"{n}: {t:.2f} s" for n, t in d.items()) for jk, d in i["median_s"].items()))
+            for jk, f in i["linear_fit"].items():
+                lines.append(f"    {jk}: t = {f['fixed_s']:.2f} s + {1e3 * f['per_point_s']:.1f} ms x points")
+            if i["sweep_parallel_efficiency"]:
+                lines.append(f"    efficiency (own time) at {i['efficiency_at_size']}: "
+                             f"{i['sweep_parallel_efficiency']:.3f}, marginal "
+                             f"{i['marginal_parallel_efficiency'] or float('nan'):.3f}")
+    ref = (sw or {}).get("reference_warm_pool")
+    if ref:
+        lines.append(f"  reference, {ref['method']}:")
+        for jk, d in ref["median_s"].items():
+            lines.append("    " + jk + ": " + ", ".join(f"{n} pts {t:.2f} s" for n, t in d.items()))
+        lines.append(f"    efficiency at {ref['efficiency_at_size']} points: "
+                     f"{ref['sweep_parallel_efficiency']:.3f}")
     print("\n".join(lines), flush=True)
 
 
@@ -592,7 +680,7 @@ def main(argv=None) -> int:
 
     if not args.no_main_job:
         print("main job ...", file=sys.stderr, flush=True)
-        mj = bench_main_job(reps=1 if q else 3)
+        mj = bench_main_job(reps=1 if q else 3, breakdown_reps=1 if q else 3)
         res["main_job"] = mj
         res["main_job_wall_s"] = mj["wall_s_median"]
         res["main_job_peak_rss_mb"] = mj["peak_rss_mb_max"]
@@ -602,12 +690,15 @@ def main(argv=None) -> int:
     if not args.no_sweep:
         print("sweep ...", file=sys.stderr, flush=True)
         help_text = sweep_command_help()
-        sizes = (4, 8, 16) if q else (16, 32, 64)
         rounds = 1 if q else 3
         if help_text:
-            sw = bench_sweep_command(sizes, (1, 2), rounds, help_text)
+            # --quick: 3 sizes at --jobs 1, only the largest at --jobs 2
+            sw = bench_sweep_command((4, 16, 36) if q else (16, 64, 256), (1, 2), rounds, help_text,
+                                     jobs2_sizes=(36,) if q else None)
+            if not q:   # the same kind of work on a warm fork pool: what the work itself scales like
+                sw["reference_warm_pool"] = bench_sweep_local((16, 32, 64), (1, 2), rounds)
         else:
-            sw = bench_sweep_local(sizes, (1, 2), rounds)
+            sw = bench_sweep_local((4, 8, 16) if q else (16, 32, 64), (1, 2), rounds)
         res["sweep"] = sw
         res["sweep_parallel_efficiency"] = sw["sweep_parallel_efficiency"]
     else:
