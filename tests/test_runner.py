@@ -1,0 +1,53 @@
+"""nonlinear.runner: determinism, deviations from trim, baseline subtraction, divergence."""
+
+import numpy as np
+import pytest
+
+from linear.errors import InputError
+from linear.flight_condition import FlightCondition
+from nonlinear.runner import InputSignal, Simulator
+
+pytestmark = pytest.mark.jsbsim
+
+
+@pytest.fixture(scope="module")
+def sim(rq4a, tmp_path_factory):
+    return Simulator(rq4a, FlightCondition.named(rq4a, "seed"),
+                     root_dir=tmp_path_factory.mktemp("runner"))
+
+
+def test_runs_are_deterministic(sim):
+    inp = [InputSignal.from_degrees("rudder", "doublet", 0.5)]
+    a = sim.run(inp, 20.0).history
+    b = sim.run(inp, 20.0).history
+    np.testing.assert_array_equal(a.to_numpy(), b.to_numpy())
+
+
+def test_deviation_is_zero_at_t0(sim):
+    h = sim.run([InputSignal.from_degrees("elevator", "step", 1.0)], 2.0).history
+    cols = [c for c in h.columns if c != "t_s"]
+    np.testing.assert_array_equal(h.loc[0, cols].to_numpy(dtype=float), 0.0)
+    assert h["elevator_deg"].iloc[-1] == pytest.approx(1.0, abs=1e-9)
+
+
+def test_no_input_run_stays_near_trim(sim):
+    h = sim.run([], 60.0).history
+    assert h["h_m"].abs().max() < 1.0        # residual trim drift: below 1 m in a minute
+    assert h["alpha_deg"].abs().max() < 1e-3
+
+
+def test_baseline_subtraction_removes_the_no_input_drift(sim):
+    inp = [InputSignal.from_degrees("elevator", "step", 0.1)]
+    raw = sim.run(inp, 60.0).history
+    base = sim.run([], 60.0).history
+    sub = sim.run(inp, 60.0, subtract_baseline=True).history
+    for col in ("h_m", "u_mps", "theta_deg"):
+        np.testing.assert_allclose(sub[col], raw[col] - base[col], atol=1e-12)
+    assert sim.run([], 30.0, subtract_baseline=True).history["h_m"].abs().max() == 0.0
+
+
+def test_diverged_run_raises_and_the_simulator_recovers(sim):
+    with pytest.raises(InputError, match="diverged"):
+        sim.run([InputSignal.from_degrees("aileron", "step", 1.0)], 120.0)
+    h = sim.run([InputSignal.from_degrees("aileron", "step", 1.0)], 2.0).history
+    assert np.isfinite(h.to_numpy()).all()

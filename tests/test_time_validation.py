@@ -1,0 +1,241 @@
+"""Nonlinear (JSBSim) steps, ramps and doublets against the linear model (issue #4).
+
+Tolerances come from ``compare/data/tolerances.toml`` only. Failing
+time-history comparisons print the worst channels.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from compare.modefit import euler_root, identify_modes_nonlinear
+from compare.timeseries import (REPORT_RAMP_TIME_S, Tolerances, compare_run, format_table,
+                                lateral_gains_unreachable, linearity_envelope, longitudinal_gains,
+                                model_at_trim, seed_table_reproduction)
+from linear.errors import InputError
+from linear.flight_condition import FlightCondition
+from linear.model import reference_model
+from linear.units import isa_density_kg_m3
+from nonlinear.runner import InputSignal, Simulator
+
+pytestmark = pytest.mark.jsbsim
+TOL = Tolerances.load()
+SURFACES = ("elevator", "aileron", "rudder")
+
+
+class Flight:
+    def __init__(self, aircraft, name, tmp):
+        self.condition = FlightCondition.named(aircraft, name)
+        self.sim = Simulator(aircraft, self.condition, root_dir=tmp)
+        tr = self.sim.trim
+        self.models = {c: model_at_trim(aircraft, self.condition, tr.density_kg_m3,
+                                        tr.gravity_mps2, c) for c in (False, True)}
+        self._runs = {}
+
+    def run(self, surface, kind, amp_deg):
+        key = (surface, kind, amp_deg)
+        if key not in self._runs:
+            inp = InputSignal.from_degrees(surface, kind, amp_deg, ramp_time_s=REPORT_RAMP_TIME_S)
+            dur = 300.0 if surface == "elevator" else 62.0
+            try:
+                run = self.sim.run([inp], dur, 40.0)
+            except InputError:   # 1 deg aileron at seed spirals into the ground at 48 s
+                run = self.sim.run([inp], 30.0, 40.0)
+            self._runs[key] = (inp, run)
+        return self._runs[key]
+
+    def compare(self, surface, kind, amp_deg, coupled=True, model=None, label=None):
+        inp, run = self.run(surface, kind, amp_deg)
+        m = model or self.models[coupled]
+        return compare_run(run.history, self.sim.dt_s, [inp], m,
+                           label or ("altitude-coupled" if coupled else "4-state"), TOL,
+                           self.condition.name)
+
+
+@pytest.fixture(scope="module")
+def mission(rq4a, tmp_path_factory):
+    return Flight(rq4a, "mission", tmp_path_factory.mktemp("mission"))
+
+
+@pytest.fixture(scope="module")
+def seed(rq4a, tmp_path_factory):
+    return Flight(rq4a, "seed", tmp_path_factory.mktemp("seed"))
+
+
+def _assert_within(cmp_, skip=()):
+    bad = [c for c in cmp_.channels if c.channel not in skip and not c.ok]
+    assert not bad, ("NRMSE above tolerance; worst channels:\n"
+                     + format_table([cmp_], worst_only=len(cmp_.channels)))
+
+
+# ---------------------------------------------------------------- NRMSE acceptance
+@pytest.mark.parametrize("flight", ["mission", "seed"])
+@pytest.mark.parametrize("kind", ["step", "ramp"])
+@pytest.mark.parametrize("surface", SURFACES)
+def test_small_inputs_within_one_percent(request, flight, surface, kind):
+    """0.1 deg: every channel <= 1 % NRMSE against the altitude-coupled model."""
+    f = request.getfixturevalue(flight)
+    _assert_within(f.compare(surface, kind, 0.1))
+
+
+@pytest.mark.parametrize("flight", ["mission", "seed"])
+@pytest.mark.parametrize("kind", ["step", "ramp"])
+@pytest.mark.parametrize("surface", SURFACES)
+def test_one_degree_inputs_within_three_percent(request, flight, surface, kind):
+    """1 deg: every channel <= 3 % except altitude (see test_altitude_error_is_second_order)."""
+    f = request.getfixturevalue(flight)
+    _assert_within(f.compare(surface, kind, 1.0), skip=("h_m",))
+
+
+@pytest.mark.parametrize("flight", ["mission", "seed"])
+def test_altitude_error_is_second_order(request, flight):
+    """h after a 1 deg elevator step: NRMSE 4.5 % (mission) / 6.8 % (seed) > 3 %.
+
+    Not loosened: h integrates V sin(gamma) over a ~300-900 m descent, so the
+    neglected products (u gamma, the curvature of rho(h)) are second order: the
+    relative error grows in proportion to the amplitude (x10 from 0.1 to 1 deg),
+    the signature of a quadratic term, not of a wrong derivative.
+    """
+    f = request.getfixturevalue(flight)
+    small = f.compare("elevator", "step", 0.1).channel("h_m")
+    big = f.compare("elevator", "step", 1.0).channel("h_m")
+    assert small.ok, format_table([f.compare("elevator", "step", 0.1)])
+    ratio = big.nrmse / small.nrmse
+    assert 7.0 < ratio < 13.0, f"h NRMSE 0.1 deg {small.nrmse:.4f}, 1 deg {big.nrmse:.4f}"
+
+
+@pytest.mark.parametrize("flight", ["mission", "seed"])
+def test_four_state_model_misses_the_phugoid_by_the_density_gradient(request, flight):
+    """The constant-density 4-state model cannot reach 1 %: u NRMSE ~21 % (phugoid 3-5 % slow)."""
+    f = request.getfixturevalue(flight)
+    four = f.compare("elevator", "step", 0.1, coupled=False)
+    coupled = f.compare("elevator", "step", 0.1, coupled=True)
+    assert four.channel("u_mps").nrmse > 0.15
+    assert coupled.channel("u_mps").nrmse < TOL.nrmse(0.1, "u_mps")
+    w4 = f.models[False].modes.phugoid.wn_rad_s
+    wh = f.models[True].modes.phugoid.wn_rad_s
+    assert 0.02 < (wh - w4) / w4 < 0.07
+
+
+def test_one_frame_input_delay_improves_fast_channels(mission):
+    """JSBSim's input acts one frame late: the shifted linear response fits p and q better."""
+    for surface, col in (("aileron", "p_dps"), ("elevator", "q_dps")):
+        inp, run = mission.run(surface, "step", 0.1)
+        e = [compare_run(run.history, mission.sim.dt_s, [inp], mission.models[True], "x", TOL,
+                         input_delay_steps=k).channel(col).nrmse for k in (0, 1)]
+        assert e[1] < e[0], f"{col}: delay 0 -> {e[0]:.5f}, delay 1 -> {e[1]:.5f}"
+
+
+def test_report_model_at_mission_disagrees(rq4a, mission):
+    """The report's model (10,000 ft density) against the 10,000 m runs: far outside 1 %."""
+    seed_c = FlightCondition.named(rq4a, "seed")
+    ref = reference_model(rq4a, FlightCondition.from_isa(
+        seed_c.altitude_m, seed_c.speed_kt, density_kg_m3=isa_density_kg_m3(3048, geopotential=True)))
+    lon = mission.compare("elevator", "step", 0.1, model=ref, label="report")
+    lat = mission.compare("aileron", "step", 0.1, model=ref, label="report")
+    # measured: u 33 %, theta 24 %, alpha 11 %, q 5 %; beta 32 %, r 13 %, p 9 %, phi 2 %
+    assert all(not c.ok for c in lon.channels + lat.channels), format_table([lon, lat])
+    assert lon.channel("u_mps").nrmse > 0.2 and lat.channel("beta_deg").nrmse > 0.2
+
+
+# ---------------------------------------------------------------- windows
+def test_lateral_window_bounded_by_small_angles(mission):
+    cmp_ = mission.compare("aileron", "step", 1.0)
+    w = cmp_.channels[0].window
+    assert w.limited_by == "small_angle_phi"
+    a_max = math.degrees(TOL.small_angle_bound_rad(TOL.nrmse(1.0, "phi_deg")))
+    lin_phi = cmp_.linear.loc[cmp_.linear.t_s <= w.end_s, "phi_deg"].abs().max()
+    assert lin_phi == pytest.approx(a_max, abs=0.1)
+
+
+# ---------------------------------------------------------------- gains
+def test_longitudinal_gains_reach_the_altitude_coupled_steady_state(seed):
+    gains = longitudinal_gains(seed.sim, seed.models[False], seed.models[True], TOL)
+    rel = TOL.get("gains", "value_rel")
+    for g in gains:
+        assert abs(g.error_rel_altitude_coupled) <= rel, g
+    u = next(g for g in gains if g.channel == "u_mps")
+    assert u.gain_4state > 0 > u.gain_altitude_coupled   # density gradient flips the speed gain
+
+
+@pytest.mark.parametrize("flight", ["mission", "seed"])
+def test_lateral_gains_are_reported_unreachable(request, flight):
+    f = request.getfixturevalue(flight)
+    checks = lateral_gains_unreachable(f.models[True])
+    assert checks and all(not c.reachable and "spiral" in c.reason for c in checks)
+
+
+# ---------------------------------------------------------------- modes
+@pytest.mark.parametrize("flight", ["mission", pytest.param("seed", marks=pytest.mark.slow)])
+def test_identified_modes_match_linear(request, rq4a, flight):
+    f = request.getfixturevalue(flight)
+    res = identify_modes_nonlinear(rq4a, f.condition, f.models[True], TOL)
+    msgs = []
+    for name, m in res.items():
+        if name == "roll":
+            if abs(m.tau_error_rel) > TOL.get("modes", "roll_tau_rel"):
+                msgs.append(f"roll tau {m.identified.tau_s:.4f} vs {m.linear.tau_s:.4f}")
+        elif (abs(m.omega_error_rel) > TOL.get("modes", "omega_rel")
+              or abs(m.zeta_error) > TOL.get("modes", "zeta_abs")):
+            msgs.append(f"{name} wn {m.identified.wn_rad_s:.4f} vs {m.linear.wn_rad_s:.4f}, "
+                        f"zeta {m.identified.zeta:.4f} vs {m.linear.zeta:.4f}")
+    assert not msgs, "; ".join(msgs)
+
+
+def test_default_step_bias_is_explicit_euler(rq4a, mission):
+    """At dt = 1/120 s the short-period zeta is 0.02 low: exactly ln(1 + lambda dt)/dt."""
+    lm = mission.models[True]
+    res = identify_modes_nonlinear(rq4a, mission.condition, lm, TOL, dt_fast_s=mission.sim.dt_s)
+    sp = res["short_period"]
+    pred = euler_root(lm.modes.short_period.eigenvalue, mission.sim.dt_s)
+    assert sp.zeta_error < -TOL.get("modes", "zeta_abs")   # the bias is real ...
+    assert sp.identified.zeta == pytest.approx(-pred.real / abs(pred),
+                                               abs=TOL.get("modes", "euler_prediction_zeta_abs"))
+    pr = euler_root(lm.modes.roll.eigenvalue, mission.sim.dt_s)
+    assert res["roll"].identified.tau_s == pytest.approx(
+        -1.0 / pr.real, rel=TOL.get("modes", "euler_prediction_tau_rel"))
+
+
+def test_four_state_phugoid_is_not_the_nonlinear_one(rq4a, mission):
+    lm4 = mission.models[False]
+    res = identify_modes_nonlinear(rq4a, mission.condition, lm4, TOL)
+    assert res["phugoid"].omega_error_rel > 0.03   # +4.8 %: density gradient
+
+
+# ---------------------------------------------------------------- envelope
+def test_linearity_envelope(mission):
+    points, limits = linearity_envelope(mission.sim, mission.models[True], TOL)
+    by = {}
+    for p in points:
+        by.setdefault((p.surface, p.channel), []).append(p)
+    for key, ps in by.items():
+        if ps[0].amplitude_deg == 0.1:
+            assert ps[0].nrmse <= TOL.nrmse(0.1, key[1]), key
+    # the longitudinal speed channel leaves 3 % somewhere between 1 and 10 deg
+    u = next(l for l in limits if l.surface == "elevator" and l.channel == "u_mps")
+    assert u.amplitude_limit_deg is None or u.amplitude_limit_deg > 1.0
+
+
+# ---------------------------------------------------------------- seed tables
+def test_seed_tables_reproduced_where_small_perturbation(seed):
+    rows = seed_table_reproduction(seed.sim, seed.models[True], TOL)
+    by = {(r.table, r.quantity): r for r in rows}
+    for key in [("4.9", "peak"), ("4.9", "t_peak_s"), ("4.10", "peak"), ("4.14", "peak"),
+                ("4.15", "peak"), ("4.18", "peak"), ("4.18", "t_peak_s"), ("4.19", "peak"),
+                ("5.7", "peak"), ("5.8", "peak"), ("5.8", "t_peak_s"), ("5.11", "peak"),
+                ("5.12", "peak"), ("5.12", "t_peak_s")]:
+        assert by[key].verdict == "reproduced", by[key]
+    for r in rows:
+        assert r.verdict in ("reproduced", "differs", "unreachable")
+        if r.verdict != "reproduced":
+            assert r.reason, r
+        if r.table.startswith("5.") and r.quantity in ("steady", "t_settle_s"):
+            assert r.verdict == "unreachable" and "spiral" in r.reason
+    # the u/de phugoid peak differs by the density gradient, and the linear
+    # altitude-coupled model reproduces the nonlinear value instead
+    assert by[("4.4", "peak")].verdict == "differs"
+    cmp_ = seed.compare("elevator", "step", 1.0)
+    assert cmp_.channel("u_mps").peak_linear == pytest.approx(by[("4.4", "peak")].nonlinear, rel=0.02)
