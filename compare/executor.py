@@ -186,8 +186,13 @@ def _run_dask(fn, tasks, address, done) -> None:
         futures = client.map(fn, tasks, pure=False)
         index = {f.key: i for i, f in enumerate(futures)}
         try:
-            for fut in as_completed(futures):
-                done(index[fut.key], fut.result())
+            for fut in as_completed(futures, loop=client.loop):
+                try:
+                    res = fut.result()
+                except Exception as exc:   # the task function catches its own errors: infrastructure
+                    raise ExecutionError(f"Dask task failed ({type(exc).__name__}: {exc}); re-run "
+                                         f"the same command to finish the remaining tasks") from None
+                done(index[fut.key], res)
         except BaseException:
             client.cancel(futures)
             raise

@@ -1,0 +1,87 @@
+"""The same sweep and batch give the same tables whichever executor ran them.
+
+One process, two local processes (``spawn``) and a Dask ``LocalCluster`` of
+two worker processes run the same grid / cases; the CSV tables must be equal
+byte for byte (full float precision, no rounding: each point is computed
+from scratch in a fresh FGFDMExec, so the arithmetic is identical). The batch
+table is compared without its wall-time column.
+"""
+
+from __future__ import annotations
+
+import pytest
+
+from compare.batch import load_batch_config, run_batch
+from compare.executor import ExecutorSpec, connect_dask, run_tasks
+from compare.sweep import AircraftSource, run_sweep, sweep_csv
+from linear.errors import InputError
+
+distributed = pytest.importorskip("distributed")
+
+GRID = ((3000.0, 10000.0, 15000.0), (240.0, 320.0, 400.0))
+
+
+@pytest.fixture(scope="module")
+def cluster():
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  dashboard_address=None) as c:
+        yield c
+
+
+@pytest.fixture(scope="module")
+def source():
+    return AircraftSource.load(None)
+
+
+def _square(x):
+    return x * x
+
+
+def test_run_tasks_keeps_task_order_on_every_executor(cluster):
+    seen = []
+    for spec in (ExecutorSpec(), ExecutorSpec(jobs=2), ExecutorSpec(scheduler=cluster.scheduler_address)):
+        order = []
+        out = run_tasks(_square, range(7), spec, on_result=lambda i, r: order.append(i))
+        assert out == [k * k for k in range(7)], spec
+        assert sorted(order) == list(range(7))
+        seen.append(out)
+    assert seen[0] == seen[1] == seen[2]
+
+
+def test_sweep_tables_identical_on_every_executor(tmp_path, source, cluster):
+    csv = {}
+    for name, spec in (("serial", ExecutorSpec()), ("processes", ExecutorSpec(jobs=2)),
+                       ("dask", ExecutorSpec(scheduler=cluster.scheduler_address))):
+        res = run_sweep(source, *GRID, tmp_path / name, executor=spec)
+        assert res.n_computed == 9 and res.executor == spec
+        csv[name] = sweep_csv(res)
+    assert csv["processes"] == csv["serial"]
+    assert csv["dask"] == csv["serial"]
+    statuses = [line.split(",")[2] for line in csv["serial"].splitlines()[1:]]
+    # 400 kt needs more than full thrust at 3 and 10 km; at 15 km 240 and 320 kt need more
+    # than the 20 deg of elevator
+    assert statuses == ["validated", "validated", "no_trim", "validated", "validated", "no_trim",
+                        "no_trim", "no_trim", "validated"]
+
+
+def test_batch_tables_identical_on_every_executor(tmp_path, cluster):
+    cfg = tmp_path / "batch.toml"
+    cfg.write_text('[defaults]\ninput_set = "modes"\n'
+                   '[[case]]\nid = "mission"\ncondition = "mission"\n'
+                   '[[case]]\nid = "grid"\naltitude_m = [3048, 15000]\nspeed_kt = 320\n', encoding="utf-8")
+    config = load_batch_config(cfg)
+    tables = {}
+    for name, spec in (("serial", ExecutorSpec()), ("processes", ExecutorSpec(jobs=2)),
+                       ("dask", ExecutorSpec(scheduler=cluster.scheduler_address))):
+        res = run_batch(config, tmp_path / name, executor=spec)
+        tables[name] = res.to_pandas(timing=False).to_csv(index=False)
+        assert (tmp_path / name / "cases" / "mission" / "report.html").is_file()
+    assert tables["processes"] == tables["serial"]
+    assert tables["dask"] == tables["serial"]
+    assert [r for r in tables["serial"].splitlines()[1:] if ",no_trim," in r][0].startswith(
+        "grid-altitude_m=15000,")
+
+
+def test_unreachable_scheduler_is_an_input_error():
+    with pytest.raises(InputError, match="cannot connect to the Dask scheduler at 'tcp://127.0.0.1:9'"):
+        connect_dask("tcp://127.0.0.1:9", timeout_s=1.0)
