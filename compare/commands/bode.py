@@ -1,0 +1,155 @@
+"""``rq4-verify bode``: frequency-domain validation of the linear model against JSBSim sweeps.
+
+Flies small multisines (and sinestreams at the modal frequencies) on
+elevator, aileron and rudder from a JSBSim trim, estimates every channel's
+frequency response (H1, coherence), fits the linear model's TF structure to
+it and compares with the linear model at the same trimmed condition
+(:mod:`compare.bode_validation`).
+
+JSON (``--json``): one key per channel (``"theta/elevator"``, ...) with
+``band_rad_s`` [lo, hi] (gamma^2 >= 0.9), ``max_mag_error_db``,
+``max_phase_error_deg`` over that band, ``fit`` (``gain``, ``zeros``,
+``poles`` as [re, im], ``delay_s``, ``cost``), ``fitted_modes`` and
+``modal_magnitudes``; and ``meta`` with the condition, settings, bands,
+records and (at the seed condition) the report's modal magnitudes.
+``--out DIR`` writes ``bode.json`` (with the estimates), one CSV of each
+estimate and Bode/Nichols PNGs, atomically.
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import math
+
+from compare.io import atomic_write_bytes, atomic_write_text, ensure_dir
+from linear.errors import InputError
+
+from ._common import (_jsonable, add_aircraft_argument, add_condition_arguments, load_aircraft_arg,
+                      print_json, resolve_condition)
+
+NAME = "bode"
+HELP = "frequency sweeps in JSBSim vs the linear model: Bode/Nichols, coherence, TF fits"
+
+
+def add_arguments(parser):
+    add_aircraft_argument(parser)
+    add_condition_arguments(parser, density=False)
+    parser.add_argument("--json", action="store_true", help="print JSON instead of a table")
+    parser.add_argument("--out", metavar="DIR", default=None,
+                        help="write bode.json, estimate CSVs and Bode/Nichols PNGs here")
+    parser.add_argument("--dt-s", type=float, default=None,
+                        help="one integration step [s] for every record (default: 1/120 s below "
+                             "0.5 rad/s, 1/960 s above)")
+    parser.add_argument("--coherence-min", type=float, default=0.8,
+                        help="gamma^2 below which points are excluded from fits (default 0.8)")
+    parser.add_argument("--surfaces", default="elevator,aileron,rudder",
+                        help="comma-separated surfaces to sweep (default: all three)")
+    parser.add_argument("--no-sinestreams", action="store_true",
+                        help="read modal magnitudes off the multisine estimate instead of flying "
+                             "single sines at the modal frequencies")
+
+
+def _settings(args):
+    from compare.bode_validation import SweepSettings
+    kw = {"coherence_min": args.coherence_min, "sinestreams": not args.no_sinestreams}
+    if args.dt_s is not None:
+        if not 0 < args.dt_s <= 0.05:
+            raise InputError("--dt-s must be in (0, 0.05] s")
+        hz = 1.0 / args.dt_s
+        if abs(hz - round(hz)) > 1e-6 or round(hz) % 60:
+            raise InputError("--dt-s must be 1/N s with N a multiple of 60 (the 60 Hz logging rate)")
+        kw.update(coarse_dt_s=args.dt_s, fine_dt_s=args.dt_s)
+    if not 0 < args.coherence_min < 1:
+        raise InputError("--coherence-min must be between 0 and 1")
+    return SweepSettings(**kw)
+
+
+def bode_report(validation) -> dict:
+    """The ``bode --json`` document."""
+    from compare.bode_validation import seed_comparison
+    doc = {name: ch.to_dict() for name, ch in validation.channels.items()}
+    meta = validation.to_dict()
+    meta.pop("channels")
+    if validation.condition.name == "seed":
+        meta["seed_modal_magnitudes"] = [r.to_dict() for r in seed_comparison(validation)]
+    doc["meta"] = meta
+    return doc
+
+
+def _png(fig) -> bytes:
+    import matplotlib.pyplot as plt
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=110)
+    plt.close(fig)
+    return buf.getvalue()
+
+
+def write_outputs(validation, out_dir) -> list:
+    """bode.json, <channel>.csv, <channel>_bode.png, <channel>_nichols.png in ``out_dir``."""
+    from compare.bode_plots import bode_curves, bode_figure, nichols_figure
+    out = ensure_dir(out_dir)
+    doc = bode_report(validation)
+    for name, ch in validation.channels.items():
+        doc[name]["estimate"] = ch.estimate.to_dict()
+    written = [atomic_write_text(out / "bode.json",
+                                 json.dumps(_jsonable(doc), indent=2, allow_nan=False) + "\n")]
+    for name, ch in validation.channels.items():
+        stem = name.replace("/", "_")
+        written.append(atomic_write_text(out / f"{stem}.csv", ch.estimate.to_pandas().to_csv(index=False)))
+        alt = ch.reference == "altitude_coupled"
+        curves = bode_curves(ch, validation.linear_alt if alt else validation.linear,
+                             constant_density_model=validation.linear if alt else None)
+        written.append(atomic_write_bytes(out / f"{stem}_bode.png", _png(bode_figure(curves))))
+        written.append(atomic_write_bytes(out / f"{stem}_nichols.png", _png(nichols_figure(curves))))
+    return written
+
+
+def _f(x, fmt):
+    return "-" if x is None else format(x, fmt)
+
+
+def run(args) -> int:
+    from compare.bode_validation import SURFACES, validate
+    aircraft = load_aircraft_arg(args)
+    condition = resolve_condition(args, aircraft)
+    surfaces = tuple(s.strip() for s in args.surfaces.split(",") if s.strip())
+    bad = [s for s in surfaces if s not in SURFACES]
+    if bad or not surfaces:
+        raise InputError(f"--surfaces takes a comma-separated subset of {', '.join(SURFACES)}")
+    validation = validate(aircraft, condition, _settings(args), surfaces=surfaces)
+    if args.out:
+        write_outputs(validation, args.out)
+    doc = bode_report(validation)
+    if args.json:
+        print_json(doc)
+        return 0
+    c = condition
+    print(f"{aircraft.title}: {c.altitude_m:.0f} m, {c.speed_kt:.1f} kt TAS "
+          f"(errors vs the linear model at the same trim; elevator: altitude-coupled)")
+    print(f"{'channel':<16} {'band [rad/s]':<18} {'|dmag| dB':>9} {'|dphase| deg':>12} "
+          f"{'J fit':>7} {'delay ms':>8}  fitted modes (vs linear)")
+    for name, ch in validation.channels.items():
+        b = ch.band_rad_s
+        band = "-" if b is None else f"{b[0]:.3g}-{b[1]:.3g}"
+        modes = []
+        for m, d in ch.fitted_modes.items():
+            if d["fitted"].get("fixed"):
+                continue
+            if "wn_rad_s" in d["fitted"]:
+                modes.append(f"{m} {d['fitted']['wn_rad_s']:.4g} ({d['linear']['wn_rad_s']:.4g}) "
+                             f"z {d['fitted']['zeta']:.3f} ({d['linear']['zeta']:.3f})")
+            else:
+                modes.append(f"{m} tau {d['fitted']['tau_s']:.4g} ({d['linear']['tau_s']:.4g}) s")
+        print(f"{name:<16} {band:<18} {_f(ch.max_mag_error_db, '9.3f')} "
+              f"{_f(ch.max_phase_error_deg, '12.2f')} {ch.fit.cost:7.2f} "
+              f"{1e3 * ch.fit.delay_s:8.2f}  {'; '.join(modes)}")
+    seed = doc["meta"].get("seed_modal_magnitudes")
+    if seed:
+        print("\nreport modal magnitudes [dB]: printed / nonlinear estimate / verdict")
+        for r in seed:
+            print(f"  Table {r['table']:<5} {r['function']:<16} {r['quantity']:<22} "
+                  f"{r['printed_db']:8.2f} {_f(r['estimate_db'], '8.2f')}  {r['verdict']}")
+    if args.out:
+        print(f"\nwrote {args.out}")
+    return 0
