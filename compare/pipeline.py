@@ -109,7 +109,7 @@ def _progress(total: int, quiet: bool):
 
 
 def run_validation(aircraft: AircraftData, condition: FlightCondition, work_dir: str | Path,
-                   quiet: bool = True, amplitude_deg: float = 1.0,
+                   quiet: bool = True, amplitude_deg: float = 0.1,
                    stages: tuple[str, ...] | None = None) -> ValidationResult:
     """Run the whole validation at one condition.
 
@@ -118,7 +118,9 @@ def run_validation(aircraft: AircraftData, condition: FlightCondition, work_dir:
     work_dir : path
         Where the JSBSim aircraft is written (``work_dir/jsbsim``).
     amplitude_deg : float
-        Amplitude of the surface steps and ramps [deg].
+        Amplitude of the surface steps, ramps and doublets [deg] (default 0.1:
+        the small-perturbation validation; the 1 deg tolerance class applies
+        from 0.1 to 1 deg, see ``compare/data/tolerances.toml``).
     stages : tuple of str, optional
         Subset of ``audit, linear, xml, trim, linearization, time_domain,
         frequency`` (default: all available).
@@ -191,27 +193,19 @@ def run_validation(aircraft: AircraftData, condition: FlightCondition, work_dir:
         from .plots import mode_map_figure
         figures["modes"] = mode_map_figure(lm, cmp)
 
-    def _optional(module_name: str, label: str, *args, **kwargs):
-        """Stages provided by modules that may not be in this build."""
-        import importlib
-        try:
-            module = importlib.import_module(f"{__package__}.{module_name}")
-        except ImportError:
-            module = None
-        if module is None or not hasattr(module, "pipeline_stage"):
-            notes.append(f"{label} validation is not available in this build")
-            return None
-        return module.pipeline_stage(aircraft, condition, jsb_dir, *args, **kwargs)
+    from .stages import frequency_stage, time_domain_stage
 
-    for name, module_name, label, kwargs in (
-            ("time_domain", "timeseries", "time-domain", {"amplitude_deg": amplitude_deg}),
-            ("frequency", "freqresp", "frequency-domain", {})):
-        res = stage(name, lambda: _optional(module_name, label, **kwargs))
-        if res is not None:
-            checks += list(res.checks)
-            histories.update(getattr(res, "histories", {}))
-            figures.update(getattr(res, "figures", {}))
-            notes += list(getattr(res, "notes", ()))
+    for name, fn, kwargs in (("time_domain", time_domain_stage, {"amplitude_deg": amplitude_deg}),
+                             ("frequency", frequency_stage, {})):
+        res = stage(name, lambda: fn(aircraft, condition, jsb_dir, **kwargs))
+        if res is None:
+            if name in stages:
+                notes.append(f"stage {name} is not available in this build")
+            continue
+        checks += list(res.checks)
+        histories.update(res.histories)
+        figures.update(res.figures)
+        notes += list(res.notes)
     if bar is not None:
         bar.close()
     return ValidationResult(aircraft=aircraft, condition=condition, checks=tuple(checks),

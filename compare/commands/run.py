@@ -16,8 +16,9 @@ def add_arguments(parser):
     add_aircraft_argument(parser)
     add_condition_arguments(parser, density=False)
     parser.add_argument("--out", metavar="DIR", default="results", help="output folder (default ./results)")
-    parser.add_argument("--amplitude-deg", type=float, default=1.0,
-                        help="surface step/ramp amplitude [deg] (default 1)")
+    parser.add_argument("--amplitude-deg", type=float, default=0.1,
+                        help="surface step/ramp/doublet amplitude [deg] (default 0.1, the "
+                             "small-perturbation validation)")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
 
 
