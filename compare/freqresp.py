@@ -169,23 +169,32 @@ def _spectra(u, y, fs, nperseg, window, noverlap, detrend):
 
 
 def remove_drift(y, n_per: int, order: int = 2) -> np.ndarray:
-    """Remove the non-periodic part of a record of whole periods, keeping the periodic part intact.
+    """Remove a polynomial drift from a record of whole periods, keeping the periodic part intact.
 
-    The periodic part is estimated as the average over periods; a polynomial
-    of degree ``order`` in time is fitted to what is left (the drift: spiral
-    divergence, undecayed phugoid, trim drift) and subtracted from ``y``.
-    Detrending each segment on its own (``scipy.signal.detrend``) would instead
-    remove the periodic signal's own regression slope and bias every line.
+    Least squares of ``y = periodic(t mod T) + sum_k c_k t^k`` (k = 1..order)
+    with the periodic part free: the drift coefficients come from the part of
+    ``y`` and of each t^k that is orthogonal to all periodic signals (each
+    minus its average over periods), so the periodic content is untouched and
+    a polynomial drift (spiral divergence, undecayed slow modes, trim drift)
+    is removed exactly. Detrending each segment on its own
+    (``scipy.signal.detrend``) would instead remove the periodic signal's own
+    regression slope and bias every line.
     """
     y = np.asarray(y, dtype=float)
     n_seg = y.size // n_per
-    if n_seg < 2 or order < 0:
-        return y - y.mean()
     yy = y[:n_seg * n_per]
-    periodic = np.tile(yy.reshape(n_seg, n_per).mean(axis=0), n_seg)
+    if n_seg < 2 or order < 1:
+        return yy - yy.mean()
+
+    def aperiodic(x):
+        return x - np.tile(x.reshape(n_seg, n_per).mean(axis=0), n_seg)
+
     x = np.linspace(-1.0, 1.0, yy.size)
-    coef = np.polynomial.polynomial.polyfit(x, yy - periodic, order)
-    return yy - np.polynomial.polynomial.polyval(x, coef)
+    basis = np.column_stack([x ** k for k in range(1, order + 1)])
+    proj = np.column_stack([aperiodic(basis[:, k]) for k in range(order)])
+    coef, *_ = np.linalg.lstsq(proj, aperiodic(yy), rcond=None)
+    cleaned = yy - basis @ coef
+    return cleaned - cleaned.mean()
 
 
 def estimate_h1(t_s, u, y, excitation, output: str, input: str | None = None,

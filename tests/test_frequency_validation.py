@@ -1,0 +1,321 @@
+"""Frequency-domain validation: H1 estimates, Bode fits, and nonlinear sweeps vs the linear model.
+
+Fast tests use closed-form linear systems (python-control); the JSBSim sweeps
+are ``slow`` (about 25 s per condition, shared by module fixtures).
+"""
+
+import json
+import math
+
+import control as ct
+import numpy as np
+import pytest
+
+from compare import excitation as ex
+from compare import freqresp as fr
+from compare.bodefit import coherence_weight, fit_transfer_function
+from linear.flight_condition import FlightCondition
+from linear.transfer import factor
+
+# Acceptance tolerances (issue #5); never loosened silently.
+MAG_TOL_DB = 0.5
+PHASE_TOL_DEG = 3.0
+WN_TOL = 0.02          # relative, short period and Dutch roll
+ZETA_TOL = 0.02        # absolute
+ROLL_TAU_TOL = 0.03    # relative
+
+
+def _simulate(sys, sig, decimate=2):
+    t = sig.t_s[::decimate]
+    y = ct.forced_response(sys, t, sig.values_rad[::decimate]).outputs
+    return t, sig.values_rad[::decimate], np.atleast_2d(y)[0]
+
+
+# --------------------------------------------------------------------------- closed form
+def test_h1_first_order_lag_is_minus_3_db_and_minus_45_deg_at_its_corner():
+    corner = 2.0
+    lag = ct.tf([corner], [1.0, corner])
+    sig = ex.multisine("elevator", 0.2, 20.0, 0.01, n_lines=30, n_periods=3, settle_periods=1,
+                       extra_omega_rad_s=[corner], dt_s=1 / 240)
+    t, u, y = _simulate(lag, sig, decimate=1)   # 240 Hz: forced_response's interpolation negligible
+    est = fr.estimate_h1(t, u, y, sig, "theta", "elevator")
+    i = np.argmin(np.abs(est.omega_rad_s - corner))
+    assert est.omega_rad_s[i] == pytest.approx(corner, rel=0.02)
+    g = np.asarray(ct.frequency_response(lag, est.omega_rad_s).complex).ravel()
+    np.testing.assert_allclose(20 * np.log10(np.abs(est.response)), 20 * np.log10(np.abs(g)),
+                               atol=0.02, err_msg="H1 magnitude [dB] of a first-order lag")
+    np.testing.assert_allclose(np.degrees(np.angle(est.response)), np.degrees(np.angle(g)),
+                               atol=0.5, err_msg="H1 phase [deg] of a first-order lag")
+    assert np.all(est.coherence > 0.9999)
+
+
+def test_random_error_and_coherence_weight():
+    # Bendat & Piersol (2010) Table 9.6: gamma^2 = 0.5, n_d = 8 -> sqrt(0.5)/(sqrt(0.5) 4) = 0.25
+    assert fr.random_error([0.5], 8)[0] == pytest.approx(0.25)
+    assert fr.random_error([1.0], 3)[0] == 0.0
+    # CIFER weight is ~1 at perfect coherence and vanishes with it
+    assert coherence_weight(1.0) == pytest.approx((1.58 * (1 - math.exp(-1))) ** 2)
+    assert coherence_weight(1.0) == pytest.approx(0.9975, abs=1e-4)
+    assert coherence_weight(0.0) == 0.0
+
+
+def test_remove_drift_keeps_the_periodic_part():
+    n_per, n_seg = 200, 3
+    t = np.arange(n_per * n_seg)
+    periodic = np.sin(2 * np.pi * 3 * t / n_per) + 0.3 * np.cos(2 * np.pi * 7 * t / n_per)
+    drift = 1e-3 * t + 2e-6 * t ** 2
+    cleaned = fr.remove_drift(periodic + drift, n_per, order=2)
+    spec = np.fft.rfft(cleaned[:n_per]) / n_per
+    ref = np.fft.rfft(periodic[:n_per]) / n_per
+    np.testing.assert_allclose(spec[[3, 7]], ref[[3, 7]], atol=1e-9)
+
+
+def test_sinestream_estimate_with_a_drifting_output():
+    sys = ct.tf([4.0], [1.0, 0.8, 4.0])
+    w = 1.7
+    sig = ex.sinestream("rudder", w, 0.01, settle_s=20.0, n_cycles=4, dt_s=1 / 240)
+    t, u, y = _simulate(sys, sig)
+    y = y + 1e-3 * t + 1e-5 * t ** 2            # slow drift as from the spiral
+    est = fr.estimate_h1(t, u, y, sig, "beta", "rudder")
+    g = complex(sys(1j * w))
+    assert abs(est.response[0] / g - 1.0) < 2e-3
+    assert est.method == "sinestream"
+
+
+def test_chirp_estimate_matches_where_coherent():
+    sys = ct.tf([9.0], [1.0, 1.2, 9.0])
+    sig = ex.chirp("aileron", 0.5, 15.0, 0.01, sweep_s=200.0, tail_s=20.0, segment_s=60.0,
+                   dt_s=1 / 240)
+    t, u, y = _simulate(sys, sig)
+    est = fr.estimate_h1(t, u, y, sig, "p", "aileron")
+    good = est.coherence >= 0.9
+    assert good.sum() > 20
+    g = np.asarray(ct.frequency_response(sys, est.omega_rad_s[good]).complex).ravel()
+    err = 20 * np.log10(np.abs(est.response[good] / g))
+    assert np.max(np.abs(err)) < 1.0, "Welch/Hann chirp estimate within 1 dB where gamma^2 >= 0.9"
+
+
+def test_bode_fit_recovers_a_known_function_from_another_start():
+    """Second-order pair, real zero and 20 ms delay; the fit starts 20 % off."""
+    true = ct.tf([2.0 * 0.5, 2.0], [1.0 / 4.0 ** 2, 2 * 0.3 / 4.0, 1.0])   # K (0.5 s + 1)/[4, 0.3]
+    w = np.geomspace(0.1, 20, 60)
+    h = np.asarray(ct.frequency_response(true, w).complex).ravel() * np.exp(-1j * w * 0.02)
+    est = fr.FrequencyResponseEstimate("theta", "elevator", w, h / fr.report_factor("theta"),
+                                       np.ones_like(w), np.zeros_like(w), 10, "synthetic")
+    lin = factor(true, "theta", "elevator")
+    fit = fit_transfer_function(est, lin, initial_scale=1.2)
+    pair = next(f for f in fit.factors if f.kind == "complex")
+    zero = next(f for f in fit.factors if f.kind == "real" and f.role == "zero")
+    assert pair.wn_rad_s == pytest.approx(4.0, rel=1e-4)
+    assert pair.zeta == pytest.approx(0.3, abs=1e-4)
+    assert zero.tau_s == pytest.approx(0.5, rel=1e-4)
+    assert fit.gain == pytest.approx(2.0, rel=1e-4)
+    assert fit.delay_s == pytest.approx(0.02, abs=1e-5)
+    assert fit.cost < 1e-6
+    d = fit.to_dict()
+    assert len(d["poles"]) == 2 and all(len(p) == 2 for p in d["poles"])
+
+
+def test_low_coherence_points_are_marked_and_not_fitted():
+    true = ct.tf([1.0], [1.0, 1.0])
+    w = np.geomspace(0.1, 10, 30)
+    h = np.asarray(ct.frequency_response(true, w).complex).ravel()
+    h_bad = h.copy()
+    h_bad[::5] *= 3.0                       # corrupted points ...
+    coh = np.ones_like(w)
+    coh[::5] = 0.5                          # ... flagged by low coherence
+    est = fr.FrequencyResponseEstimate("theta", "elevator", w, h_bad / fr.report_factor("theta"),
+                                       coh, fr.random_error(coh, 3), 3, "synthetic")
+    assert (~est.usable).sum() == 6
+    fit = fit_transfer_function(est, factor(true, "theta", "elevator"), fit_delay=False,
+                                initial_scale=1.3)
+    pole = next(f for f in fit.factors if f.role == "pole")
+    assert pole.tau_s == pytest.approx(1.0, rel=1e-6)
+    assert fit.n_points == 24
+
+
+def test_coherent_band_is_the_longest_run():
+    coh = np.array([0.5, 0.95, 0.97, 0.5, 0.95, 0.96, 0.99, 0.91, 0.2])
+    np.testing.assert_array_equal(fr.coherent_run(coh, 0.9), [4, 5, 6, 7])
+    assert fr.coherent_run(np.zeros(4), 0.9) is None
+
+
+def test_figures_have_units_legends_and_log_axes():
+    from compare.bode_plots import BodeCurves, bode_figure, nichols_figure
+    w = np.geomspace(0.1, 10, 50)
+    mag = -20 * np.log10(np.sqrt(1 + w ** 2))
+    ph = -np.degrees(np.arctan(w))
+    c = BodeCurves("theta/elevator", "deg/deg", w, mag, ph, mag, ph, w[::5], mag[::5], ph[::5],
+                   np.linspace(0.5, 1, 10), np.linspace(0.5, 1, 10) >= 0.8, [0.5, 10.0], "linear")
+    fig = bode_figure(c)
+    ax_m, ax_p, ax_c = fig.axes
+    assert ax_m.get_xscale() == "log"
+    assert "dB" in ax_m.get_ylabel() and "deg" in ax_p.get_ylabel()
+    assert "rad/s" in ax_c.get_xlabel() and "coherence" in ax_c.get_ylabel()
+    labels = [t.get_text() for t in ax_m.get_legend().get_texts()]
+    assert {"linear", "fit", "nonlinear estimate (H1)"} <= set(labels)
+    fig2 = nichols_figure(c)
+    ax = fig2.axes[0]
+    assert "deg" in ax.get_xlabel() and "dB" in ax.get_ylabel() and ax.get_legend() is not None
+
+
+def test_cli_rejects_bad_arguments(capsys):
+    from compare.cli import main
+    assert main(["bode", "--surfaces", "flap"]) == 2
+    assert "--surfaces" in capsys.readouterr().err
+    assert main(["bode", "--dt-s", "0.007"]) == 2
+    assert main(["bode", "--coherence-min", "1.5"]) == 2
+
+
+# --------------------------------------------------------------------------- JSBSim sweeps
+@pytest.fixture(scope="module")
+def mission_validation(rq4a):
+    from compare.bode_validation import validate
+    return validate(rq4a, FlightCondition.named(rq4a, "mission"))
+
+
+@pytest.fixture(scope="module")
+def seed_validation(rq4a):
+    from compare.bode_validation import validate
+    return validate(rq4a, FlightCondition.named(rq4a, "seed"))
+
+
+def _table(validation):
+    rows = [f"{'channel':<16}{'band [rad/s]':<20}{'|dmag| dB':>10}{'|dphase| deg':>13}"]
+    for n, ch in validation.channels.items():
+        b = ch.band_rad_s or [float("nan")] * 2
+        rows.append(f"{n:<16}{b[0]:8.3g}-{b[1]:<11.3g}{ch.max_mag_error_db:10.3f}"
+                    f"{ch.max_phase_error_deg:13.2f}")
+    return "\n".join(rows)
+
+
+@pytest.mark.slow
+def test_mission_every_channel_matches_the_linear_model_where_coherent(mission_validation):
+    v = mission_validation
+    assert set(v.channels) == {"u/elevator", "alpha/elevator", "theta/elevator", "q/elevator",
+                               "p/aileron", "r/aileron", "beta/rudder", "r/rudder"}
+    table = _table(v)
+    for name, ch in v.channels.items():
+        lo, hi = ch.band_rad_s
+        band = v.bands[name.split("/")[1]]
+        # coherent over (nearly) the whole designed band
+        assert lo <= 2.5 * band.omega_lo_rad_s and hi >= 0.75 * band.omega_hi_rad_s, table
+        assert ch.max_mag_error_db <= MAG_TOL_DB, f"{name} magnitude\n{table}"
+        assert ch.max_phase_error_deg <= PHASE_TOL_DEG, f"{name} phase\n{table}"
+
+
+@pytest.mark.slow
+def test_mission_fitted_modes_match_the_linear_model(mission_validation):
+    v = mission_validation
+    for name, ch in v.channels.items():
+        modes = ch.fitted_modes
+        key = "short_period" if name.endswith("elevator") else "dutch_roll"
+        m = modes[key]
+        assert not m["fitted"]["fixed"]
+        assert abs(m["wn_error_pct"]) <= 100 * WN_TOL, f"{name} {key} wn: {m}"
+        assert abs(m["zeta_error"]) <= ZETA_TOL, f"{name} {key} zeta: {m}"
+        roll = modes.get("roll")
+        if roll is not None and not roll["fitted"]["fixed"]:
+            assert abs(roll["tau_error_pct"]) <= 100 * ROLL_TAU_TOL, f"{name} roll: {roll}"
+    # the roll pole is fitted (not cancelled) in both aileron channels
+    for name in ("p/aileron", "r/aileron"):
+        assert not v.channels[name].fitted_modes["roll"]["fitted"]["fixed"]
+    # the spiral (0.0017 rad/s) lies below every lateral record: held, not fitted
+    assert v.channels["p/aileron"].fitted_modes["spiral"]["fitted"]["fixed"]
+
+
+@pytest.mark.slow
+def test_mission_phugoid_is_the_altitude_coupled_one(mission_validation):
+    """Physics, not a bug: the constant-density model misses the phugoid by ~5 % (3-4 dB)."""
+    v = mission_validation
+    alt = v.linear_alt.modes.phugoid
+    for name in ("u/elevator", "alpha/elevator", "theta/elevator", "q/elevator"):
+        ch = v.channels[name]
+        ph = ch.fitted_modes["phugoid"]["fitted"]
+        assert ph["wn_rad_s"] == pytest.approx(alt.wn_rad_s, rel=0.01)
+        assert ph["zeta"] == pytest.approx(alt.zeta, abs=0.005)
+        cd = ch.vs_constant_density
+        assert cd["max_mag_error_db"] > 2.0 and 0.09 < cd["at_omega_rad_s"] < 0.13, cd
+
+
+@pytest.mark.slow
+def test_seed_modal_magnitudes_reproduce_the_report(seed_validation):
+    from compare.bode_validation import SEED_TOLERANCE_DB, seed_comparison
+    rows = seed_comparison(seed_validation)
+    expected_exceptions = {
+        # ERRATUM: printed column is |G(s)| at the real point s = tau_R, not a frequency response
+        ("p/aileron", "mag_at_inv_tau_R_dB"): "erratum", ("r/aileron", "mag_at_inv_tau_R_dB"): "erratum",
+        ("beta/rudder", "mag_at_inv_tau_R_dB"): "erratum", ("r/rudder", "mag_at_inv_tau_R_dB"): "erratum",
+        # ERRATUM (|G| at omega = tau_S) and out of reach either way
+        ("p/aileron", "mag_at_inv_tau_S_dB"): "unreachable",
+        ("r/aileron", "mag_at_inv_tau_S_dB"): "unreachable",
+        ("beta/rudder", "mag_at_inv_tau_S_dB"): "unreachable",
+        ("r/rudder", "mag_at_inv_tau_S_dB"): "unreachable",
+        # density gradient: the nonlinear phugoid is the altitude-coupled one (+2.9 % in wn);
+        # alpha/de at omega_P moves 0.9 dB (the other three stay within 0.2 dB)
+        ("alpha/elevator", "mag_at_omega_P_dB"): "physics",
+    }
+    report = "\n".join(f"{r.table:<5} {r.function:<15} {r.quantity:<22} printed {r.printed_db:8.2f} "
+                       f"estimate {r.estimate_db if r.estimate_db is None else round(r.estimate_db, 2)}"
+                       f" {r.verdict}" for r in rows)
+    assert len(rows) == 20
+    for r in rows:
+        want = expected_exceptions.get((r.function, r.quantity), "match")
+        assert r.verdict == want, report
+        if want == "match":
+            assert abs(r.error_db) <= SEED_TOLERANCE_DB, report
+        if want == "physics":
+            assert abs(r.estimate_db - r.linear_alt_db) <= SEED_TOLERANCE_DB, report
+
+
+@pytest.mark.slow
+def test_seed_channels_match_the_linear_model(seed_validation):
+    table = _table(seed_validation)
+    for name, ch in seed_validation.channels.items():
+        assert ch.max_mag_error_db <= MAG_TOL_DB, f"{name}\n{table}"
+        assert ch.max_phase_error_deg <= PHASE_TOL_DEG, f"{name}\n{table}"
+
+
+@pytest.mark.slow
+def test_default_step_errors_are_the_integrators_and_halve_with_dt(rq4a):
+    """Why the high band is flown at 1/960 s: at JSBSim's default 1/120 s the short-period
+    resonance is ~1 dB high (Euler rotational rates, inputs one frame late); the error is
+    proportional to dt."""
+    from compare.bode_validation import _Simulators, SweepSettings, fly
+    from linear.model import build_linear_model
+    cond = FlightCondition.named(rq4a, "mission")
+    lm = build_linear_model(rq4a, cond, altitude_coupled=True)
+    sims = _Simulators(rq4a, cond)
+    peak_err = {}
+    for hz in (120, 240):
+        sig = ex.multisine("elevator", 0.5, 20.0, math.radians(0.3), n_lines=30, n_periods=3,
+                           settle_periods=4, fade_periods=3, dt_s=1.0 / hz)
+        h = fly(sims, sig, SweepSettings())
+        t = h["t_s"].to_numpy()
+        est = fr.estimate_h1(t, np.interp(t, sig.t_s, sig.values_rad),
+                             np.radians(h["theta_deg"].to_numpy()), sig, "theta", "elevator")
+        g = np.asarray(ct.frequency_response(lm.transfer_function("theta", "elevator"),
+                                             est.omega_rad_s).complex).ravel()
+        peak_err[hz] = np.max(20 * np.log10(np.abs(est.response / g)))
+    assert 0.7 < peak_err[120] < 1.3, peak_err
+    assert peak_err[240] == pytest.approx(peak_err[120] / 2, rel=0.2), peak_err
+
+
+@pytest.mark.slow
+def test_cli_bode_json_and_files(tmp_path, capsys):
+    from compare.cli import main
+    rc = main(["bode", "--condition", "mission", "--surfaces", "rudder", "--json",
+               "--out", str(tmp_path)])
+    assert rc == 0
+    doc = json.loads(capsys.readouterr().out)
+    for name in ("beta/rudder", "r/rudder"):
+        ch = doc[name]
+        assert len(ch["band_rad_s"]) == 2 and ch["band_rad_s"][0] < ch["band_rad_s"][1]
+        assert ch["max_mag_error_db"] <= MAG_TOL_DB
+        assert ch["max_phase_error_deg"] <= PHASE_TOL_DEG
+        assert {"gain", "zeros", "poles"} <= set(ch["fit"])
+        assert all(len(p) == 2 for p in ch["fit"]["poles"])
+    assert "meta" in doc and doc["meta"]["condition"]["name"] == "mission"
+    for f in ("bode.json", "beta_rudder.csv", "beta_rudder_bode.png", "r_rudder_nichols.png"):
+        assert (tmp_path / f).stat().st_size > 0
+    assert not list(tmp_path.glob(".*.tmp")), "atomic writes leave no temporaries"
