@@ -596,12 +596,22 @@ def _sweep_summary(raw, sizes, jobs_list, method) -> dict:
 
 # --------------------------------------------------------------------------- table + main
 
+def _load_line(res: dict) -> str:
+    la = [x[0] for x in (res.get("loadavg_start"), res.get("loadavg_end")) if x]
+    if not la:
+        return "load average: n/a"
+    busy = max(la) > 0.5 * (res["machine"]["usable_cpus"] or 1)
+    return (f"1-min load average at start/end: {', '.join(f'{x:.2f}' for x in la)}"
+            + ("  (busy: other processes compete for the CPUs; rerun when quiet)" if busy else ""))
+
+
 def print_table(res: dict) -> None:
     fr = res["floor_runner"]
     m = fr["median_s"]
     sp = fr["spread"]
     lines = [f"machine: {res['machine']['cpu_model']}, {res['machine']['usable_cpus']} CPUs, "
              f"Python {res['machine']['python']}, JSBSim {res['machine']['jsbsim']}",
+             _load_line(res),
              f"{'measure':<46} {'median':>10} {'min':>10} {'max':>10}"]
 
     def row(name, key, unit="s"):
