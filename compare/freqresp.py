@@ -198,7 +198,7 @@ def remove_drift(y, n_per: int, order: int = 2) -> np.ndarray:
 
 
 def estimate_h1(t_s, u, y, excitation, output: str, input: str | None = None,
-                detrend: str | bool = "constant", drift_order: int = 2,
+                detrend: str | bool = "constant", drift_order: int = 4,
                 coherence_min: float = COHERENCE_MIN) -> FrequencyResponseEstimate:
     """H1 estimate of ``y/u`` for a record flown with ``excitation``.
 
@@ -217,7 +217,10 @@ def estimate_h1(t_s, u, y, excitation, output: str, input: str | None = None,
         multisines: "linear" changes every line of a periodic signal.
     drift_order : int
         Multisines: degree of the polynomial drift removed by
-        :func:`remove_drift` before the spectra (-1: none).
+        :func:`remove_drift` before the spectra (-1: none). Quartic: over the
+        39 s of a high-band record the undecayed phugoid (46 s period at the
+        seed condition) is not quadratic; with degree 2 the u/de lines near
+        -50 dB scatter by 3 deg (gamma^2 0.994), with degree 4 by 1.4 deg.
     """
     t = np.asarray(t_s, dtype=float)
     u = np.asarray(u, dtype=float)
