@@ -15,7 +15,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable
 
+import numpy as np
+
 from linear.aircraft_data import AircraftData
+from linear.errors import Rq4VerifyError
 from linear.flight_condition import FlightCondition
 from linear.model import LinearModel, build_linear_model
 
@@ -24,6 +27,10 @@ from .checks import Check, absolute_check, relative_check
 #: Trim agreement (FGTrim stops at |w'| < 1e-3 ft/s^2, i.e. ~1e-5 deg of alpha): alpha and elevator [deg], thrust [%].
 TRIM_ANGLE_TOLERANCE_DEG = 0.01
 TRIM_THRUST_TOLERANCE_PCT = 0.5
+
+
+class StageError(Rq4VerifyError, RuntimeError):
+    """A pipeline stage broke down numerically (e.g. a response diverged); exit code 2."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -143,7 +150,14 @@ def run_validation(aircraft: AircraftData, condition: FlightCondition, work_dir:
             bar.set_postfix_str(name)
         t0 = time.perf_counter()
         try:
-            return fn()
+            with np.errstate(over="raise"):   # an overflow means a diverged response: fail cleanly
+                return fn()
+        except Rq4VerifyError:
+            raise
+        except (ArithmeticError, ValueError) as exc:   # numerical breakdown, e.g. a diverged response
+            raise StageError(f"stage '{name}' failed at {condition.altitude_m:.0f} m, "
+                             f"{condition.speed_kt:.1f} kt ({type(exc).__name__}: {exc}); the response "
+                             f"may have diverged: try a smaller --amplitude-deg") from exc
         finally:
             timings[name] = time.perf_counter() - t0
             if bar is not None:
