@@ -13,7 +13,8 @@ Configuration (TOML)
     aircraft = "rq4a"               # "rq4a" = the embedded RQ-4A, else a data file
                                     # path (relative to this file)
     input_set = "all"               # see INPUT_SETS
-    amplitude_deg = 1.0             # surface step/ramp amplitude [deg], 0 < |a| <= 10
+    amplitude_deg = 0.1             # surface step/ramp amplitude [deg], 0 < |a| <= 10
+                                    # (default: that of rq4-verify run)
 
     [[case]]
     id = "mission"                  # required: letters, digits, . _ - (the folder name)
@@ -308,13 +309,22 @@ def _make_case(cid, values, where, base_dir: Path, sources, fail) -> BatchCase:
                  f"{where}.input_set")
         stages = INPUT_SETS[input_set]
 
-    amplitude = _number(values, "amplitude_deg", where, fail) if "amplitude_deg" in values else 1.0
+    amplitude = (_number(values, "amplitude_deg", where, fail) if "amplitude_deg" in values
+                 else default_amplitude_deg())
     if not 0.0 < abs(amplitude) <= MAX_AMPLITUDE_DEG:
         fail(f"{amplitude:g} deg must be non-zero and at most {MAX_AMPLITUDE_DEG:g} deg",
              f"{where}.amplitude_deg")
     return BatchCase(case_id=cid, aircraft_label=source.label, aircraft_sha256=source.sha256,
                      condition_name=cname, altitude_m=altitude_m, speed_kt=speed_kt,
                      input_set=input_set, stages=stages, amplitude_deg=amplitude)
+
+
+def default_amplitude_deg() -> float:
+    """The main job's default amplitude [deg] (that of :func:`compare.pipeline.run_validation`)."""
+    import inspect
+
+    from .pipeline import run_validation
+    return float(inspect.signature(run_validation).parameters["amplitude_deg"].default)
 
 
 # ---------------------------------------------------------------------------
