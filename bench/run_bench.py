@@ -34,6 +34,11 @@ What is measured
    command exists, else a local ``ProcessPoolExecutor`` over trim +
    linearization points; points per second, parallel efficiency
    t1 / (2 t2), and time against the number of points.
+
+Full run: 9 interleaved floor/runner rounds, 3 main jobs (+3 for the breakdown),
+sweeps of 16/64/256 points at --jobs 1 and 2 (3 rounds) plus a warm fork-pool
+reference: about 3 minutes on 2 vCPUs. ``--quick``: 3 rounds, 1 (+1) main job,
+sweeps of 4 and 36 points at --jobs 1 and 36 at --jobs 2: under a minute.
 """
 
 from __future__ import annotations
@@ -132,6 +137,9 @@ def write_json_atomic(path: Path, obj) -> None:
             f.write("\n")
             f.flush()
             os.fsync(f.fileno())
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)      # mkstemp makes it 0600; a results file is shared
         os.replace(tmp, path)
     except BaseException:
         with _suppress():
@@ -688,6 +696,11 @@ def main(argv=None) -> int:
     res["runner_overhead_ratio"] = fr["runner_overhead_ratio"]
     res["floor_us_per_step"] = fr["floor_us_per_step"]
 
+    # byte-compile the project once (a fresh clone would otherwise pay it in the first timed run)
+    import compileall
+    for pkg in ("linear", "nonlinear", "compare", "aircraft_xml"):
+        compileall.compile_dir(str(REPO / pkg), quiet=1)
+
     if not args.no_main_job:
         print("main job ...", file=sys.stderr, flush=True)
         mj = bench_main_job(reps=1 if q else 3, breakdown_reps=1 if q else 3)
@@ -702,8 +715,8 @@ def main(argv=None) -> int:
         help_text = sweep_command_help()
         rounds = 1 if q else 3
         if help_text:
-            # --quick: 3 sizes at --jobs 1, only the largest at --jobs 2
-            sw = bench_sweep_command((4, 16, 36) if q else (16, 64, 256), (1, 2), rounds, help_text,
+            # --quick: 2 sizes at --jobs 1, only the larger at --jobs 2 (3 command runs)
+            sw = bench_sweep_command((4, 36) if q else (16, 64, 256), (1, 2), rounds, help_text,
                                      jobs2_sizes=(36,) if q else None)
             if not q:   # the same kind of work on a warm fork pool: what the work itself scales like
                 sw["reference_warm_pool"] = bench_sweep_local((16, 32, 64), (1, 2), rounds)
