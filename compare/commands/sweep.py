@@ -16,17 +16,27 @@ def add_executor_arguments(parser) -> None:
     """--jobs, --scheduler and --quiet (shared with ``batch``)."""
     from ..executor import default_jobs
     parser.add_argument("--jobs", type=int, default=None, metavar="N",
-                        help=f"local worker processes (default {default_jobs()}: the CPUs, at most 8)")
+                        help=f"local worker processes (default {default_jobs()}: the CPUs, at most 8; "
+                             f"for sweeps of fewer than {SERIAL_BELOW_POINTS} points 1, as starting "
+                             f"workers costs more than it saves)")
     parser.add_argument("--scheduler", metavar="ADDRESS", default=None,
                         help="run on the Dask cluster of this scheduler (tcp://host:8786) instead")
     parser.add_argument("--quiet", action="store_true",
                         help="no progress bar and no summary (also no bar when CI is set)")
 
 
-def executor_from_args(args):
+#: Below this many grid points the default --jobs is 1: a point takes ~40 ms and starting a
+#: worker process (a fresh interpreter importing numpy, scipy, control, JSBSim) ~3-4 s, so a
+#: 6 x 6 sweep takes 1.4 s in one process and 5.6 s on two (measured, 2 CPUs).
+SERIAL_BELOW_POINTS = 300
+
+
+def executor_from_args(args, n_tasks: int | None = None):
     from ..executor import ExecutorSpec, default_jobs
-    return ExecutorSpec(jobs=default_jobs() if args.jobs is None else args.jobs,
-                        scheduler=args.scheduler)
+    jobs = args.jobs
+    if jobs is None:
+        jobs = 1 if n_tasks is not None and n_tasks < SERIAL_BELOW_POINTS else default_jobs()
+    return ExecutorSpec(jobs=jobs, scheduler=args.scheduler)
 
 
 def add_arguments(parser):
@@ -47,7 +57,7 @@ def run(args) -> int:
     source = AircraftSource.load(args.aircraft)
     altitudes = parse_range(args.altitude_m, "--altitude-m", ALTITUDE_RANGE_M, "m")
     speeds = parse_range(args.speed_kt, "--speed-kt", SPEED_RANGE_KT, "kt", open_interval=True)
-    executor = executor_from_args(args)
+    executor = executor_from_args(args, n_tasks=len(altitudes) * len(speeds))
     out = ensure_dir(args.out)
     result = run_sweep(source, altitudes, speeds, out, executor=executor, quiet=args.quiet)
     written = write_sweep(result, out)
