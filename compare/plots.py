@@ -40,9 +40,11 @@ def mode_map_figure(linear_model, comparison):
 
 
 def figure_png_bytes(fig, dpi: int = 110) -> bytes:
-    """PNG bytes of a figure (closes it)."""
+    """PNG bytes of a figure (closes it); bytes pass through unchanged."""
     import io
 
+    if isinstance(fig, (bytes, bytearray)):
+        return bytes(fig)
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=dpi)
     plt.close(fig)

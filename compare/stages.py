@@ -11,6 +11,7 @@ import math
 from dataclasses import dataclass, field
 
 from .checks import Check
+from .plots import figure_png_bytes
 
 #: Surfaces and input kinds flown by the main job.
 SURFACES = ("elevator", "aileron", "rudder")
@@ -59,7 +60,7 @@ def time_domain_stage(aircraft, condition, jsb_dir, amplitude_deg: float = 0.1) 
                               "altitude-coupled" if lon else "lateral", tol, condition.name)
             key = f"{surf}_{kind}"
             histories[key] = cmp.nonlinear.merge(cmp.linear, on="t_s", suffixes=("", "_linear"))
-            figures[f"time_{key}"] = plot_comparison(cmp)
+            figures[f"time_{key}"] = figure_png_bytes(plot_comparison(cmp))
             for c in cmp.channels:
                 if c.tolerance is None:
                     continue
@@ -98,11 +99,60 @@ def time_domain_stage(aircraft, condition, jsb_dir, amplitude_deg: float = 0.1) 
     return StageResult(tuple(checks), histories, figures, tuple(notes))
 
 
-def frequency_stage(aircraft, condition, jsb_dir) -> StageResult | None:
-    """Frequency sweeps and Bode fits (see the frequency-validation modules)."""
-    try:
-        from . import bode_validation
-    except ImportError:
-        return None
-    fn = getattr(bode_validation, "pipeline_stage", None)
-    return None if fn is None else fn(aircraft, condition, jsb_dir)
+#: Frequency-domain acceptance (issue #5): over the band where gamma^2 >= 0.9 the
+#: estimate must sit within these of the linear model at the same trim; fitted
+#: modes within these of the linear eigenvalues.
+BODE_MAG_TOL_DB = 0.5
+BODE_PHASE_TOL_DEG = 3.0
+FIT_WN_TOL_PCT = 2.0
+FIT_ZETA_TOL = 0.02
+FIT_TAU_TOL_PCT = 3.0
+
+
+def frequency_stage(aircraft, condition, jsb_dir) -> StageResult:
+    """Multisine sweeps on every surface, H1 estimates, Bode fits (:mod:`compare.bode_validation`)."""
+    from .bode_plots import bode_curves, bode_figure, nichols_figure
+    from .bode_validation import validate
+
+    v = validate(aircraft, condition)
+    checks, figures, histories = [], {}, {}
+    for name, ch in v.channels.items():
+        key = name.replace("/", "_")
+        band = ch.band_rad_s
+        where = (f"over {band[0]:.3g}-{band[1]:.3g} rad/s (gamma^2 >= 0.9) vs the "
+                 f"{ch.reference.replace('_', '-')} linear model") if band else "no coherent band"
+        checks.append(Check(f"bode.{key}.max_mag_error_db", "frequency", ch.max_mag_error_db,
+                            BODE_MAG_TOL_DB, "dB", ch.max_mag_error_db is not None
+                            and abs(ch.max_mag_error_db) <= BODE_MAG_TOL_DB, note=where))
+        checks.append(Check(f"bode.{key}.max_phase_error_deg", "frequency", ch.max_phase_error_deg,
+                            BODE_PHASE_TOL_DEG, "deg", ch.max_phase_error_deg is not None
+                            and abs(ch.max_phase_error_deg) <= BODE_PHASE_TOL_DEG, note=where))
+        for mode, d in ch.fitted_modes.items():
+            if d["fitted"].get("fixed") or mode in ("phugoid", "spiral"):
+                continue   # held at the linear value, or not a fitted-mode criterion of the issue
+            note = f"{name} Bode fit (CIFER-style cost {ch.fit.cost:.2f}) vs the linear eigenvalue"
+            if "wn_error_pct" in d:
+                checks.append(Check(f"bode_fit.{key}.{mode}.wn_rad_s", "frequency",
+                                    abs(d["wn_error_pct"]), FIT_WN_TOL_PCT, "%",
+                                    abs(d["wn_error_pct"]) <= FIT_WN_TOL_PCT,
+                                    d["linear"]["wn_rad_s"], d["fitted"]["wn_rad_s"], note))
+                checks.append(Check(f"bode_fit.{key}.{mode}.zeta", "frequency", abs(d["zeta_error"]),
+                                    FIT_ZETA_TOL, "-", abs(d["zeta_error"]) <= FIT_ZETA_TOL,
+                                    d["linear"]["zeta"], d["fitted"]["zeta"], note))
+            else:
+                checks.append(Check(f"bode_fit.{key}.{mode}.tau_s", "frequency",
+                                    abs(d["tau_error_pct"]), FIT_TAU_TOL_PCT, "%",
+                                    abs(d["tau_error_pct"]) <= FIT_TAU_TOL_PCT,
+                                    d["linear"]["tau_s"], d["fitted"]["tau_s"], note))
+        ref = v.linear_alt if ch.reference == "altitude_coupled" else v.linear
+        curves = bode_curves(ch, ref, constant_density_model=v.linear if ref is not v.linear else None)
+        figures[f"bode_{key}"] = figure_png_bytes(bode_figure(curves))
+        figures[f"nichols_{key}"] = figure_png_bytes(nichols_figure(curves))
+        est = ch.estimate
+        import pandas as pd
+        histories[f"frequency_response_{key}"] = pd.DataFrame({
+            "omega_rad_s": est.omega_rad_s, "magnitude_db": est.magnitude_db(),
+            "coherence": est.coherence, "usable": est.usable})
+    notes = ("elevator channels are compared with the altitude-coupled model: the constant-density "
+             "model misses the nonlinear phugoid (density gradient) by a few dB near omega_P",)
+    return StageResult(tuple(checks), histories, figures, notes)

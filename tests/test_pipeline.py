@@ -59,3 +59,13 @@ def test_run_command_at_a_condition_that_cannot_trim_exits_2(tmp_path):
     assert "Traceback" not in r.stderr and len(r.stderr.strip().splitlines()) == 1
     assert "C_L" in r.stderr
     assert not (tmp_path / "out" / "summary.json").exists()
+
+
+@pytest.mark.slow
+def test_full_main_job_passes_at_mission(rq4a, tmp_path):
+    """Every stage, as `rq4-verify run` does (about a minute)."""
+    res = run_validation(rq4a, FlightCondition.named(rq4a, "mission"), tmp_path)
+    stages = {c.stage for c in res.checks}
+    assert {"trim", "linearization", "time_domain", "frequency"} <= stages
+    failed = [c for c in res.checks if not c.passed]
+    assert not failed, "\n".join(f"{c.name}: {c.value} > {c.tolerance} {c.unit}" for c in failed)
