@@ -425,6 +425,7 @@ def compute_point(task: PointTask) -> PointResult:
                 aircraft_sha256=task.aircraft_sha256, version=task.version)
 
     def result(**kw) -> PointResult:
+        kw["reason"] = " ".join(kw.get("reason", "").split())    # one line (fsolve's text has breaks)
         return PointResult(**base, wall_time_s=time.perf_counter() - t0, **kw)
 
     try:

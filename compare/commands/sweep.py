@@ -25,9 +25,9 @@ def add_executor_arguments(parser) -> None:
                         help="no progress bar and no summary (also no bar when CI is set)")
 
 
-#: Below this many grid points the default --jobs is 1: a point takes ~40 ms and starting a
-#: worker process (a fresh interpreter importing numpy, scipy, control, JSBSim) ~3-4 s, so a
-#: 6 x 6 sweep takes 1.4 s in one process and 5.6 s on two (measured, 2 CPUs).
+#: Below this many grid points the default --jobs is 1: a point takes 10-20 ms and starting the
+#: worker processes (fresh interpreters importing numpy, scipy, control, JSBSim) ~1.5 s; measured
+#: on 2 CPUs: 36 points 0.7 s in one process, 2.0 s on two; 1025 points 10.8 s vs 6.9 s.
 SERIAL_BELOW_POINTS = 300
 
 
