@@ -207,43 +207,60 @@ class Simulator:
             if np.max(np.abs(cmd[s])) > 1.0:
                 raise InputError(f"{s} input saturates its +/-{math.degrees(limit[s]):.0f} deg limit; "
                                  f"use a smaller amplitude")
-        changing = {s: np.nonzero(np.diff(cmd[s], prepend=np.nan))[0] for s in driven}
-        change_at = {}
-        for s, idx in changing.items():
-            for k in idx:
-                change_at.setdefault(int(k), []).append(s)
-        # The loop below is the benchmarked hot path (bench/run_bench.py): per sample,
-        # set the commands that change at that step, read LOGGED, then run the steps
-        # up to the next sample in a tight loop; only windows with a command change
-        # inside them take the per-step path. Same order of events as stepping k by k:
-        # commands at step k, then the sample (k % steps_per_sample == 0), then run().
-        writes = {k: [(_CMD[s], cmd[s][k]) for s in ss] for k, ss in change_at.items()}
-        busy = {k // steps_per_sample for k in writes if k % steps_per_sample}
+        # The loop below is the benchmarked hot path (bench/run_bench.py). Per output
+        # sample: the commands of that step, the LOGGED read, then the steps up to the
+        # next sample. A sample window in which a surface's command changes writes that
+        # surface's command at every step of the window (re-writing an unchanged value
+        # is a no-op: the *-cmd-norm properties are inputs that only this loop writes
+        # during a run); the other windows run in a tight loop. Order within a step as
+        # before: commands at step k, then the sample (k % steps_per_sample == 0), run().
+        # JSBSim property nodes, looked up once per run (the model may have been reloaded):
+        # node.get_double_value()/set_double_value() are what fdm[p] does, minus the
+        # name lookup on every call.
+        pm = fdm.get_property_manager()
+        getters = [pm.get_node(p, False).get_double_value for p in props]
+        setter = {s: pm.get_node(_CMD[s], False).set_double_value for s in driven}
+        window_writes: dict[int, list] = {}
+        for s in driven:
+            changing = np.nonzero(np.diff(cmd[s], prepend=np.nan))[0]
+            values = cmd[s].tolist()
+            for w in np.unique(changing // steps_per_sample).tolist():
+                window_writes.setdefault(w, []).append((setter[s], values))
         run = fdm.run
-        get = fdm.__getitem__
         isfinite = math.isfinite
         h_col = props.index("position/h-sl-ft")
         rows = []
         for k0 in range(0, n_steps + 1, steps_per_sample):
-            for p, v in writes.get(k0, ()):
-                fdm[p] = v
-            values = [get(p) for p in props]
-            if not isfinite(sum(values)):   # a NaN or inf anywhere makes the sum non-finite
-                h_ft = (rows[0] if rows else values)[h_col]
+            writes = window_writes.get(k0 // steps_per_sample)
+            if writes:
+                for set_value, values in writes:
+                    set_value(values[k0])
+            sample = [get() for get in getters]
+            if not isfinite(sum(sample)):   # a NaN or inf anywhere makes the sum non-finite
+                h_ft = (rows[0] if rows else sample)[h_col]
                 raise InputError(f"the run diverged (non-finite state) at t = {k0 * self.dt_s:.2f} s "
                                  f"(h {h_ft * units.M_PER_FT:.0f} m at "
                                  f"trim); use a smaller amplitude or a shorter duration")
-            rows.append(values)
+            rows.append(sample)
             k_end = min(k0 + steps_per_sample, n_steps)
-            if k0 // steps_per_sample in busy:
-                for k in range(k0, k_end):
-                    if k > k0:
-                        for p, v in writes.get(k, ()):
-                            fdm[p] = v
+            if k0 >= k_end:
+                continue
+            if not run():
+                raise InputError(f"JSBSim stopped the run at t = {k0 * self.dt_s:.2f} s")
+            if not writes:
+                for k in range(k0 + 1, k_end):
+                    if not run():
+                        raise InputError(f"JSBSim stopped the run at t = {k * self.dt_s:.2f} s")
+            elif len(writes) == 1:
+                set_value, values = writes[0]
+                for k in range(k0 + 1, k_end):
+                    set_value(values[k])
                     if not run():
                         raise InputError(f"JSBSim stopped the run at t = {k * self.dt_s:.2f} s")
             else:
-                for k in range(k0, k_end):
+                for k in range(k0 + 1, k_end):
+                    for set_value, values in writes:
+                        set_value(values[k])
                     if not run():
                         raise InputError(f"JSBSim stopped the run at t = {k * self.dt_s:.2f} s")
         row = len(rows)
