@@ -35,10 +35,10 @@ What is measured
    linearization points; points per second, parallel efficiency
    t1 / (2 t2), and time against the number of points.
 
-Full run: 9 interleaved floor/runner rounds, 3 main jobs (+3 for the breakdown),
-sweeps of 16/64/256 points at --jobs 1 and 2 (3 rounds) plus a warm fork-pool
-reference: about 3 minutes on 2 vCPUs. ``--quick``: 3 rounds, 1 (+1) main job,
-sweeps of 4 and 36 points at --jobs 1 and 36 at --jobs 2: under a minute.
+Full run: 9 interleaved floor/runner rounds, 3 main jobs (+1 for the breakdown),
+sweeps of 16/64/256 points at --jobs 1 and 2 (2 rounds) plus a warm fork-pool
+reference: about 4 minutes on 2 vCPUs. ``--quick``: 3 rounds, 1 main job (no
+breakdown), a 36-point sweep at --jobs 1 and 2: under a minute.
 """
 
 from __future__ import annotations
@@ -64,6 +64,8 @@ if str(REPO) not in sys.path:            # a fresh clone works with or without t
 DURATION_S = 300.0
 OUTPUT_RATE_HZ = 20.0
 STEP_DEG = 1.0
+SAMPLED_DURATION_S = 120.0
+SAMPLED_RATE_HZ = 60.0
 
 
 # --------------------------------------------------------------------------- helpers
@@ -218,15 +220,37 @@ def bench_floor_runner(rounds: int, duration_s: float = DURATION_S) -> dict:
             run()
         return time.perf_counter() - t, None
 
+    pm = fdm.get_property_manager()
+
     def floor_reads():
-        """The runner's JSBSim work, nothing else: cmd set on change, LOGGED read at 20 Hz."""
+        """The runner's JSBSim work, nothing else: cmd set on change, LOGGED read at 20 Hz.
+
+        Reads and writes go through property nodes looked up once per run, as the
+        runner does (``node.get_double_value`` is ``fdm[p]`` without the name lookup).
+        """
+        t = time.perf_counter()
+        trim()
+        run = fdm.run
+        getters = [pm.get_node(p, False).get_double_value for p in props]
+        rows = [None] * n_samples
+        cmd_node = pm.get_node(elevator_cmd, False)
+        cmd_node.set_double_value(cmd_node.get_double_value() + step_norm)   # step at t = 0
+        rng = range(per_sample)
+        for i in range(n_samples - 1):
+            rows[i] = [g() for g in getters]
+            for _ in rng:
+                run()
+        rows[-1] = [g() for g in getters]
+        return time.perf_counter() - t, rows
+
+    def floor_reads_getitem():
+        """As floor_reads, with ``fdm[p]`` for every read and write."""
         t = time.perf_counter()
         trim()
         run = fdm.run
         get = fdm.__getitem__
         rows = [None] * n_samples
-        cmd0 = fdm[elevator_cmd]
-        fdm[elevator_cmd] = cmd0 + step_norm          # a step at t = 0: one change
+        fdm[elevator_cmd] = fdm[elevator_cmd] + step_norm
         rng = range(per_sample)
         for i in range(n_samples - 1):
             rows[i] = [get(p) for p in props]
@@ -239,17 +263,51 @@ def bench_floor_runner(rounds: int, duration_s: float = DURATION_S) -> dict:
         t = time.perf_counter()
         trim()
         run = fdm.run
-        get = fdm.__getitem__
+        getters = [pm.get_node(p, False).get_double_value for p in props]
+        set_cmd = pm.get_node(elevator_cmd, False).set_double_value
         rows = [None] * n_samples
         cmd = fdm[elevator_cmd] + step_norm
         rng = range(per_sample)
         for i in range(n_samples - 1):
-            rows[i] = [get(p) for p in props]
+            rows[i] = [g() for g in getters]
             for _ in rng:
-                fdm[elevator_cmd] = cmd
+                set_cmd(cmd)
                 run()
-        rows[-1] = [get(p) for p in props]
+        rows[-1] = [g() for g in getters]
         return time.perf_counter() - t, rows
+
+    # second scenario, the main job's frequency-stage pattern: a sampled (sinusoidal)
+    # elevator input that changes every step, logged at 60 Hz
+    sampled_T = SAMPLED_DURATION_S
+    sampled_n = int(round(sampled_T / dt))
+    sampled_sps = int(round(1.0 / (SAMPLED_RATE_HZ * dt)))
+    t_in = np.arange(sampled_n + 1) * dt
+    v_in = math.radians(0.1) * np.sin(0.5 * t_in)
+    sampled_inputs = [InputSignal("elevator", "sampled", times_s=tuple(t_in.tolist()),
+                                  values_rad=tuple(v_in.tolist()))]
+    trim()
+    sampled_cmd = (fdm[elevator_cmd] + v_in / aircraft.controls.elevator_limit_rad).tolist()
+
+    def floor_sampled():
+        """Command set every step, LOGGED read at 60 Hz: the runner's work for a sampled input."""
+        t = time.perf_counter()
+        trim()
+        run = fdm.run
+        getters = [pm.get_node(p, False).get_double_value for p in props]
+        set_cmd = pm.get_node(elevator_cmd, False).set_double_value
+        rows = []
+        for k in range(sampled_n + 1):
+            set_cmd(sampled_cmd[k])
+            if k % sampled_sps == 0:
+                rows.append([g() for g in getters])
+            if k < sampled_n:
+                run()
+        return time.perf_counter() - t, rows
+
+    def runner_sampled():
+        t = time.perf_counter()
+        res = sim.run(sampled_inputs, sampled_T, output_rate_hz=SAMPLED_RATE_HZ)
+        return time.perf_counter() - t, res
 
     def runner():
         t = time.perf_counter()
@@ -262,8 +320,10 @@ def bench_floor_runner(rounds: int, duration_s: float = DURATION_S) -> dict:
         return time.perf_counter() - t, None
 
     variants = {"floor_bare": floor_bare, "floor_reads": floor_reads,
+                "floor_reads_getitem": floor_reads_getitem,
                 "floor_reads_cmd_every_step": floor_reads_cmd_every_step,
-                "runner": runner, "trim_only": trim_only}
+                "runner": runner, "trim_only": trim_only,
+                "floor_sampled": floor_sampled, "runner_sampled": runner_sampled}
     # warm-up (first-call costs, caches), not recorded
     last = {name: fn()[1] for name, fn in variants.items()}
     raw = {name: [] for name in variants}
@@ -276,10 +336,15 @@ def bench_floor_runner(rounds: int, duration_s: float = DURATION_S) -> dict:
     # the floor with reads did the runner's JSBSim work: same samples
     factors = np.array([f for _, _, f in LOGGED])
     floor_hist = np.array(last["floor_reads"]) * factors
-    floor_hist -= floor_hist[0]
+    floor_hist -= floor_hist[0].copy()
     run_hist = last["runner"].history[[c for c, _, _ in LOGGED]].to_numpy()
     same = floor_hist.shape == run_hist.shape
     max_diff = float(np.max(np.abs(floor_hist - run_hist))) if same else None
+    fs = np.array(last["floor_sampled"]) * factors
+    fs -= fs[0].copy()
+    rs = last["runner_sampled"].history[[c for c, _, _ in LOGGED]].to_numpy()
+    same_s = fs.shape == rs.shape
+    max_diff_s = float(np.max(np.abs(fs - rs))) if same_s else None
     # psi is unwrapped in the runner; it stays near 0 here
 
     work.cleanup()
@@ -312,6 +377,17 @@ def bench_floor_runner(rounds: int, duration_s: float = DURATION_S) -> dict:
         # equal up to rounding of the trim-row subtraction (column units: m, deg, deg/s)
         "floor_matches_runner_samples": bool(same and max_diff is not None and max_diff <= 1e-9),
         "floor_vs_runner_max_abs_diff": max_diff,
+        "sampled_input": {
+            "settings": {"duration_s": sampled_T, "n_steps": sampled_n, "output_rate_hz": SAMPLED_RATE_HZ,
+                         "input": "elevator 0.1 deg sin(0.5 t), sampled every step"},
+            "floor_us_per_step": med["floor_sampled"] / sampled_n * 1e6,
+            "runner_us_per_step": med["runner_sampled"] / sampled_n * 1e6,
+            "runner_overhead_ratio": med["runner_sampled"] / med["floor_sampled"],
+            "runner_overhead_ratio_per_round": spread([r / f for r, f in zip(raw["runner_sampled"],
+                                                                             raw["floor_sampled"])]),
+            "floor_matches_runner_samples": bool(same_s and max_diff_s is not None and max_diff_s <= 1e-9),
+            "floor_vs_runner_max_abs_diff": max_diff_s},
+        "runner_vs_floor_getitem_ratio": med["runner"] / med["floor_reads_getitem"],
     }
 
 
@@ -628,14 +704,21 @@ def print_table(res: dict) -> None:
 
     row("floor: trim + bare run() x %d" % fr["settings"]["n_steps"], "floor_bare")
     row("floor: + LOGGED reads @20 Hz, cmd on change", "floor_reads")
+    row("floor: same with fdm[p] reads", "floor_reads_getitem")
     row("floor: + LOGGED reads, cmd every step", "floor_reads_cmd_every_step")
     row("runner: Simulator.run (1 deg elevator step)", "runner")
     row("trim_fdm + set_dt alone", "trim_only")
+    row("floor: sampled input, 120 s, 60 Hz reads", "floor_sampled")
+    row("runner: sampled input, 120 s, 60 Hz", "runner_sampled")
     r = fr["runner_overhead_ratio_per_round"]
     lines += [f"floor {fr['floor_us_per_step']:.2f} us/step (with reads {fr['floor_reads_us_per_step']:.2f}); "
               f"runner {fr['runner_us_per_step']:.2f} us/step",
               f"runner overhead ratio (vs floor with reads, trim in both): {res['runner_overhead_ratio']:.3f} "
               f"[per round {r['min']:.3f}..{r['max']:.3f}]  target <= 1.3",
+              f"  sampled input (cmd every step, 60 Hz): ratio {fr['sampled_input']['runner_overhead_ratio']:.3f}, "
+              f"floor {fr['sampled_input']['floor_us_per_step']:.2f} us/step, runner "
+              f"{fr['sampled_input']['runner_us_per_step']:.2f}; samples equal: "
+              f"{fr['sampled_input']['floor_matches_runner_samples']}",
               f"  without trim in either: {fr['runner_overhead_ratio_without_trim']:.3f}; "
               f"vs bare floor: {fr['runner_vs_floor_bare_ratio']:.3f}; floor samples == runner samples: "
               f"{fr['floor_matches_runner_samples']}"]
@@ -703,7 +786,7 @@ def main(argv=None) -> int:
 
     if not args.no_main_job:
         print("main job ...", file=sys.stderr, flush=True)
-        mj = bench_main_job(reps=1 if q else 3, breakdown_reps=1 if q else 3)
+        mj = bench_main_job(reps=1 if q else 3, breakdown_reps=0 if q else 1)
         res["main_job"] = mj
         res["main_job_wall_s"] = mj["wall_s_median"]
         res["main_job_peak_rss_mb"] = mj["peak_rss_mb_max"]
@@ -713,11 +796,10 @@ def main(argv=None) -> int:
     if not args.no_sweep:
         print("sweep ...", file=sys.stderr, flush=True)
         help_text = sweep_command_help()
-        rounds = 1 if q else 3
+        rounds = 1 if q else 2
         if help_text:
-            # --quick: 2 sizes at --jobs 1, only the larger at --jobs 2 (3 command runs)
-            sw = bench_sweep_command((4, 36) if q else (16, 64, 256), (1, 2), rounds, help_text,
-                                     jobs2_sizes=(36,) if q else None)
+            # --quick: one size at --jobs 1 and 2 (2 command runs)
+            sw = bench_sweep_command((36,) if q else (16, 64, 256), (1, 2), rounds, help_text)
             if not q:   # the same kind of work on a warm fork pool: what the work itself scales like
                 sw["reference_warm_pool"] = bench_sweep_local((16, 32, 64), (1, 2), rounds)
         else:
