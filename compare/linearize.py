@@ -6,7 +6,8 @@ linearizes it (:mod:`nonlinear.linearize`) and builds the analytic model
 altitude and TAS asked for, with the density and gravity JSBSim actually
 used (``match_atmosphere=True``; JSBSim's ISA constants differ from
 :mod:`linear.units` by ~7e-6 in density, its gravity on the generated planet
-by ~1e-6). Both sets of matrices are classified with
+by ~1e-6), linearized at JSBSim's trimmed state (alpha, theta, elevator,
+thrust) so both are taken at the same point. Both sets of matrices are classified with
 :func:`linear.modes.identify_modes`, so the modes are keyed identically,
 and compared mode by mode (relative differences) and element by element.
 
@@ -174,14 +175,20 @@ def compare_linearization(aircraft: AircraftData, condition: FlightCondition,
         cond = FlightCondition.from_isa(condition.altitude_m, condition.speed_kt,
                                         density_kg_m3=trim.density_kg_m3, name=condition.name,
                                         gravity_mps2=trim.gravity_mps2)
-    lm = build_linear_model(aircraft, cond)
-    lm_h = build_linear_model(aircraft, cond, altitude_coupled=True)
+    # linearize the analytic model at JSBSim's trimmed state itself: FGTrim stops at
+    # |w'| < 1e-3 ft/s^2, i.e. alpha up to ~1e-6 rad from the exact equilibrium, which
+    # moves a near-neutral spiral root by ~5e-8 1/s (7 % of tau at 7000 m, 360 kt)
+    from linear.model import trim_point_at, trim_level
+    analytic_trim = trim_level(aircraft, cond)
+    at = trim_point_at(aircraft, cond, trim.alpha_rad, trim.theta_rad, trim.elevator_rad, trim.thrust_N)
+    lm = build_linear_model(aircraft, cond, trim=at)
+    lm_h = build_linear_model(aircraft, cond, altitude_coupled=True, trim=at)
     j_modes = identify_modes(lin.longitudinal, lin.lateral)
     j_modes_h = identify_modes(lin.longitudinal_altitude, lin.lateral)
     elements = (compare_elements("longitudinal", lm.longitudinal, lin.longitudinal)
                 + compare_elements("lateral", lm.lateral, lin.lateral))
     return LinearizationComparison(
-        condition=condition, jsbsim_trim=trim, analytic_trim=lm.trim,
+        condition=condition, jsbsim_trim=trim, analytic_trim=analytic_trim,
         analytic_modes=lm.modes, jsbsim_modes=j_modes,
         analytic_modes_altitude=lm_h.modes, jsbsim_modes_altitude=j_modes_h,
         modes=compare_modes(lm.modes, j_modes), modes_altitude=compare_modes(lm_h.modes, j_modes_h),

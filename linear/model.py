@@ -149,7 +149,10 @@ def trim_level(aircraft: AircraftData, condition: FlightCondition) -> TrimPoint:
                         f"(alpha about {math.degrees(alpha0):.0f} deg), outside -5..20 deg")
     x0 = [alpha0, 0.0, qS * k.CD_ref / 1e3]
     sol, info, ier, msg = fsolve(residual, x0, full_output=True, xtol=1e-13)
-    if ier != 1 or max(abs(r) for r in residual(sol)) > 1e-9:
+    # fsolve may stop short of xtol ("not making good progress") at a point that
+    # already solves the equations to rounding: judge by the residual itself
+    # (relative to the weight and W c: 1e-9 is 1e-4 N for the RQ-4A)
+    if max(abs(r) for r in residual(sol)) > 1e-9:
         raise TrimError(f"analytic level trim did not converge at {where}: {msg}")
     alpha, de, thrust_kN = sol
     T = thrust_kN * 1e3
@@ -168,6 +171,25 @@ def trim_level(aircraft: AircraftData, condition: FlightCondition) -> TrimPoint:
     return TrimPoint(condition=condition, alpha_rad=float(alpha), theta_rad=float(alpha),
                      elevator_rad=float(de), thrust_N=float(T), thrust_cmd_N=float(t_cmd),
                      throttle=float(t_cmd / ac.propulsion.max_thrust_sl_N), CL=float(CL),
+                     CD=float(CD), Cm_aero=float(Cm))
+
+
+def trim_point_at(aircraft: AircraftData, condition: FlightCondition, alpha_rad: float,
+                  theta_rad: float, elevator_rad: float, thrust_N: float) -> TrimPoint:
+    """A :class:`TrimPoint` at a given state (e.g. one a simulator trimmed to).
+
+    The coefficients are evaluated from the force model at that state; the
+    state need not be an exact equilibrium of the analytic model (a simulator's
+    trim stops at its own tolerance), and linearizing there compares both
+    models at literally the same point.
+    """
+    k = aero_constants(aircraft)
+    CL, CD, Cm = _coefficients(aircraft, k, alpha_rad, condition.speed_mps, elevator_rad)
+    t_cmd = thrust_N / thrust_factor(aircraft, condition.speed_mps, condition.density_kg_m3)
+    return TrimPoint(condition=condition, alpha_rad=float(alpha_rad), theta_rad=float(theta_rad),
+                     elevator_rad=float(elevator_rad), thrust_N=float(thrust_N),
+                     thrust_cmd_N=float(t_cmd),
+                     throttle=float(t_cmd / aircraft.propulsion.max_thrust_sl_N), CL=float(CL),
                      CD=float(CD), Cm_aero=float(Cm))
 
 

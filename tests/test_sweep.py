@@ -126,9 +126,9 @@ def test_thrust_limited_point_names_the_thrust(source):
     assert "needs thrust 37.8 kN, available 0..27.7 kN" in p.reason
 
 
-@pytest.mark.xfail(strict=True, reason="found by the sweep: linear.model.trim_level's fsolve stops "
-                   "('not making good progress') at 12000 m, 350 kt (also 4000/325, 5500/325, 7500/330, "
-                   "9000/335, 11000/345) where JSBSim trims at alpha 1.91 deg, throttle 0.554")
+# found by the sweep: trim_level's fsolve used to stop ('not making good progress') at
+# 12000 m, 350 kt (also 4000/325, 5500/325, 7500/330, 9000/335, 11000/345); it now
+# accepts a solution by its residual
 def test_analytic_trim_converges_where_jsbsim_trims(source):
     p = compute_point(_task(source, 12000.0, 350.0))
     assert p.jsbsim_trim is not None and p.jsbsim_trim.alpha_deg == pytest.approx(1.914, abs=1e-3)
