@@ -505,6 +505,14 @@ def bench_main_job(reps: int, breakdown_reps: int) -> dict:
            "all_exit_0": all(r["returncode"] == 0 for r in runs),
            "stage_s_median_plain": {k: median([r["timings_s"].get(k, 0.0) for r in runs if "timings_s" in r])
                                     for k in sorted({k for r in runs for k in r.get("timings_s", {})})}}
+    sp = out["stage_s_median_plain"]
+    if sp and wall:
+        plain = {**{f"stage:{k}": v for k, v in sp.items()},
+                 "interpreter start, imports not inside a stage, report writing": wall - sum(sp.values())}
+        out.update({"parts_s": plain, "shares": {k: v / wall for k, v in plain.items()},
+                    "dominant_part": max(plain, key=plain.get), "dominant_stage": max(sp, key=sp.get),
+                    "breakdown_method": "stage timings of the plain runs (they include the imports "
+                                        "done lazily inside each stage)"})
     ok = [r for r in replays if "timings_s" in r and "in_process_main_s" in r]
     if ok:
         stages = sorted({k for r in ok for k in r["timings_s"]})
@@ -725,7 +733,8 @@ def print_table(res: dict) -> None:
     mj = res.get("main_job")
     if mj:
         lines.append(f"main job: wall {mj['wall_s_median']:.2f} s (median of {mj['reps']}), "
-                     f"peak RSS {mj['peak_rss_mb_max']:.0f} MB, exit 0: {mj['all_exit_0']}")
+                     f"peak RSS {mj['peak_rss_mb_max']:.0f} MB, exit 0: {mj['all_exit_0']}; "
+                     f"breakdown: {mj.get('breakdown_method', 'n/a')}")
         for k, v in sorted(mj.get("parts_s", {}).items(), key=lambda kv: -kv[1]):
             lines.append(f"  {k:<66} {v:7.3f} s {100 * mj['shares'][k]:5.1f} %")
     sw = res.get("sweep")
