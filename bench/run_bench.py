@@ -454,11 +454,37 @@ if replay != "-":
         except Exception:
             pass
 t1 = time.perf_counter()
+runner_use = {}
+if replay != "-":   # count the JSBSim steps the runner flies in each stage
+    import compare.stages as _st, nonlinear.runner as _nr
+    label = ["other"]
+    def _labelled(name, fn):
+        def wrapped(*a, **k):
+            label[0] = name
+            try:
+                return fn(*a, **k)
+            finally:
+                label[0] = "other"
+        return wrapped
+    _st.time_domain_stage = _labelled("time_domain", _st.time_domain_stage)
+    _st.frequency_stage = _labelled("frequency", _st.frequency_stage)
+    _fly = _nr.Simulator._fly
+    def _counted(self, inputs, duration_s, steps_per_sample):
+        t = time.perf_counter()
+        try:
+            return _fly(self, inputs, duration_s, steps_per_sample)
+        finally:
+            u = runner_use.setdefault(label[0], {"runs": 0, "steps": 0, "seconds": 0.0})
+            u["runs"] += 1
+            u["steps"] += int(round(duration_s / self.dt_s))
+            u["seconds"] += time.perf_counter() - t
+    _nr.Simulator._fly = _counted
 from compare.cli import main
 rc = main(sys.argv[3:])
 t2 = time.perf_counter()
 mods = [m for m in sys.modules if m not in before and m != "__main__"]
-json.dump({"imports_s": t1 - t0, "main_s": t2 - t1, "modules": mods}, open(timing_file, "w"))
+json.dump({"imports_s": t1 - t0, "main_s": t2 - t1, "modules": mods, "runner_use": runner_use},
+          open(timing_file, "w"))
 sys.exit(rc)
 """
 
@@ -480,6 +506,7 @@ def bench_main_job(reps: int, breakdown_reps: int) -> dict:
                 r["in_process_imports_s"] = t["imports_s"]
                 r["in_process_main_s"] = t["main_s"]
                 r["n_modules_imported"] = len(t["modules"])
+                r["runner_use"] = t.get("runner_use", {})
                 if not replay and not modules_file.exists():
                     modules_file.write_text(json.dumps(t["modules"]))
             summary = out_dir / "summary.json"
@@ -525,6 +552,11 @@ def bench_main_job(reps: int, breakdown_reps: int) -> dict:
                  "imports (numpy, scipy, control, pandas, matplotlib, jsbsim, project)": imports_s,
                  "report writing, arg parsing, temp dirs": main_s - stage_sum,
                  "interpreter start and exit": b_wall - imports_s - main_s}
+        use = ok[0].get("runner_use", {})
+        out["runner_use_per_stage"] = {
+            k: {**v, "us_per_step": v["seconds"] / v["steps"] * 1e6 if v["steps"] else None,
+                "share_of_stage": v["seconds"] / stage_med[k] if stage_med.get(k) else None}
+            for k, v in use.items()}
         out.update({"breakdown_wall_s_median": b_wall, "stage_s_median": stage_med,
                     "stages_sum_s": stage_sum, "imports_s_median": imports_s,
                     "parts_s": parts, "shares": {k: v / b_wall for k, v in parts.items()},
@@ -569,7 +601,7 @@ def sweep_command_help() -> str | None:
     return p.stdout if p.returncode == 0 and "--jobs" in p.stdout else None
 
 
-def bench_sweep_local(sizes, jobs_list, rounds) -> dict:
+def bench_sweep_local(sizes, jobs_list, rounds, reference: bool = False) -> dict:
     """ProcessPoolExecutor over trim + linearize points (the sweep command is absent)."""
     raw = {f"jobs{j}": {str(n): [] for n in sizes} for j in jobs_list}
     pools = {j: ProcessPoolExecutor(max_workers=j) for j in jobs_list}
@@ -588,8 +620,10 @@ def bench_sweep_local(sizes, jobs_list, rounds) -> dict:
     finally:
         for pool in pools.values():
             pool.shutdown()
-    return _sweep_summary(raw, sizes, jobs_list, "local ProcessPoolExecutor over load+trim+linearize "
-                          "points (rq4-verify sweep not available); worker start-up excluded")
+    why = ("the same kind of work on warm workers" if reference
+           else "rq4-verify sweep not available")
+    return _sweep_summary(raw, sizes, jobs_list, "local fork ProcessPoolExecutor over load+trim+linearize "
+                          f"points ({why}); worker start-up excluded")
 
 
 def bench_sweep_command(sizes, jobs_list, rounds, help_text, jobs2_sizes=None) -> dict:
@@ -674,10 +708,17 @@ def _sweep_summary(raw, sizes, jobs_list, method) -> dict:
             fits[jk] = {"fixed_s": a, "per_point_s": b,
                         "max_rel_residual": max(abs(a + b * x - y) / y for x, y in zip(xs, ys))}
     marginal = None
+    n_for_target = None
     if "jobs1" in fits and "jobs2" in fits and fits["jobs2"]["per_point_s"] > 0:
         marginal = fits["jobs1"]["per_point_s"] / (2 * fits["jobs2"]["per_point_s"])
+        # (a1 + b1 n) / (2 (a2 + b2 n)) >= 0.85  <=>  n (b1 - 1.7 b2) >= 1.7 a2 - a1
+        a1, b1 = fits["jobs1"]["fixed_s"], fits["jobs1"]["per_point_s"]
+        a2, b2 = fits["jobs2"]["fixed_s"], fits["jobs2"]["per_point_s"]
+        if b1 - 1.7 * b2 > 0:
+            n_for_target = max(0.0, (1.7 * a2 - a1) / (b1 - 1.7 * b2))
     return {"method": method, "sizes": list(sizes), "jobs": list(jobs_list), "raw_s": raw,
             "marginal_parallel_efficiency": marginal,
+            "points_for_efficiency_0_85_from_fit": n_for_target,
             "median_s": med, "points_per_s": pps, "efficiency_at_size": int(big),
             "sweep_parallel_efficiency": eff, "sweep_parallel_efficiency_per_round": eff_rounds,
             "efficiency_by_size": {n: med["jobs1"][n] / (2 * med["jobs2"][n])
@@ -737,6 +778,10 @@ def print_table(res: dict) -> None:
                      f"breakdown: {mj.get('breakdown_method', 'n/a')}")
         for k, v in sorted(mj.get("parts_s", {}).items(), key=lambda kv: -kv[1]):
             lines.append(f"  {k:<66} {v:7.3f} s {100 * mj['shares'][k]:5.1f} %")
+        for k, u in mj.get("runner_use_per_stage", {}).items():
+            share = f", {100 * u['share_of_stage']:.0f} % of the stage" if u["share_of_stage"] else ""
+            lines.append(f"  runner in {k}: {u['runs']} runs, {u['steps']} JSBSim steps, "
+                         f"{u['seconds']:.2f} s ({u['us_per_step']:.2f} us/step{share})")
     sw = res.get("sweep")
     if sw:
         lines.append(f"sweep ({sw['method']}):")
@@ -749,7 +794,9 @@ def print_table(res: dict) -> None:
         for jk, f in sw["linear_fit"].items():
             lines.append(f"  {jk}: t = {f['fixed_s']:.2f} s + {1e3 * f['per_point_s']:.1f} ms x points")
         if sw.get("marginal_parallel_efficiency"):
-            lines.append(f"  marginal (per-point) efficiency: {sw['marginal_parallel_efficiency']:.3f}")
+            lines.append(f"  marginal (per-point) efficiency: {sw['marginal_parallel_efficiency']:.3f}; "
+                         f"points needed for 0.85 (from the fits): "
+                         f"{sw['points_for_efficiency_0_85_from_fit'] or float('nan'):.0f}")
         if "internal" in sw:
             i = sw["internal"]
             lines.append("  sweep's own wall_time_s: " + "; ".join(
@@ -810,7 +857,7 @@ def main(argv=None) -> int:
             # --quick: one size at --jobs 1 and 2 (2 command runs)
             sw = bench_sweep_command((36,) if q else (16, 64, 256), (1, 2), rounds, help_text)
             if not q:   # the same kind of work on a warm fork pool: what the work itself scales like
-                sw["reference_warm_pool"] = bench_sweep_local((16, 32, 64), (1, 2), rounds)
+                sw["reference_warm_pool"] = bench_sweep_local((16, 32, 64), (1, 2), rounds, reference=True)
         else:
             sw = bench_sweep_local((4, 8, 16) if q else (16, 32, 64), (1, 2), rounds)
         res["sweep"] = sw
