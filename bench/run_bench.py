@@ -16,8 +16,12 @@ What is measured
    mission condition, 300 s simulated at dt = 1/120 s, no property reads; and
    the same loop doing exactly the JSBSim work the runner does: the properties
    of :data:`nonlinear.runner.LOGGED` read at 20 Hz, the elevator command set
-   when it changes (once, at t = 0, for a step; as the runner does), plus a
-   variant that sets the command at every step.
+   when it changes (once, at t = 0, for a step; as the runner does), through
+   property nodes looked up once (as the runner does); variants with ``fdm[p]``
+   reads and with the command set at every step. A second scenario flies a
+   sampled input that changes every step, logged at 60 Hz (the pattern of the
+   main job's frequency sweeps). The floor's samples are checked equal to the
+   runner's.
 2. **Runner**: ``Simulator.run([1 deg elevator step], 300 s, output_rate_hz=20)``.
    The trim is *included in both* the floor and the runner timings
    (``Simulator.run`` re-trims before every run, so the floor calls
@@ -28,8 +32,9 @@ What is measured
    rounds.
 3. **Main job**: ``rq4-verify run --quiet --out <tmp>`` as a subprocess: wall
    time, peak RSS and the share of each stage from its ``summary.json``
-   ``timings_s``; the remainder (interpreter start, imports, report writing) is
-   split using a subprocess that only imports what the job imports.
+   ``timings_s``. A breakdown run of the same job first imports the modules the
+   job imported (timed), so that its stage times are computation only, and
+   counts the JSBSim steps and runner time in each stage.
 4. **Sweep**: ``rq4-verify sweep`` at ``--jobs 1`` and ``--jobs 2`` when the
    command exists, else a local ``ProcessPoolExecutor`` over trim +
    linearization points; points per second, parallel efficiency
@@ -44,6 +49,7 @@ breakdown), a 36-point sweep at --jobs 1 and 2: under a minute.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import math
 import os
@@ -144,17 +150,9 @@ def write_json_atomic(path: Path, obj) -> None:
         os.chmod(tmp, 0o666 & ~umask)      # mkstemp makes it 0600; a results file is shared
         os.replace(tmp, path)
     except BaseException:
-        with _suppress():
+        with contextlib.suppress(OSError):
             os.unlink(tmp)
         raise
-
-
-class _suppress:
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        return True
 
 
 def _jsonable(o):
