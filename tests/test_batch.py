@@ -26,13 +26,13 @@ def _cfg(tmp_path, text: str) -> Path:
 def test_example_config_expands():
     cfg = load_batch_config(EXAMPLE)
     ids = [c.case_id for c in cfg.cases]
-    assert ids == ["mission", "seed-amplitude_deg=0.1", "seed-amplitude_deg=1",
+    assert ids == ["mission", "seed-amplitude_deg=0.1", "seed-amplitude_deg=0.3",
                    "envelope-altitude_m=5000-speed_kt=300", "envelope-altitude_m=5000-speed_kt=360",
                    "envelope-altitude_m=12000-speed_kt=300", "envelope-altitude_m=12000-speed_kt=360"]
     mission = cfg.cases[0]
     assert (mission.altitude_m, mission.speed_kt, mission.condition_name) == (10000.0, 320.0, "mission")
     assert mission.stages == INPUT_SETS["all"] and mission.amplitude_deg == 0.1
-    assert cfg.cases[2].amplitude_deg == 1.0 and cfg.cases[2].altitude_m == 3048.0
+    assert cfg.cases[2].amplitude_deg == 0.3 and cfg.cases[2].altitude_m == 3048.0
     assert cfg.cases[3].stages == INPUT_SETS["modes"] and cfg.cases[3].condition_name == "custom"
 
 
