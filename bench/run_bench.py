@@ -859,9 +859,16 @@ def main(argv=None) -> int:
         else:
             sw = bench_sweep_local((4, 8, 16) if q else (16, 32, 64), (1, 2), rounds)
         res["sweep"] = sw
-        res["sweep_parallel_efficiency"] = sw["sweep_parallel_efficiency"]
+        # headline: the sweep's own time (run_sweep: worker start-up included; the
+        # interpreter start, imports and report writing of the command, which are the
+        # same at any --jobs, excluded); the whole-command figure is kept beside it
+        internal = sw.get("internal", {}).get("sweep_parallel_efficiency")
+        res["sweep_parallel_efficiency"] = internal if internal is not None else sw["sweep_parallel_efficiency"]
+        res["sweep_parallel_efficiency_basis"] = ("sweep wall_time_s (run_sweep)" if internal is not None
+                                                  else sw["method"])
+        res["sweep_parallel_efficiency_command"] = sw["sweep_parallel_efficiency"]
     else:
-        res["sweep_parallel_efficiency"] = None
+        res["sweep_parallel_efficiency"] = res["sweep_parallel_efficiency_command"] = None
 
     res["loadavg_end"] = loadavg()
     res["bench_wall_s"] = time.perf_counter() - t_start

@@ -6,9 +6,11 @@ what runs them is an :class:`ExecutorSpec`:
 
 * ``jobs=1`` and no scheduler: one after the other, in this process;
 * ``jobs=N`` (N > 1): a :class:`concurrent.futures.ProcessPoolExecutor` of
-  N processes started with ``spawn`` (a fresh interpreter each: no JSBSim
-  state or thread inherited from the parent; each task builds its own JSBSim
-  in its own temporary directory);
+  N processes, forked from this one where the platform can (the workers
+  inherit the imported numerical stack instead of importing it again, ~1.5 s
+  each with ``spawn``), else spawned. The parent holds no JSBSim instance
+  when it forks: each task builds its own JSBSim in its own temporary
+  directory;
 * ``scheduler="tcp://host:8786"``: a :class:`dask.distributed.Client`
   connected to that scheduler (``pip install 'rq4-verify[dask]'``).
 
@@ -146,8 +148,19 @@ def run_tasks(fn: Callable, tasks: Sequence, spec: ExecutorSpec,
     return results
 
 
+def _start_method() -> str:
+    """``fork`` where available (Linux), else ``spawn``; RQ4VERIFY_START_METHOD overrides."""
+    wanted = os.environ.get("RQ4VERIFY_START_METHOD")
+    methods = multiprocessing.get_all_start_methods()
+    if wanted in methods:
+        return wanted
+    return "fork" if "fork" in methods else "spawn"
+
+
 def _run_processes(fn, tasks, jobs, done) -> None:
-    ctx = multiprocessing.get_context("spawn")
+    # the task function's module (and through it JSBSim, numpy, scipy, control) is
+    # imported in the parent before the fork, so workers start ready to work
+    ctx = multiprocessing.get_context(_start_method())
     pool = cf.ProcessPoolExecutor(max_workers=min(jobs, len(tasks)), mp_context=ctx)
     try:
         futures = {pool.submit(fn, t): i for i, t in enumerate(tasks)}
