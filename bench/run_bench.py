@@ -853,7 +853,7 @@ def main(argv=None) -> int:
         rounds = 1 if q else 2
         if help_text:
             # --quick: one size at --jobs 1 and 2 (2 command runs)
-            sw = bench_sweep_command((36,) if q else (16, 64, 256), (1, 2), rounds, help_text)
+            sw = bench_sweep_command((36,) if q else (64, 256, 1024), (1, 2), rounds, help_text)
             if not q:   # the same kind of work on a warm fork pool: what the work itself scales like
                 sw["reference_warm_pool"] = bench_sweep_local((16, 32, 64), (1, 2), rounds, reference=True)
         else:
