@@ -55,7 +55,7 @@ from pathlib import Path
 import pandas as pd
 
 from linear.aircraft_data import AircraftData
-from linear.errors import InputError, Rq4VerifyError, TrimError
+from linear.errors import ConfigFileError, InputError, Rq4VerifyError, TrimError
 from linear.flight_condition import FlightCondition
 
 from .executor import ExecutorSpec, run_tasks
@@ -81,15 +81,8 @@ MAX_CASES = 10000
 MAX_AMPLITUDE_DEG = 10.0
 
 
-class BatchConfigError(InputError):
+class BatchConfigError(ConfigFileError):
     """A batch configuration file is missing, malformed or names impossible cases."""
-
-    def __init__(self, message: str, field_name: str | None = None, path: str | None = None):
-        self.field_name = field_name
-        self.path = path
-        where = f"{path}: " if path else ""
-        what = f"field '{field_name}': " if field_name else ""
-        super().__init__(f"{where}{what}{message}")
 
 
 @dataclass(frozen=True)

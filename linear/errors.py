@@ -10,8 +10,8 @@ class Rq4VerifyError(Exception):
     """Base class of the errors a user can cause (bad data, bad input, no trim)."""
 
 
-class DataFileError(Rq4VerifyError, ValueError):
-    """An aircraft data file is missing, malformed or physically implausible."""
+class _FieldLocated:
+    """Mixin: a message prefixed with the file path and the offending field."""
 
     def __init__(self, message: str, field_name: str | None = None, path: str | None = None):
         self.field_name = field_name
@@ -21,8 +21,16 @@ class DataFileError(Rq4VerifyError, ValueError):
         super().__init__(f"{where}{what}{message}")
 
 
+class DataFileError(_FieldLocated, Rq4VerifyError, ValueError):
+    """An aircraft data file is missing, malformed or physically implausible."""
+
+
 class InputError(Rq4VerifyError, ValueError):
     """A command-line or API argument is out of range or inconsistent."""
+
+
+class ConfigFileError(_FieldLocated, InputError):
+    """A configuration file (batch cases, tolerances) names a bad field; says which and where."""
 
 
 class TrimError(Rq4VerifyError, RuntimeError):
