@@ -31,11 +31,11 @@ Two ways to pick the linearization point:
 * :func:`build_linear_model` trims the force model (:func:`trim_level`) and
   linearizes there: the model a 6-DOF simulation of the same data must match.
 * :func:`reference_model` linearizes at the data's reference point with the
-  printed C_L and C_D, the way the report does (weight = q S C_Ls). To
-  reproduce the report use ``reference_model(aircraft, seed condition with
-  density = isa_density_kg_m3(3048, geopotential=True) = 0.904637)``: its
-  tables need the printed-table ISA density at 10,000 ft (e.g. tau_S = 19 729 s
-  vs 19 730 printed).
+  printed C_L and C_D, the way the report does (weight = q S C_Ls): the model
+  ``rq4-verify seed`` checks the report's tables with, at the seed condition
+  (ISA 0.90477 kg/m^3 at 3048 m geometric; the printed-table 0.904637 at
+  10,000 ft geopotential gives the same verdicts, e.g. tau_S = 19 726 vs
+  19 729 s against 19 730 printed).
 
 With alpha_ref = 0 and level flight these reduce exactly to the report's
 dimensionless stability-axis equations (its chapter 3): e.g. its
