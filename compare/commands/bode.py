@@ -18,7 +18,6 @@ estimate and Bode/Nichols PNGs, atomically.
 
 from __future__ import annotations
 
-import io
 import json
 import math
 
@@ -77,17 +76,10 @@ def bode_report(validation) -> dict:
     return doc
 
 
-def _png(fig) -> bytes:
-    import matplotlib.pyplot as plt
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=110)
-    plt.close(fig)
-    return buf.getvalue()
-
-
 def write_outputs(validation, out_dir) -> list:
     """bode.json, <channel>.csv, <channel>_bode.png, <channel>_nichols.png in ``out_dir``."""
     from compare.bode_plots import bode_curves, bode_figure, nichols_figure
+    from compare.plots import figure_png_bytes
     out = ensure_dir(out_dir)
     doc = bode_report(validation)
     for name, ch in validation.channels.items():
@@ -100,8 +92,8 @@ def write_outputs(validation, out_dir) -> list:
         alt = ch.reference == "altitude_coupled"
         curves = bode_curves(ch, validation.linear_alt if alt else validation.linear,
                              constant_density_model=validation.linear if alt else None)
-        written.append(atomic_write_bytes(out / f"{stem}_bode.png", _png(bode_figure(curves))))
-        written.append(atomic_write_bytes(out / f"{stem}_nichols.png", _png(nichols_figure(curves))))
+        written.append(atomic_write_bytes(out / f"{stem}_bode.png", figure_png_bytes(bode_figure(curves))))
+        written.append(atomic_write_bytes(out / f"{stem}_nichols.png", figure_png_bytes(nichols_figure(curves))))
     return written
 
 

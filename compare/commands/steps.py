@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import io
 import math
 
 from linear.errors import InputError
@@ -91,6 +90,7 @@ def plot_comparison(comparison):
 def write_outputs(comparisons, out_dir) -> list:
     """CSV histories and PNG plots, written atomically; returns the paths."""
     from compare.io import atomic_write_bytes, atomic_write_text, ensure_dir
+    from compare.plots import figure_png_bytes
 
     d = ensure_dir(out_dir)
     paths = []
@@ -98,12 +98,7 @@ def write_outputs(comparisons, out_dir) -> list:
         stem = f"{c.condition_name}_{c.label.replace(' ', '_')}_{c.model_label}"
         merged = c.nonlinear.merge(c.linear, on="t_s", suffixes=("", "_linear"))
         paths.append(atomic_write_text(d / f"{stem}.csv", merged.to_csv(index=False)))
-        fig = plot_comparison(c)
-        buf = io.BytesIO()
-        fig.savefig(buf, format="png", dpi=110)
-        import matplotlib.pyplot as plt
-        plt.close(fig)
-        paths.append(atomic_write_bytes(d / f"{stem}.png", buf.getvalue()))
+        paths.append(atomic_write_bytes(d / f"{stem}.png", figure_png_bytes(plot_comparison(c))))
     return paths
 
 
