@@ -184,7 +184,7 @@ def identify_modes_nonlinear(aircraft, condition, linear_model, tol, dt_fast_s: 
     dict of ModeMatch by mode name
     """
     from nonlinear.fdm import DEFAULT_DT_S
-    from nonlinear.runner import InputSignal, Simulator
+    from nonlinear.runner import InputSignal, Simulator, divisor_output_rate_hz
 
     dt_fast = dt_fast_s or tol.get("modes", "fast_mode_dt_s")
     dt_slow = dt_slow_s or DEFAULT_DT_S
@@ -196,13 +196,9 @@ def identify_modes_nonlinear(aircraft, condition, linear_model, tol, dt_fast_s: 
             sims[dt] = Simulator(aircraft, condition, root_dir=root_dir, dt_s=dt)
         sim = sims[dt]
         run = sim.run([InputSignal.from_degrees(surface, "doublet", amplitude_deg, width_s=width)],
-                      duration, output_rate_hz=_divisor_rate(dt, 120.0 if mode != "phugoid" else 10.0))
+                      duration, output_rate_hz=divisor_output_rate_hz(dt, 120.0 if mode != "phugoid" else 10.0))
         out[mode] = identify_from_history(mode, run.history, getattr(linear_model.modes, mode), dt,
                                           amplitude_deg)
     return out
 
 
-def _divisor_rate(dt_s: float, wanted_hz: float) -> float:
-    """The output rate closest above ``wanted_hz`` that divides the integration rate."""
-    n = max(1, int(math.floor(1.0 / (dt_s * wanted_hz))))
-    return 1.0 / (n * dt_s)

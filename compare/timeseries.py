@@ -552,13 +552,13 @@ def longitudinal_gains(sim, model4: LinearModel, model_h: LinearModel, tol: Tole
     one is reachable; the nonlinear value at the 4-state settling time is
     reported next to the 4-state gain to show the drift.
     """
-    from nonlinear.runner import InputSignal   # JSBSim side
+    from nonlinear.runner import InputSignal, divisor_output_rate_hz   # JSBSim side
 
     n_tau = tol.get("gains", "height_time_constants")
     tau_h = model_h.modes.height.tau_s
     duration = n_tau * tau_h
     inp = InputSignal.from_degrees("elevator", "step", amplitude_deg)
-    run = sim.run([inp], duration, output_rate_hz=_divisor_rate(sim.dt_s, 1.0))
+    run = sim.run([inp], duration, output_rate_hz=divisor_output_rate_hz(sim.dt_s, 1.0))
     h = run.history
     t = h["t_s"].to_numpy()
     tail = t >= duration - model_h.modes.phugoid.period_s
@@ -605,9 +605,6 @@ def lateral_gains_unreachable(model: LinearModel) -> tuple[GainCheck, ...]:
     return tuple(out)
 
 
-def _divisor_rate(dt_s: float, wanted_hz: float) -> float:
-    n = max(1, int(math.floor(1.0 / (dt_s * wanted_hz))))
-    return 1.0 / (n * dt_s)
 
 
 # --------------------------------------------------------------------------- linearity envelope

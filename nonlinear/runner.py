@@ -60,6 +60,12 @@ STATE_COLUMNS = {"V": ("u_mps", 1.0), "alpha": ("alpha_deg", units.DEG_PER_RAD),
                  "phi": ("phi_deg", units.DEG_PER_RAD), "psi": ("psi_deg", units.DEG_PER_RAD)}
 
 
+def divisor_output_rate_hz(dt_s: float, wanted_hz: float) -> float:
+    """The lowest output rate >= ``wanted_hz`` [Hz] that divides the integration rate 1/dt_s."""
+    n = max(1, int(math.floor(1.0 / (dt_s * wanted_hz))))
+    return 1.0 / (n * dt_s)
+
+
 @dataclass(frozen=True)
 class InputSignal:
     """A control input on one surface, as a deviation from trim.
