@@ -44,7 +44,6 @@ import numpy as np
 
 from linear.errors import InputError
 from linear.model import build_linear_model
-from linear.transfer import LONGITUDINAL_PAIRS  # noqa: F401  (documentation of the pairs)
 
 from . import excitation as ex
 from .bodefit import BodeFit, fit_transfer_function, pole_near

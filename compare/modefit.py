@@ -29,7 +29,6 @@ against :func:`euler_root` instead.
 from __future__ import annotations
 
 import dataclasses
-import math
 from dataclasses import dataclass
 
 import numpy as np

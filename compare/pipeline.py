@@ -6,8 +6,6 @@ wall time is recorded (``ValidationResult.timings_s``) for the benchmark.
 
 from __future__ import annotations
 
-import dataclasses
-import math
 import os
 import sys
 import time

@@ -41,7 +41,6 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import re
 import tomllib
 from dataclasses import dataclass
 from functools import cached_property
@@ -571,7 +570,7 @@ def _check_response(ctx: _Seed, e: SeedEntry, entries) -> SeedCheck:
         y_at = float(response_at(tf, [et.value], kind)[0])
         if res.verdict == "match":
             if not _close_printed(ours, e):
-                extra = (f"; the printed (t_p, y_p) is a point of our response (coarse time grid)"
+                extra = ("; the printed (t_p, y_p) is a point of our response (coarse time grid)"
                          if t_found is not None else
                          f"; not a point of our response: y({et.printed} s) = {y_at:.4g}")
                 res = dataclasses.replace(res, note=res.note + extra)

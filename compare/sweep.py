@@ -33,7 +33,6 @@ import dataclasses
 import hashlib
 import json
 import math
-import os
 import tempfile
 import time
 from dataclasses import dataclass, field
@@ -671,7 +670,8 @@ def write_sweep(result: SweepResult, out_dir: str | Path, figures: bool = True) 
         ``{kind: path}`` of what was written.
     """
     from .report import _CSS
-    from .sweep_plots import figure_png_bytes, sweep_figures
+    from .plots import figure_png_bytes
+    from .sweep_plots import sweep_figures
 
     out = ensure_dir(out_dir)
     written = {"csv": atomic_write_text(out / "sweep.csv", sweep_csv(result)),

@@ -22,7 +22,6 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from .plots import figure_png_bytes  # noqa: E402,F401  (re-exported for compare.sweep)
 
 _MAP_PANELS = (("short_period_wn_rad_s", "short period ω_n [rad/s]"),
                ("short_period_zeta", "short period ζ [-]"),

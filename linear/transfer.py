@@ -16,7 +16,6 @@ of the integrated output (phi/da, theta/de), as in the report.
 from __future__ import annotations
 
 import dataclasses
-import math
 from dataclasses import dataclass
 
 import control as ct

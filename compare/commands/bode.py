@@ -19,7 +19,6 @@ estimate and Bode/Nichols PNGs, atomically.
 from __future__ import annotations
 
 import json
-import math
 
 from compare.io import atomic_write_bytes, atomic_write_text, ensure_dir
 from linear.errors import InputError

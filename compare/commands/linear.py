@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 
 from linear.model import build_linear_model
 from linear.transfer import ALL_PAIRS
