@@ -59,8 +59,8 @@ from linear.errors import ConfigFileError, InputError, Rq4VerifyError, TrimError
 from linear.flight_condition import FlightCondition
 
 from .executor import ExecutorSpec, run_tasks
-from .io import atomic_write_bytes, atomic_write_text, ensure_dir
-from .sweep import AircraftSource, _clean
+from .io import atomic_write_bytes, atomic_write_text, ensure_dir, to_jsonable
+from .sweep import AircraftSource
 
 #: Every stage of the main job, in order (:func:`compare.pipeline.run_validation`).
 ALL_STAGES = ("audit", "linear", "xml", "trim", "linearization", "time_domain", "frequency")
@@ -518,7 +518,7 @@ def write_batch(result: BatchResult, out_dir: str | Path) -> dict:
     out = ensure_dir(out_dir)
     df = result.to_pandas()
     written = {"csv": atomic_write_text(out / "batch.csv", df.to_csv(index=False, lineterminator="\n")),
-               "json": atomic_write_text(out / "batch.json", json.dumps(_clean(result.to_dict()), indent=2,
+               "json": atomic_write_text(out / "batch.json", json.dumps(to_jsonable(result.to_dict()), indent=2,
                                                                        allow_nan=False) + "\n")}
     c = result.counts()
     rows = ["<!doctype html><html><head><meta charset='utf-8'><title>rq4-verify batch</title>"

@@ -12,8 +12,7 @@ import json
 import math
 from pathlib import Path
 
-from .commands._common import _jsonable
-from .io import atomic_write_bytes, atomic_write_text, ensure_dir
+from .io import atomic_write_bytes, atomic_write_text, ensure_dir, to_jsonable
 from .plots import figure_png_bytes
 
 
@@ -154,7 +153,7 @@ def write_report(result, out_dir: str | Path) -> dict:
         for name, df in result.histories.items():
             written[f"history:{name}"] = atomic_write_text(hdir / f"{name}.csv", df.to_csv(index=False))
     written["summary"] = atomic_write_text(
-        out / "summary.json", json.dumps(_jsonable(result.summary()), indent=2, allow_nan=False) + "\n")
+        out / "summary.json", json.dumps(to_jsonable(result.summary()), indent=2, allow_nan=False) + "\n")
     written["markdown"] = atomic_write_text(out / "report.md", markdown_report(result, figure_files))
     written["html"] = atomic_write_text(out / "report.html", html_report(result, pngs))
     return written

@@ -46,7 +46,7 @@ from linear.errors import InputError, Rq4VerifyError, TrimError
 from linear.flight_condition import FlightCondition
 
 from .executor import ExecutorSpec, run_tasks
-from .io import atomic_write_text, ensure_dir
+from .io import atomic_write_text, ensure_dir, to_jsonable
 
 #: Version of the point-file layout (part of the key).
 POINT_SCHEMA = 1
@@ -491,7 +491,7 @@ class PointStore:
 
     def save(self, res: PointResult) -> Path:
         p = self.dir / point_filename(res.altitude_m, res.speed_kt, res.key)
-        text = json.dumps(_clean(res.to_dict()), indent=1, allow_nan=False) + "\n"
+        text = json.dumps(to_jsonable(res.to_dict()), indent=1, allow_nan=False) + "\n"
         return atomic_write_text(p, text)
 
     def remove_stale_temporaries(self) -> int:
@@ -504,16 +504,6 @@ class PointStore:
             except OSError:
                 pass
         return n
-
-
-def _clean(obj):
-    if isinstance(obj, dict):
-        return {k: _clean(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_clean(v) for v in obj]
-    if isinstance(obj, float) and not math.isfinite(obj):
-        return None
-    return obj
 
 
 # ---------------------------------------------------------------------------
@@ -676,7 +666,7 @@ def write_sweep(result: SweepResult, out_dir: str | Path, figures: bool = True) 
     out = ensure_dir(out_dir)
     written = {"csv": atomic_write_text(out / "sweep.csv", sweep_csv(result)),
                "json": atomic_write_text(out / "sweep.json",
-                                         json.dumps(_clean(result.to_dict()), indent=2,
+                                         json.dumps(to_jsonable(result.to_dict()), indent=2,
                                                     allow_nan=False) + "\n")}
     pngs = {}
     if figures:

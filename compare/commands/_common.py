@@ -4,15 +4,14 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import sys
-
-import numpy as np
 
 from linear import load_aircraft
 from linear.aircraft_data import AircraftData
 from linear.errors import InputError
 from linear.flight_condition import FlightCondition
+
+from ..io import to_jsonable
 
 
 def add_aircraft_argument(parser: argparse.ArgumentParser) -> None:
@@ -53,28 +52,7 @@ def resolve_condition(args, aircraft: AircraftData) -> FlightCondition:
     return cond
 
 
-def _jsonable(obj):
-    if isinstance(obj, dict):
-        return {str(k): _jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_jsonable(v) for v in obj]
-    if isinstance(obj, (complex, np.complexfloating)):
-        return [_jsonable(float(obj.real)), _jsonable(float(obj.imag))]
-    if isinstance(obj, np.ndarray):
-        return _jsonable(obj.tolist())
-    if isinstance(obj, (np.floating, float)):
-        v = float(obj)
-        return v if math.isfinite(v) else None
-    if isinstance(obj, np.integer):
-        return int(obj)
-    if isinstance(obj, np.bool_):
-        return bool(obj)
-    if hasattr(obj, "to_dict"):
-        return _jsonable(obj.to_dict())
-    return obj
-
-
 def print_json(obj) -> None:
     """Print ``obj`` as JSON: complex numbers as [re, im], non-finite floats as null."""
-    json.dump(_jsonable(obj), sys.stdout, indent=2, allow_nan=False)
+    json.dump(to_jsonable(obj), sys.stdout, indent=2, allow_nan=False)
     sys.stdout.write("\n")

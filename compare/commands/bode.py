@@ -20,10 +20,10 @@ from __future__ import annotations
 
 import json
 
-from compare.io import atomic_write_bytes, atomic_write_text, ensure_dir
+from compare.io import atomic_write_bytes, atomic_write_text, ensure_dir, to_jsonable
 from linear.errors import InputError
 
-from ._common import (_jsonable, add_aircraft_argument, add_condition_arguments, load_aircraft_arg,
+from ._common import (add_aircraft_argument, add_condition_arguments, load_aircraft_arg,
                       print_json, resolve_condition)
 
 NAME = "bode"
@@ -84,7 +84,7 @@ def write_outputs(validation, out_dir) -> list:
     for name, ch in validation.channels.items():
         doc[name]["estimate"] = ch.estimate.to_dict()
     written = [atomic_write_text(out / "bode.json",
-                                 json.dumps(_jsonable(doc), indent=2, allow_nan=False) + "\n")]
+                                 json.dumps(to_jsonable(doc), indent=2, allow_nan=False) + "\n")]
     for name, ch in validation.channels.items():
         stem = name.replace("/", "_")
         written.append(atomic_write_text(out / f"{stem}.csv", ch.estimate.to_pandas().to_csv(index=False)))
