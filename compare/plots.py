@@ -101,3 +101,21 @@ def response_figure(name: str, step, ramp, unit: str, t_max_s: float | None = No
     axes[0].set_ylabel(f"response [{unit}]")
     axes[0].legend(loc="best")
     return fig
+
+
+def time_comparison_figure(comparison):
+    """Linear vs JSBSim histories of a :class:`compare.timeseries.RunComparison`, one panel a channel."""
+    chans = comparison.channels
+    fig, axes = plt.subplots(len(chans), 1, figsize=(8, 1.9 * len(chans)), sharex=True)
+    lin, nl = comparison.linear, comparison.nonlinear
+    for ax, c in zip(axes, chans):
+        ax.plot(nl["t_s"], nl[c.channel], label="JSBSim", lw=1.4)
+        ax.plot(lin["t_s"], lin[c.channel], "--", label=f"linear ({comparison.model_label})", lw=1.1)
+        ax.axvline(c.window.end_s, color="0.6", lw=0.8)
+        ax.set_ylabel(c.channel)
+        ax.set_title(f"NRMSE {100 * c.nrmse:.2f} %", fontsize=8, loc="right")
+    axes[0].legend(fontsize=7)
+    axes[-1].set_xlabel("t [s]")
+    fig.suptitle(f"{comparison.condition_name}: {comparison.label}")
+    fig.tight_layout()
+    return fig

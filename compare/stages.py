@@ -13,11 +13,6 @@ from dataclasses import dataclass, field
 from .checks import Check
 from .plots import figure_png_bytes
 
-#: Surfaces and input kinds flown by the main job.
-SURFACES = ("elevator", "aileron", "rudder")
-KINDS = ("step", "ramp")
-
-
 @dataclass(frozen=True, eq=False)
 class StageResult:
     """What a stage adds to the report."""
@@ -37,46 +32,34 @@ def time_domain_stage(aircraft, condition, jsb_dir, amplitude_deg: float = 0.1) 
     lateral channels against the lateral model. Tolerances per amplitude class
     from ``tolerances.toml``.
     """
-    from nonlinear.runner import InputSignal, Simulator
-
-    from .commands.steps import plot_comparison
     from .modefit import identify_modes_nonlinear
-    from .timeseries import (REPORT_RAMP_TIME_S, Tolerances, compare_run, lateral_duration_s,
-                             longitudinal_window, model_at_trim)
+    from .plots import time_comparison_figure
+    from .timeseries import Tolerances, fly_steps
 
     tol = Tolerances.load()
-    sim = Simulator(aircraft, condition, root_dir=jsb_dir)
-    tr = sim.trim
-    model_h = model_at_trim(aircraft, condition, tr.density_kg_m3, tr.gravity_mps2, True)
-    model_4 = model_at_trim(aircraft, condition, tr.density_kg_m3, tr.gravity_mps2, False)
+    flight = fly_steps(aircraft, condition, amplitude_deg, tol, root_dir=jsb_dir, output_rate_hz=20.0)
+    model_h = flight.models["altitude-coupled"]
     checks, histories, figures, notes = [], {}, {}, []
-    for surf in SURFACES:
-        for kind in KINDS:
-            inp = InputSignal.from_degrees(surf, kind, amplitude_deg, ramp_time_s=REPORT_RAMP_TIME_S)
-            lon = surf == "elevator"
-            duration = longitudinal_window(model_h, tol).end_s if lon else lateral_duration_s(model_4, tol)
-            run = sim.run([inp], duration, 20.0)
-            cmp = compare_run(run.history, sim.dt_s, [inp], model_h if lon else model_4,
-                              "altitude-coupled" if lon else "lateral", tol, condition.name)
-            key = f"{surf}_{kind}"
-            histories[key] = cmp.nonlinear.merge(cmp.linear, on="t_s", suffixes=("", "_linear"))
-            figures[f"time_{key}"] = figure_png_bytes(plot_comparison(cmp))
-            for c in cmp.channels:
-                if c.tolerance is None:
-                    continue
-                checks.append(Check(
-                    name=f"time.{key}.{c.channel}.nrmse", stage="time_domain", value=100 * c.nrmse,
-                    tolerance=100 * c.tolerance, unit="%", passed=bool(c.ok),
-                    note=f"{amplitude_deg:g} deg {kind}; RMS error / peak-to-peak of the linear "
-                         f"({cmp.model_label}) response over {c.window.start_s:.0f}-{c.window.end_s:.0f} s "
-                         f"({c.window.limited_by})"))
-            if lon:
-                c4 = compare_run(run.history, sim.dt_s, [inp], model_4, "4-state", tol, condition.name)
-                worst = max(c4.channels, key=lambda c: c.nrmse)
-                notes.append(f"{surf} {kind}: the constant-density 4-state model misses the phugoid "
-                             f"of the run (worst {worst.channel} NRMSE {100 * worst.nrmse:.1f} %): "
-                             f"JSBSim flies through the density gradient; the altitude-coupled "
-                             f"model is the one checked")
+    for cmp in flight.comparisons:
+        key = f"{cmp.surface}_{cmp.kind}"
+        if cmp.model_label == "4-state":
+            worst = max(cmp.channels, key=lambda c: c.nrmse)
+            notes.append(f"{cmp.surface} {cmp.kind}: the constant-density 4-state model misses the "
+                         f"phugoid of the run (worst {worst.channel} NRMSE {100 * worst.nrmse:.1f} %): "
+                         f"JSBSim flies through the density gradient; the altitude-coupled "
+                         f"model is the one checked")
+            continue
+        histories[key] = cmp.nonlinear.merge(cmp.linear, on="t_s", suffixes=("", "_linear"))
+        figures[f"time_{key}"] = figure_png_bytes(time_comparison_figure(cmp))
+        for c in cmp.channels:
+            if c.tolerance is None:
+                continue
+            checks.append(Check(
+                name=f"time.{key}.{c.channel}.nrmse", stage="time_domain", value=100 * c.nrmse,
+                tolerance=100 * c.tolerance, unit="%", passed=bool(c.ok),
+                note=f"{amplitude_deg:g} deg {cmp.kind}; RMS error / peak-to-peak of the linear "
+                     f"({cmp.model_label}) response over {c.window.start_s:.0f}-{c.window.end_s:.0f} s "
+                     f"({c.window.limited_by})"))
     matches = identify_modes_nonlinear(aircraft, condition, model_h, tol, amplitude_deg=amplitude_deg)
     om_tol, z_tol = tol.get("modes", "omega_rel"), tol.get("modes", "zeta_abs")
     tau_tol = tol.get("modes", "roll_tau_rel")
