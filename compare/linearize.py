@@ -168,7 +168,19 @@ def compare_linearization(aircraft: AircraftData, condition: FlightCondition,
     """
     from nonlinear.linearize import linearize   # JSBSim side
 
-    lin = linearize(aircraft, condition, root_dir=root_dir, method=method)
+    return compare_with_jsbsim(aircraft, condition,
+                               linearize(aircraft, condition, root_dir=root_dir, method=method),
+                               match_atmosphere)
+
+
+def compare_with_jsbsim(aircraft: AircraftData, condition: FlightCondition, lin,
+                        match_atmosphere: bool = True) -> LinearizationComparison:
+    """Compare a JSBSim :class:`~nonlinear.linearize.Linearization` with the analytic model.
+
+    The analytic model is linearized at JSBSim's trimmed state (and, with
+    ``match_atmosphere``, with JSBSim's density and gravity); see
+    :func:`compare_linearization`.
+    """
     trim = lin.trim
     cond = condition
     if match_atmosphere:

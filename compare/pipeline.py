@@ -103,6 +103,19 @@ def mode_checks(analytic, jsbsim, stage: str = "linearization", label: str = "")
     return checks
 
 
+def trim_checks(analytic_trim, jsbsim_trim, stage: str = "trim") -> list[Check]:
+    """JSBSim's FGTrim against the analytic level trim: alpha, elevator [deg], thrust [%]."""
+    a, j = analytic_trim, jsbsim_trim
+    note = "JSBSim FGTrim vs analytic level trim"
+    return [
+        absolute_check("trim.alpha_deg", stage, j.alpha_deg, a.alpha_deg, TRIM_ANGLE_TOLERANCE_DEG,
+                       "deg", note),
+        absolute_check("trim.elevator_deg", stage, j.elevator_deg, a.elevator_deg,
+                       TRIM_ANGLE_TOLERANCE_DEG, "deg", note),
+        relative_check("trim.thrust_N", stage, j.thrust_N, a.thrust_N, TRIM_THRUST_TOLERANCE_PCT, note),
+    ]
+
+
 def _progress(total: int, quiet: bool):
     if quiet or os.environ.get("CI"):
         return None
@@ -181,15 +194,7 @@ def run_validation(aircraft: AircraftData, condition: FlightCondition, work_dir:
 
     jtrim = stage("trim", _trim)
     if jtrim is not None:
-        t = lm.trim
-        checks += [
-            absolute_check("trim.alpha_deg", "trim", jtrim.alpha_deg, t.alpha_deg,
-                           TRIM_ANGLE_TOLERANCE_DEG, "deg", "JSBSim FGTrim vs analytic level trim"),
-            absolute_check("trim.elevator_deg", "trim", jtrim.elevator_deg, t.elevator_deg,
-                           TRIM_ANGLE_TOLERANCE_DEG, "deg", "JSBSim FGTrim vs analytic level trim"),
-            relative_check("trim.thrust_N", "trim", jtrim.thrust_N, t.thrust_N,
-                           TRIM_THRUST_TOLERANCE_PCT, "JSBSim FGTrim vs analytic level trim"),
-        ]
+        checks += trim_checks(lm.trim, jtrim)
 
     def _linearize():
         from .linearize import compare_linearization

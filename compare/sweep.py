@@ -387,20 +387,18 @@ class PointResult:
         return cls(**kw)
 
 
-def _agreement_checks(lm, lin) -> tuple[list, list]:
-    """(mode checks, trim checks) of the main job between the two sides."""
-    from .checks import absolute_check, relative_check
-    from .pipeline import (TRIM_ANGLE_TOLERANCE_DEG, TRIM_THRUST_TOLERANCE_PCT, mode_checks)
+def _agreement_checks(lm, lin, aircraft, condition) -> tuple[list, list]:
+    """(mode checks, trim checks) of the main job between the two sides.
 
-    t, j = lm.trim, lin.trim
-    note = "JSBSim FGTrim vs analytic level trim"
-    trim_checks = [
-        absolute_check("trim.alpha_deg", "trim", j.alpha_deg, t.alpha_deg, TRIM_ANGLE_TOLERANCE_DEG, "deg", note),
-        absolute_check("trim.elevator_deg", "trim", j.elevator_deg, t.elevator_deg,
-                       TRIM_ANGLE_TOLERANCE_DEG, "deg", note),
-        relative_check("trim.thrust_N", "trim", j.thrust_N, t.thrust_N, TRIM_THRUST_TOLERANCE_PCT, note),
-    ]
-    return mode_checks(lm.modes, lin.modes()), trim_checks
+    Modes as :func:`compare.linearize.compare_with_jsbsim` compares them (the
+    analytic model at JSBSim's trimmed state and atmosphere), trims as
+    :func:`compare.pipeline.trim_checks`.
+    """
+    from .linearize import compare_with_jsbsim
+    from .pipeline import mode_checks, trim_checks
+
+    cmp = compare_with_jsbsim(aircraft, condition, lin)
+    return mode_checks(cmp.analytic_modes, cmp.jsbsim_modes), trim_checks(lm.trim, lin.trim)
 
 
 def _margin(check) -> float:
@@ -449,7 +447,7 @@ def compute_point(task: PointTask) -> PointResult:
         if lm is None or lin is None:
             return result(status=STATUS_MISMATCH, reason="only one side trims: " + "; ".join(reasons),
                           **sides)
-        modes, trims = _agreement_checks(lm, lin)
+        modes, trims = _agreement_checks(lm, lin, task.aircraft, condition)
         checks = modes + trims
         failed = [c for c in checks if not c.passed]
         worst = max(checks, key=_margin)
