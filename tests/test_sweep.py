@@ -82,7 +82,17 @@ def test_point_key_depends_on_every_input(source):
     assert len({k, point_key(source.sha256, 10001.0, 320.0, "1.0"),
                 point_key(source.sha256, 10000.0, 321.0, "1.0"),
                 point_key(source.sha256, 10000.0, 320.0, "1.1"),
-                point_key("0" * 64, 10000.0, 320.0, "1.0")}) == 5
+                point_key("0" * 64, 10000.0, 320.0, "1.0"),
+                point_key(source.sha256, 10000.0, 320.0, "1.0", derivative_frame="body_fixed")}) == 6
+
+
+def test_the_derivative_frame_is_part_of_the_point_key(source):
+    """The same data file in the other frame is another point (not reused from a saved sweep)."""
+    other = AircraftSource.load(None, "body_fixed")
+    assert other.sha256 == source.sha256
+    a, b = _task(source, 10000.0, 320.0), _task(other, 10000.0, 320.0)
+    assert a.key != b.key
+    assert (a.aircraft.derivative_frame, b.aircraft.derivative_frame) == ("stability", "body_fixed")
 
 
 def test_aircraft_hash_is_of_the_file_bytes(tmp_path, source):
@@ -102,16 +112,19 @@ def _task(source, h, v):
     return sweep_tasks(source, (h,), (v,))[0]
 
 
-def test_mission_point_validates_with_the_headline_numbers(source):
-    p = compute_point(_task(source, 10000.0, 320.0))
+@pytest.mark.parametrize("frame, zeta_dr, tau_spiral_s", [("stability", 0.1121, 2.00e4),
+                                                          ("body_fixed", 0.1206, -604.0)])
+def test_mission_point_validates_with_the_headline_numbers(source, frame, zeta_dr, tau_spiral_s):
+    p = compute_point(_task(AircraftSource.load(None, frame), 10000.0, 320.0))
     assert p.status == "validated", p.reason
+    assert p.derivative_frame == frame
     assert p.passed and p.n_failed == 0 and p.n_checks == 11 and p.reason == ""
     # README headline: mission trim alpha 1.76 deg, delta_e -7.08 deg; short period 4.944 rad/s
     assert p.analytic_trim.alpha_deg == pytest.approx(1.76, abs=0.005)
     assert p.analytic_trim.elevator_deg == pytest.approx(-7.08, abs=0.005)
     assert p.jsbsim_modes.short_period_wn_rad_s == pytest.approx(4.944, abs=5e-4)
-    assert p.jsbsim_modes.dutch_roll_zeta == pytest.approx(0.1206, abs=5e-5)
-    assert p.jsbsim_modes.spiral_tau_s == pytest.approx(-604, rel=0.01)
+    assert p.jsbsim_modes.dutch_roll_zeta == pytest.approx(zeta_dr, abs=5e-5)
+    assert p.jsbsim_modes.spiral_tau_s == pytest.approx(tau_spiral_s, rel=0.01)
     # 0.5 % is the mode tolerance of rq4-verify run; the README measures < 0.001 % (spiral 0.02 %)
     assert 0.0 < p.max_mode_discrepancy_pct < 0.05
 
@@ -199,13 +212,41 @@ def test_write_sweep_outputs(source, tmp_path):
     assert {"jsbsim_alpha_deg", "analytic_throttle", "jsbsim_dutch_roll_zeta", "analytic_spiral_tau_s",
             "max_mode_discrepancy_pct", "reason"} <= set(df.columns)
     assert "wall_time_s" not in df.columns
-    for name in ("mode_maps", "root_locus", "trim_curves"):
+    for name in ("mode_maps", "root_locus", "trim_curves", "level_maps"):
         assert (tmp_path / "figures" / f"{name}.png").stat().st_size > 10_000
     html = (tmp_path / "sweep.html").read_text()
     assert html.rstrip().endswith("</html>") and "data:image/png;base64," in html
     summary = json.loads((tmp_path / "sweep.json").read_text())
     assert summary["counts"] == {"validated": 3, "mismatch": 0, "no_trim": 3, "error": 0}
     assert not list(tmp_path.glob(".*.tmp"))
+
+
+def test_sweep_flying_qualities_columns_and_maps(rq4a, source, tmp_path):
+    """Level columns of both sides match linear.flying_qualities of the model at each point."""
+    from rq4verify.linear.flight_condition import FlightCondition
+    from rq4verify.linear.flying_qualities import MODES, flying_qualities
+    from rq4verify.linear.model import build_linear_model
+
+    res = run_sweep(source, (3048.0, 10000.0), (320.0,), tmp_path)
+    written = write_sweep(res, tmp_path)
+    df = pd.read_csv(written["csv"])
+    assert set(df["fq_category"]) == {"B"} and set(df["fq_class"]) == {"II-L"}
+    for (_, row), (h, name) in zip(df.iterrows(), ((3048.0, "seed"), (10000.0, "mission"))):
+        fq = flying_qualities(build_linear_model(rq4a, FlightCondition.from_isa(h, 320.0)), "B")
+        for mode in MODES:
+            assert row[f"analytic_{mode}_level"] == fq.mode(mode).level, (name, mode)
+            # JSBSim's linearization agrees to ~1e-6: the same level
+            assert row[f"jsbsim_{mode}_level"] == fq.mode(mode).level, (name, mode)
+        assert row["analytic_cap_per_g_s2"] == pytest.approx(fq.inputs.cap_per_g_s2, rel=1e-12)
+    # the issue's levels: seed short period 2, Dutch roll 1; mission 3 and 2
+    assert list(df["analytic_short_period_level"]) == [2, 3]
+    assert list(df["analytic_dutch_roll_level"]) == [1, 2]
+    assert (tmp_path / "figures" / "level_maps.png").stat().st_size > 10_000
+    assert json.loads((tmp_path / "sweep.json").read_text())["flying_qualities"]["category"] == "B"
+    # the category is not part of the point keys: Category A reuses the points
+    res_a = run_sweep(source, (3048.0, 10000.0), (320.0,), tmp_path, category="A")
+    assert res_a.n_reused == 2
+    assert list(res_a.to_pandas()["analytic_dutch_roll_level"]) == [2, 2]   # zeta wn < 0.35
 
 
 def test_sweep_cli_small_grid(tmp_path):
@@ -224,7 +265,10 @@ def test_sweep_killed_halfway_resumes_without_redoing_points(tmp_path):
     argv = CLI + ["sweep", "--altitude-m", "3000:15000:1000", "--speed-kt", "250:340:10",
                   "--out", str(out), "--jobs", "1", "--quiet"]
     n_total = 13 * 10
-    proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    own_tmp = tmp_path / "tmp"           # SIGKILL leaves the point in flight's temporary directory
+    own_tmp.mkdir()
+    proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            env={**os.environ, "TMPDIR": str(own_tmp)})
     points = out / "points"
     deadline = time.monotonic() + 120
     try:

@@ -1,4 +1,4 @@
-"""Arguments shared by several subcommands: aircraft file, flight condition, jobs.
+"""Arguments shared by several subcommands: aircraft file, derivative frame, flight condition, jobs.
 
 Building the parser imports nothing numerical (``rq4-verify --help`` and every
 ``rq4-verify <cmd> --help`` stay instant; tested): the numerical stack is imported
@@ -12,14 +12,27 @@ import json
 import sys
 from typing import TYPE_CHECKING
 
+from rq4verify.linear.conventions import DERIVATIVE_FRAMES
+
 if TYPE_CHECKING:   # annotations only: importing them pulls in numpy
     from rq4verify.linear.aircraft_data import AircraftData
     from rq4verify.linear.flight_condition import FlightCondition
 
 
 def add_aircraft_argument(parser: argparse.ArgumentParser) -> None:
+    """``--aircraft FILE`` and ``--derivative-frame`` (every command that loads an aircraft)."""
     parser.add_argument("--aircraft", metavar="FILE", default=None,
                         help="aircraft data file (TOML); default: the embedded RQ-4A")
+    add_derivative_frame_argument(parser)
+
+
+def add_derivative_frame_argument(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--derivative-frame", choices=DERIVATIVE_FRAMES, default=None,
+                        help="where the lateral moment derivatives live away from the reference "
+                             "alpha: 'stability' (the stability axes of the current alpha, "
+                             "JSBSim frame=\"STABILITY\") or 'body_fixed' (fixed in body axes); "
+                             "default: the data file's [derivatives] frame (stability for "
+                             "stability-axis data)")
 
 
 def add_condition_arguments(parser: argparse.ArgumentParser, density: bool = True) -> None:
@@ -32,6 +45,15 @@ def add_condition_arguments(parser: argparse.ArgumentParser, density: bool = Tru
     if density:
         g.add_argument("--density-kg-m3", type=float, default=None,
                        help="air density [kg/m^3] (default: ISA at the altitude)")
+
+
+def add_category_argument(parser: argparse.ArgumentParser) -> None:
+    """``--category A|B|C``: the MIL-F-8785C Flight Phase Category of the flying-qualities levels."""
+    from rq4verify.linear.flight_phase import CATEGORIES, DEFAULT_CATEGORY   # numpy-free
+    parser.add_argument("--category", type=str.upper, choices=CATEGORIES, default=DEFAULT_CATEGORY,
+                        help=f"MIL-F-8785C Flight Phase Category of the flying-qualities levels (1.4): A "
+                             f"precision maneuvering, B cruise/climb/loiter, C takeoff/approach/landing "
+                             f"(default {DEFAULT_CATEGORY})")
 
 
 def add_jobs_argument(parser: argparse.ArgumentParser, what: str) -> None:
@@ -49,8 +71,9 @@ def jobs_from_args(args) -> int:
 
 
 def load_aircraft_arg(args) -> "AircraftData":
+    """The ``--aircraft`` data file with ``--derivative-frame`` applied (the one place it is)."""
     from rq4verify.linear import load_aircraft
-    return load_aircraft(args.aircraft)
+    return load_aircraft(args.aircraft).with_derivative_frame(getattr(args, "derivative_frame", None))
 
 
 def resolve_condition(args, aircraft: "AircraftData") -> "FlightCondition":
@@ -71,6 +94,16 @@ def resolve_condition(args, aircraft: "AircraftData") -> "FlightCondition":
         cond = FlightCondition.from_isa(cond.altitude_m, cond.speed_kt, density_kg_m3=density,
                                         name=cond.name)
     return cond
+
+
+def output_folder(args, path):
+    """``rq4verify._io.output_folder(path)`` saying on stderr when it waits for another command."""
+    from rq4verify._io import output_folder as _folder
+
+    def waiting(p):
+        print(f"rq4-verify {args.command}: waiting for another rq4-verify command writing into '{p}'",
+              file=sys.stderr, flush=True)
+    return _folder(path, on_wait=waiting)
 
 
 def print_json(obj) -> None:

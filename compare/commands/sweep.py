@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import sys
 
-from ._common import add_aircraft_argument
+from ._common import add_aircraft_argument, add_category_argument, output_folder
 
 NAME = "sweep"
 HELP = ("trim sweep over an altitude x speed grid: analytic and JSBSim trim, linearization and "
@@ -16,7 +16,7 @@ def add_executor_arguments(parser) -> None:
     """--jobs, --scheduler and --quiet (shared with ``batch``)."""
     from ..runs.executor import default_jobs
     parser.add_argument("--jobs", type=int, default=None, metavar="N",
-                        help=f"local worker processes (default {default_jobs()}: the CPUs, at most 8; "
+                        help=f"local worker processes (default {default_jobs()}: the usable CPUs, at most 8; "
                              f"for sweeps of fewer than {SERIAL_BELOW_POINTS} points 1, as starting "
                              f"workers costs more than it saves)")
     parser.add_argument("--scheduler", metavar="ADDRESS", default=None,
@@ -47,28 +47,31 @@ def add_arguments(parser):
     parser.add_argument("--speed-kt", metavar="START:STOP:STEP", default="200:400:20",
                         help="true airspeeds [kt], inclusive range (default 200:400:20)")
     parser.add_argument("--out", metavar="DIR", default="sweep", help="output folder (default ./sweep)")
+    add_category_argument(parser)
     add_executor_arguments(parser)
 
 
 def run(args) -> int:
-    from ..io import ensure_dir
     from ..constants import ALTITUDE_RANGE_M, SPEED_RANGE_KT
     from ..report.sweep_report import write_sweep
+    from ..runs.executor import ExecutorSpec, default_jobs, probe_scheduler
     from ..runs.points import STATUS_ERROR, STATUS_MISMATCH
     from ..runs.ranges import parse_range
     from ..runs.source import AircraftSource
-    from ..runs.executor import default_jobs
     from ..runs.sweep import run_sweep
 
-    source = AircraftSource.load(args.aircraft)
+    source = AircraftSource.load(args.aircraft, args.derivative_frame)
     altitudes = parse_range(args.altitude_m, "--altitude-m", ALTITUDE_RANGE_M, "m")
     speeds = parse_range(args.speed_kt, "--speed-kt", SPEED_RANGE_KT, "kt", open_interval=True)
     executor = executor_from_args(args, n_tasks=len(altitudes) * len(speeds))
-    out = ensure_dir(args.out)
-    result = run_sweep(source, altitudes, speeds, out, executor=executor, quiet=args.quiet)
-    from ..runs.executor import ExecutorSpec
+    if executor.kind == "dask":
+        probe_scheduler(executor.scheduler)   # before anything is written
+    # the figures are drawn on local processes (a Dask cluster's workers have the points, not them)
     figures_on = ExecutorSpec(jobs=executor.jobs if executor.kind != "dask" else default_jobs())
-    written = write_sweep(result, out, executor=figures_on)
+    with output_folder(args, args.out) as out:
+        result = run_sweep(source, altitudes, speeds, out, executor=executor, quiet=args.quiet,
+                           category=args.category)
+        written = write_sweep(result, out, executor=figures_on)
     if not args.quiet:
         c = result.counts()
         print(f"{'PASS' if result.passed else 'FAIL'}: {len(result.points)} points "

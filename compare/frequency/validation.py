@@ -469,11 +469,63 @@ def _sweep_record(flown) -> SweepRecord:
                        estimates=dict(flown.analysis or {}))
 
 
+def _modal_points(lm, lma, output: str, surface: str, est: FrequencyResponseEstimate,
+                  sine_records: dict, settings: SweepSettings) -> tuple:
+    """|G| at the modal frequencies: the linear models and the estimate (sinestream, else interpolated)."""
+    import control as ct
+
+    points = []
+    for name, wm, _mode in _modal_targets(lm, surface):
+        tf = lm.transfer_function(output, surface, units="report")
+        lin_db = float(20 * np.log10(abs(np.asarray(ct.frequency_response(tf, [wm]).complex).ravel()[0])))
+        alt_db = None
+        if surface == "elevator":
+            tfa = lma.transfer_function(output, surface, units="report")
+            alt_db = float(20 * np.log10(abs(np.asarray(ct.frequency_response(tfa, [wm]).complex).ravel()[0])))
+        sine = sine_records.get(surface, {}).get(name)
+        if sine is not None:
+            s_est = sine.estimates.get(output) or record_estimate(sine, output, surface,
+                                                                  settings.coherence_min)
+            est_db, coh, how = float(s_est.magnitude_db()[0]), float(s_est.coherence[0]), "sinestream"
+        else:
+            est_db, coh = _interp_db(est, wm)
+            how = "interpolated"
+        points.append(ModalPoint(name, float(wm), lin_db, alt_db, est_db, coh, how))
+    return tuple(points)
+
+
+def _validate_channel(lm, lma, output: str, surface: str, records: list, sine_records: dict,
+                      settings: SweepSettings) -> ChannelValidation:
+    """Estimate, compare (reference one frame late, :func:`input_delay`) and fit one channel
+    ``output/surface`` from its flown records."""
+    est = estimate_from_records(records, output, surface, settings)
+    w = est.omega_rad_s
+    delay = input_delay(w, _point_steps(records, w))
+    ref_model, ref_name = (lma, "altitude_coupled") if surface == "elevator" else (lm, "constant_density")
+    dm, dp = _errors(est, _response_si(ref_model, output, surface, w) * delay)
+    idx = coherent_run(est.coherence, settings.coherence_band)
+    band = est.band_rad_s(settings.coherence_band)
+    vs_cd = {}
+    if ref_model is not lm:
+        dm0, dp0 = _errors(est, _response_si(lm, output, surface, w) * delay)
+        j = None if idx is None else idx[np.argmax(np.abs(dm0[idx]))]
+        vs_cd = {"max_mag_error_db": _max_over(idx, dm0), "max_phase_error_deg": _max_over(idx, dp0),
+                 "at_omega_rad_s": None if j is None else float(w[j])}
+    fit = fit_transfer_function(est, lm.factored(output, surface), band_rad_s=band,
+                                fit_delay=settings.fit_delay)
+    steps = {r.dt_s for r in records}
+    return ChannelValidation(
+        name=f"{output}/{surface}", reference=ref_name, band_rad_s=band,
+        max_mag_error_db=_max_over(idx, dm), max_phase_error_deg=_max_over(idx, dp),
+        vs_constant_density=vs_cd, estimate=est, magnitude_error_db=dm, phase_error_deg=dp,
+        fit=fit, fitted_modes=fitted_modes(fit, lm, surface),
+        modal_points=_modal_points(lm, lma, output, surface, est, sine_records, settings),
+        input_delay_s=float(steps.pop()) if len(steps) == 1 else float("nan"))
+
+
 def validation_from_records(aircraft, condition, settings: SweepSettings, design, flown: dict,
                             bands: dict, channels=CHANNELS) -> BodeValidation:
     """Merge the flown :func:`frequency_records` per channel, compare with the linear models, fit."""
-    import control as ct
-
     settings = settings.with_steps(design.frequency_dt_s)
     lm = build_linear_model(aircraft, condition)
     lma = build_linear_model(aircraft, condition, altitude_coupled=True)
@@ -484,49 +536,9 @@ def validation_from_records(aircraft, condition, settings: SweepSettings, design
             records.setdefault(surface, []).append(_sweep_record(f))
         elif kind == "sinestream":
             sine_records.setdefault(surface, {})[name] = _sweep_record(f)
-    out = {}
-    for output, surface in channels:
-        if surface not in records:
-            continue
-        est = estimate_from_records(records[surface], output, surface, settings)
-        w = est.omega_rad_s
-        delay = input_delay(w, _point_steps(records[surface], w))
-        ref_model, ref_name = (lma, "altitude_coupled") if surface == "elevator" else (lm, "constant_density")
-        dm, dp = _errors(est, _response_si(ref_model, output, surface, w) * delay)
-        idx = coherent_run(est.coherence, settings.coherence_band)
-        band = est.band_rad_s(settings.coherence_band)
-        vs_cd = {}
-        if ref_model is not lm:
-            dm0, dp0 = _errors(est, _response_si(lm, output, surface, w) * delay)
-            j = None if idx is None else idx[np.argmax(np.abs(dm0[idx]))]
-            vs_cd = {"max_mag_error_db": _max_over(idx, dm0), "max_phase_error_deg": _max_over(idx, dp0),
-                     "at_omega_rad_s": None if j is None else float(w[j])}
-        fit = fit_transfer_function(est, lm.factored(output, surface), band_rad_s=band,
-                                    fit_delay=settings.fit_delay)
-        points = []
-        for name, wm, _mode in _modal_targets(lm, surface):
-            tf = lm.transfer_function(output, surface, units="report")
-            lin_db = float(20 * np.log10(abs(np.asarray(ct.frequency_response(tf, [wm]).complex).ravel()[0])))
-            alt_db = None
-            if surface == "elevator":
-                tfa = lma.transfer_function(output, surface, units="report")
-                alt_db = float(20 * np.log10(abs(np.asarray(ct.frequency_response(tfa, [wm]).complex).ravel()[0])))
-            sine = sine_records.get(surface, {}).get(name)
-            if sine is not None:
-                s_est = sine.estimates.get(output) or record_estimate(sine, output, surface,
-                                                                      settings.coherence_min)
-                est_db, coh, how = float(s_est.magnitude_db()[0]), float(s_est.coherence[0]), "sinestream"
-            else:
-                est_db, coh = _interp_db(est, wm)
-                how = "interpolated"
-            points.append(ModalPoint(name, float(wm), lin_db, alt_db, est_db, coh, how))
-        steps = {r.dt_s for r in records[surface]}
-        out[f"{output}/{surface}"] = ChannelValidation(
-            name=f"{output}/{surface}", reference=ref_name, band_rad_s=band,
-            max_mag_error_db=_max_over(idx, dm), max_phase_error_deg=_max_over(idx, dp),
-            vs_constant_density=vs_cd, estimate=est, magnitude_error_db=dm, phase_error_deg=dp,
-            fit=fit, fitted_modes=fitted_modes(fit, lm, surface), modal_points=tuple(points),
-            input_delay_s=float(steps.pop()) if len(steps) == 1 else float("nan"))
+    out = {f"{output}/{surface}": _validate_channel(lm, lma, output, surface, records[surface],
+                                                    sine_records, settings)
+           for output, surface in channels if surface in records}
     if not out:
         raise InputError("no channel to validate: check the surfaces and channels asked for")
     return BodeValidation(condition=condition, settings=settings, bands=bands, records=records,
@@ -534,14 +546,31 @@ def validation_from_records(aircraft, condition, settings: SweepSettings, design
 
 
 def validate(aircraft, condition, settings: SweepSettings | None = None,
-             surfaces=SURFACES, channels=CHANNELS, design=None, executor=None,
-             quiet: bool = True, root_dir=None) -> BodeValidation:
+             surfaces=SURFACES, channels=CHANNELS, root_dir=None, write: bool = True,
+             design=None, executor=None, quiet: bool = True) -> BodeValidation:
     """Fly the sweeps at ``condition`` and compare every channel with the linear model.
 
-    ``design``: the :class:`~rq4verify.compare.design.ExperimentDesign` (default: designed
-    from the linear model at ``condition``); ``executor``: where the records fly (default:
-    this process); ``root_dir``: where the JSBSim aircraft is written (default: a new
-    temporary directory).
+    Parameters
+    ----------
+    aircraft : AircraftData
+    condition : FlightCondition
+    settings : SweepSettings, optional
+    surfaces : sequence of str
+        Surfaces swept (default all three).
+    channels : sequence of (output, surface)
+        Channels compared (default :data:`CHANNELS`).
+    root_dir : path, optional
+        JSBSim root directory (a new temporary one, removed afterwards, if None).
+    write : bool
+        Write the aircraft XML generated from the data file (default); False
+        flies the aircraft already in ``root_dir``.
+    design : ExperimentDesign, optional
+        :class:`~rq4verify.compare.design.ExperimentDesign` (default: designed from the
+        linear model at ``condition``).
+    executor : ExecutorSpec, optional
+        Where the records fly (default: this process).
+    quiet : bool
+        No progress bar.
     """
     from ..design import design_experiments
     from ..runs.records import fly_in_directory
@@ -551,5 +580,5 @@ def validate(aircraft, condition, settings: SweepSettings | None = None,
     design = design or design_experiments(build_linear_model(aircraft, condition, altitude_coupled=True))
     bands, specs = frequency_records(lm, settings, design, surfaces, channels)
     flown = fly_in_directory(specs, aircraft, condition, root_dir, executor, quiet=quiet,
-                             desc="rq4-verify bode")
+                             desc="rq4-verify bode", write=write)
     return validation_from_records(aircraft, condition, settings, design, flown, bands, channels)

@@ -6,7 +6,10 @@
 * :func:`root_locus_figure` -- the JSBSim eigenvalues as the speed varies, at
   up to three altitudes (analytic ones as open circles);
 * :func:`trim_curves_figure` -- trim alpha, elevator and throttle against
-  speed, one curve per altitude (analytic lines, JSBSim crosses).
+  speed, one curve per altitude (analytic lines, JSBSim crosses);
+* :func:`level_maps_figure` -- the MIL-F-8785C level of each mode over the
+  envelope (analytic model; points where JSBSim's linearization gives another
+  level are marked).
 
 Plots are in degrees and knots (the output edge); points that do not trim are
 blank in the maps and absent from the curves.
@@ -141,7 +144,8 @@ def root_locus_figure(result, altitudes_m=None):
         ax.set_ylabel("imaginary part [rad/s]")
         ax.set_title(f"{title}: speed {vmin:g}–{vmax:g} kt (colour); ○ analytic")
         ax.grid(True, which="both", alpha=0.3)
-        ax.legend(loc="best", fontsize=8)
+        if ax.get_legend_handles_labels()[0]:   # no JSBSim point (none trims): no legend, no warning
+            ax.legend(loc="best", fontsize=8)
     fig.colorbar(matplotlib.cm.ScalarMappable(norm=norm, cmap=cmap), cax=fig.add_axes((0.92, 0.12, 0.012, 0.74)),
                  label="true airspeed [kt]")
     fig.suptitle(f"{result.source.aircraft.title}: root locus across speed")
@@ -179,4 +183,15 @@ def sweep_figures(result) -> dict:
     if not any(p.jsbsim_modes is not None or p.analytic_modes is not None for p in result.points):
         return {}
     return {"mode_maps": partial(mode_map_figure, result), "root_locus": partial(root_locus_figure, result),
-            "trim_curves": partial(trim_curves_figure, result)}
+            "trim_curves": partial(trim_curves_figure, result), "level_maps": partial(level_maps_figure, result)}
+
+
+def level_maps_figure(result):
+    """MIL-F-8785C level of every mode over the grid (analytic model), JSBSim disagreements marked."""
+    from .fq_plots import level_map_figure
+
+    analytic, jsbsim = result.levels("analytic"), result.levels("jsbsim")
+    differs = {m: np.isfinite(analytic[m]) & np.isfinite(jsbsim[m]) & (analytic[m] != jsbsim[m])
+               for m in analytic}
+    return level_map_figure(result.altitudes_m, result.speeds_kt, analytic, result.category,
+                            result.aircraft_class.name, differs)

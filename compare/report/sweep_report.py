@@ -7,7 +7,9 @@ import json
 import math
 from pathlib import Path
 
-from ..io import atomic_write_bytes, atomic_write_text, ensure_dir, to_jsonable
+from rq4verify._io import OutputSet
+
+from ..io import to_jsonable
 from ..runs.points import STATUS_ERROR, STATUS_MISMATCH, STATUS_NO_TRIM, STATUS_VALIDATED, package_version
 from ..runs.sweep import SweepResult, sweep_csv
 from .figures import render_pngs
@@ -17,8 +19,13 @@ from .sweep_plots import sweep_figures
 __all__ = ["write_sweep", "sweep_html"]
 
 
+#: The files of a sweep folder besides ``points/`` (glob patterns): on a re-run, those this
+#: run does not write again are removed (``points/`` is the resume cache and stays).
+SWEEP_FILES = ("sweep.csv", "sweep.json", "sweep.html", "figures/*.png")
+
+
 def write_sweep(result: SweepResult, out_dir: str | Path, figures: bool = True, executor=None) -> dict:
-    """Write ``sweep.csv``, ``sweep.json``, ``sweep.html`` and ``figures/*.png`` atomically.
+    """Write ``sweep.csv``, ``sweep.json``, ``sweep.html`` and ``figures/*.png``, all or none.
 
     ``executor``: local processes to draw the figures on (default this process).
 
@@ -27,19 +34,16 @@ def write_sweep(result: SweepResult, out_dir: str | Path, figures: bool = True, 
     dict
         ``{kind: path}`` of what was written.
     """
-    out = ensure_dir(out_dir)
-    written = {"csv": atomic_write_text(out / "sweep.csv", sweep_csv(result)),
-               "json": atomic_write_text(out / "sweep.json",
-                                         json.dumps(to_jsonable(result.to_dict()), indent=2,
-                                                    allow_nan=False) + "\n")}
     pngs = {}
     if figures:
         pngs = render_pngs(sweep_figures(result), executor)
-        if pngs:
-            fig_dir = ensure_dir(out / "figures")
-            for name, png in pngs.items():
-                written[f"figure:{name}"] = atomic_write_bytes(fig_dir / f"{name}.png", png)
-    written["html"] = atomic_write_text(out / "sweep.html", sweep_html(result, pngs, CSS))
+    with OutputSet(out_dir, owned=SWEEP_FILES) as out:   # all or none; stale figures removed
+        written = {"csv": out.write_text("sweep.csv", sweep_csv(result)),
+                   "json": out.write_text("sweep.json", json.dumps(to_jsonable(result.to_dict()), indent=2,
+                                                                   allow_nan=False) + "\n")}
+        for name, png in pngs.items():
+            written[f"figure:{name}"] = out.write_bytes(f"figures/{name}.png", png)
+        written["html"] = out.write_text("sweep.html", sweep_html(result, pngs, CSS))
     return written
 
 
@@ -63,7 +67,8 @@ def sweep_html(result: SweepResult, pngs: dict, css: str = "") -> str:
            "td.validated{color:#176617}td.mismatch,td.error{color:#b00;font-weight:bold}"
            "td.no_trim{color:#777}</style></head><body>",
            f"<h1>Trim sweep: {_html.escape(src.aircraft.title)}</h1>",
-           f"<p>Data file {_html.escape(src.label)} (sha256 {src.sha256[:16]}…), rq4-verify "
+           f"<p>Data file {_html.escape(src.label)} (sha256 {src.sha256[:16]}…), derivative frame "
+           f"<b>{_html.escape(src.aircraft.derivative_frame)}</b>, rq4-verify "
            f"{_html.escape(package_version())}. Grid: {len(result.altitudes_m)} altitudes "
            f"{min(result.altitudes_m):g}–{max(result.altitudes_m):g} m × {len(result.speeds_kt)} speeds "
            f"{min(result.speeds_kt):g}–{max(result.speeds_kt):g} kt TAS (ISA, level flight).</p>",

@@ -28,12 +28,17 @@ import numpy as np
 from rq4verify.linear.aircraft_data import AircraftData
 from rq4verify.linear.errors import Rq4VerifyError
 from rq4verify.linear.flight_condition import FlightCondition
+from rq4verify.linear.flying_qualities import DEFAULT_CATEGORY, FlyingQualities
 from rq4verify.linear.model import LinearModel, build_linear_model
 
 from ..constants import ALL_STAGES, DEFAULT_AMPLITUDE_DEG
 from .stages import mode_checks, trim_checks
 
-__all__ = ["StageError", "ValidationResult", "run_validation", "versions"]
+__all__ = ["StageError", "ValidationResult", "FrameAnalysis", "analyse_frames", "analyse_linear",
+           "run_validation", "versions"]
+
+#: Leading drivers of each mode kept in ``summary.json`` (``sensitivities``) and the report.
+SUMMARY_TOP_DRIVERS = 5
 
 
 class StageError(Rq4VerifyError, RuntimeError):
@@ -52,7 +57,10 @@ class ValidationResult:
         Every pass/fail check, in stage order.
     audit : tuple of AuditFinding
     linear_model : LinearModel
-        The analytic model at ``condition``.
+        The analytic model at ``condition``, in ``aircraft.derivative_frame``.
+    frames : tuple of FrameAnalysis
+        The analytic modes and their sign determinacy in both derivative
+        frames, the aircraft's first.
     jsbsim_trim, jsbsim_modes
         JSBSim's trim and the modes of its linearization (None if not run).
     linearization : LinearizationComparison or None
@@ -68,6 +76,16 @@ class ValidationResult:
     notes : tuple of str
     versions : dict
         Versions of the package and its numerical dependencies.
+    flying_qualities : FlyingQualities or None
+        MIL-F-8785C levels of the analytic model (:mod:`rq4verify.linear.flying_qualities`).
+    identified_flying_qualities : FlyingQualities or None
+        The same with the modes identified in the JSBSim runs (time-domain stage);
+        n/alpha and |phi/beta| of the analytic model.
+    identified_modes : dict
+        ``{mode: ModeMatch}`` of the time-domain stage.
+    sensitivities : ModeSensitivities or None
+        Normalized sensitivities of every analytic mode to every derivative, mass
+        property and reference coefficient, ranked (:mod:`rq4verify.linear.sensitivity`).
     design : ExperimentDesign or None
         How the records were flown (integrators, steps, fit starts, lengths, reasons).
     records : tuple of dict
@@ -90,6 +108,11 @@ class ValidationResult:
     timings_s: dict = field(default_factory=dict)
     notes: tuple = ()
     versions: dict = field(default_factory=dict)
+    flying_qualities: FlyingQualities | None = None
+    identified_flying_qualities: FlyingQualities | None = None
+    identified_modes: dict = field(default_factory=dict)
+    frames: tuple = ()
+    sensitivities: object | None = None     # rq4verify.linear.sensitivity.ModeSensitivities
     design: object | None = None
     records: tuple = ()
     executor: dict = field(default_factory=dict)
@@ -103,10 +126,16 @@ class ValidationResult:
     def passed(self) -> bool:
         return all(c.passed for c in self.checks)
 
+    @property
+    def determinacy(self):
+        """:class:`~rq4verify.linear.determinacy.Determinacy` of the aircraft's frame (None if not run)."""
+        return self.frames[0].determinacy if self.frames else None
+
     def summary(self) -> dict:
         c = self.condition
         return {
             "aircraft": self.aircraft.name,
+            "derivative_frame": self.aircraft.derivative_frame,
             "condition": {"name": c.name, "altitude_m": c.altitude_m, "speed_kt": c.speed_kt,
                           "speed_mps": c.speed_mps, "density_kg_m3": c.density_kg_m3},
             "passed": self.passed,
@@ -115,8 +144,17 @@ class ValidationResult:
             "checks": [k.to_dict() for k in self.checks],
             "audit": [a.to_dict() for a in self.audit],
             "analytic": self.linear_model.to_dict(),
+            "determinacy": None if self.determinacy is None else self.determinacy.to_dict(),
+            "frames": {f.frame: f.to_dict() for f in self.frames},
             "jsbsim": {"trim": None if self.jsbsim_trim is None else self.jsbsim_trim.to_dict(),
                        "modes": None if self.jsbsim_modes is None else self.jsbsim_modes.to_dict()},
+            "flying_qualities": {
+                "analytic": None if self.flying_qualities is None else self.flying_qualities.to_dict(),
+                "jsbsim_identified": (None if self.identified_flying_qualities is None
+                                      else self.identified_flying_qualities.to_dict())},
+            "identified_modes": {k: m.to_dict() for k, m in self.identified_modes.items()},
+            "sensitivities": (None if self.sensitivities is None
+                              else self.sensitivities.to_dict(top=SUMMARY_TOP_DRIVERS)),
             "experiment_design": None if self.design is None else self.design.to_dict(),
             "integrators": None if self.design is None else self.design.integrators.to_dict(),
             "jsbsim_steps": self.jsbsim_steps,
@@ -126,6 +164,53 @@ class ValidationResult:
             "notes": list(self.notes),
             "versions": dict(self.versions),
         }
+
+
+@dataclass(frozen=True, eq=False)
+class FrameAnalysis:
+    """The analytic model's modes in one derivative frame and whether the data fix their signs."""
+
+    frame: str
+    modes: object          # rq4verify.linear.modes.Modes
+    determinacy: object    # rq4verify.linear.determinacy.Determinacy
+
+    def to_dict(self) -> dict:
+        return {"frame": self.frame, "modes": self.modes.to_dict(),
+                "determinacy": self.determinacy.to_dict()}
+
+
+def analyse_frames(aircraft: AircraftData, condition: FlightCondition,
+                   model: LinearModel | None = None, sensitivities=None) -> tuple[FrameAnalysis, ...]:
+    """Modes and sign determinacy in the aircraft's derivative frame and in the other one.
+
+    ``model`` and ``sensitivities`` (:class:`~rq4verify.linear.determinacy.EigenvalueSensitivities`),
+    when given, are those of the aircraft's own frame and are reused there.
+    """
+    from rq4verify.linear.conventions import DERIVATIVE_FRAMES
+    from rq4verify.linear.determinacy import mode_determinacy
+
+    out = []
+    for frame in sorted(DERIVATIVE_FRAMES, key=lambda f: f != aircraft.derivative_frame):
+        ac = aircraft.with_derivative_frame(frame)
+        own = frame == aircraft.derivative_frame
+        lm = model if (model is not None and own) else build_linear_model(ac, condition)
+        out.append(FrameAnalysis(frame, lm.modes, mode_determinacy(
+            ac, condition, model=lm, sensitivities=sensitivities if own else None)))
+    return tuple(out)
+
+
+def analyse_linear(aircraft: AircraftData, condition: FlightCondition):
+    """The main job's linear stage: the analytic model, both frames (:func:`analyse_frames`) and
+    the ranked mode sensitivities (:func:`rq4verify.linear.sensitivity.mode_sensitivities`), one
+    set of eigenvalue sensitivities serving the determinacy and the ranking."""
+    from rq4verify.linear.determinacy import eigenvalue_sensitivities, sensitivity_parameters
+    from rq4verify.linear.sensitivity import mode_sensitivities
+
+    model = build_linear_model(aircraft, condition)
+    sens = eigenvalue_sensitivities(aircraft, condition, derivatives=sensitivity_parameters(aircraft),
+                                    model=model)
+    return (model, analyse_frames(aircraft, condition, model, sensitivities=sens),
+            mode_sensitivities(aircraft, condition, sensitivities=sens))
 
 
 def versions() -> dict:
@@ -200,7 +285,8 @@ def _record_lengths(specs) -> dict:
 
 def run_validation(aircraft: AircraftData, condition: FlightCondition, work_dir: str | Path,
                    quiet: bool = True, amplitude_deg: float = DEFAULT_AMPLITUDE_DEG,
-                   stages: tuple[str, ...] | None = None, executor=None) -> ValidationResult:
+                   stages: tuple[str, ...] | None = None, executor=None,
+                   category: str = DEFAULT_CATEGORY) -> ValidationResult:
     """Run the whole validation at one condition.
 
     Parameters
@@ -220,6 +306,8 @@ def run_validation(aircraft: AircraftData, condition: FlightCondition, work_dir:
     executor : ExecutorSpec, optional
         Where the JSBSim records fly (default: this process); the results do not depend
         on it.
+    category : str
+        MIL-F-8785C Flight Phase Category of the flying-qualities levels (A, B, C).
 
     Returns
     -------
@@ -230,21 +318,22 @@ def run_validation(aircraft: AircraftData, condition: FlightCondition, work_dir:
     import dataclasses
 
     from rq4verify.linear.audit import audit_aircraft
+    from rq4verify.linear.flying_qualities import check_category
 
     from ..design import design_experiments
     from .executor import ExecutorSpec
     from .records import FlightSource, fly_records
     from .stages import frequency_records, frequency_stage, time_domain_records, time_domain_stage
 
+    category = check_category(category)
     selected = stages or ALL_STAGES
     executor = executor or ExecutorSpec()
     run = _StageRunner(selected, condition)
     jsb_dir = Path(work_dir) / "jsbsim"
     checks, notes, histories = [], [], {}
     audit = run("audit", lambda: audit_aircraft(aircraft)) or []
-    lm = run("linear", lambda: build_linear_model(aircraft, condition))
-    if lm is None:
-        lm = build_linear_model(aircraft, condition)
+    lm, frames, sens = (run("linear", lambda: analyse_linear(aircraft, condition))
+                        or (build_linear_model(aircraft, condition), (), None))
     run("xml", lambda: _write_xml(aircraft, jsb_dir))
     jtrim = run("trim", lambda: _jsbsim_trim(aircraft, condition, jsb_dir))
     if jtrim is not None:
@@ -292,10 +381,35 @@ def run_validation(aircraft: AircraftData, condition: FlightCondition, work_dir:
                      "shortened": f.shortened, "wall_s": f.wall_s, "started_at": f.started_at,
                      "pid": f.pid}
                     for f in flown_records.values())
+    identified = {} if time_res is None else dict(time_res.identified_modes)
+    fq, fq_id = _flying_qualities(lm, category, identified)
     return ValidationResult(
         aircraft=aircraft, condition=condition, checks=tuple(checks), audit=tuple(audit),
         linear_model=lm, jsbsim_trim=jtrim, jsbsim_modes=None if lin is None else lin.jsbsim_modes,
         linearization=lin, time_comparisons=() if time_res is None else time_res.comparisons,
         bode_curves={} if freq_res is None else freq_res.bode_curves, histories=histories,
         timings_s=run.timings_s, notes=tuple(notes), versions=versions(), design=design,
-        records=records, executor=executor.to_dict())
+        records=records, executor=executor.to_dict(), flying_qualities=fq,
+        identified_flying_qualities=fq_id, identified_modes=identified, frames=frames,
+        sensitivities=sens)
+
+
+def _flying_qualities(lm: LinearModel, category: str, identified: dict):
+    """MIL-F-8785C levels of the analytic model and of the modes identified in the JSBSim runs.
+
+    The identified short period, phugoid, Dutch roll and roll replace the model's
+    (the spiral is not identified: the model's stays); n/alpha and |phi/beta| are the
+    analytic model's, which JSBSim's linearization matches to 3e-6.
+    """
+    from rq4verify.linear.flying_qualities import assess, model_inputs, resolve_class
+
+    cls = resolve_class(lm.aircraft)
+    inputs = model_inputs(lm)
+    fq = assess(inputs, cls, category)
+    if not identified:
+        return fq, None
+    ident = inputs.with_modes({k: m.identified for k, m in identified.items()},
+                              source="modes identified in JSBSim runs (ERA; the phugoid flies through "
+                                     "the density gradient); n/alpha, |phi/beta| and the spiral of the "
+                                     "analytic model")
+    return fq, assess(ident, cls, category)

@@ -233,16 +233,24 @@ def plan_steps(specs) -> int:
 
 def fly_in_directory(specs, aircraft: AircraftData, condition: FlightCondition, root_dir=None,
                      executor: ExecutorSpec | None = None, quiet: bool = True,
-                     desc: str = "JSBSim records") -> dict:
+                     desc: str = "JSBSim records", write: bool = True) -> dict:
     """:func:`fly_records` after writing the aircraft into ``root_dir`` (default: a temporary
-    directory, removed afterwards); for the commands that fly records outside the main job."""
-    import tempfile
-
+    directory, removed afterwards); for the commands that fly records outside the main job.
+    ``write=False`` flies the aircraft XML already in ``root_dir`` (required then)."""
+    from rq4verify._tempdirs import TempDir
     from rq4verify.aircraft_xml import write_aircraft
 
-    with tempfile.TemporaryDirectory(prefix="rq4verify-records-") as tmp:
-        jsb_dir = str(root_dir or tmp)
-        write_aircraft(aircraft, jsb_dir)
-        return fly_records(specs, FlightSource(aircraft, condition, jsb_dir), executor, quiet=quiet,
+    if not write:
+        if root_dir is None:
+            raise ValueError("fly_in_directory(write=False) needs the root_dir of the aircraft XML")
+        return fly_records(specs, FlightSource(aircraft, condition, str(root_dir)), executor,
+                           quiet=quiet, desc=desc)
+    if root_dir is not None:
+        write_aircraft(aircraft, root_dir)
+        return fly_records(specs, FlightSource(aircraft, condition, str(root_dir)), executor,
+                           quiet=quiet, desc=desc)
+    with TempDir("records") as tmp:   # registered: removed on SIGTERM too (rq4verify._tempdirs)
+        write_aircraft(aircraft, tmp)
+        return fly_records(specs, FlightSource(aircraft, condition, str(tmp)), executor, quiet=quiet,
                            desc=desc)
 

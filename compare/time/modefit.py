@@ -41,7 +41,7 @@ import numpy as np
 
 from rq4verify.linear.errors import InputError
 from rq4verify.linear.modes import Mode
-from rq4verify.linear.signals import InputSignal, divisor_output_rate_hz
+from rq4verify.linear.signals import InputSignal
 from rq4verify.nonlinear.integration import VALIDATION_INTEGRATORS
 
 

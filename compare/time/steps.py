@@ -106,14 +106,17 @@ def steps_flight(aircraft, condition, trim, flown: dict) -> StepsFlight:
 
 def fly_steps(aircraft: AircraftData, condition: FlightCondition, amplitude_deg: float,
               tol: Tolerances | None = None, root_dir=None, output_rate_hz: float = 40.0,
-              design=None, executor=None, quiet: bool = True) -> StepsFlight:
+              write: bool = True, design=None, executor=None, quiet: bool = True) -> StepsFlight:
     """Fly every surface x {step, ramp} at ``amplitude_deg`` [deg] and compare with the models.
 
-    A run that diverges (large amplitudes at the seed condition spiral into the
-    ground) is kept for the quarter of its duration before the divergence. The runs
-    fly the :class:`~rq4verify.compare.design.ExperimentDesign`'s step and integrators
+    A run that diverges (large amplitudes at the seed condition spiral down out
+    of the altitude range, below -500 m) is kept for the quarter of its duration
+    before the divergence. The runs fly the
+    :class:`~rq4verify.compare.design.ExperimentDesign`'s step and integrators
     (default: designed from the linear model at ``condition``), on ``executor``
-    (default: this process).
+    (default: this process). ``write=False`` flies the aircraft XML already in
+    ``root_dir`` (a user's own JSBSim aircraft) instead of the one generated from
+    the data file.
     """
     from rq4verify.nonlinear.trim import trim_level   # JSBSim side
 
@@ -121,10 +124,10 @@ def fly_steps(aircraft: AircraftData, condition: FlightCondition, amplitude_deg:
     from ..runs.records import fly_in_directory
 
     check_amplitude_deg(amplitude_deg)
-    trim = trim_level(aircraft, condition)
+    trim = trim_level(aircraft, condition, root_dir=root_dir, write=write)
     if design is None:
         design = design_experiments(models_at_trim(aircraft, condition, trim)["altitude-coupled"])
     specs = step_records(aircraft, condition, amplitude_deg, trim, design, tol, output_rate_hz)
     flown = fly_in_directory(specs, aircraft, condition, root_dir, executor, quiet=quiet,
-                             desc="rq4-verify steps")
+                             desc="rq4-verify steps", write=write)
     return steps_flight(aircraft, condition, trim, flown)
