@@ -36,10 +36,11 @@ from .fdm import LoadedModel, load_model, recording_log
 TRIM_ALPHA_LIMITS_RAD = (math.radians(-5.0), math.radians(20.0))
 #: Elevation of JSBSim's terrain [m] in every model the project flies: 10 km below the
 #: lowest altitude a condition may have (-500 m, linear.flight_condition.ALTITUDE_RANGE_M).
-#: JSBSim puts the terrain at 0 m by default, where the generated gear (2.5 m below the CG)
-#: makes a trim at or below sea level a ground contact; the project verifies free flight,
-#: so the ground is put out of reach: no validation run descends 10 km (the 1 deg elevator
-#: step loses about 1 km) without having diverged.
+#: JSBSim puts the terrain at 0 m by default, where the generated gear (about 0.8 mean
+#: chords below the CG, aircraft_xml.writer.gear_geometry) makes a trim at or below sea
+#: level a ground contact; the project verifies free flight, so the ground is put out of
+#: reach: no validation run descends 10 km (the 1 deg elevator step loses about 1 km)
+#: without having diverged.
 TERRAIN_ELEVATION_M = ALTITUDE_RANGE_M[0] - 10_000.0
 #: FGTrim's convergence tolerances: translational [ft/s^2] and rotational [rad/s^2]
 #: (src/initialization/FGTrim.cpp).
@@ -294,7 +295,17 @@ def trim_fdm(model: LoadedModel, condition: FlightCondition,
                         f"{', '.join(bad) or 'no residual above tolerance, solver gave up'} "
                         f"(alpha {res.alpha_deg:.2f} deg, throttle {res.throttle:.3f}, "
                         f"elevator {res.elevator_deg:.2f} deg)") from None
+    contact = ground_contact(fdm)
+    if contact:   # converged, but the gear carries part of the weight: not a free-flight trim
+        raise TrimError(f"no free-flight trim at {_where(condition)}: FGTrim converged with {contact} "
+                        f"(compression {_max_compression_m(fdm):.3f} m)")
     return read_trim(fdm, aircraft, condition, converged=True)
+
+
+def _max_compression_m(fdm: jsbsim.FGFDMExec) -> float:
+    """The largest gear compression [m] (0 in free flight)."""
+    return max((fdm[f"gear/unit[{i}]/compression-ft"] * units.M_PER_FT
+                for i in range(int(fdm["gear/num-units"]))), default=0.0)
 
 
 def trim_level(aircraft: AircraftData, condition: FlightCondition, root_dir=None,
