@@ -12,6 +12,7 @@ import json
 import sys
 from typing import TYPE_CHECKING
 
+from rq4verify.linear.packaged import PACKAGED_AIRCRAFT
 from rq4verify.linear.conventions import DERIVATIVE_FRAMES
 
 if TYPE_CHECKING:   # annotations only: importing them pulls in numpy
@@ -20,9 +21,10 @@ if TYPE_CHECKING:   # annotations only: importing them pulls in numpy
 
 
 def add_aircraft_argument(parser: argparse.ArgumentParser) -> None:
-    """``--aircraft FILE`` and ``--derivative-frame`` (every command that loads an aircraft)."""
-    parser.add_argument("--aircraft", metavar="FILE", default=None,
-                        help="aircraft data file (TOML); default: the embedded RQ-4A")
+    """``--aircraft NAME|FILE`` and ``--derivative-frame`` (every command that loads an aircraft)."""
+    parser.add_argument("--aircraft", metavar="NAME|FILE", default=None,
+                        help=f"a packaged aircraft ({', '.join(PACKAGED_AIRCRAFT)}) or an aircraft "
+                             f"data file (TOML); default: the embedded RQ-4A")
     add_derivative_frame_argument(parser)
 
 
