@@ -170,7 +170,11 @@ class IntegratorSet:
 #: JSBSim's own defaults (``FGPropagate::InitModel``): Euler, AB2, Euler, AB3.
 JSBSIM_DEFAULTS = IntegratorSet(1, 3, 1, 4)
 
-#: The set every validation run flies: AB3 on all four groups.
+#: The set every validation run flies: AB3 on all four groups. Free flight only: on the
+#: ground the stiff gear contacts do not settle at 1/120 s with it (the Navion at rest rocks
+#: on its mains, 0.0669/0.0720 m against the 0.0695 m static deflection, after 80 s), where
+#: JSBSim's defaults settle to 5e-6 m; no validation run touches the ground
+#: (rq4verify.nonlinear.trim.TERRAIN_ELEVATION_M).
 VALIDATION_INTEGRATORS = IntegratorSet(4, 4, 4, 4)
 
 VALIDATION_INTEGRATORS_REASON = (

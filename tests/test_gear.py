@@ -52,11 +52,17 @@ def test_reach_below_the_cg_follows_the_attitude():
 @pytest.mark.parametrize("name", ["navion", "b747"])
 def test_aircraft_rests_on_its_gear(name, tmp_path):
     """Dropped 0.2 m onto flat ground at zero speed, it settles level on all three contacts, each
-    compressed by the design's static deflection (the springs carry the weight as sized)."""
+    compressed by the design's static deflection (the springs carry the weight as sized).
+
+    Flown with JSBSim's default integrators, as plain JSBSim flies the written aircraft: with
+    the validation set (AB3 on all four groups) at 1/120 s the stiff contacts do not settle
+    (the Navion rocks on its mains, 0.0669/0.0720 m against 0.0695 m, still after 80 s); the
+    project verifies free flight only, where AB3 is the better scheme."""
     from rq4verify.nonlinear.fdm import load_model
+    from rq4verify.nonlinear.integration import JSBSIM_DEFAULTS
     ac = load_aircraft(name)
     g = gear_geometry(ac)
-    fdm = load_model(ac, tmp_path).fdm
+    fdm = load_model(ac, tmp_path, integrators=JSBSIM_DEFAULTS).fdm
     fdm["ic/terrain-elevation-ft"] = 0.0
     fdm["ic/h-agl-ft"] = (g.cg_height_m + 0.2) * units.FT_PER_M
     fdm["ic/vt-kts"] = 0.0

@@ -107,9 +107,11 @@ def test_design_of_the_rq4a(rq4a, name):
 def test_companion_model_predicts_the_study_measurements(rq4a, name):
     """The companion model's biases at 1/120 s, against the identified JSBSim values of the
     issue 12 study (measured there; here the prediction must stay where JSBSim put them):
-    defaults SP zeta -0.02009 / -0.02919, roll tau -1.457 % / -3.211 %; AB3 SP zeta +0.00008 /
-    +0.00025."""
-    measured = {"mission": (-0.02009, -1.457, 0.00008), "seed": (-0.02919, -3.211, 0.00025)}[name]
+    defaults SP zeta -0.02009 / -0.02919, roll tau -1.459 % / -3.211 %; AB3 SP zeta +0.00008 /
+    +0.00025. In the default stability frame: the study flew the body-fixed frame, where JSBSim's
+    mission roll tau bias is -1.457 % (prediction -1.456 %); in the stability frame the main job
+    identifies -1.459 % (0.28222 s against the linear 0.28640 s)."""
+    measured = {"mission": (-0.02009, -1.459, 0.00008), "seed": (-0.02919, -3.211, 0.00025)}[name]
     lm = build_linear_model(rq4a, FlightCondition.named(rq4a, name), altitude_coupled=True)
     m = lm.modes
     d = predicted_modes(lm, JSBSIM_DEFAULTS, 1 / 120)
