@@ -46,15 +46,13 @@ from rq4verify.linear.aircraft_data import AircraftData
 from rq4verify.linear.errors import InputError
 from rq4verify.linear.flight_condition import FlightCondition
 
+from .planets import PLANETS
 from .writer import ELEVATOR_POS_RAD, _sub, _to_text, aircraft_files
 
 __all__ = ["PLANETS", "JSBSIM_DEFAULT_DT_S", "DoubletTiming", "doublet_timing", "init_file_name",
            "initialization_element", "doublet_script_element", "jsbsim_directory_files",
            "write_jsbsim_directory", "script_path"]
 
-#: ``flat``: the generated non-rotating 1000 R_E sphere (the linear model's gravity, no
-#: Earth rotation); ``earth``: no ``<planet>`` element, JSBSim's rotating WGS84 Earth.
-PLANETS = ("flat", "earth")
 #: JSBSim's default integration step [s] (120 Hz; the ``jsbsim`` console script uses it
 #: unless ``--simulation-rate`` is given, whatever the script's ``dt``).
 JSBSIM_DEFAULT_DT_S = 1.0 / 120.0

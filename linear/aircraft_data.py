@@ -587,16 +587,7 @@ class _Reader:
         return value
 
 
-#: The aircraft data files shipped with the package, by name (``--aircraft NAME``): resource
-#: paths under ``rq4verify.linear``. README, "Published aircraft", gives their sources.
-PACKAGED_AIRCRAFT = {
-    "rq4a": "data/rq4a.toml",          # the default: RQ-4A Global Hawk (seed report)
-    "navion": "data/navion.toml",      # Ryan Navion, Nelson (1998) App. B, sea level
-    "nt33a": "data/nt33a.toml",        # NT-33A, NASA CR-2144 FC1, sea level (jet fighter/trainer)
-    "b747": "data/b747.toml",          # Boeing 747, NASA CR-2144 FC9, 40,000 ft M 0.8 (jet transport)
-    "b747_fc3": "data/b747_fc3.toml",  # Boeing 747, NASA CR-2144 FC3, sea level M 0.45
-}
-DEFAULT_AIRCRAFT = "rq4a"
+from .packaged import DEFAULT_AIRCRAFT, PACKAGED_AIRCRAFT  # noqa: E402  (re-exported)
 _BARE_NAME = re.compile(r"^[A-Za-z0-9_-]+$")
 
 

@@ -54,6 +54,7 @@ from . import conventions as cv
 from .aircraft_data import AircraftData
 from .approximations import ModeApproximation, mode_approximations
 from .errors import InputError
+from .export_formats import EXPORT_FORMATS, format_from_path
 from .flight_condition import FlightCondition
 from .model import LinearModel, TrimPoint, build_linear_model, longitudinal_statespace
 from .modes import Modes, identify_modes
@@ -61,8 +62,6 @@ from .modes import Modes, identify_modes
 __all__ = ["EXPORT_FORMATS", "EXPORT_SCHEMA", "ExportedStateSpace", "ModelExport", "build_export",
            "format_from_path", "render", "write_export"]
 
-#: Formats :func:`render` writes, by file suffix.
-EXPORT_FORMATS = ("json", "mat", "py")
 #: Version of the exported layout (bumped when a field changes meaning or moves).
 EXPORT_SCHEMA = 1
 
@@ -221,30 +220,6 @@ def build_export(aircraft: AircraftData, condition: FlightCondition) -> ModelExp
 
 
 # --- formats -------------------------------------------------------------------------
-def format_from_path(path: str | Path, fmt: str | None = None) -> str:
-    """The export format: ``fmt`` if given, else the suffix of ``path``.
-
-    Raises
-    ------
-    InputError
-        Unknown format, no recognizable suffix, or a format that contradicts a
-        recognizable suffix (``--format mat --out model.json``).
-    """
-    suffix = Path(path).suffix.lower().lstrip(".")
-    if fmt is not None:
-        if fmt not in EXPORT_FORMATS:
-            raise InputError(f"--format must be one of {', '.join(EXPORT_FORMATS)}, got '{fmt}'")
-        if suffix in EXPORT_FORMATS and suffix != fmt:
-            raise InputError(f"--format {fmt} contradicts --out '{path}' (a .{suffix} file); "
-                             f"drop --format or name the file .{fmt}")
-        return fmt
-    if suffix not in EXPORT_FORMATS:
-        raise InputError(f"cannot tell the format of --out '{path}': give --format "
-                         f"{'|'.join(EXPORT_FORMATS)} or a file ending in "
-                         f"{', '.join('.' + f for f in EXPORT_FORMATS)}")
-    return suffix
-
-
 def _render_json(e: ModelExport) -> bytes:
     return (json.dumps(to_jsonable(e.to_dict()), indent=1, allow_nan=False) + "\n").encode("utf-8")
 

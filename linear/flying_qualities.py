@@ -59,6 +59,7 @@ import numpy as np
 from . import units
 from .aircraft_data import FLYING_QUALITIES_CLASSES, AircraftData
 from .errors import ConfigFileError, InputError
+from .flight_phase import CATEGORIES, DEFAULT_CATEGORY
 
 __all__ = ["CATEGORIES", "CLASSES", "DEFAULT_CATEGORY", "WORSE_THAN_LEVEL_3", "MODES",
            "Criteria", "CriteriaRow", "Criterion", "load_criteria", "default_criteria",
@@ -68,10 +69,6 @@ __all__ = ["CATEGORIES", "CLASSES", "DEFAULT_CATEGORY", "WORSE_THAN_LEVEL_3", "M
            "Bound", "LevelCheck", "CriterionResult", "ModeLevel", "FlyingQualities",
            "assess", "flying_qualities", "level_text"]
 
-#: Flight Phase Categories (8785C 1.4).
-CATEGORIES = ("A", "B", "C")
-#: Default category: B, the cruise (CR) and loiter (LO) phases of a long-endurance aircraft.
-DEFAULT_CATEGORY = "B"
 #: Resolved airplane Classes (8785C 1.3, 1.3.1).
 CLASSES = ("I", "II-L", "II-C", "III", "IV")
 #: The outcome of a criterion that fails even its Level 3 boundary.

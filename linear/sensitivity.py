@@ -34,12 +34,13 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Mapping, Sequence
+from typing import TYPE_CHECKING, Mapping, Sequence
 
-from .aircraft_data import AircraftData
-from .determinacy import EigenvalueSensitivities, Sensitivity, eigenvalue_sensitivities, sensitivity_parameters
-from .flight_condition import FlightCondition
-from .model import LinearModel, build_linear_model
+if TYPE_CHECKING:   # annotations only; the modules below import numpy, which this one does not
+    from .aircraft_data import AircraftData  # noqa: F401
+    from .determinacy import EigenvalueSensitivities, Sensitivity  # noqa: F401
+    from .flight_condition import FlightCondition  # noqa: F401
+    from .model import LinearModel  # noqa: F401
 
 __all__ = ["Driver", "ModeSensitivity", "ModeSensitivities", "mode_sensitivities", "DEFAULT_TOP",
            "QUANTITY_TEXT"]
@@ -279,6 +280,9 @@ def mode_sensitivities(aircraft: AircraftData, condition: FlightCondition,
     ModeSensitivities
     """
     if sensitivities is None:
+        from .determinacy import eigenvalue_sensitivities, sensitivity_parameters
+        from .model import build_linear_model
+
         lm = model or build_linear_model(aircraft, condition)
         sensitivities = eigenvalue_sensitivities(
             aircraft, condition, derivatives=list(parameters or sensitivity_parameters(aircraft)), model=lm)

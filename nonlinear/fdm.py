@@ -21,6 +21,8 @@ from rq4verify.aircraft_xml.flight import JSBSIM_DEFAULT_DT_S
 from rq4verify.linear.aircraft_data import AircraftData
 from rq4verify.linear.errors import InputError
 
+from .integration import VALIDATION_INTEGRATORS, IntegratorSet, apply_integrators
+
 #: JSBSim's default integration step [s] (1/120 s; defined once in aircraft_xml.flight).
 DEFAULT_DT_S = JSBSIM_DEFAULT_DT_S
 
@@ -82,7 +84,7 @@ def recording_log():
 
 @dataclass
 class LoadedModel:
-    """An FGFDMExec with the aircraft loaded, and where its files live.
+    """An FGFDMExec with the aircraft loaded, where its files live and the integrators it flies.
 
     ``temp_dir`` is set when :func:`load_model` made the root directory itself
     (``root_dir=None``): :meth:`close` (or leaving a ``with`` block) removes
@@ -93,6 +95,7 @@ class LoadedModel:
     root_dir: Path
     aircraft: AircraftData
     log: list[tuple[int, str]] = field(default_factory=list)
+    integrators: IntegratorSet = VALIDATION_INTEGRATORS
     temp_dir: TempDir | None = field(default=None, repr=False)
 
     def close(self) -> None:
@@ -108,7 +111,8 @@ class LoadedModel:
 
 
 def load_model(aircraft: AircraftData, root_dir: str | Path | None = None, debug_level: int = 0,
-               write: bool = True, dt_s: float = DEFAULT_DT_S, planet: bool = True) -> LoadedModel:
+               write: bool = True, dt_s: float = DEFAULT_DT_S, planet: bool = True,
+               integrators: IntegratorSet = VALIDATION_INTEGRATORS) -> LoadedModel:
     """Write (unless ``write`` is False) and load the aircraft in a fresh FGFDMExec.
 
     Parameters
@@ -127,6 +131,9 @@ def load_model(aircraft: AircraftData, root_dir: str | Path | None = None, debug
         Integration step [s].
     planet : bool
         Passed to :func:`rq4verify.aircraft_xml.write_aircraft` (False: JSBSim's rotating Earth).
+    integrators : IntegratorSet
+        Applied right after loading, which (with its ``<planet>`` element) puts JSBSim's
+        defaults back (:mod:`rq4verify.nonlinear.integration`); default: the validation set, AB3.
     """
     temp = TempDir(aircraft.name) if root_dir is None else None
     root = temp.path if temp is not None else Path(root_dir)
@@ -144,5 +151,7 @@ def load_model(aircraft: AircraftData, root_dir: str | Path | None = None, debug
         if temp is not None:
             temp.cleanup()
         raise
+    apply_integrators(fdm, integrators)
     fdm.set_dt(dt_s)
-    return LoadedModel(fdm=fdm, root_dir=root, aircraft=aircraft, log=rec.records, temp_dir=temp)
+    return LoadedModel(fdm=fdm, root_dir=root, aircraft=aircraft, log=rec.records,
+                       integrators=integrators, temp_dir=temp)

@@ -31,8 +31,6 @@ import tempfile
 from pathlib import Path
 from typing import Callable, Iterable
 
-import numpy as np
-
 from rq4verify.linear.errors import InputError
 
 from ._names import inside
@@ -282,15 +280,23 @@ def output_folder(path: str | Path, on_wait: Callable[[Path], None] | None = Non
 
 def to_jsonable(obj):
     """Plain JSON data: complex as [re, im], numpy scalars/arrays as Python, non-finite floats
-    as None, objects with ``to_dict()`` through it (for ``json.dumps(..., allow_nan=False)``)."""
+    as None, objects with ``to_dict()`` through it (for ``json.dumps(..., allow_nan=False)``).
+
+    numpy is imported here, not at the top: the command line's parser imports this module
+    (output folders) and must not load the numerical stack."""
+    import numpy as np
+    return _jsonable(obj, np)
+
+
+def _jsonable(obj, np):
     if isinstance(obj, dict):
-        return {str(k): to_jsonable(v) for k, v in obj.items()}
+        return {str(k): _jsonable(v, np) for k, v in obj.items()}
     if isinstance(obj, (list, tuple)):
-        return [to_jsonable(v) for v in obj]
+        return [_jsonable(v, np) for v in obj]
     if isinstance(obj, (complex, np.complexfloating)):
-        return [to_jsonable(float(obj.real)), to_jsonable(float(obj.imag))]
+        return [_jsonable(float(obj.real), np), _jsonable(float(obj.imag), np)]
     if isinstance(obj, np.ndarray):
-        return to_jsonable(obj.tolist())
+        return _jsonable(obj.tolist(), np)
     if isinstance(obj, (np.floating, float)):
         v = float(obj)
         return v if math.isfinite(v) else None
@@ -299,5 +305,5 @@ def to_jsonable(obj):
     if isinstance(obj, np.bool_):
         return bool(obj)
     if hasattr(obj, "to_dict"):
-        return to_jsonable(obj.to_dict())
+        return _jsonable(obj.to_dict(), np)
     return obj

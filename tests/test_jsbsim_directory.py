@@ -34,6 +34,7 @@ from rq4verify.linear.errors import InputError
 from rq4verify.linear.flight_condition import FlightCondition
 from rq4verify.linear.model import build_linear_model
 from rq4verify.linear.signals import InputSignal
+from rq4verify.nonlinear.integration import JSBSIM_DEFAULTS
 
 pytestmark = pytest.mark.jsbsim
 
@@ -129,7 +130,10 @@ def test_doublet_response_is_the_linear_models(fly, rq4a):
                                        width_s=timing.half_width_s)
     keep = t > 0.0                                   # row 0 is the initial condition before the trim
     tt = np.round(t[keep] / dt) * dt
-    lin = linear_response(linear, [doublet], tt, dt)
+    # the console script does not run our load_model: it flies JSBSim's default integrators
+    # (Euler on the body rates), which see the sampled command as a zero-order hold, one frame
+    # late; the reference models exactly that (not the FOH of the validation's AB3 runs)
+    lin = linear_response(linear, [doublet], tt, dt, hold=JSBSIM_DEFAULTS.input_hold)
     tol = Tolerances.load()
     nonlinear = {"alpha_deg": np.degrees(log["alpha_rad"] - trim_row["alpha_rad"]),
                  "q_dps": np.degrees(log["q_rad_s"] - trim_row["q_rad_s"]),

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from rq4verify.linear.export import EXPORT_FORMATS, build_export, format_from_path, write_export
+from rq4verify.linear.export_formats import EXPORT_FORMATS, format_from_path
 
 from ._common import add_aircraft_argument, add_condition_arguments, load_aircraft_arg, resolve_condition
 
@@ -38,6 +38,8 @@ def _row(a) -> str:
 
 
 def run(args) -> int:
+    from rq4verify.linear.export import build_export, write_export
+
     fmt = format_from_path(args.out, args.format)     # before any work: a bad name fails fast
     aircraft = load_aircraft_arg(args)
     condition = resolve_condition(args, aircraft)

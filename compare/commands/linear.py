@@ -2,10 +2,7 @@
 
 from __future__ import annotations
 
-
-from rq4verify.linear.flying_qualities import DEFAULT_CATEGORY, flying_qualities
-from rq4verify.linear.model import build_linear_model
-from rq4verify.linear.transfer import ALL_PAIRS
+from rq4verify.linear.flight_phase import DEFAULT_CATEGORY
 
 from ._common import (add_aircraft_argument, add_category_argument, add_condition_arguments,
                       load_aircraft_arg, output_folder, print_json, resolve_condition)
@@ -37,6 +34,9 @@ def linear_report(aircraft, condition, altitude_coupled: bool = False,
     ``flying_qualities`` the MIL-F-8785C levels for ``category``.
     """
     from rq4verify.linear.determinacy import mode_determinacy
+    from rq4verify.linear.flying_qualities import flying_qualities
+    from rq4verify.linear.model import build_linear_model
+    from rq4verify.linear.transfer import ALL_PAIRS
 
     lm = build_linear_model(aircraft, condition, altitude_coupled=altitude_coupled)
     det = mode_determinacy(aircraft, condition, altitude_coupled=altitude_coupled, model=lm)
@@ -72,10 +72,10 @@ def write_figures(aircraft, condition, out_dir) -> list:
     """Bode/Nichols and step/ramp PNGs of the report's functions; returns the paths."""
     from rq4verify.linear.conventions import PRESENTATION_UNITS
     from rq4verify.linear.frequency import bode_data
+    from rq4verify.linear.model import build_linear_model
     from rq4verify.linear.responses import simulate
-    from rq4verify.linear.transfer import REPORT_PAIRS
-
     from rq4verify._io import OutputSet
+    from rq4verify.linear.transfer import REPORT_PAIRS
 
     from ..report.figures import bode_nichols_figure, figure_png_bytes, response_figure
 

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from rq4verify.aircraft_xml import PLANETS, write_jsbsim_directory
+from rq4verify.aircraft_xml.planets import PLANETS
 from rq4verify.compare.constants import DEFAULT_AMPLITUDE_DEG, check_amplitude_deg
 
 from ._common import (add_aircraft_argument, add_condition_arguments, load_aircraft_arg, output_folder,
@@ -34,6 +34,8 @@ def add_arguments(parser):
 
 
 def run(args) -> int:
+    from rq4verify.aircraft_xml import write_jsbsim_directory
+
     aircraft = load_aircraft_arg(args)
     condition = resolve_condition(args, aircraft)
     amplitude = check_amplitude_deg(args.amplitude_deg)

@@ -12,12 +12,13 @@ from __future__ import annotations
 import html
 import json
 import math
+from functools import partial
 from pathlib import Path
 
 from rq4verify._io import OutputSet
 
 from ..io import to_jsonable
-from .figures import figure_png_bytes, validation_figures
+from .figures import render_pngs, validation_figures
 from .html import CSS, figures_html
 
 __all__ = ["markdown_report", "html_report", "write_report"]
@@ -175,6 +176,29 @@ def _frame_lines(result) -> list[str]:
     return lines
 
 
+def _design_lines(result) -> list:
+    """The experiment design: integrators, steps, fit starts, JSBSim steps flown, with the reasons."""
+    d = result.design
+    if d is None:
+        return []
+    lines = ["", "## Experiment design (JSBSim records)", "",
+             f"JSBSim integrators **{d.integrators.label}** "
+             f"({', '.join(f'{p} = {c}' for p, c in d.integrators.properties().items())}): "
+             f"{d.integrators_reason}.", "",
+             f"{len(result.records)} records, {result.jsbsim_steps:,} JSBSim steps, flown on "
+             f"{result.executor.get('jobs', 1)} process(es).", "",
+             "| quantity | value | unit | reason |", "|---|---|---|---|"]
+    rows = [("integration step", d.dt), ("frequency-record step", d.frequency_dt),
+            ("identification fit start after the input", d.settle_frames)]
+    rows += [(f"fit start after the doublet: {m}", v) for m, v in d.fit_start_s.items()]
+    rows += [("default-integrator bias: step", d.bias_dt)]
+    rows += [(f"record length: {k}", v) for k, v in d.record_length_s.items()]
+    for label, v in rows:
+        if v is not None:
+            lines.append(f"| {label} | {_fmt(v.value, 6)} | {v.unit} | {v.reason} |")
+    return lines
+
+
 def markdown_report(result, figure_files: dict) -> str:
     c = result.condition
     s = result.summary()
@@ -210,6 +234,7 @@ def markdown_report(result, figure_files: dict) -> str:
     lines += _frame_lines(result)
     lines += flying_qualities_markdown(result)
     lines += sensitivity_markdown(result)
+    lines += _design_lines(result)
     lines += ["", "## Checks", "", "| check | stage | value | tolerance | unit | passed | note |",
               "|---|---|---|---|---|---|---|"]
     for k in result.checks:
@@ -272,23 +297,36 @@ def html_report(result, figures_png: dict) -> str:
 REPORT_FILES = ("report.html", "report.md", "summary.json", "figures/*.png", "histories/*.csv")
 
 
-def write_report(result, out_dir: str | Path) -> dict:
+def _history_csv(df) -> str:
+    return df.to_csv(index=False)
+
+
+def write_report(result, out_dir: str | Path, executor=None, quiet: bool = True) -> dict:
     """Draw the figures of ``result`` and write the output folder; ``{kind: path}`` of what was written.
+
+    ``executor``: where the figures are drawn and the history CSVs formatted, side by side
+    (:func:`rq4verify.compare.report.figures.render_pngs`; default this process); the workers
+    return bytes and text, this process writes every file. ``quiet``: no progress bar (one per
+    figure or table otherwise, on a terminal only).
 
     All files or none (:class:`rq4verify._io.OutputSet`): a failure while
     writing leaves the previous report as it was; files of :data:`REPORT_FILES`
     that an earlier run wrote and this one does not are removed.
     """
     written = {}
-    pngs = {name: figure_png_bytes(draw()) for name, draw in validation_figures(result).items()}
+    jobs = dict(validation_figures(result))
+    csv_names = {f"csv:{name}": name for name in result.histories}
+    jobs.update({key: partial(_history_csv, result.histories[name]) for key, name in csv_names.items()})
+    made = render_pngs(jobs, executor, quiet=quiet, desc="rq4-verify report")
+    pngs = {k: v for k, v in made.items() if k not in csv_names}
     figure_files = {}
     with OutputSet(out_dir, owned=REPORT_FILES) as out:
         for name, png in pngs.items():
             p = out.write_bytes(f"figures/{name}.png", png)
             figure_files[name] = f"figures/{p.name}"
             written[f"figure:{name}"] = p
-        for name, df in result.histories.items():
-            written[f"history:{name}"] = out.write_text(f"histories/{name}.csv", df.to_csv(index=False))
+        for key, name in csv_names.items():
+            written[f"history:{name}"] = out.write_text(f"histories/{name}.csv", made[key])
         written["summary"] = out.write_text(
             "summary.json", json.dumps(to_jsonable(result.summary()), indent=2, allow_nan=False) + "\n")
         written["markdown"] = out.write_text("report.md", markdown_report(result, figure_files))

@@ -12,7 +12,7 @@ from rq4verify._io import OutputSet
 from ..io import to_jsonable
 from ..runs.points import STATUS_ERROR, STATUS_MISMATCH, STATUS_NO_TRIM, STATUS_VALIDATED, package_version
 from ..runs.sweep import SweepResult, sweep_csv
-from .figures import figure_png_bytes
+from .figures import render_pngs
 from .html import CSS, figures_html
 from .sweep_plots import sweep_figures
 
@@ -24,8 +24,10 @@ __all__ = ["write_sweep", "sweep_html"]
 SWEEP_FILES = ("sweep.csv", "sweep.json", "sweep.html", "figures/*.png")
 
 
-def write_sweep(result: SweepResult, out_dir: str | Path, figures: bool = True) -> dict:
+def write_sweep(result: SweepResult, out_dir: str | Path, figures: bool = True, executor=None) -> dict:
     """Write ``sweep.csv``, ``sweep.json``, ``sweep.html`` and ``figures/*.png``, all or none.
+
+    ``executor``: local processes to draw the figures on (default this process).
 
     Returns
     -------
@@ -34,7 +36,7 @@ def write_sweep(result: SweepResult, out_dir: str | Path, figures: bool = True) 
     """
     pngs = {}
     if figures:
-        pngs = {name: figure_png_bytes(fig) for name, fig in sweep_figures(result).items()}
+        pngs = render_pngs(sweep_figures(result), executor)
     with OutputSet(out_dir, owned=SWEEP_FILES) as out:   # all or none; stale figures removed
         written = {"csv": out.write_text("sweep.csv", sweep_csv(result)),
                    "json": out.write_text("sweep.json", json.dumps(to_jsonable(result.to_dict()), indent=2,

@@ -71,6 +71,12 @@ def _jsbsim_fq_inputs(lin, condition):
                             lin.trim.gravity_mps2, modes=lin.modes(), source="JSBSim linearization")
 
 
+#: What :func:`compute_point` imports when it runs (preloaded before workers fork).
+POINT_MODULES = ("rq4verify.linear.model", "rq4verify.linear.flying_qualities",
+                 "rq4verify.nonlinear.linearize", "rq4verify.compare.linearization",
+                 "rq4verify.compare.runs.stages")
+
+
 def compute_point(task: PointTask) -> PointResult:
     """Compute one grid point (module level: it runs in worker processes).
 
@@ -330,7 +336,7 @@ def run_sweep(source: AircraftSource, altitudes_m, speeds_kt, out_dir: str | Pat
             store.save(res)
 
         computed = run_tasks(compute_point, [tasks[i] for i in todo], executor, on_result=save,
-                             desc="rq4-verify sweep", quiet=quiet)
+                             preload=POINT_MODULES, desc="rq4-verify sweep", quiet=quiet)
         for i, res in zip(todo, computed):
             results[i] = res
     return SweepResult(source=source, altitudes_m=tuple(altitudes_m), speeds_kt=tuple(speeds_kt),

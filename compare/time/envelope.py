@@ -61,7 +61,7 @@ def linearity_envelope(sim, model: LinearModel, tol: Tolerances, kind: str = "st
     for surf in surfaces:
         ref = InputSignal.from_degrees(surf, kind, 1.0, ramp_time_s=REPORT_RAMP_TIME_S)
         sub = SUBSYSTEM_OF_SURFACE[surf]
-        window = input_window(model, ref, limit_tol, tol, sim.dt_s, 40.0)
+        window = input_window(model, ref, limit_tol, tol, sim.dt_s, 40.0, hold=sim.integrators.input_hold)
         per_channel = {}
         for a in amps:
             inp = InputSignal.from_degrees(surf, kind, a, ramp_time_s=REPORT_RAMP_TIME_S)
@@ -70,7 +70,7 @@ def linearity_envelope(sim, model: LinearModel, tol: Tolerances, kind: str = "st
             except InputError:
                 continue
             cmp_ = compare_run(run.history, sim.dt_s, [inp], model, "envelope", tol,
-                               windows={sub: window})
+                               windows={sub: window}, input_hold=run.integrators.input_hold)
             for c in cmp_.channels:
                 points.append(EnvelopePoint(surf, c.channel, a, c.nrmse, window.end_s))
                 per_channel.setdefault(c.channel, []).append((a, c.nrmse))

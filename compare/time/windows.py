@@ -82,11 +82,13 @@ def lateral_duration_s(model: LinearModel, tol: Tolerances) -> float:
 
 
 def input_window(model: LinearModel, inp, nrmse_tolerance: float, tol: Tolerances, dt_s: float,
-                 output_rate_hz: float) -> Window:
+                 output_rate_hz: float, hold: str = "foh") -> Window:
     """The window of one input: :func:`longitudinal_window` for the elevator, else the
     :func:`lateral_window` of its linear response sampled at ``output_rate_hz`` [Hz]
-    (JSBSim step ``dt_s`` [s]) with the NRMSE tolerance ``nrmse_tolerance`` [-]."""
+    (JSBSim step ``dt_s`` [s], input samples joined by ``hold``, the simulator's
+    :attr:`~rq4verify.nonlinear.integration.IntegratorSet.input_hold`) with the NRMSE
+    tolerance ``nrmse_tolerance`` [-]."""
     if SUBSYSTEM_OF_SURFACE[inp.surface] == "longitudinal":
         return longitudinal_window(model, tol)
     t = np.arange(0.0, lateral_duration_s(model, tol) + 1e-9, 1.0 / output_rate_hz)
-    return lateral_window(model, linear_response(model, [inp], t, dt_s), nrmse_tolerance, tol)
+    return lateral_window(model, linear_response(model, [inp], t, dt_s, hold=hold), nrmse_tolerance, tol)
