@@ -66,39 +66,21 @@ from rq4verify.linear.flight_condition import FlightCondition
 from rq4verify.linear.sas import SasDesign
 
 from .fdm import DEFAULT_DT_S, LoadedModel, load_model
+from .integration import loop_delay_s as integrator_loop_delay_s
+from .integration import read_integrators
 from .linearize import Linearization, central_difference
 from .runner import Simulator
 from .trim import TrimResult, trim_fdm
 
-__all__ = ["loop_delay_s", "RATE_SCHEME_COEFFICIENTS", "SasSimulator", "write_sas_aircraft", "load_sas_model", "set_loops", "loop_states", "airframe_linearization",
+__all__ = ["loop_delay_s", "SasSimulator", "write_sas_aircraft", "load_sas_model", "set_loops", "loop_states", "airframe_linearization",
            "LoopInjectionRun", "fly_loop_injection", "written_design"]
 
 
-#: beta_j of ``x_{n+1} = x_n + dt sum_j beta_j f_{n-j}`` by the code of JSBSim's
-#: ``simulation/integrator/rate/rotational`` (``FGPropagate::Integrate``: 1 Euler,
-#: 2 trapezoidal (explicit), 3 AB2, 4 AB3, 5 AB4).
-RATE_SCHEME_COEFFICIENTS = {1: (1.0,), 2: (0.5, 0.5), 3: (1.5, -0.5),
-                            4: (23.0 / 12.0, -16.0 / 12.0, 5.0 / 12.0),
-                            5: (55.0 / 24.0, -59.0 / 24.0, 37.0 / 24.0, -9.0 / 24.0)}
-
-
 def loop_delay_s(fdm) -> tuple[float, str]:
-    """The delay [s] a rate loop sees in ``fdm``, and why (module docstring).
-
-    From the body-rate integrator JSBSim runs now
-    (``simulation/integrator/rate/rotational``: the loops sense and drive body rates)
-    and its step: dt (1/2 + sum_j j beta_j).
-    """
-    code = int(round(fdm["simulation/integrator/rate/rotational"]))
-    if code not in RATE_SCHEME_COEFFICIENTS:
-        raise InputError(f"JSBSim body-rate integrator {code} has no known loop delay")
-    beta = RATE_SCHEME_COEFFICIENTS[code]
-    dt = float(fdm.get_delta_t())
-    frames = 0.5 + sum(j * b for j, b in enumerate(beta))
-    frames = 0.0 if abs(frames) < 1e-12 else frames
-    return frames * dt, (f"body-rate integrator {code} (beta {', '.join(f'{b:.4g}' for b in beta)}) at "
-                         f"dt = {dt:.6g} s: the loop reads its derivative {frames:g} frame late "
-                         f"({frames * dt * 1e3:.3g} ms)")
+    """The delay [s] a rate loop sees in ``fdm``, and why (module docstring): the body-rate
+    integrator JSBSim runs now and its step
+    (:func:`rq4verify.nonlinear.integration.loop_delay_s`)."""
+    return integrator_loop_delay_s(read_integrators(fdm), float(fdm.get_delta_t()))
 
 
 def write_sas_aircraft(aircraft: AircraftData, design: SasDesign, root_dir: str | Path) -> Path:

@@ -7,11 +7,13 @@ Usage (from the repository root, with the package installed)::
 
 The commands are those of :data:`COMMANDS` (the main job, the seed tables, the
 linear model at two conditions, the JSBSim linearization, a 6 x 6 sweep, the
-report's steps at the seed condition and the frequency sweeps). ``check``
+report's steps at the seed condition, the frequency sweeps, the seed sensitivities
+and a 500-draw uncertainty Monte Carlo with 3 JSBSim draws). ``check``
 compares JSON documents, CSV tables, histories and PNG figures byte for byte;
 only what is measured rather than computed is masked: wall times
-(``timings_s``, ``wall_time_s``, the "Stage timings" table and the
-"... s)." of the sweep page) and the ``versions`` block. Exit code 0 when
+(``timings_s``, ``wall_time_s``, the records' ``wall_s``/``started_at``/``pid``,
+the "Stage timings" table and the "... s)." of the sweep page), where the
+records flew (``executor``, "flown on N process(es)") and the ``versions`` block. Exit code 0 when
 everything is identical, 1 otherwise (each differing file is named).
 
 Not a pytest module (the name does not start with ``test_``): a full run takes
@@ -42,6 +44,9 @@ COMMANDS = (
     ("sweep", ["sweep", "--altitude-m", "3000:15000:2400", "--speed-kt", "200:400:40", "--quiet"], "dir"),
     ("steps_seed.json", ["steps", "--condition", "seed", "--amplitude-deg", "0.1", "--json"], "stdout"),
     ("bode.json", ["bode", "--json"], "stdout"),
+    ("sensitivity_seed.json", ["sensitivity", "--condition", "seed", "--json", "--top", "0"], "stdout"),
+    ("uncertainty", ["uncertainty", "--condition", "seed", "--samples", "500", "--seed", "1", "--jsbsim", "3",
+                     "--jobs", "1", "--quiet"], "dir"),
 )
 
 
@@ -76,7 +81,8 @@ def _mask_json(path: Path) -> str:
     def drop(obj):
         if isinstance(obj, dict):
             return {k: drop(v) for k, v in obj.items()
-                    if k not in ("timings_s", "wall_time_s", "versions")}
+                    if k not in ("timings_s", "wall_time_s", "versions", "wall_s", "started_at", "pid",
+                                 "executor")}
         if isinstance(obj, list):
             return [drop(v) for v in obj]
         return obj
@@ -85,6 +91,7 @@ def _mask_json(path: Path) -> str:
 
 def _mask_text(path: Path) -> str:
     text = path.read_text(encoding="utf-8")
+    text = re.sub(r"flown on \d+ process\(es\)", "flown on <masked> process(es)", text)
     if path.name == "report.md":
         text = re.sub(r"^Versions: .*$", "Versions: <masked>", text, flags=re.M)
         text = re.sub(r"## Stage timings\n.*", "## Stage timings <masked>", text, flags=re.S)
@@ -99,7 +106,7 @@ def _mask_text(path: Path) -> str:
 def _same(a: Path, b: Path) -> bool:
     if a.suffix == ".txt" and not a.read_bytes():   # a reference that recorded no exit code
         return True
-    if a.suffix == ".json" and a.parent.name in ("run", "sweep", "points"):
+    if a.suffix == ".json" and a.parent.name in ("run", "sweep", "points", "uncertainty"):
         return _mask_json(a) == _mask_json(b)
     if a.suffix in (".md", ".html"):
         return _mask_text(a) == _mask_text(b)

@@ -20,7 +20,6 @@
 from __future__ import annotations
 
 import dataclasses
-import tempfile
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -38,7 +37,8 @@ from ..checks import Check
 from ..constants import DEFAULT_AMPLITUDE_DEG, check_amplitude_deg
 from ..tolerances import Tolerances, default_tolerances, sas_tolerance
 from .frequency import broken_loop_checks, measure_broken_loop
-from .modes import (closed_loop_mode_checks, experiment_for, identification_dt_s, identified_checks,
+from .frequency import loop_excitation
+from .modes import (closed_loop_mode_checks, closed_loop_step, experiment_for, identified_checks,
                     identify_closed_loop_mode)
 from .time import fly_closed_loop_runs, time_checks
 
@@ -61,13 +61,16 @@ def parse_loops(text: str | Sequence[str] | None) -> tuple:
     return tuple(items)
 
 
-def jsbsim_loop_delay_s(aircraft: AircraftData, work_dir=None) -> tuple:
-    """The loop delay [s] (and why) of JSBSim runs of ``aircraft`` at the default step: the
-    project's own loaded model, its integrator (:func:`rq4verify.nonlinear.sas.loop_delay_s`)."""
-    from rq4verify.nonlinear.fdm import load_model
+def jsbsim_loop_delay_s(aircraft: AircraftData, work_dir=None, dt_s: float | None = None) -> tuple:
+    """The loop delay [s] (and why) of JSBSim runs of ``aircraft`` at ``dt_s`` (default: the
+    default step): read from the project's own loaded model, the integrator set
+    :func:`rq4verify.nonlinear.fdm.load_model` applies (:func:`rq4verify.nonlinear.sas.loop_delay_s`)."""
+    from rq4verify._tempdirs import TempDir
+    from rq4verify.nonlinear.fdm import DEFAULT_DT_S, load_model
     from rq4verify.nonlinear.sas import loop_delay_s
-    with tempfile.TemporaryDirectory(prefix="rq4verify-delay-") as tmp:
-        model = load_model(aircraft, Path(work_dir or tmp) / "plain")
+    with TempDir("delay") as tmp:
+        model = load_model(aircraft, Path(work_dir or tmp) / "plain",
+                           dt_s=DEFAULT_DT_S if dt_s is None else dt_s)
         out = loop_delay_s(model.fdm)
         del model
     return out
@@ -95,7 +98,10 @@ class SasResult:
     design : SasDesignResult
         The design on the analytic model at the condition (with the loop delay).
     loop_delay_s : float
-        The loop delay of the JSBSim runs at the default step [s]; ``loop_delay_note`` why.
+        The loop delay of the JSBSim runs at ``dt_s`` [s]; ``loop_delay_note`` why.
+    dt_s : float
+        Integration step of the closed-loop time-domain and identification runs [s]
+        (:func:`rq4verify.compare.closed_loop.modes.closed_loop_step`).
     written : SasDesign
         The SAS read back from the generated XML.
     jsbsim_trim : TrimResult
@@ -114,6 +120,7 @@ class SasResult:
     checks : tuple of Check
     timings_s : dict
     notes : tuple of str
+    dt_s : float
     """
 
     aircraft: AircraftData
@@ -135,6 +142,7 @@ class SasResult:
     checks: tuple
     timings_s: dict = field(default_factory=dict)
     notes: tuple = ()
+    dt_s: float = 1.0 / 120.0
 
     @property
     def passed(self) -> bool:
@@ -180,13 +188,12 @@ class SasResult:
 
     def design_margins(self, name: str):
         """Exact margins of loop ``name`` of the design's closed loop (the condition's analytic
-        model, the loop delay of the default step) over the search band of the default step."""
+        model, the loop delay of the runs) over the search band of the runs' step."""
         from rq4verify.linear.margins import analytic_margins
 
-        from ..frequency.excitation import DEFAULT_DT_S
         from .frequency import margin_search_band
         cl = self.design.closed_loop
-        lo, hi = margin_search_band(DEFAULT_DT_S)
+        lo, hi = margin_search_band(self.dt_s)
         return analytic_margins(lambda w: cl.loop_frequency_response(name, w), lo, hi)
 
     def to_dict(self) -> dict:
@@ -197,7 +204,7 @@ class SasResult:
             "category": self.category, "passed": self.passed,
             "n_checks": len(self.checks), "n_failed": sum(not k.passed for k in self.checks),
             "loops": {n: self.loop_summary(n) for n in self.loops},
-            "loop_delay_s": self.loop_delay_s, "loop_delay_note": self.loop_delay_note,
+            "loop_delay_s": self.loop_delay_s, "loop_delay_note": self.loop_delay_note, "dt_s": self.dt_s,
             "design": self.design.to_dict(),
             "written_design": self.written.to_dict(),
             "jsbsim_trim": self.jsbsim_trim.to_dict(),
@@ -319,24 +326,32 @@ def run_sas(aircraft: AircraftData, condition: FlightCondition, loops: Sequence[
     loops = parse_loops(loops)
     timings = {}
     notes = []
-    if work_dir is None:
-        holder = tempfile.TemporaryDirectory(prefix="rq4verify-sas-")
-        work = Path(holder.name)
-    else:
-        holder = None
-        work = Path(work_dir)
+    from rq4verify._tempdirs import TempDir
+    holder = TempDir("sas") if work_dir is None else None
+    work = holder.path if holder is not None else Path(work_dir)
     try:
         t0 = time.perf_counter()
-        delay_s, delay_note = jsbsim_loop_delay_s(aircraft, work)
+        # the runs' step from the closed loop's fastest root (closed_loop_step); the loop delay
+        # read at that step from the loaded model (its integrators); with a delay (Euler body
+        # rates) the design and so the step depend on it: designed again at the new step
         lm = build_linear_model(aircraft, condition)
-        dres = design_sas(lm, loops, targets, category, frame_delay_s=delay_s)
+        dt_s, delay_s, dres = DEFAULT_DT_S, None, None
+        for _ in range(3):
+            d_s, delay_note = jsbsim_loop_delay_s(aircraft, work, dt_s)
+            if dres is not None and d_s == delay_s:
+                break
+            delay_s = d_s
+            dres = design_sas(lm, loops, targets, category, frame_delay_s=delay_s)
+            step = closed_loop_step(dres.closed_loop)
+            dt_s = step.value
         design = dres.design
         checks = _design_checks(dres)
+        notes.append(f"closed-loop runs at dt = {dt_s:.6g} s: {step.reason}")
         timings["design"] = time.perf_counter() - t0
 
         t0 = time.perf_counter()
         sas_dir = work / "sas"
-        model = load_sas_model(aircraft, design, sas_dir, dt_s=DEFAULT_DT_S)
+        model = load_sas_model(aircraft, design, sas_dir, dt_s=dt_s)
         rec = LogRecorder()
         rec.records = model.log
         warn = rec.warnings()
@@ -356,7 +371,7 @@ def run_sas(aircraft: AircraftData, condition: FlightCondition, loops: Sequence[
         timings["xml_and_linearization"] = time.perf_counter() - t0
 
         identified = {}
-        dt_id = identification_dt_s(tol, DEFAULT_DT_S)
+        dt_id = dt_s
         if "identified" in stages:
             t0 = time.perf_counter()
             sim = SasSimulator(aircraft, condition, sas_dir, dt_s=dt_id)
@@ -379,10 +394,13 @@ def run_sas(aircraft: AircraftData, condition: FlightCondition, loops: Sequence[
         comparisons = ()
         if "time_domain" in stages:
             t0 = time.perf_counter()
-            sim = SasSimulator(aircraft, condition, sas_dir, dt_s=DEFAULT_DT_S)
+            sim = SasSimulator(aircraft, condition, sas_dir, dt_s=dt_s)
             models = {"altitude-coupled": _closed(analytic_at_trim(aircraft, condition, sim.trim, True), design),
                       "lateral": _closed(analytic_at_trim(aircraft, condition, sim.trim, False), design)}
-            comparisons, ratios = fly_closed_loop_runs(sim, models, amplitude_deg, tol, condition.name)
+            comparisons, ratios, amps = fly_closed_loop_runs(sim, models, amplitude_deg, tol, condition.name)
+            reduced = [f"{k} {why}" for k, (amp, why) in amps.items() if amp != amplitude_deg]
+            if reduced:
+                notes.append("closed-loop run amplitudes: " + "; ".join(reduced))
             time_c, unexcited = time_checks(comparisons, ratios)
             checks += time_c
             if unexcited:
@@ -395,7 +413,10 @@ def run_sas(aircraft: AircraftData, condition: FlightCondition, loops: Sequence[
             t0 = time.perf_counter()
             for name in design.loop_names:
                 coupled = LOOP_KINDS[name].subsystem == "longitudinal"
-                fresh = load_sas_model(aircraft, None, sas_dir, dt_s=dt_id)
+                # the record's step also keeps the top of its band within the design bound
+                exc = loop_excitation(dres.closed_loop, name, dt_s, tol)
+                f_step = closed_loop_step(dres.closed_loop, float(max(exc.excitation.omega_rad_s)))
+                fresh = load_sas_model(aircraft, None, sas_dir, dt_s=f_step.value)
                 d_f, d_note_f = loop_delay_s(fresh.fdm)
                 d_design = dataclasses.replace(design, frame_delay_s=d_f)
 
@@ -405,7 +426,8 @@ def run_sas(aircraft: AircraftData, condition: FlightCondition, loops: Sequence[
                 res = measure_broken_loop(fresh, condition, reference, name, design.loop_names, tol)
                 broken[name] = res
                 checks += broken_loop_checks(res, tol, condition.name)
-            notes.append(f"loop-break runs at dt = {dt_id:.6g} s")
+                notes.append(f"{name} loop-break run at dt = {f_step.value:.6g} s: {f_step.reason}; "
+                             f"loop delay there: {d_note_f}")
             timings["frequency"] = time.perf_counter() - t0
 
         fq_open = flying_qualities(lm, category)
@@ -420,7 +442,7 @@ def run_sas(aircraft: AircraftData, condition: FlightCondition, loops: Sequence[
                          analytic_closed_loop=cl_a, jsbsim_closed_loop=cl_j, identified=identified,
                          time_comparisons=comparisons, broken_loops=broken, fq_open=fq_open,
                          fq_closed=fq_closed, fq_closed_jsbsim=fq_jsb, checks=tuple(checks),
-                         timings_s=timings, notes=tuple(notes))
+                         timings_s=timings, notes=tuple(notes), dt_s=dt_s)
     finally:
         if holder is not None:
             holder.cleanup()

@@ -40,7 +40,7 @@ from ..time.modefit import ModeMatch, era_roots, match_mode
 from ..tolerances import Tolerances
 
 __all__ = ["MODE_QUANTITIES", "closed_loop_mode_checks", "Experiment", "experiment_for",
-           "identify_closed_loop_mode", "identification_dt_s", "DOUBLET_PEAK"]
+           "identify_closed_loop_mode", "closed_loop_lambda_max", "closed_loop_step", "DOUBLET_PEAK"]
 
 #: Quantities compared per mode.
 MODE_QUANTITIES = {"short_period": ("wn_rad_s", "zeta"), "phugoid": ("wn_rad_s", "zeta"),
@@ -155,12 +155,28 @@ def _subsystem_roots(cl: ClosedLoopModel, sub: str) -> np.ndarray:
                      if k.rstrip("+-") in own or k in fcs])
 
 
-def identification_dt_s(tol: Tolerances, default_dt_s: float) -> float:
-    """Integration step of the identification runs [s]: ``[modes] fast_mode_dt_s`` of the
-    tolerances where the file has it (JSBSim's Euler body rates bias the fast roots at the
-    default step), else the default step."""
-    v = tol.data.get("modes", {}).get("fast_mode_dt_s")
-    return float(v) if v else float(default_dt_s)
+def closed_loop_lambda_max(cl: ClosedLoopModel) -> complex:
+    """Largest-modulus root [1/s] of the closed loop ``cl`` (airframe, actuators, filters)."""
+    eig = np.concatenate([np.linalg.eigvals(np.asarray(cl.longitudinal.A)),
+                          np.linalg.eigvals(np.asarray(cl.lateral.A))])
+    return complex(eig[np.argmax(np.abs(eig))])
+
+
+def closed_loop_step(cl: ClosedLoopModel, omega_top_rad_s: float | None = None):
+    """Integration step of the closed-loop JSBSim runs, a :class:`rq4verify.compare.design.Derived`
+    [s]: :func:`rq4verify.compare.design.integration_step` on the closed loop's largest root
+    (the actuators' 1/tau among them), and for a loop-break record also on the top of its band
+    ``omega_top_rad_s`` -- the open-loop rule of the experiment design applied to the aircraft
+    JSBSim flies, the SAS aircraft."""
+    from ..design import BAND_STEP_BOUND, BASE_RATE_HZ, ROOT_STEP_BOUND, Derived, integration_step
+
+    lam = abs(closed_loop_lambda_max(cl))
+    dt, k = integration_step(lam, omega_top_rad_s)
+    top = ("" if omega_top_rad_s is None else
+           f" and omega_top dt = {omega_top_rad_s * dt:.3f} <= {BAND_STEP_BOUND:g} (omega_top = "
+           f"{omega_top_rad_s:.4g} rad/s)")
+    return Derived(dt, "s", f"1/({BASE_RATE_HZ:g} x {k}): closed loop abs(lambda_max) dt = {lam * dt:.3f} "
+                            f"<= {ROOT_STEP_BOUND:g} (abs(lambda_max) = {lam:.4g} 1/s){top}")
 
 
 def identify_closed_loop_mode(history, experiment: Experiment, reference: Mode, dt_s: float,

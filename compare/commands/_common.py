@@ -1,22 +1,40 @@
-"""Arguments shared by several subcommands: aircraft file and flight condition."""
+"""Arguments shared by several subcommands: aircraft file, derivative frame, flight condition, jobs.
+
+Building the parser imports nothing numerical (``rq4-verify --help`` and every
+``rq4-verify <cmd> --help`` stay instant; tested): the numerical stack is imported
+by the functions below and by each command's ``run``.
+"""
 
 from __future__ import annotations
 
 import argparse
 import json
 import sys
+from typing import TYPE_CHECKING
 
-from rq4verify.linear import load_aircraft
-from rq4verify.linear.aircraft_data import AircraftData
-from rq4verify.linear.errors import InputError
-from rq4verify.linear.flight_condition import FlightCondition
+from rq4verify.linear.packaged import PACKAGED_AIRCRAFT
+from rq4verify.linear.conventions import DERIVATIVE_FRAMES
 
-from ..io import to_jsonable
+if TYPE_CHECKING:   # annotations only: importing them pulls in numpy
+    from rq4verify.linear.aircraft_data import AircraftData
+    from rq4verify.linear.flight_condition import FlightCondition
 
 
 def add_aircraft_argument(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--aircraft", metavar="FILE", default=None,
-                        help="aircraft data file (TOML); default: the embedded RQ-4A")
+    """``--aircraft NAME|FILE`` and ``--derivative-frame`` (every command that loads an aircraft)."""
+    parser.add_argument("--aircraft", metavar="NAME|FILE", default=None,
+                        help=f"a packaged aircraft ({', '.join(PACKAGED_AIRCRAFT)}) or an aircraft "
+                             f"data file (TOML); default: the embedded RQ-4A")
+    add_derivative_frame_argument(parser)
+
+
+def add_derivative_frame_argument(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--derivative-frame", choices=DERIVATIVE_FRAMES, default=None,
+                        help="where the lateral moment derivatives live away from the reference "
+                             "alpha: 'stability' (the stability axes of the current alpha, "
+                             "JSBSim frame=\"STABILITY\") or 'body_fixed' (fixed in body axes); "
+                             "default: the data file's [derivatives] frame (stability for "
+                             "stability-axis data)")
 
 
 def add_condition_arguments(parser: argparse.ArgumentParser, density: bool = True) -> None:
@@ -33,19 +51,38 @@ def add_condition_arguments(parser: argparse.ArgumentParser, density: bool = Tru
 
 def add_category_argument(parser: argparse.ArgumentParser) -> None:
     """``--category A|B|C``: the MIL-F-8785C Flight Phase Category of the flying-qualities levels."""
-    from rq4verify.linear.flying_qualities import CATEGORIES, DEFAULT_CATEGORY
+    from rq4verify.linear.flight_phase import CATEGORIES, DEFAULT_CATEGORY   # numpy-free
     parser.add_argument("--category", type=str.upper, choices=CATEGORIES, default=DEFAULT_CATEGORY,
                         help=f"MIL-F-8785C Flight Phase Category of the flying-qualities levels (1.4): A "
                              f"precision maneuvering, B cruise/climb/loiter, C takeoff/approach/landing "
                              f"(default {DEFAULT_CATEGORY})")
 
 
-def load_aircraft_arg(args) -> AircraftData:
-    return load_aircraft(args.aircraft)
+def add_jobs_argument(parser: argparse.ArgumentParser, what: str) -> None:
+    """``--jobs N`` (default: the usable CPUs, at most 8)."""
+    from ..runs.executor import default_jobs
+    parser.add_argument("--jobs", type=int, default=None, metavar="N",
+                        help=f"local worker processes for the {what} (default {default_jobs()}: "
+                             f"the usable CPUs, at most 8; the results do not depend on it)")
 
 
-def resolve_condition(args, aircraft: AircraftData) -> FlightCondition:
+def jobs_from_args(args) -> int:
+    """``--jobs``, or the default (:func:`rq4verify.compare.runs.executor.default_jobs`)."""
+    from ..runs.executor import default_jobs
+    return default_jobs() if args.jobs is None else args.jobs
+
+
+def load_aircraft_arg(args) -> "AircraftData":
+    """The ``--aircraft`` data file with ``--derivative-frame`` applied (the one place it is)."""
+    from rq4verify.linear import load_aircraft
+    return load_aircraft(args.aircraft).with_derivative_frame(getattr(args, "derivative_frame", None))
+
+
+def resolve_condition(args, aircraft: "AircraftData") -> "FlightCondition":
     """The FlightCondition the arguments ask for; InputError if they conflict."""
+    from rq4verify.linear.errors import InputError
+    from rq4verify.linear.flight_condition import FlightCondition
+
     explicit = args.altitude_m is not None or args.speed_kt is not None
     density = getattr(args, "density_kg_m3", None)
     if args.condition is not None and explicit:
@@ -61,7 +98,18 @@ def resolve_condition(args, aircraft: AircraftData) -> FlightCondition:
     return cond
 
 
+def output_folder(args, path):
+    """``rq4verify._io.output_folder(path)`` saying on stderr when it waits for another command."""
+    from rq4verify._io import output_folder as _folder
+
+    def waiting(p):
+        print(f"rq4-verify {args.command}: waiting for another rq4-verify command writing into '{p}'",
+              file=sys.stderr, flush=True)
+    return _folder(path, on_wait=waiting)
+
+
 def print_json(obj) -> None:
     """Print ``obj`` as JSON: complex numbers as [re, im], non-finite floats as null."""
+    from ..io import to_jsonable
     json.dump(to_jsonable(obj), sys.stdout, indent=2, allow_nan=False)
     sys.stdout.write("\n")

@@ -20,12 +20,10 @@ from __future__ import annotations
 
 import json
 
-from rq4verify.compare.io import atomic_write_bytes, atomic_write_text, ensure_dir, to_jsonable
-from rq4verify.compare.tolerances import default_tolerances
 from rq4verify.linear.errors import InputError
 
-from ._common import (add_aircraft_argument, add_condition_arguments, load_aircraft_arg,
-                      print_json, resolve_condition)
+from ._common import (add_aircraft_argument, add_condition_arguments, add_jobs_argument, jobs_from_args,
+                      load_aircraft_arg, output_folder, print_json, resolve_condition)
 
 NAME = "bode"
 HELP = "frequency sweeps in JSBSim vs the linear model: Bode/Nichols, coherence, TF fits"
@@ -38,8 +36,9 @@ def add_arguments(parser):
     parser.add_argument("--out", metavar="DIR", default=None,
                         help="write bode.json, estimate CSVs and Bode/Nichols PNGs here")
     parser.add_argument("--dt-s", type=float, default=None,
-                        help="one integration step [s] for every record (default: 1/120 s below "
-                             "0.5 rad/s, 1/960 s above)")
+                        help="one integration step [s] for every record (default: the design's, "
+                             "1/(120 k) from the aircraft's fastest mode and the band top)")
+    from rq4verify.compare.tolerances import default_tolerances   # numpy-free
     coherence_min = default_tolerances().frequency.coherence_min
     parser.add_argument("--coherence-min", type=float, default=coherence_min,
                         help=f"gamma^2 below which points are excluded from fits (default "
@@ -49,6 +48,9 @@ def add_arguments(parser):
     parser.add_argument("--no-sinestreams", action="store_true",
                         help="read modal magnitudes off the multisine estimate instead of flying "
                              "single sines at the modal frequencies")
+    add_jobs_argument(parser, "independent JSBSim records")
+    parser.add_argument("--quiet", action="store_true",
+                        help="no progress bar (none either off a terminal or with CI set)")
 
 
 def _settings(args):
@@ -58,8 +60,9 @@ def _settings(args):
         if not 0 < args.dt_s <= 0.05:
             raise InputError("--dt-s must be in (0, 0.05] s")
         hz = 1.0 / args.dt_s
-        if abs(hz - round(hz)) > 1e-6 or round(hz) % 60:
-            raise InputError("--dt-s must be 1/N s with N a multiple of 60 (the 60 Hz logging rate)")
+        if abs(hz - round(hz)) > 1e-6:
+            raise InputError("--dt-s must be 1/N s with N a whole number (each record logs at a whole "
+                             "divisor of the integration rate)")
         kw.update(coarse_dt_s=args.dt_s, fine_dt_s=args.dt_s)
     if not 0 < args.coherence_min < 1:
         raise InputError("--coherence-min must be between 0 and 1")
@@ -81,22 +84,22 @@ def bode_report(validation) -> dict:
 def write_outputs(validation, out_dir) -> list:
     """bode.json, <channel>.csv, <channel>_bode.png, <channel>_nichols.png in ``out_dir``."""
     from rq4verify.compare.frequency.curves import bode_curves
+    from rq4verify._io import OutputSet, to_jsonable
     from rq4verify.compare.report.bode_plots import bode_figure, nichols_figure
     from rq4verify.compare.report.figures import figure_png_bytes
-    out = ensure_dir(out_dir)
     doc = bode_report(validation)
     for name, ch in validation.channels.items():
         doc[name]["estimate"] = ch.estimate.to_dict()
-    written = [atomic_write_text(out / "bode.json",
-                                 json.dumps(to_jsonable(doc), indent=2, allow_nan=False) + "\n")]
-    for name, ch in validation.channels.items():
-        stem = name.replace("/", "_")
-        written.append(atomic_write_text(out / f"{stem}.csv", ch.estimate.to_pandas().to_csv(index=False)))
-        alt = ch.reference == "altitude_coupled"
-        curves = bode_curves(ch, validation.linear_alt if alt else validation.linear,
-                             constant_density_model=validation.linear if alt else None)
-        written.append(atomic_write_bytes(out / f"{stem}_bode.png", figure_png_bytes(bode_figure(curves))))
-        written.append(atomic_write_bytes(out / f"{stem}_nichols.png", figure_png_bytes(nichols_figure(curves))))
+    with OutputSet(out_dir) as out:   # all or none; every path checked to stay inside out_dir
+        written = [out.write_text("bode.json", json.dumps(to_jsonable(doc), indent=2, allow_nan=False) + "\n")]
+        for name, ch in validation.channels.items():
+            stem = name.replace("/", "_")
+            written.append(out.write_text(f"{stem}.csv", ch.estimate.to_pandas().to_csv(index=False)))
+            alt = ch.reference == "altitude_coupled"
+            curves = bode_curves(ch, validation.linear_alt if alt else validation.linear,
+                                 constant_density_model=validation.linear if alt else None)
+            written.append(out.write_bytes(f"{stem}_bode.png", figure_png_bytes(bode_figure(curves))))
+            written.append(out.write_bytes(f"{stem}_nichols.png", figure_png_bytes(nichols_figure(curves))))
     return written
 
 
@@ -112,9 +115,12 @@ def run(args) -> int:
     bad = [s for s in surfaces if s not in SURFACES]
     if bad or not surfaces:
         raise InputError(f"--surfaces takes a comma-separated subset of {', '.join(SURFACES)}")
-    validation = validate(aircraft, condition, _settings(args), surfaces=surfaces)
+    from rq4verify.compare.runs.executor import ExecutorSpec
+    validation = validate(aircraft, condition, _settings(args), surfaces=surfaces,
+                          executor=ExecutorSpec(jobs=jobs_from_args(args)), quiet=args.quiet)
     if args.out:
-        write_outputs(validation, args.out)
+        with output_folder(args, args.out) as out:
+            write_outputs(validation, out)
     doc = bode_report(validation)
     if args.json:
         print_json(doc)

@@ -2,13 +2,10 @@
 
 from __future__ import annotations
 
-
-from rq4verify.linear.flying_qualities import DEFAULT_CATEGORY, flying_qualities
-from rq4verify.linear.model import build_linear_model
-from rq4verify.linear.transfer import ALL_PAIRS
+from rq4verify.linear.flight_phase import DEFAULT_CATEGORY
 
 from ._common import (add_aircraft_argument, add_category_argument, add_condition_arguments,
-                      load_aircraft_arg, print_json, resolve_condition)
+                      load_aircraft_arg, output_folder, print_json, resolve_condition)
 
 NAME = "linear"
 HELP = "analytic trim, modes and factored transfer functions at a condition"
@@ -28,20 +25,40 @@ def add_arguments(parser):
 
 def linear_report(aircraft, condition, altitude_coupled: bool = False,
                   category: str = DEFAULT_CATEGORY) -> dict:
-    """The ``linear --json`` document (``flying_qualities``: MIL-F-8785C levels for ``category``)."""
+    """The ``linear --json`` document.
+
+    ``modes.<mode>`` carries ``sign_determined`` and ``sign_flipped_by``
+    (:func:`rq4verify.linear.determinacy.mode_determinacy`: can the printed
+    precision of the derivatives change the mode's stability?); ``determinacy``
+    has the details (range of 1/tau over the precision box, leading derivatives);
+    ``flying_qualities`` the MIL-F-8785C levels for ``category``.
+    """
+    from rq4verify.linear.determinacy import mode_determinacy
+    from rq4verify.linear.flying_qualities import flying_qualities
+    from rq4verify.linear.model import build_linear_model
+    from rq4verify.linear.transfer import ALL_PAIRS
+
     lm = build_linear_model(aircraft, condition, altitude_coupled=altitude_coupled)
+    det = mode_determinacy(aircraft, condition, altitude_coupled=altitude_coupled, model=lm)
     c = condition
     tfs = {}
     for out, inp in ALL_PAIRS:
         f = lm.factored(out, inp)
         tfs[f.name] = f.to_dict()
+    modes = lm.modes.to_dict()
+    for name, m in modes.items():
+        if m is not None and name in det.modes:
+            m["sign_determined"] = det[name].sign_determined
+            m["sign_flipped_by"] = list(det[name].flipped_by)
     return {
         "aircraft": aircraft.name,
+        "derivative_frame": aircraft.derivative_frame,
         "condition": {"name": c.name, "altitude_m": c.altitude_m, "density_kg_m3": c.density_kg_m3,
                       "speed_mps": c.speed_mps, "speed_kt": c.speed_kt, "mach": c.mach,
                       "CL": lm.trim.CL, "density_is_isa": c.density_is_isa},
         "trim": lm.trim.to_dict(),
-        "modes": lm.modes.to_dict(),
+        "modes": modes,
+        "determinacy": det.to_dict(),
         "transfer_functions": tfs,
         "flying_qualities": flying_qualities(lm, category).to_dict(),
     }
@@ -55,31 +72,32 @@ def write_figures(aircraft, condition, out_dir) -> list:
     """Bode/Nichols and step/ramp PNGs of the report's functions; returns the paths."""
     from rq4verify.linear.conventions import PRESENTATION_UNITS
     from rq4verify.linear.frequency import bode_data
+    from rq4verify.linear.model import build_linear_model
     from rq4verify.linear.responses import simulate
+    from rq4verify._io import OutputSet
     from rq4verify.linear.transfer import REPORT_PAIRS
 
-    from ..io import atomic_write_bytes, ensure_dir
     from ..report.figures import bode_nichols_figure, figure_png_bytes, response_figure
 
-    out = ensure_dir(out_dir)
     lm = build_linear_model(aircraft, condition)
     m = lm.modes
     marks = {"w_P": m.phugoid and m.phugoid.wn_rad_s, "w_SP": m.short_period and m.short_period.wn_rad_s,
              "w_DR": m.dutch_roll and m.dutch_roll.wn_rad_s, "1/tau_R": m.roll and 1.0 / m.roll.tau_s,
              "1/|tau_S|": m.spiral and 1.0 / abs(m.spiral.tau_s)}
     paths = []
-    for o, i in REPORT_PAIRS:
-        tf = lm.transfer_function(o, i, units="report")
-        lon = i == "elevator"
-        keep = ("w_P", "w_SP") if lon else ("w_DR", "1/tau_R", "1/|tau_S|")
-        fig = bode_nichols_figure(f"{o}/{i} [{lm.factored(o, i).gain_unit}]", bode_data(tf),
-                                  {k: v for k, v in marks.items() if k in keep and v})
-        paths.append(atomic_write_bytes(out / f"bode_{o}_{i}.png", figure_png_bytes(fig)))
-        t_final = None if lon else 120.0   # lateral: the early response (spiral ~1e4 s)
-        unit = PRESENTATION_UNITS["u" if o == "u" else o]
-        fig = response_figure(f"{o}/{i}", simulate(tf, "step", t_final_s=t_final),
-                              simulate(tf, "ramp", t_final_s=t_final), unit)
-        paths.append(atomic_write_bytes(out / f"response_{o}_{i}.png", figure_png_bytes(fig)))
+    with OutputSet(out_dir) as out:   # all or none (a full disk leaves no partial set of figures)
+        for o, i in REPORT_PAIRS:
+            tf = lm.transfer_function(o, i, units="report")
+            lon = i == "elevator"
+            keep = ("w_P", "w_SP") if lon else ("w_DR", "1/tau_R", "1/|tau_S|")
+            fig = bode_nichols_figure(f"{o}/{i} [{lm.factored(o, i).gain_unit}]", bode_data(tf),
+                                      {k: v for k, v in marks.items() if k in keep and v})
+            paths.append(out.write_bytes(f"bode_{o}_{i}.png", figure_png_bytes(fig)))
+            t_final = None if lon else 120.0   # lateral: the early response (spiral ~1e4 s)
+            unit = PRESENTATION_UNITS["u" if o == "u" else o]
+            fig = response_figure(f"{o}/{i}", simulate(tf, "step", t_final_s=t_final),
+                                  simulate(tf, "ramp", t_final_s=t_final), unit)
+            paths.append(out.write_bytes(f"response_{o}_{i}.png", figure_png_bytes(fig)))
     return paths
 
 
@@ -88,13 +106,15 @@ def run(args) -> int:
     condition = resolve_condition(args, aircraft)
     doc = linear_report(aircraft, condition, args.altitude_coupled, args.category)
     if args.out:
-        write_figures(aircraft, condition, args.out)
+        with output_folder(args, args.out) as out:
+            write_figures(aircraft, condition, out)
     if args.json:
         print_json(doc)
         return 0
     c, t = doc["condition"], doc["trim"]
     print(f"{aircraft.title}: {c['altitude_m']:.0f} m, {c['speed_kt']:.1f} kt TAS, "
-          f"rho {c['density_kg_m3']:.5f} kg/m^3, Mach {c['mach']:.3f}")
+          f"rho {c['density_kg_m3']:.5f} kg/m^3, Mach {c['mach']:.3f}; derivative frame "
+          f"{doc['derivative_frame']}")
     print(f"trim: alpha {t['alpha_deg']:.4f} deg, elevator {t['elevator_deg']:.4f} deg, "
           f"thrust {t['thrust_N']:.1f} N, C_L {t['CL']:.5f}, C_D {t['CD']:.5f}")
     print("\nmode           wn [rad/s]   zeta      tau [s]    period [s]")
@@ -102,8 +122,15 @@ def run(args) -> int:
         if m is None:
             print(f"{name:<14} (none)")
             continue
-        print(f"{name:<14} {_fmt(m['wn_rad_s']):>10}   {_fmt(m['zeta']):>7}   {_fmt(m['tau_s']):>9}"
-              f"   {_fmt(m['period_s']):>9}")
+        if m.get("sign_determined", True):
+            print(f"{name:<14} {_fmt(m['wn_rad_s']):>10}   {_fmt(m['zeta']):>7}   {_fmt(m['tau_s']):>9}"
+                  f"   {_fmt(m['period_s']):>9}")
+        else:
+            print(f"{name:<14} {_fmt(m['wn_rad_s']):>10}   {_fmt(m['zeta']):>7}   "
+                  f"sign not determined by the data (nominal tau {_fmt(m['tau_s'])} s)")
+    for name, d in doc["determinacy"]["modes"].items():
+        if not d["sign_determined"]:
+            print(f"  {name}: {d['summary']}")
     print("\ntransfer function    gain               zeros (tau [s] | wn [rad/s], zeta)")
     for name, f in doc["transfer_functions"].items():
         zs = []

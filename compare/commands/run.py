@@ -3,11 +3,13 @@
 from __future__ import annotations
 
 import sys
-import tempfile
+
+from rq4verify._tempdirs import TempDir
 
 from ..constants import DEFAULT_AMPLITUDE_DEG, MAX_AMPLITUDE_DEG, check_amplitude_deg
 from ._common import (add_aircraft_argument, add_category_argument, add_condition_arguments,
-                      load_aircraft_arg, resolve_condition)
+                      add_jobs_argument, jobs_from_args, load_aircraft_arg, output_folder,
+                      resolve_condition)
 
 NAME = "run"
 HELP = ("audit -> linear -> XML -> trim -> JSBSim linearization -> steps/ramps -> sweeps -> report "
@@ -26,28 +28,31 @@ def add_arguments(parser):
     parser.add_argument("--sas", metavar="LOOPS", nargs="?", const="yaw,pitch", default=None,
                         help="also design, write and verify a SAS (loops, default yaw,pitch; the "
                              "rq4-verify sas job) and add its section to the report")
-    parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    add_jobs_argument(parser, "independent JSBSim records (and report figures) in parallel")
+    parser.add_argument("--quiet", action="store_true",
+                        help="no progress bar and no summary (no bar either off a terminal or with CI set)")
 
 
 def run(args) -> int:
-    from ..io import ensure_dir
-    from ..runs.pipeline import run_validation
     from ..report.run_report import write_report
+    from ..runs.executor import ExecutorSpec
+    from ..runs.pipeline import run_validation
 
     aircraft = load_aircraft_arg(args)
     condition = resolve_condition(args, aircraft)
     check_amplitude_deg(args.amplitude_deg)
-    out = ensure_dir(args.out)
     stages, loops = None, None
     if args.sas is not None:
         from ..closed_loop.job import parse_loops
         from ..constants import ALL_STAGES
         stages, loops = ALL_STAGES + ("sas",), parse_loops(args.sas)
-    with tempfile.TemporaryDirectory(prefix="rq4verify-run-") as work:
-        result = run_validation(aircraft, condition, work, quiet=args.quiet,
-                                amplitude_deg=args.amplitude_deg, category=args.category,
-                                stages=stages, sas_loops=loops)
-    written = write_report(result, out)
+    executor = ExecutorSpec(jobs=jobs_from_args(args))
+    with output_folder(args, args.out) as out:   # locked; removed again if the run fails
+        with TempDir("run") as work:
+            result = run_validation(aircraft, condition, work, quiet=args.quiet,
+                                    amplitude_deg=args.amplitude_deg, executor=executor,
+                                    category=args.category, stages=stages, sas_loops=loops)
+        written = write_report(result, out, executor=executor, quiet=args.quiet)
     n_fail = sum(not c.passed for c in result.checks)
     if not args.quiet:
         print(f"{'PASS' if result.passed else 'FAIL'}: {len(result.checks) - n_fail}/{len(result.checks)} "

@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
-import tempfile
+import contextlib
+
+from rq4verify._tempdirs import TempDir
 
 from ..constants import DEFAULT_AMPLITUDE_DEG
 from ._common import (add_aircraft_argument, add_category_argument, add_condition_arguments,
-                      load_aircraft_arg, print_json, resolve_condition)
+                      load_aircraft_arg, output_folder, print_json, resolve_condition)
 
 NAME = "sas"
 HELP = ("design yaw/pitch/roll dampers on the linear model, write them into the JSBSim FCS and verify "
@@ -26,26 +28,30 @@ def add_arguments(parser):
     parser.add_argument("--json", action="store_true", help="print the result as JSON")
     parser.add_argument("--out", metavar="DIR", default=None,
                         help="write report.html, report.md, sas.json and figures into DIR")
+    parser.add_argument("--quiet", action="store_true",
+                        help="no summary on stdout (--json still prints the JSON)")
 
 
 def run(args) -> int:
     from ..closed_loop.job import parse_loops, run_sas
-    from ..io import ensure_dir
     from ..report.sas_report import format_sas_text, write_sas_report
 
     aircraft = load_aircraft_arg(args)
     condition = resolve_condition(args, aircraft)
     loops = parse_loops(args.loops)
-    out = ensure_dir(args.out) if args.out else None
-    with tempfile.TemporaryDirectory(prefix="rq4verify-sas-") as work:
-        result = run_sas(aircraft, condition, loops, category=args.category, work_dir=work,
-                         amplitude_deg=args.amplitude_deg)
-    if out is not None:
-        written = write_sas_report(result, out)
+    written = {}
+    # --out: locked, and removed again if the job fails (rq4verify._io.output_folder)
+    folder = output_folder(args, args.out) if args.out else contextlib.nullcontext()
+    with folder as out:
+        with TempDir("sas") as work:
+            result = run_sas(aircraft, condition, loops, category=args.category, work_dir=work,
+                             amplitude_deg=args.amplitude_deg)
+        if out is not None:
+            written = write_sas_report(result, out)
     if args.json:
         print_json(result.to_dict())
-    else:
+    elif not args.quiet:
         print(format_sas_text(result))
-        if out is not None:
+        if written:
             print(f"report: {written['html']}")
     return 0 if result.passed else 1

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import sys
 
-from ._common import add_aircraft_argument, add_category_argument
+from ._common import add_aircraft_argument, add_category_argument, output_folder
 
 NAME = "sweep"
 HELP = ("trim sweep over an altitude x speed grid: analytic and JSBSim trim, linearization and "
@@ -16,7 +16,7 @@ def add_executor_arguments(parser) -> None:
     """--jobs, --scheduler and --quiet (shared with ``batch``)."""
     from ..runs.executor import default_jobs
     parser.add_argument("--jobs", type=int, default=None, metavar="N",
-                        help=f"local worker processes (default {default_jobs()}: the CPUs, at most 8; "
+                        help=f"local worker processes (default {default_jobs()}: the usable CPUs, at most 8; "
                              f"for sweeps of fewer than {SERIAL_BELOW_POINTS} points 1, as starting "
                              f"workers costs more than it saves)")
     parser.add_argument("--scheduler", metavar="ADDRESS", default=None,
@@ -25,10 +25,11 @@ def add_executor_arguments(parser) -> None:
                         help="no progress bar and no summary (also no bar when CI is set)")
 
 
-#: Below this many grid points the default --jobs is 1: a point takes 10-20 ms and starting the
-#: worker processes (fresh interpreters importing numpy, scipy, control, JSBSim) ~1.5 s; measured
-#: on 2 CPUs: 36 points 0.7 s in one process, 2.0 s on two; 1025 points 10.8 s vs 6.9 s.
-SERIAL_BELOW_POINTS = 300
+#: Below this many grid points the default --jobs is 1. Workers are forked from the command
+#: after it has imported what a point needs (the executor's ``preload``), so starting them costs
+#: tens of milliseconds, about two points' worth (10-20 ms each); measured on 2 shared CPUs,
+#: 6 x 6 grid: 1.84 s in one process, 1.23 s on two (the sweep's own wall time, imports included).
+SERIAL_BELOW_POINTS = 4
 
 
 def executor_from_args(args, n_tasks: int | None = None):
@@ -56,34 +57,38 @@ def add_arguments(parser):
 
 
 def run(args) -> int:
-    from ..io import ensure_dir
     from ..constants import ALTITUDE_RANGE_M, SPEED_RANGE_KT
     from ..report.sweep_report import write_sweep
+    from ..runs.executor import ExecutorSpec, default_jobs, probe_scheduler
     from ..runs.points import STATUS_ERROR, STATUS_MISMATCH
     from ..runs.ranges import parse_range
     from ..runs.source import AircraftSource
     from ..runs.sweep import run_sweep
 
-    source = AircraftSource.load(args.aircraft)
+    source = AircraftSource.load(args.aircraft, args.derivative_frame)
     altitudes = parse_range(args.altitude_m, "--altitude-m", ALTITUDE_RANGE_M, "m")
     speeds = parse_range(args.speed_kt, "--speed-kt", SPEED_RANGE_KT, "kt", open_interval=True)
     executor = executor_from_args(args, n_tasks=len(altitudes) * len(speeds))
-    out = ensure_dir(args.out)
-    result = run_sweep(source, altitudes, speeds, out, executor=executor, quiet=args.quiet,
-                       category=args.category)
-    if args.sas is not None:          # fixed-gain SAS columns (compare/closed_loop/sweep.py)
-        import dataclasses
+    if executor.kind == "dask":
+        probe_scheduler(executor.scheduler)   # before anything is written
+    # the figures are drawn on local processes (a Dask cluster's workers have the points, not them)
+    figures_on = ExecutorSpec(jobs=executor.jobs if executor.kind != "dask" else default_jobs())
+    with output_folder(args, args.out) as out:
+        result = run_sweep(source, altitudes, speeds, out, executor=executor, quiet=args.quiet,
+                           category=args.category)
+        if args.sas is not None:          # fixed-gain SAS columns (compare/closed_loop/sweep.py)
+            import dataclasses
 
-        from rq4verify.linear.flight_condition import FlightCondition
+            from rq4verify.linear.flight_condition import FlightCondition
 
-        from ..closed_loop.job import jsbsim_loop_delay_s, parse_loops
-        from ..closed_loop.sweep import fixed_gain_sweep
-        loops = parse_loops(args.sas)
-        design_condition = FlightCondition.named(source.aircraft, args.sas_condition)
-        result = dataclasses.replace(result, sas=fixed_gain_sweep(
-            source.aircraft, altitudes, speeds, design_condition, loops, result.category,
-            frame_delay_s=jsbsim_loop_delay_s(source.aircraft)[0]))
-    written = write_sweep(result, out)
+            from ..closed_loop.job import jsbsim_loop_delay_s, parse_loops
+            from ..closed_loop.sweep import fixed_gain_sweep
+            loops = parse_loops(args.sas)
+            design_condition = FlightCondition.named(source.aircraft, args.sas_condition)
+            result = dataclasses.replace(result, sas=fixed_gain_sweep(
+                source.aircraft, altitudes, speeds, design_condition, loops, result.category,
+                frame_delay_s=jsbsim_loop_delay_s(source.aircraft)[0]))
+        written = write_sweep(result, out, executor=figures_on)
     if not args.quiet:
         c = result.counts()
         print(f"{'PASS' if result.passed else 'FAIL'}: {len(result.points)} points "

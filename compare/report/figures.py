@@ -15,10 +15,12 @@ __all__ = ["mode_map_figure", "figure_png_bytes", "bode_nichols_figure", "respon
            "time_comparison_figure", "validation_figures"]
 
 
-def mode_map_figure(linear_model, comparison):
+def mode_map_figure(linear_model, comparison, title: str | None = None):
     """s-plane map of analytic and JSBSim eigenvalues.
 
-    ``comparison`` is a :class:`rq4verify.compare.linearization.LinearizationComparison`.
+    ``comparison`` is a :class:`rq4verify.compare.linearization.LinearizationComparison`;
+    ``linear_model`` only names the figure (``title`` instead, if given: the report renders
+    figures in worker processes, and a LinearModel does not pickle).
     """
     fig, axes = plt.subplots(1, 2, figsize=(10, 4.2), constrained_layout=True)
     pairs = (([comparison.analytic_modes, comparison.jsbsim_modes], ("short_period", "phugoid"),
@@ -40,8 +42,10 @@ def mode_map_figure(linear_model, comparison):
         ax.set_title(f"{title} eigenvalues")
         ax.grid(True, which="both", alpha=0.3)
         ax.legend(loc="best")
-    c = linear_model.condition
-    fig.suptitle(f"{linear_model.aircraft.title}: {c.altitude_m:.0f} m, {c.speed_kt:.0f} kt TAS")
+    if title is None:
+        c = linear_model.condition
+        title = f"{linear_model.aircraft.title}: {c.altitude_m:.0f} m, {c.speed_kt:.0f} kt TAS"
+    fig.suptitle(title)
     return fig
 
 
@@ -120,10 +124,12 @@ def time_comparison_figure(comparison):
         ax.axvline(c.window.end_s, color="0.6", lw=0.8)
         ax.set_ylabel(c.channel)
         ax.set_title(f"NRMSE {100 * c.nrmse:.2f} %", fontsize=8, loc="right")
-    axes[0].legend(fontsize=7)
+    axes[0].legend(fontsize=7, loc="upper right")
     axes[-1].set_xlabel("t [s]")
     fig.suptitle(f"{comparison.condition_name}: {comparison.label}")
-    fig.tight_layout()
+    # fixed margins: tight_layout draws the figure twice to measure it
+    fig.subplots_adjust(left=0.13, right=0.97, top=1.0 - 0.45 / fig.get_figheight(),
+                        bottom=0.45 / fig.get_figheight(), hspace=0.45)
     return fig
 
 
@@ -134,14 +140,17 @@ def validation_figures(result) -> dict:
     ``flying_qualities_cap_zeta`` and ``flying_qualities_dutch_roll``, ``time_<surface>_<kind>``
     (each checked step and ramp), then ``bode_<channel>`` and ``nichols_<channel>``
     (each frequency-domain channel). Figures are drawn only when called, one at a
-    time, so writing a report never holds them all.
+    time, so writing a report never holds them all; every ``draw`` pickles (a module-level
+    function and plain data), so :func:`render_pngs` can draw them in worker processes.
     """
     from .bode_plots import bode_figure, nichols_figure
     from .fq_plots import cap_zeta_figure, dutch_roll_figure
 
     out = {}
     if result.linearization is not None:
-        out["modes"] = partial(mode_map_figure, result.linear_model, result.linearization)
+        c = result.condition
+        out["modes"] = partial(mode_map_figure, None, result.linearization,
+                               title=f"{result.aircraft.title}: {c.altitude_m:.0f} m, {c.speed_kt:.0f} kt TAS")
     fq = result.flying_qualities
     if fq is not None:
         ident = result.identified_flying_qualities
@@ -158,3 +167,24 @@ def validation_figures(result) -> dict:
         from .sas_report import sas_figures
         out.update(sas_figures(result.sas))
     return out
+
+
+def _render(draw):
+    made = draw()
+    return made if isinstance(made, (bytes, str)) else figure_png_bytes(made)
+
+
+def render_pngs(figures: dict, executor=None, quiet: bool = True, desc: str = "figures") -> dict:
+    """``{name: PNG bytes}`` of ``{name: draw}`` (:func:`validation_figures`), drawn on ``executor``.
+
+    The figures are independent: on N worker processes (the executor of ``run --jobs``)
+    they take 1/N of the time; the bytes do not depend on where they were drawn. A ``draw``
+    that returns bytes or text (a formatted table) passes it through.
+    """
+    from ..runs.executor import ExecutorSpec, run_tasks
+
+    names = list(figures)
+    pngs = run_tasks(_render, [figures[n] for n in names], executor or ExecutorSpec(), quiet=quiet,
+                     desc=desc)
+    return dict(zip(names, pngs))
+

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="utf-8"?>
-<fdm_config name="rq4a" version="2.0" release="BETA">
+<fdm_config name="rq4a" version="2.0" release="PRODUCTION">
   <fileheader>
     <author>rq4-verify aircraft_xml (generated)</author>
     <filecreationdate>2000-01-01</filecreationdate>
@@ -52,45 +52,45 @@
   <ground_reactions>
     <contact type="BOGEY" name="NOSE">
       <location unit="M">
-        <x>-6.0</x>
+        <x>-2.855266594546043</x>
         <y>0.0</y>
-        <z>-2.5</z>
+        <z>-1.184</z>
       </location>
       <static_friction>0.8</static_friction>
       <dynamic_friction>0.5</dynamic_friction>
       <rolling_friction>0.02</rolling_friction>
-      <spring_coeff unit="LBS/FT">12599.418283865756</spring_coeff>
-      <damping_coeff unit="LBS/FT/SEC">899.6532611123874</damping_coeff>
+      <spring_coeff unit="LBS/FT">10641.400577589322</spring_coeff>
+      <damping_coeff unit="LBS/FT/SEC">826.797790480257</damping_coeff>
       <max_steer unit="DEG">0.0</max_steer>
       <brake_group>NONE</brake_group>
       <retractable>0</retractable>
     </contact>
     <contact type="BOGEY" name="LEFT_MAIN">
       <location unit="M">
-        <x>0.7</x>
-        <y>-4.0</y>
-        <z>-2.5</z>
+        <x>0.31725184383844923</x>
+        <y>-5.313</y>
+        <z>-1.184</z>
       </location>
       <static_friction>0.8</static_friction>
       <dynamic_friction>0.5</dynamic_friction>
       <rolling_friction>0.02</rolling_friction>
-      <spring_coeff unit="LBS/FT">56697.3822773959</spring_coeff>
-      <damping_coeff unit="LBS/FT/SEC">4048.439675005743</damping_coeff>
+      <spring_coeff unit="LBS/FT">47886.302599151946</spring_coeff>
+      <damping_coeff unit="LBS/FT/SEC">3720.590057161157</damping_coeff>
       <max_steer unit="DEG">0.0</max_steer>
       <brake_group>NONE</brake_group>
       <retractable>0</retractable>
     </contact>
     <contact type="BOGEY" name="RIGHT_MAIN">
       <location unit="M">
-        <x>0.7</x>
-        <y>4.0</y>
-        <z>-2.5</z>
+        <x>0.31725184383844923</x>
+        <y>5.313</y>
+        <z>-1.184</z>
       </location>
       <static_friction>0.8</static_friction>
       <dynamic_friction>0.5</dynamic_friction>
       <rolling_friction>0.02</rolling_friction>
-      <spring_coeff unit="LBS/FT">56697.3822773959</spring_coeff>
-      <damping_coeff unit="LBS/FT/SEC">4048.439675005743</damping_coeff>
+      <spring_coeff unit="LBS/FT">47886.302599151946</spring_coeff>
+      <damping_coeff unit="LBS/FT/SEC">3720.590057161157</damping_coeff>
       <max_steer unit="DEG">0.0</max_steer>
       <brake_group>NONE</brake_group>
       <retractable>0</retractable>
@@ -164,10 +164,13 @@
           <description>(V/V_ref)^n_V (rho/rho_SL)^n_rho</description>
           <product>
             <pow>
-              <quotient>
-                <property>velocities/vt-fps</property>
-                <value>540.0991542723826</value>
-              </quotient>
+              <max>
+                <quotient>
+                  <property>velocities/vt-fps</property>
+                  <value>540.0991542723826</value>
+                </quotient>
+                <value>0.01</value>
+              </max>
               <value>0.03846153846153855</value>
             </pow>
             <pow>
@@ -192,6 +195,40 @@
     </channel>
   </flight_control>
   <aerodynamics>
+    <function name="aero/ps-aero-rad_sec">
+      <description>Stability-axis roll rate relative to the air p cos(alpha) + r sin(alpha) [rad/s]</description>
+      <sum>
+        <product>
+          <property>velocities/p-aero-rad_sec</property>
+          <cos>
+            <property>aero/alpha-rad</property>
+          </cos>
+        </product>
+        <product>
+          <property>velocities/r-aero-rad_sec</property>
+          <sin>
+            <property>aero/alpha-rad</property>
+          </sin>
+        </product>
+      </sum>
+    </function>
+    <function name="aero/rs-aero-rad_sec">
+      <description>Stability-axis yaw rate relative to the air r cos(alpha) - p sin(alpha) [rad/s]</description>
+      <difference>
+        <product>
+          <property>velocities/r-aero-rad_sec</property>
+          <cos>
+            <property>aero/alpha-rad</property>
+          </cos>
+        </product>
+        <product>
+          <property>velocities/p-aero-rad_sec</property>
+          <sin>
+            <property>aero/alpha-rad</property>
+          </sin>
+        </product>
+      </difference>
+    </function>
     <axis name="DRAG">
       <function name="aero/coefficient/CD_ref">
         <description>Drag at the reference condition</description>
@@ -249,24 +286,24 @@
         </product>
       </function>
       <function name="aero/coefficient/CY_p">
-        <description>Side force due to p b/(2V)</description>
+        <description>Side force due to stability-axis p b/(2V)</description>
         <product>
           <property>aero/qbar-psf</property>
           <property>metrics/Sw-sqft</property>
           <product>
-            <property>velocities/p-aero-rad_sec</property>
+            <property>aero/ps-aero-rad_sec</property>
             <property>aero/bi2vel</property>
           </product>
           <value>0.0</value>
         </product>
       </function>
       <function name="aero/coefficient/CY_r">
-        <description>Side force due to r b/(2V)</description>
+        <description>Side force due to stability-axis r b/(2V)</description>
         <product>
           <property>aero/qbar-psf</property>
           <property>metrics/Sw-sqft</property>
           <product>
-            <property>velocities/r-aero-rad_sec</property>
+            <property>aero/rs-aero-rad_sec</property>
             <property>aero/bi2vel</property>
           </product>
           <value>0.088</value>
@@ -393,9 +430,9 @@
         </product>
       </function>
     </axis>
-    <axis name="ROLL">
+    <axis name="ROLL" frame="STABILITY">
       <function name="aero/coefficient/Cl_beta">
-        <description>Rolling moment due to beta [1/rad]</description>
+        <description>Stability-axis rolling moment due to beta [1/rad]</description>
         <product>
           <property>aero/qbar-psf</property>
           <property>metrics/Sw-sqft</property>
@@ -405,33 +442,33 @@
         </product>
       </function>
       <function name="aero/coefficient/Cl_p">
-        <description>Rolling moment due to p b/(2V)</description>
+        <description>Stability-axis rolling moment due to p b/(2V)</description>
         <product>
           <property>aero/qbar-psf</property>
           <property>metrics/Sw-sqft</property>
           <property>metrics/bw-ft</property>
           <product>
-            <property>velocities/p-aero-rad_sec</property>
+            <property>aero/ps-aero-rad_sec</property>
             <property>aero/bi2vel</property>
           </product>
           <value>-0.567</value>
         </product>
       </function>
       <function name="aero/coefficient/Cl_r">
-        <description>Rolling moment due to r b/(2V)</description>
+        <description>Stability-axis rolling moment due to r b/(2V)</description>
         <product>
           <property>aero/qbar-psf</property>
           <property>metrics/Sw-sqft</property>
           <property>metrics/bw-ft</property>
           <product>
-            <property>velocities/r-aero-rad_sec</property>
+            <property>aero/rs-aero-rad_sec</property>
             <property>aero/bi2vel</property>
           </product>
           <value>0.056</value>
         </product>
       </function>
       <function name="aero/coefficient/Cl_da">
-        <description>Rolling moment due to aileron [1/rad]</description>
+        <description>Stability-axis rolling moment due to aileron [1/rad]</description>
         <product>
           <property>aero/qbar-psf</property>
           <property>metrics/Sw-sqft</property>
@@ -441,7 +478,7 @@
         </product>
       </function>
       <function name="aero/coefficient/Cl_dr">
-        <description>Rolling moment due to rudder [1/rad]</description>
+        <description>Stability-axis rolling moment due to rudder [1/rad]</description>
         <product>
           <property>aero/qbar-psf</property>
           <property>metrics/Sw-sqft</property>
@@ -451,7 +488,7 @@
         </product>
       </function>
     </axis>
-    <axis name="PITCH">
+    <axis name="PITCH" frame="STABILITY">
       <function name="aero/coefficient/Cm0">
         <description>Pitching moment anchor -CmT_ref (trims the thrust moment at the reference)</description>
         <product>
@@ -527,9 +564,9 @@
         </product>
       </function>
     </axis>
-    <axis name="YAW">
+    <axis name="YAW" frame="STABILITY">
       <function name="aero/coefficient/Cn_beta">
-        <description>Yawing moment due to beta (aerodynamic Cn_beta + thrust CnT_beta) [1/rad]</description>
+        <description>Stability-axis yawing moment due to beta (aerodynamic Cn_beta + thrust CnT_beta) [1/rad]</description>
         <product>
           <property>aero/qbar-psf</property>
           <property>metrics/Sw-sqft</property>
@@ -539,33 +576,33 @@
         </product>
       </function>
       <function name="aero/coefficient/Cn_p">
-        <description>Yawing moment due to p b/(2V)</description>
+        <description>Stability-axis yawing moment due to p b/(2V)</description>
         <product>
           <property>aero/qbar-psf</property>
           <property>metrics/Sw-sqft</property>
           <property>metrics/bw-ft</property>
           <product>
-            <property>velocities/p-aero-rad_sec</property>
+            <property>aero/ps-aero-rad_sec</property>
             <property>aero/bi2vel</property>
           </product>
           <value>-0.022</value>
         </product>
       </function>
       <function name="aero/coefficient/Cn_r">
-        <description>Yawing moment due to r b/(2V)</description>
+        <description>Stability-axis yawing moment due to r b/(2V)</description>
         <product>
           <property>aero/qbar-psf</property>
           <property>metrics/Sw-sqft</property>
           <property>metrics/bw-ft</property>
           <product>
-            <property>velocities/r-aero-rad_sec</property>
+            <property>aero/rs-aero-rad_sec</property>
             <property>aero/bi2vel</property>
           </product>
           <value>-0.018</value>
         </product>
       </function>
       <function name="aero/coefficient/Cn_da">
-        <description>Yawing moment due to aileron [1/rad]</description>
+        <description>Stability-axis yawing moment due to aileron [1/rad]</description>
         <product>
           <property>aero/qbar-psf</property>
           <property>metrics/Sw-sqft</property>
@@ -575,7 +612,7 @@
         </product>
       </function>
       <function name="aero/coefficient/Cn_dr">
-        <description>Yawing moment due to rudder [1/rad]</description>
+        <description>Stability-axis yawing moment due to rudder [1/rad]</description>
         <product>
           <property>aero/qbar-psf</property>
           <property>metrics/Sw-sqft</property>
