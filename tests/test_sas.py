@@ -454,3 +454,46 @@ def test_sweep_table_gets_the_sas_columns(rq4a, tmp_path):
     df = res.to_pandas()
     assert "sas_dutch_roll_zeta" in df.columns and df["sas_targets_met"].notna().all()
     assert res.to_dict()["sas"]["design_condition"]["name"] == "mission"
+
+
+# --------------------------------------------------------------------------- runs' step, delay, amplitude
+def test_loop_delay_of_an_integrator_set():
+    """The JSBSim-free delay rule: AB3 (what the project flies) none, Euler half a frame."""
+    from rq4verify.nonlinear.integration import (JSBSIM_DEFAULTS, VALIDATION_INTEGRATORS, IntegratorSet,
+                                                 loop_delay_s)
+    dt = 1.0 / 240.0
+    assert loop_delay_s(VALIDATION_INTEGRATORS, dt)[0] == 0.0
+    assert loop_delay_s(JSBSIM_DEFAULTS, dt)[0] == pytest.approx(0.5 * dt, abs=1e-15)
+    assert loop_delay_s(IntegratorSet(2, 4, 4, 4), dt)[0] == pytest.approx(dt, abs=1e-15)
+
+
+def test_closed_loop_step_from_the_fastest_root(mission_design):
+    """|lambda_max| dt <= 0.1 on the closed loop: the 20.2 1/s actuator needs 1/240 s (1/120 s
+    gives 0.168); a loop-break band to 40 rad/s needs omega_top dt <= 0.2 as well: 1/240 s."""
+    from rq4verify.compare.closed_loop.modes import closed_loop_lambda_max, closed_loop_step
+    cl = mission_design.closed_loop
+    lam = abs(closed_loop_lambda_max(cl))
+    assert lam == pytest.approx(1.0 / mission_design.design.actuator_time_constant_s, rel=1e-9)
+    assert closed_loop_step(cl).value == pytest.approx(1.0 / 240.0)
+    assert lam * closed_loop_step(cl).value <= 0.1
+    assert closed_loop_step(cl, 60.0).value == pytest.approx(1.0 / 360.0)   # 60/0.2 = 300 Hz -> 360
+
+
+def test_closed_loop_step_amplitude_bound(rq4a, mission_design):
+    """run_amplitude_deg keeps 2 x Delta u/V within a third of the u tolerance: the RQ-4A's mission
+    elevator step (Delta u/V 0.35 % at 0.1 deg, 0.17 % allowed at 1 %) is flown at 0.048 deg, the
+    bound met; with a 10 % tolerance 0.1 deg is kept."""
+    from rq4verify.compare.closed_loop.job import _closed
+    from rq4verify.compare.closed_loop.time import run_amplitude_deg
+    from rq4verify.compare.time.simulation import linear_response
+    from rq4verify.linear.signals import InputSignal
+    cl = _closed(build_linear_model(rq4a, FlightCondition.named(rq4a, "mission"), altitude_coupled=True),
+                 mission_design.design)
+    unit = InputSignal.from_degrees("elevator", "step", 1.0)
+    amp, why = run_amplitude_deg(cl, unit, 300.0, 1.0 / 240.0, 0.1, 0.01)
+    t = np.arange(0.0, 300.0, 0.05)
+    du_v = np.max(np.abs(linear_response(cl, [unit], t, 1.0 / 240.0)["u_mps"])) / cl.condition.speed_mps
+    assert 2.0 * du_v * amp <= 0.01 / 3.0 * 1.01
+    assert 2.0 * du_v * amp >= 0.01 / 3.0 * 0.9
+    assert "instead of 0.1" in why
+    assert run_amplitude_deg(cl, unit, 300.0, 1.0 / 240.0, 0.1, 0.1)[0] == 0.1
