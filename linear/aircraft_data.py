@@ -210,11 +210,15 @@ class Propulsion:
 
 @dataclass(frozen=True)
 class Controls:
-    """Surface deflection limits [rad] (symmetric) and the file's sign conventions.
+    """Surface deflection limits [rad] (symmetric), the file's sign conventions and the
+    optional actuator time constant [s].
 
     The ``*_convention`` fields record what the file stated
     (:data:`rq4verify.linear.conventions.CONTROL_CONVENTIONS`); the control
     derivatives are already flipped to this project's convention.
+    ``actuator_time_constant_s``: first-order lag of every surface actuator, from
+    ``[controls] actuator_time_constant_s``; None when the file gives none (the SAS
+    design then states its default, :mod:`rq4verify.linear.sas`).
     """
 
     elevator_limit_rad: float
@@ -223,6 +227,7 @@ class Controls:
     elevator_convention: str = CONTROL_CONVENTIONS["elevator"][0]
     aileron_convention: str = CONTROL_CONVENTIONS["aileron"][0]
     rudder_convention: str = CONTROL_CONVENTIONS["rudder"][0]
+    actuator_time_constant_s: float | None = None
 
 
 @dataclass(frozen=True)
@@ -1006,7 +1011,7 @@ def _parse_controls(r: _Reader) -> Controls:
                    f"(what a positive deflection does; docs/data-file.md, [controls]): "
                    f"remove the free-text {old}")
              for old, surface in _OLD_SIGN_FIELDS.items()}
-    r.no_unknown(sec, (*_CONTROLS, *conventions), "controls.", hints=hints)
+    r.no_unknown(sec, (*_CONTROLS, *conventions, _ACTUATOR_KEY), "controls.", hints=hints)
     c = {k: r.number(sec, k, "controls.", rule) for k, rule in _CONTROLS.items()}
     for k, v in c.items():
         if v >= 90.0:
@@ -1014,7 +1019,23 @@ def _parse_controls(r: _Reader) -> Controls:
     conv = {f"{s}_convention": r.string(sec, f"{s}_convention", "controls.", required=False,
                                         choices=CONTROL_CONVENTIONS[s], default=CONTROL_CONVENTIONS[s][0])
             for s in CONTROL_CONVENTIONS}
-    return Controls(*(math.radians(c[k]) for k in _CONTROLS), **conv)
+    return Controls(*(math.radians(c[k]) for k in _CONTROLS), **conv,
+                    actuator_time_constant_s=_parse_actuator(r, sec))
+
+
+#: Optional ``[controls]`` key: first-order actuator time constant [s] (SAS design).
+_ACTUATOR_KEY = "actuator_time_constant_s"
+
+
+def _parse_actuator(r: _Reader, sec: dict) -> float | None:
+    """``[controls] actuator_time_constant_s`` [s], optional; positive and below 10 s."""
+    if _ACTUATOR_KEY not in sec:
+        return None
+    tau = r.number(sec, _ACTUATOR_KEY, "controls.", _POSITIVE)
+    if tau >= 10.0:
+        r.fail(f"an actuator time constant of {tau} s is implausible (a surface actuator "
+               f"responds in well under a second); give seconds", f"controls.{_ACTUATOR_KEY}")
+    return tau
 
 
 def _parse_flying_qualities(r: _Reader, doc: dict) -> str | None:

@@ -49,7 +49,8 @@ from rq4verify.linear.errors import Rq4VerifyError
 
 __all__ = ["IntegratorSet", "Scheme", "SCHEMES", "PROPERTIES", "JSBSIM_DEFAULTS",
            "VALIDATION_INTEGRATORS", "VALIDATION_INTEGRATORS_REASON", "IntegratorError",
-           "apply_integrators", "read_integrators", "check_integrators"]
+           "apply_integrators", "read_integrators", "check_integrators", "loop_delay_frames",
+           "loop_delay_s"]
 
 #: The four JSBSim properties, in the order of the :class:`IntegratorSet` fields.
 PROPERTIES = ("simulation/integrator/rate/rotational", "simulation/integrator/rate/translational",
@@ -208,3 +209,29 @@ def check_integrators(fdm, expected: IntegratorSet) -> IntegratorSet:
                               f"{expected.label}: something reset the integrators (loading, "
                               f"a reset or a planet file); apply them again after it")
     return got
+
+
+def loop_delay_frames(scheme: Scheme) -> float:
+    """Frames a feedback loop sensing and driving the states ``scheme`` integrates reads its
+    derivative late: 1/2 + sum_j j beta_j.
+
+    JSBSim integrates first in a frame, then runs the FCS on the new states and the forces on
+    its output, so a rate sensed in frame n drives the derivative f_n of the same frame; the
+    exact increment is dt f(t_n + dt/2) to second order, the scheme takes dt sum_j beta_j
+    f_{n-j} (sum_j beta_j = 1). Euler: 1/2 (half a frame); trapezoidal (explicit): 1;
+    AB2, AB3, AB4: 0 (their sum_j j beta_j is -1/2). Measured on the RQ-4A's broken yaw loop
+    (:mod:`rq4verify.nonlinear.sas`).
+    """
+    frames = 0.5 + sum(j * b for j, b in enumerate(scheme.coefficients))
+    return 0.0 if abs(frames) < 1e-12 else frames
+
+
+def loop_delay_s(integrators: IntegratorSet, dt_s: float) -> tuple[float, str]:
+    """(delay [s], why) of a body-rate loop flown with ``integrators`` at ``dt_s`` [s]: the
+    body-rate integrator's :func:`loop_delay_frames` (the loops sense and drive body rates)."""
+    scheme = integrators.scheme("rate_rotational")
+    frames = loop_delay_frames(scheme)
+    return frames * dt_s, (f"body-rate integrator {scheme.name} (beta "
+                           f"{', '.join(f'{b:.4g}' for b in scheme.coefficients)}) at dt = {dt_s:.6g} s: "
+                           f"the loop reads its derivative {frames:g} frame late "
+                           f"({frames * dt_s * 1e3:.3g} ms)")

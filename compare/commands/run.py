@@ -25,6 +25,9 @@ def add_arguments(parser):
                              f"{DEFAULT_AMPLITUDE_DEG:g}, the small-perturbation validation; at most "
                              f"{MAX_AMPLITUDE_DEG:g})")
     add_category_argument(parser)
+    parser.add_argument("--sas", metavar="LOOPS", nargs="?", const="yaw,pitch", default=None,
+                        help="also design, write and verify a SAS (loops, default yaw,pitch; the "
+                             "rq4-verify sas job) and add its section to the report")
     add_jobs_argument(parser, "independent JSBSim records (and report figures) in parallel")
     parser.add_argument("--quiet", action="store_true",
                         help="no progress bar and no summary (no bar either off a terminal or with CI set)")
@@ -38,12 +41,17 @@ def run(args) -> int:
     aircraft = load_aircraft_arg(args)
     condition = resolve_condition(args, aircraft)
     check_amplitude_deg(args.amplitude_deg)
+    stages, loops = None, None
+    if args.sas is not None:
+        from ..closed_loop.job import parse_loops
+        from ..constants import ALL_STAGES
+        stages, loops = ALL_STAGES + ("sas",), parse_loops(args.sas)
     executor = ExecutorSpec(jobs=jobs_from_args(args))
     with output_folder(args, args.out) as out:   # locked; removed again if the run fails
         with TempDir("run") as work:
             result = run_validation(aircraft, condition, work, quiet=args.quiet,
                                     amplitude_deg=args.amplitude_deg, executor=executor,
-                                    category=args.category)
+                                    category=args.category, stages=stages, sas_loops=loops)
         written = write_report(result, out, executor=executor, quiet=args.quiet)
     n_fail = sum(not c.passed for c in result.checks)
     if not args.quiet:

@@ -233,6 +233,9 @@ def markdown_report(result, figure_files: dict) -> str:
         lines += ["", f"{name}: {det[name].describe()}."]
     lines += _frame_lines(result)
     lines += flying_qualities_markdown(result)
+    if getattr(result, "sas", None) is not None:      # the optional sas stage
+        from .sas_report import sas_markdown
+        lines += [""] + sas_markdown(result.sas)
     lines += sensitivity_markdown(result)
     lines += _design_lines(result)
     lines += ["", "## Checks", "", "| check | stage | value | tolerance | unit | passed | note |",

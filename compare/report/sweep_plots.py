@@ -182,8 +182,13 @@ def sweep_figures(result) -> dict:
     them in worker processes."""
     if not any(p.jsbsim_modes is not None or p.analytic_modes is not None for p in result.points):
         return {}
-    return {"mode_maps": partial(mode_map_figure, result), "root_locus": partial(root_locus_figure, result),
-            "trim_curves": partial(trim_curves_figure, result), "level_maps": partial(level_maps_figure, result)}
+    out = {"mode_maps": partial(mode_map_figure, result), "root_locus": partial(root_locus_figure, result),
+           "trim_curves": partial(trim_curves_figure, result), "level_maps": partial(level_maps_figure, result)}
+    if getattr(result, "sas", None) is not None:      # rq4-verify sweep --sas
+        from .sas_plots import fixed_gain_map_figure
+        out["sas_fixed_gain_map"] = partial(fixed_gain_map_figure, result.sas, result.altitudes_m,
+                                            result.speeds_kt)
+    return out
 
 
 def level_maps_figure(result):

@@ -83,6 +83,9 @@ class ValidationResult:
         n/alpha and |phi/beta| of the analytic model.
     identified_modes : dict
         ``{mode: ModeMatch}`` of the time-domain stage.
+    sas : SasResult or None
+        The stability-augmentation job (optional stage ``sas``;
+        :mod:`rq4verify.compare.closed_loop`), its checks among ``checks``.
     sensitivities : ModeSensitivities or None
         Normalized sensitivities of every analytic mode to every derivative, mass
         property and reference coefficient, ranked (:mod:`rq4verify.linear.sensitivity`).
@@ -111,6 +114,7 @@ class ValidationResult:
     flying_qualities: FlyingQualities | None = None
     identified_flying_qualities: FlyingQualities | None = None
     identified_modes: dict = field(default_factory=dict)
+    sas: object | None = None
     frames: tuple = ()
     sensitivities: object | None = None     # rq4verify.linear.sensitivity.ModeSensitivities
     design: object | None = None
@@ -163,6 +167,7 @@ class ValidationResult:
             "timings_s": dict(self.timings_s),
             "notes": list(self.notes),
             "versions": dict(self.versions),
+            **({} if self.sas is None else {"sas": self.sas.to_dict()}),
         }
 
 
@@ -286,7 +291,8 @@ def _record_lengths(specs) -> dict:
 def run_validation(aircraft: AircraftData, condition: FlightCondition, work_dir: str | Path,
                    quiet: bool = True, amplitude_deg: float = DEFAULT_AMPLITUDE_DEG,
                    stages: tuple[str, ...] | None = None, executor=None,
-                   category: str = DEFAULT_CATEGORY) -> ValidationResult:
+                   category: str = DEFAULT_CATEGORY, sas_loops: tuple[str, ...] | None = None
+                   ) -> ValidationResult:
     """Run the whole validation at one condition.
 
     Parameters
@@ -302,7 +308,8 @@ def run_validation(aircraft: AircraftData, condition: FlightCondition, work_dir:
         the small-perturbation validation; the 1 deg tolerance class applies
         from 0.1 to 1 deg, see ``compare/data/tolerances.toml``).
     stages : tuple of str, optional
-        Subset of :data:`rq4verify.compare.constants.ALL_STAGES` (default: all).
+        Subset of :data:`rq4verify.compare.constants.KNOWN_STAGES` (default: ALL_STAGES; the
+        optional ``sas`` stage runs the stability-augmentation job with ``sas_loops``).
     executor : ExecutorSpec, optional
         Where the JSBSim records fly (default: this process); the results do not depend
         on it.
@@ -381,6 +388,10 @@ def run_validation(aircraft: AircraftData, condition: FlightCondition, work_dir:
                      "shortened": f.shortened, "wall_s": f.wall_s, "started_at": f.started_at,
                      "pid": f.pid}
                     for f in flown_records.values())
+    sas = run("sas", lambda: _sas(aircraft, condition, Path(work_dir) / "sas", sas_loops, category,
+                                  amplitude_deg))
+    if sas is not None:
+        checks += list(sas.checks)
     identified = {} if time_res is None else dict(time_res.identified_modes)
     fq, fq_id = _flying_qualities(lm, category, identified)
     return ValidationResult(
@@ -391,7 +402,14 @@ def run_validation(aircraft: AircraftData, condition: FlightCondition, work_dir:
         timings_s=run.timings_s, notes=tuple(notes), versions=versions(), design=design,
         records=records, executor=executor.to_dict(), flying_qualities=fq,
         identified_flying_qualities=fq_id, identified_modes=identified, frames=frames,
-        sensitivities=sens)
+        sensitivities=sens, sas=sas)
+
+
+def _sas(aircraft, condition, work: Path, loops, category: str, amplitude_deg: float):
+    """The optional ``sas`` stage: :func:`rq4verify.compare.closed_loop.job.run_sas`."""
+    from ..closed_loop.job import DEFAULT_LOOPS, run_sas
+    return run_sas(aircraft, condition, loops or DEFAULT_LOOPS, category=category, work_dir=work,
+                   amplitude_deg=amplitude_deg)
 
 
 def _flying_qualities(lm: LinearModel, category: str, identified: dict):
