@@ -157,6 +157,11 @@ class ExperimentDesign:
         :attr:`settle_frames` for JSBSim's default integrators at :attr:`bias_dt` [-].
     bias_fit_start_s : dict of Derived
         :attr:`fit_start_s` of the default-integrator bias experiments [s].
+    experiments : dict
+        ``{mode: Experiment}``: the identification experiments
+        (:func:`identification_experiments`).
+    experiment_reasons : dict
+        ``{mode: {quantity: Derived}}``: why each experiment is what it is.
     """
 
     integrators: IntegratorSet
@@ -170,6 +175,8 @@ class ExperimentDesign:
     bias_dt: Derived | None = None
     bias_settle_frames: Derived | None = None
     bias_fit_start_s: dict = field(default_factory=dict)
+    experiments: dict = field(default_factory=dict)
+    experiment_reasons: dict = field(default_factory=dict)
 
     @property
     def dt_s(self) -> float:
@@ -189,7 +196,9 @@ class ExperimentDesign:
                 "bias_dt_s": None if self.bias_dt is None else self.bias_dt.to_dict(),
                 "bias_settle_frames": (None if self.bias_settle_frames is None
                                        else self.bias_settle_frames.to_dict()),
-                "bias_fit_start_s": {k: v.to_dict() for k, v in self.bias_fit_start_s.items()}}
+                "bias_fit_start_s": {k: v.to_dict() for k, v in self.bias_fit_start_s.items()},
+                "identification": {m: {q: d.to_dict() for q, d in r.items()}
+                                   for m, r in self.experiment_reasons.items()}}
 
 
 def _eigenvalues(linear_model) -> np.ndarray:
@@ -197,7 +206,7 @@ def _eigenvalues(linear_model) -> np.ndarray:
                            np.linalg.eigvals(np.asarray(linear_model.lateral.A))])
 
 
-def fit_starts(settle: int, dt_s: float) -> dict:
+def fit_starts(settle: int, dt_s: float, experiments: dict | None = None) -> dict:
     """``{mode: Derived}``: fit start after each doublet [s], the later of the experiment's
     physics start and ``settle`` frames of ``dt_s``, rounded up to the fitted samples' grid
     (:data:`rq4verify.compare.time.modefit.EXPERIMENTS`)."""
@@ -206,7 +215,7 @@ def fit_starts(settle: int, dt_s: float) -> dict:
     from .time.modefit import EXPERIMENTS
 
     out = {}
-    for mode, e in EXPERIMENTS.items():
+    for mode, e in (EXPERIMENTS if experiments is None else experiments).items():
         rate = e.decimate_hz or divisor_output_rate_hz(dt_s, e.output_rate_hz)
         frames_s = settle * dt_s
         start = math.ceil(max(e.physics_start_s, frames_s) * rate - 1e-9) / rate
@@ -270,14 +279,150 @@ def design_experiments(linear_model, integrators: IntegratorSet = VALIDATION_INT
                                      f"({integrators.label} at abs(lambda) dt <= {abs(lam) * dt:.3f})")
     bias_dt = 1.0 / BASE_RATE_HZ
     nb = settle_frames(JSBSIM_DEFAULTS, eig, bias_dt)
+    experiments, reasons = identification_experiments(linear_model, max(n * dt, nb * bias_dt))
     return ExperimentDesign(
         integrators=integrators,
         integrators_reason=(VALIDATION_INTEGRATORS_REASON if integrators == VALIDATION_INTEGRATORS
                             else f"{integrators.label}, chosen by the caller"),
         dt=dt_d, frequency_dt=fdt_d, lambda_max_rad_s=lam, settle_frames=sf,
-        fit_start_s=fit_starts(n, dt), record_length_s=dict(record_lengths or {}),
+        fit_start_s=fit_starts(n, dt, experiments), record_length_s=dict(record_lengths or {}),
         bias_dt=Derived(bias_dt, "s", "JSBSim's default step, with its default integrators "
                                       f"{JSBSIM_DEFAULTS.label}: what users fly"),
         bias_settle_frames=Derived(float(nb), "frames", f"settle_frames of {JSBSIM_DEFAULTS.label} "
                                                         f"at {bias_dt:.5g} s"),
-        bias_fit_start_s=fit_starts(nb, bias_dt))
+        bias_fit_start_s=fit_starts(nb, bias_dt, experiments),
+        experiments=experiments, experiment_reasons=reasons)
+
+
+# ---------------------------------------------------------------------------------------------
+# Mode-identification experiments (issue 11): doublet, fit window, sample rate and ERA order
+# from the aircraft's own modes.
+# ---------------------------------------------------------------------------------------------
+
+#: A doublet of half-width T has the amplitude spectrum 4 A sin^2(omega T / 2) / omega, largest at
+#: omega T = 2.331 (the root of tan(x/2) = x); the half-width that puts a mode's frequency at the
+#: doublet's spectral peak is T = 2.331 / omega (Tischler & Remple, *Aircraft and Rotorcraft System
+#: Identification*, 2nd ed. 2012, sec. 5.8, the doublet's "2.33/T" frequency). Real modes: omega = 1/tau.
+DOUBLET_OMEGA_T = 2.331
+#: A mode is gone from a free response once its envelope has decayed by this factor (the same
+#: 1e-3 as :data:`PARASITIC_DECAY`: what is left is < 1e-3 of the response, below the identification's
+#: residuals); a fit of a slower mode starts there, and a fit of a mode ends there.
+MODE_DECAY = 1e-3
+#: Longest fit of a lightly damped mode: this many damped periods (its decay to MODE_DECAY
+#: may take thousands of seconds; ten periods pin the frequency to 1e-5 in a noise-free run).
+FIT_PERIODS = 10.0
+#: Samples per damped period of the fastest mode in the fitted samples (well inside Nyquist's 2).
+SAMPLES_PER_PERIOD = 16.0
+#: Fewest fitted samples: the ERA Hankel matrix then has >= 130 block rows.
+MIN_FIT_SAMPLES = 400
+
+#: The modes of each subsystem (the heading integrator psi is not observable in beta, p, r).
+_SUBSYSTEM_MODES = {"longitudinal": ("short_period", "phugoid", "height"),
+                    "lateral": ("roll", "spiral", "dutch_roll")}
+#: Per experiment: (surface, fitted channels, the mode whose doublet it is, modes that must
+#: have decayed before the fit starts).
+_IDENTIFICATION = {
+    "short_period": ("elevator", ("alpha_deg", "q_dps"), "short_period", ()),
+    "phugoid": ("elevator", ("u_mps", "theta_deg", "h_m"), "short_period", ("short_period",)),
+    "dutch_roll": ("rudder", ("beta_deg", "r_dps", "p_dps"), "dutch_roll", ("roll",)),
+    "roll": ("aileron", ("p_dps", "r_dps", "beta_deg"), "roll", ()),
+}
+
+
+def _mode_omega(mode) -> float:
+    """Frequency scale [rad/s] of a mode: omega_n of a pair, 1/|tau| of a real root."""
+    return mode.wn_rad_s if mode.wn_rad_s is not None else abs(mode.eigenvalue.real)
+
+
+def _decay_time_s(mode, decay: float = MODE_DECAY) -> float:
+    """Time [s] for ``mode``'s envelope to decay by ``decay`` (inf for a neutral or unstable mode)."""
+    sigma = -mode.eigenvalue.real
+    return math.inf if sigma <= 0.0 else math.log(1.0 / decay) / sigma
+
+
+def _fit_rate_hz(fastest_rad_s: float, length_s: float, base_rate_hz: float = BASE_RATE_HZ) -> float:
+    """The lowest divisor of the base rate [Hz] giving SAMPLES_PER_PERIOD samples per period of
+    ``fastest_rad_s`` and MIN_FIT_SAMPLES samples over ``length_s``."""
+    need = max(SAMPLES_PER_PERIOD * fastest_rad_s / (2.0 * math.pi), MIN_FIT_SAMPLES / length_s)
+    rate = int(round(base_rate_hz))
+    return float(min((d for d in range(1, rate + 1) if rate % d == 0 and d >= need - 1e-9), default=rate))
+
+
+def identification_experiments(linear_model, settle_s: float = 0.0) -> tuple[dict, dict]:
+    """The four identification experiments of ``linear_model``'s aircraft, from its modes.
+
+    ``settle_s`` [s]: the longest integrator start-up (:func:`settle_frames` x dt) of the runs
+    that fly these experiments (the record covers it).
+
+    Returns
+    -------
+    (experiments, reasons) : dict, dict
+        ``{mode: Experiment}`` (:class:`rq4verify.compare.time.modefit.Experiment`) and
+        ``{mode: {quantity: Derived}}`` (doublet half-width, physics fit start, fit length,
+        sample rate, ERA order, record length), each with its reason.
+
+    Rules
+    -----
+    * doublet half-width T = :data:`DOUBLET_OMEGA_T` / omega of the experiment's mode (the phugoid
+      is excited by the short-period doublet: a doublet at its own frequency would take V out of
+      small perturbations long before its fit);
+    * the fit starts when the faster modes of the fitted channels have decayed by
+      :data:`MODE_DECAY` (phugoid: the short period; Dutch roll: the roll subsidence), else as soon
+      as the integrator allows (:func:`settle_frames`);
+    * the fit ends when the mode has decayed by :data:`MODE_DECAY`, at most :data:`FIT_PERIODS`
+      damped periods;
+    * ERA order = the number of roots of the subsystem's modes still present at the fit start
+      (a missing root biases the others: an order-3 roll fit without the spiral put the roll tau
+      of the published aircraft 0.6-0.7 % off, on the linear model's own response);
+    * fitted samples at :func:`_fit_rate_hz` of the fastest mode present.
+    """
+    from .time.modefit import Experiment
+
+    modes = linear_model.modes
+    experiments, reasons = {}, {}
+    for name, (surface, channels, doublet_mode, wait_for) in _IDENTIFICATION.items():
+        mode = getattr(modes, name)
+        dm = getattr(modes, doublet_mode)
+        if mode is None or dm is None:
+            continue
+        sub = "longitudinal" if surface == "elevator" else "lateral"
+        width = DOUBLET_OMEGA_T / _mode_omega(dm)
+        width_d = Derived(width, "s", f"{DOUBLET_OMEGA_T:g} / omega of the {doublet_mode.replace('_', ' ')} "
+                                      f"({_mode_omega(dm):.4g} rad/s): its frequency at the doublet's "
+                                      f"spectral peak")
+        start, why = 0.0, ""
+        for w in wait_for:
+            wm = getattr(modes, w)
+            if wm is not None and _decay_time_s(wm) > start:
+                start = _decay_time_s(wm)
+                why = (f"the {w.replace('_', ' ')} decayed by {MODE_DECAY:g}: ln({1 / MODE_DECAY:g}) / "
+                       f"{-wm.eigenvalue.real:.4g} 1/s")
+        present = [getattr(modes, m) for m in _SUBSYSTEM_MODES[sub]
+                   if getattr(modes, m) is not None and m not in wait_for]
+        order = sum(2 if m.wn_rad_s is not None else 1 for m in present)
+        decay = _decay_time_s(mode)
+        if mode.period_s is not None and FIT_PERIODS * mode.period_s < decay:
+            length = FIT_PERIODS * mode.period_s
+            len_why = f"{FIT_PERIODS:g} damped periods of {mode.period_s:.4g} s (it decays more slowly)"
+        else:
+            length = decay
+            len_why = f"until the {name.replace('_', ' ')} has decayed by {MODE_DECAY:g}"
+        fastest = max(abs(m.eigenvalue) for m in present)
+        rate = _fit_rate_hz(fastest, length)
+        duration = 2.0 * width + max(start, settle_s) + length
+        exp = Experiment(name, surface, width, duration, channels, start, why, length, None, order, rate)
+        experiments[name] = exp
+        reasons[name] = {
+            "doublet_half_width_s": width_d,
+            "fit_start_s": Derived(start, "s", why or "no faster mode in the fitted channels: "
+                                                      "only the integrator's start-up (settle_frames)"),
+            "fit_length_s": Derived(length, "s", len_why),
+            "order": Derived(float(order), "roots", "the roots of the modes still present at the fit "
+                                                    "start: " + ", ".join(m.name for m in present)),
+            "sample_rate_hz": Derived(rate, "Hz", f"{SAMPLES_PER_PERIOD:g} samples per period of the "
+                                                  f"fastest mode present ({fastest:.4g} rad/s) and >= "
+                                                  f"{MIN_FIT_SAMPLES} fitted samples"),
+            "record_length_s": Derived(duration, "s", "the doublet, the fit start (or the integrator's "
+                                                      "start-up frames if later) and the fit"),
+        }
+    return experiments, reasons

@@ -120,10 +120,11 @@ def time_domain_records(aircraft, condition, design, trim,
 
     tol = tol or default_tolerances()
     specs = step_records(aircraft, condition, amplitude_deg, trim, design, tol, output_rate_hz=20.0)
-    specs += [mode_record(m, amplitude_deg, design.dt_s, design.integrators, design.fit_start_s[m].value)
-              for m in EXPERIMENTS]
+    specs += [mode_record(m, amplitude_deg, design.dt_s, design.integrators, design.fit_start_s[m].value,
+                          experiment=e) for m, e in (design.experiments or EXPERIMENTS).items()]
     specs += [mode_record(m, amplitude_deg, design.bias_dt.value, JSBSIM_DEFAULTS,
-                          design.bias_fit_start_s[m].value, key=f"bias/{m}") for m in BIAS_MODES]
+                          design.bias_fit_start_s[m].value, key=f"bias/{m}",
+                          experiment=design.experiments.get(m)) for m in BIAS_MODES]
     return specs
 
 

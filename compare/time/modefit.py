@@ -10,12 +10,12 @@ is the one nearest (in |s - lambda|/|lambda|) to the linear model's root of
 that class; that only *selects* among the identified roots, it does not
 constrain them.
 
-Experiments (each from a fresh trim, 0.1 deg inputs):
-
-* short period: elevator doublet 2 x 0.5 s, alpha and q, 3 s from the fit start;
-* phugoid: elevator doublet, u, theta and h decimated to 1 Hz, 10..600 s;
-* Dutch roll: rudder doublet 2 x 2 s, beta, r, p decimated to 10 Hz, 5..45 s;
-* roll: aileron doublet 2 x 1 s, p, r, beta, 2 s from the fit start.
+Experiments (each from a fresh trim): short period (elevator doublet; alpha, q), phugoid
+(the same doublet; u, theta, h after the short period has decayed), Dutch roll (rudder doublet;
+beta, r, p after the roll subsidence has decayed), roll (aileron doublet; p, r, beta). Their
+doublet widths, fit windows, sample rates and ERA orders come from the aircraft's own modes
+(:func:`rq4verify.compare.design.identification_experiments`); :data:`EXPERIMENTS` holds the
+RQ-4A-sized ones of the first version, kept for callers that pass no design.
 
 Integration bias: what a run identifies is the root of JSBSim's *discrete* system
 (:mod:`rq4verify.compare.time.companion`). JSBSim's default integrators put explicit
@@ -216,19 +216,22 @@ EXPERIMENTS = {
 }
 
 
-def identified_roots(mode: str, history, fit_start_s: float | None = None) -> np.ndarray:
-    """ERA roots [1/s] of ``mode``'s free response in a history flown as in :data:`EXPERIMENTS`.
+def identified_roots(mode: str, history, fit_start_s: float | None = None,
+                     experiment: Experiment | None = None) -> np.ndarray:
+    """ERA roots [1/s] of ``mode``'s free response in a history flown as ``experiment``
+    (default :data:`EXPERIMENTS`).
 
     ``fit_start_s``: fit start after the doublet ends [s] (default: the experiment's
     physics start; the main job passes :attr:`ExperimentDesign.fit_start_s`).
     """
-    e = EXPERIMENTS[mode]
+    e = experiment or EXPERIMENTS[mode]
     start = e.physics_start_s if fit_start_s is None else fit_start_s
     t = history["t_s"].to_numpy()
     t0 = e.doublet_end_s + start
     sel = (t >= t0 - 1e-9) & (t <= t0 + e.fit_length_s + 1e-9)
-    if e.decimate_hz is not None:
-        step = int(round(1.0 / (e.decimate_hz * (t[1] - t[0]))))
+    rate = e.decimate_hz or e.output_rate_hz
+    step = int(round(1.0 / (rate * (t[1] - t[0]))))
+    if step > 1:
         idx = np.nonzero(sel)[0][::step]
     else:
         idx = np.nonzero(sel)[0]
@@ -237,12 +240,12 @@ def identified_roots(mode: str, history, fit_start_s: float | None = None) -> np
 
 
 def describe_experiment(mode: str, amplitude_deg: float, fit_start_s: float | None = None,
-                        integrators=None) -> str:
-    e = EXPERIMENTS[mode]
+                        integrators=None, experiment: Experiment | None = None) -> str:
+    e = experiment or EXPERIMENTS[mode]
     start = e.physics_start_s if fit_start_s is None else fit_start_s
     t0 = e.doublet_end_s + start
     ints = "" if integrators is None else f", JSBSim integrators {integrators.label}"
-    return (f"{e.surface} doublet 2x{e.width_s:g} s, {amplitude_deg:g} deg; ERA order {e.order} on "
+    return (f"{e.surface} doublet 2x{e.width_s:.3g} s, {amplitude_deg:g} deg; ERA order {e.order} on "
             f"{', '.join(e.channels)} {t0:.4g}..{t0 + e.fit_length_s:.4g} s{ints}")
 
 
@@ -255,26 +258,29 @@ def identify_from_history(mode: str, history, linear_mode: Mode, dt_s: float,
 
 
 def mode_record(mode: str, amplitude_deg: float, dt_s: float, integrators, fit_start_s: float | None,
-                key: str | None = None):
-    """The :class:`~rq4verify.compare.runs.records.RecordSpec` of one experiment (ERA in the worker)."""
+                key: str | None = None, experiment: Experiment | None = None):
+    """The :class:`~rq4verify.compare.runs.records.RecordSpec` of one experiment (ERA in the worker;
+    ``experiment`` default :data:`EXPERIMENTS`)."""
     from rq4verify.linear.signals import divisor_output_rate_hz
 
     from ..runs.records import RecordSpec
 
-    e = EXPERIMENTS[mode]
+    e = experiment or EXPERIMENTS[mode]
     inp = InputSignal.from_degrees(e.surface, "doublet", amplitude_deg, width_s=e.width_s)
     return RecordSpec(key=key or f"modes/{mode}", duration_s=e.duration_s, dt_s=dt_s,
                       output_rate_hz=divisor_output_rate_hz(dt_s, e.output_rate_hz),
                       integrators=integrators, inputs=(inp,), analyse=analyse_mode_record,
                       params={"mode": mode, "fit_start_s": fit_start_s, "amplitude_deg": amplitude_deg,
+                              "experiment": e,
                               "length_reason": f"the doublet, then the fit start and its "
-                                               f"{e.fit_length_s:g} s of free response (fixed in "
-                                               f"modefit.EXPERIMENTS; issue 11 derives it)"})
+                                               f"{e.fit_length_s:.4g} s of free response "
+                                               f"(design.identification_experiments)"})
 
 
 def analyse_mode_record(source, spec, run, context) -> np.ndarray:
     """Worker side of :func:`mode_record`: the ERA roots of the record."""
-    return identified_roots(spec.params["mode"], run.history, spec.params["fit_start_s"])
+    return identified_roots(spec.params["mode"], run.history, spec.params["fit_start_s"],
+                            spec.params.get("experiment"))
 
 
 def match_record(flown, linear_mode: Mode) -> ModeMatch:
@@ -282,7 +288,7 @@ def match_record(flown, linear_mode: Mode) -> ModeMatch:
     p = flown.spec.params
     return match_mode(p["mode"], flown.analysis, linear_mode, flown.spec.dt_s,
                       describe_experiment(p["mode"], p["amplitude_deg"], p["fit_start_s"],
-                                          flown.spec.integrators))
+                                          flown.spec.integrators, p.get("experiment")))
 
 
 def identify_modes_nonlinear(aircraft, condition, linear_model, design=None,
@@ -317,7 +323,8 @@ def identify_modes_nonlinear(aircraft, condition, linear_model, design=None,
                                     (design.integrators if design else VALIDATION_INTEGRATORS),
                                     fixed_dt_s=dt_s)
     specs = [mode_record(m, amplitude_deg, design.dt_s, design.integrators,
-                         design.fit_start_s[m].value) for m in (modes or EXPERIMENTS)]
+                         design.fit_start_s[m].value, experiment=design.experiments.get(m))
+             for m in (modes or design.experiments or EXPERIMENTS)]
     flown = fly_in_directory(specs, aircraft, condition, root_dir, executor)
     return {f.spec.params["mode"]: match_record(f, getattr(linear_model.modes, f.spec.params["mode"]))
             for f in flown.values()}
