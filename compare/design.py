@@ -42,6 +42,7 @@ from rq4verify.nonlinear.integration import (JSBSIM_DEFAULTS, SCHEMES, VALIDATIO
                                              VALIDATION_INTEGRATORS_REASON, IntegratorSet)
 
 __all__ = ["Derived", "ExperimentDesign", "design_experiments", "integration_step",
+           "identification_experiments", "input_amplitudes", "MAX_DESIGN_AMPLITUDE_DEG",
            "largest_eigenvalue_rad_s", "settle_frames", "fit_starts", "record_output_rate_hz", "BASE_RATE_HZ",
            "OUTPUT_OVERSAMPLING", "ROOT_STEP_BOUND",
            "BAND_STEP_BOUND", "PARASITIC_DECAY", "JSBSIM_DEFAULTS"]
@@ -69,6 +70,11 @@ OUTPUT_OVERSAMPLING = 4.0
 #: response to the input change, so 1e-3 of it leaves < 1e-4 of the response, below the
 #: identification's own residuals (1e-5 in zeta).
 PARASITIC_DECAY = 1e-3
+#: Largest designed input [deg]: the amplitude at which the small class of ``tolerances.toml``
+#: was measured ([nrmse.small], the RQ-4A at both conditions); the response bounds only lower it
+#: (a larger input would leave FGTrim's residual drift smaller but nothing above it is measured
+#: at the small class's numbers). ``--amplitude-deg`` can still ask for any amplitude.
+MAX_DESIGN_AMPLITUDE_DEG = 0.1
 
 
 @dataclass(frozen=True)
@@ -162,6 +168,8 @@ class ExperimentDesign:
         (:func:`identification_experiments`).
     experiment_reasons : dict
         ``{mode: {quantity: Derived}}``: why each experiment is what it is.
+    amplitude_deg : dict
+        ``{surface: Derived}``: input amplitude [deg] (:func:`input_amplitudes`).
     """
 
     integrators: IntegratorSet
@@ -177,6 +185,12 @@ class ExperimentDesign:
     bias_fit_start_s: dict = field(default_factory=dict)
     experiments: dict = field(default_factory=dict)
     experiment_reasons: dict = field(default_factory=dict)
+    amplitude_deg: dict = field(default_factory=dict)
+
+    def amplitude_of(self, surface: str, default: float = MAX_DESIGN_AMPLITUDE_DEG) -> float:
+        """The designed input amplitude [deg] of ``surface`` (:func:`input_amplitudes`)."""
+        d = self.amplitude_deg.get(surface)
+        return default if d is None else d.value
 
     @property
     def dt_s(self) -> float:
@@ -197,6 +211,7 @@ class ExperimentDesign:
                 "bias_settle_frames": (None if self.bias_settle_frames is None
                                        else self.bias_settle_frames.to_dict()),
                 "bias_fit_start_s": {k: v.to_dict() for k, v in self.bias_fit_start_s.items()},
+                "amplitude_deg": {k: v.to_dict() for k, v in self.amplitude_deg.items()},
                 "identification": {m: {q: d.to_dict() for q, d in r.items()}
                                    for m, r in self.experiment_reasons.items()}}
 
@@ -230,7 +245,8 @@ def fit_starts(settle: int, dt_s: float, experiments: dict | None = None) -> dic
 
 def design_experiments(linear_model, integrators: IntegratorSet = VALIDATION_INTEGRATORS,
                        omega_top_rad_s: float | None = None, record_lengths: dict | None = None,
-                       fixed_dt_s: float | None = None) -> ExperimentDesign:
+                       fixed_dt_s: float | None = None,
+                       amplitude_deg: float | None = None) -> ExperimentDesign:
     """The :class:`ExperimentDesign` of ``linear_model``'s aircraft at its condition.
 
     Parameters
@@ -246,6 +262,8 @@ def design_experiments(linear_model, integrators: IntegratorSet = VALIDATION_INT
     fixed_dt_s : float, optional
         Fly every record at this step instead of the derived one (e.g. JSBSim's default
         1/120 s with its default integrators, to see their bias).
+    amplitude_deg : float, optional
+        The user's ``--amplitude-deg`` on every surface (default: :func:`input_amplitudes`).
     """
     from .frequency.excitation import channel_band
 
@@ -291,7 +309,8 @@ def design_experiments(linear_model, integrators: IntegratorSet = VALIDATION_INT
         bias_settle_frames=Derived(float(nb), "frames", f"settle_frames of {JSBSIM_DEFAULTS.label} "
                                                         f"at {bias_dt:.5g} s"),
         bias_fit_start_s=fit_starts(nb, bias_dt, experiments),
-        experiments=experiments, experiment_reasons=reasons)
+        experiments=experiments, experiment_reasons=reasons,
+        amplitude_deg=input_amplitudes(linear_model, forced_deg=amplitude_deg))
 
 
 # ---------------------------------------------------------------------------------------------
@@ -426,3 +445,81 @@ def identification_experiments(linear_model, settle_s: float = 0.0) -> tuple[dic
                                                       "start-up frames if later) and the fit"),
         }
     return experiments, reasons
+
+
+# ---------------------------------------------------------------------------------------------
+# Input amplitudes (issue 11): per surface, from the linear model's response size.
+# ---------------------------------------------------------------------------------------------
+
+#: Designed amplitudes are rounded down to 1, 2, 5 x 10^k deg: a printed amplitude is exact, and
+#: a small change of the model does not move it.
+_GRID = (1.0, 2.0, 5.0)
+
+
+def _round_down_125(x: float) -> float:
+    """The largest 1, 2, 5 x 10^k <= x (x > 0)."""
+    k = math.floor(math.log10(x))
+    for m in reversed(_GRID):
+        v = m * 10.0 ** k
+        if v <= x * (1 + 1e-12):
+            return float(f"{v:.12g}")
+    return float(f"{10.0 ** (k - 1) * 5:.12g}")
+
+
+def input_amplitudes(linear_model, tol=None, forced_deg: float | None = None) -> dict:
+    """``{surface: Derived}``: the input amplitude [deg] of each surface's steps, ramps and doublets.
+
+    The largest 1-2-5 amplitude <= :data:`MAX_DESIGN_AMPLITUDE_DEG` whose linear step and ramp
+    responses (the model linear in the input: sizes scale with it) stay inside the small class of
+    ``[nrmse]`` over their windows: peak |dV/V| <= speed_rel and peak |alpha|, |beta| <= a_max
+    (:meth:`rq4verify.compare.tolerances.Tolerances.response_class`); the attitude angles are
+    bounded by the windows. ``forced_deg``: the user's ``--amplitude-deg`` on every surface.
+    """
+    from rq4verify.linear.signals import SURFACES, InputSignal
+
+    from .constants import MIN_AMPLITUDE_DEG, REPORT_RAMP_TIME_S
+    from .time.metrics import response_size
+    from .time.simulation import linear_response
+    from .time.windows import lateral_duration_s, lateral_window, longitudinal_window
+    from .tolerances import default_tolerances
+
+    tol = tol or default_tolerances()
+    if forced_deg is not None:
+        return {s: Derived(float(forced_deg), "deg", "forced by --amplitude-deg") for s in SURFACES}
+    name, v_max, t_min = tol.nrmse_classes()[0]
+    a_max = tol.small_angle_bound_rad(t_min)
+    dt = 1.0 / BASE_RATE_HZ
+    out = {}
+    for surf in SURFACES:
+        sizes = []
+        for kind in ("step", "ramp"):
+            inp = InputSignal.from_degrees(surf, kind, 1.0, ramp_time_s=REPORT_RAMP_TIME_S)
+            if surf == "elevator":
+                window = longitudinal_window(linear_model, tol)
+                t = np.arange(0.0, window.end_s + 1e-9, 0.1)
+                lin = linear_response(linear_model, [inp], t, dt)
+            else:
+                t = np.arange(0.0, lateral_duration_s(linear_model, tol) + 1e-9, 0.05)
+                lin = linear_response(linear_model, [inp], t, dt)
+                # the window of the amplitude at the cap (beta and phi bound it themselves)
+                small = lin.copy()
+                cols = [c for c in small.columns if c != "t_s"]
+                small[cols] = small[cols] * MAX_DESIGN_AMPLITUDE_DEG
+                window = lateral_window(linear_model, small, t_min, tol)
+            sizes.append(response_size(linear_model, lin, window))
+        v1 = max(s["speed_rel"] for s in sizes)
+        a1 = max(s["angle_rad"] for s in sizes)
+        limits = {"cap": (MAX_DESIGN_AMPLITUDE_DEG,
+                          f"the small class's measured amplitude {MAX_DESIGN_AMPLITUDE_DEG:g} deg")}
+        if v1 > 0:
+            limits["speed"] = (v_max / v1, f"peak abs(dV/V) {100 * v1:.3g} %/deg of the linear "
+                                           f"step/ramp <= {100 * v_max:g} % ([nrmse.{name}] speed_rel)")
+        if a1 > 0:
+            limits["angle"] = (a_max / a1, f"peak abs(alpha), abs(beta) {math.degrees(a1):.3g} deg/deg "
+                                           f"<= {math.degrees(a_max):.3g} deg (a_max of [nrmse.{name}])")
+        by, (amp, why) = min(limits.items(), key=lambda kv: kv[1][0])
+        chosen = max(_round_down_125(amp), MIN_AMPLITUDE_DEG)
+        resp = (f"; response at {chosen:g} deg: abs(dV/V) {100 * v1 * chosen:.3g} %, abs(alpha/beta) "
+                f"{math.degrees(a1) * chosen:.3g} deg")
+        out[surf] = Derived(chosen, "deg", f"largest 1-2-5 amplitude within: {why}{resp}")
+    return out

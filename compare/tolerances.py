@@ -7,7 +7,7 @@ dataclasses with unit-bearing field names::
     tol = Tolerances.load()              # the packaged file, or Tolerances.load(path)
     tol.trim.angle_deg                   # 0.01 deg: JSBSim trim vs analytic trim
     tol.linearization.mode_rtol          # {(mode, quantity): relative tolerance}
-    tol.nrmse(0.1, "q_dps")              # NRMSE tolerance of a channel at an amplitude
+    tol.nrmse("small", "q_dps")          # NRMSE tolerance of a channel in a response-size class
     tol.frequency.magnitude_db           # Bode magnitude over the coherent band
 
 A missing or malformed key is a :class:`ToleranceFileError` naming it.
@@ -224,18 +224,26 @@ class Tolerances:
             d = d[k]
         return d
 
-    def amplitude_class(self, amplitude_deg: float) -> str | None:
-        """Name of the NRMSE class of an input amplitude [deg] (None: above every class)."""
-        classes = sorted(self.get("nrmse").items(), key=lambda kv: kv[1]["amplitude_deg"])
-        for name, c in classes:
-            if abs(amplitude_deg) <= c["amplitude_deg"] * (1 + 1e-9):
+    def nrmse_classes(self) -> list:
+        """``[(name, speed_rel, smallest tolerance)]`` of ``[nrmse]``, smallest speed_rel first."""
+        out = []
+        for name, c in self.get("nrmse").items():
+            tols = [float(v) for k, v in c.items() if k != "speed_rel"]
+            out.append((name, float(c["speed_rel"]), min(tols)))
+        return sorted(out, key=lambda x: x[1])
+
+    def response_class(self, speed_rel: float, angle_rad: float = 0.0) -> str | None:
+        """Name of the NRMSE class of a linear response with peak |dV/V| ``speed_rel`` [-] and
+        peak |alpha|, |beta| ``angle_rad`` [rad] (None: above every class)."""
+        for name, v_max, t_min in self.nrmse_classes():
+            if (abs(speed_rel) <= v_max * (1 + 1e-9)
+                    and abs(angle_rad) <= self.small_angle_bound_rad(t_min) * (1 + 1e-9)):
                 return name
         return None
 
-    def nrmse(self, amplitude_deg: float, column: str) -> float | None:
-        """NRMSE tolerance [-] of ``column`` for an input of ``amplitude_deg`` [deg]."""
-        name = self.amplitude_class(amplitude_deg)
-        return None if name is None else float(self.get("nrmse", name, column))
+    def nrmse(self, cls: str | None, column: str) -> float | None:
+        """NRMSE tolerance [-] of ``column`` in class ``cls`` (None: no class, no tolerance)."""
+        return None if cls is None else float(self.get("nrmse", cls, column))
 
     def small_angle_bound_rad(self, nrmse_tolerance: float) -> float:
         """a_max = sqrt(2 f tol) [rad] (see [window] small_angle_fraction)."""

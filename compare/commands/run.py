@@ -6,7 +6,7 @@ import sys
 
 from rq4verify._tempdirs import TempDir
 
-from ..constants import DEFAULT_AMPLITUDE_DEG, MAX_AMPLITUDE_DEG, check_amplitude_deg
+from ..constants import MAX_AMPLITUDE_DEG, check_amplitude_deg
 from ._common import (add_aircraft_argument, add_category_argument, add_condition_arguments,
                       add_jobs_argument, jobs_from_args, load_aircraft_arg, output_folder,
                       resolve_condition)
@@ -20,10 +20,10 @@ def add_arguments(parser):
     add_aircraft_argument(parser)
     add_condition_arguments(parser, density=False)
     parser.add_argument("--out", metavar="DIR", default="results", help="output folder (default ./results)")
-    parser.add_argument("--amplitude-deg", type=float, default=DEFAULT_AMPLITUDE_DEG,
-                        help=f"surface step/ramp/doublet amplitude [deg] (default "
-                             f"{DEFAULT_AMPLITUDE_DEG:g}, the small-perturbation validation; at most "
-                             f"{MAX_AMPLITUDE_DEG:g})")
+    parser.add_argument("--amplitude-deg", type=float, default=None,
+                        help=f"surface step/ramp/doublet amplitude [deg] on every surface (default: "
+                             f"per surface from the linear model, the largest whose response stays "
+                             f"small, see the report's experiment design; at most {MAX_AMPLITUDE_DEG:g})")
     add_category_argument(parser)
     add_jobs_argument(parser, "independent JSBSim records (and report figures) in parallel")
     parser.add_argument("--quiet", action="store_true",
@@ -37,7 +37,8 @@ def run(args) -> int:
 
     aircraft = load_aircraft_arg(args)
     condition = resolve_condition(args, aircraft)
-    check_amplitude_deg(args.amplitude_deg)
+    if args.amplitude_deg is not None:
+        check_amplitude_deg(args.amplitude_deg)
     executor = ExecutorSpec(jobs=jobs_from_args(args))
     with output_folder(args, args.out) as out:   # locked; removed again if the run fails
         with TempDir("run") as work:

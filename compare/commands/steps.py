@@ -11,8 +11,9 @@ HELP = "JSBSim step/ramp responses vs the linear model: NRMSE, peak, steady valu
 def add_arguments(parser):
     add_aircraft_argument(parser)
     add_condition_arguments(parser, density=False)
-    parser.add_argument("--amplitude-deg", type=float, default=1.0,
-                        help="input amplitude [deg] (step height, ramp plateau at 10 s); default 1")
+    parser.add_argument("--amplitude-deg", type=float, default=None,
+                        help="input amplitude [deg] (step height, ramp plateau at 10 s); default: per "
+                             "surface from the linear model, as rq4-verify run chooses it")
     parser.add_argument("--json", action="store_true", help="print JSON instead of the table")
     parser.add_argument("--out", metavar="DIR", default=None,
                         help="write CSV histories and PNG comparison plots into DIR")
@@ -46,15 +47,16 @@ def run(args) -> int:
     from rq4verify.compare.runs.executor import ExecutorSpec
     comparisons = fly_steps(aircraft, condition, args.amplitude_deg,
                             executor=ExecutorSpec(jobs=jobs_from_args(args)), quiet=args.quiet).comparisons
+    amps = {c.surface: c.amplitude_deg for c in comparisons}
     if args.out:
         with output_folder(args, args.out) as out:
             write_outputs(comparisons, out)
     if args.json:
-        print_json({"condition": condition.to_dict(), "amplitude_deg": args.amplitude_deg,
+        print_json({"condition": condition.to_dict(), "amplitude_deg": amps,
                     "comparisons": [c.to_dict() for c in comparisons]})
     else:
         print(f"{aircraft.title}: {condition.altitude_m:.0f} m, {condition.speed_kt:.1f} kt TAS, "
-              f"inputs {args.amplitude_deg:g} deg (ramps reach it at 10 s)")
+              "inputs " + ", ".join(f"{s} {a:g} deg" for s, a in amps.items()) + " (ramps reach it at 10 s)")
         print("NRMSE = RMS(nonlinear - linear) / peak-to-peak(linear) over the window\n")
         print(format_table(comparisons))
     return 0

@@ -69,7 +69,7 @@ def seed_table_reproduction(sim, model: LinearModel, tol: Tolerances) -> tuple[S
     for surf in SURFACES:
         for kind in ("step", "ramp"):
             inp = InputSignal.from_degrees(surf, kind, 1.0, ramp_time_s=REPORT_RAMP_TIME_S)
-            w = input_window(model, inp, tol.nrmse(1.0, "phi_deg"), tol, sim.dt_s, 120.0,
+            w = input_window(model, inp, tol.nrmse("one_degree", "phi_deg"), tol, sim.dt_s, 120.0,
                              hold=sim.integrators.input_hold)
             runs[(surf, kind)] = sim.run([inp], max(w.end_s, 1.0), 120.0).history
             windows[(surf, kind)] = w

@@ -31,7 +31,7 @@ from rq4verify.linear.flight_condition import FlightCondition
 from rq4verify.linear.flying_qualities import DEFAULT_CATEGORY, FlyingQualities
 from rq4verify.linear.model import LinearModel, build_linear_model
 
-from ..constants import ALL_STAGES, DEFAULT_AMPLITUDE_DEG
+from ..constants import ALL_STAGES
 from .stages import mode_checks, trim_checks
 
 __all__ = ["StageError", "ValidationResult", "FrameAnalysis", "analyse_frames", "analyse_linear",
@@ -284,7 +284,7 @@ def _record_lengths(specs) -> dict:
 
 
 def run_validation(aircraft: AircraftData, condition: FlightCondition, work_dir: str | Path,
-                   quiet: bool = True, amplitude_deg: float = DEFAULT_AMPLITUDE_DEG,
+                   quiet: bool = True, amplitude_deg: float | None = None,
                    stages: tuple[str, ...] | None = None, executor=None,
                    category: str = DEFAULT_CATEGORY) -> ValidationResult:
     """Run the whole validation at one condition.
@@ -297,10 +297,11 @@ def run_validation(aircraft: AircraftData, condition: FlightCondition, work_dir:
         Where the JSBSim aircraft is written (``work_dir/jsbsim``).
     quiet : bool
         No progress bar.
-    amplitude_deg : float
-        Amplitude of the surface steps, ramps and doublets [deg] (default 0.1:
-        the small-perturbation validation; the 1 deg tolerance class applies
-        from 0.1 to 1 deg, see ``compare/data/tolerances.toml``).
+    amplitude_deg : float, optional
+        Amplitude of the surface steps, ramps and doublets [deg] on every surface
+        (default: per surface from the linear model,
+        :func:`rq4verify.compare.design.input_amplitudes`); the NRMSE class follows the
+        size of the response (``[nrmse]`` of ``compare/data/tolerances.toml``).
     stages : tuple of str, optional
         Subset of :data:`rq4verify.compare.constants.ALL_STAGES` (default: all).
     executor : ExecutorSpec, optional
@@ -347,7 +348,8 @@ def run_validation(aircraft: AircraftData, condition: FlightCondition, work_dir:
     design, flown_records, time_res, freq_res = None, {}, None, None
     if flying:
         design = run("design", lambda: design_experiments(
-            build_linear_model(aircraft, condition, altitude_coupled=True)), always=True)
+            build_linear_model(aircraft, condition, altitude_coupled=True), amplitude_deg=amplitude_deg),
+            always=True)
         if jtrim is None and "time_domain" in flying:
             jtrim = _jsbsim_trim(aircraft, condition, jsb_dir)
         specs, bands, deferred = [], {}, None

@@ -17,7 +17,6 @@ from dataclasses import dataclass, field
 from rq4verify.nonlinear.integration import JSBSIM_DEFAULTS
 
 from ..checks import Check, absolute_check, relative_check
-from ..constants import DEFAULT_AMPLITUDE_DEG
 from ..tolerances import Tolerances, default_tolerances
 
 __all__ = ["StageResult", "mode_checks", "trim_checks", "time_domain_records", "time_domain_stage",
@@ -111,7 +110,7 @@ BIAS_MODES = ("short_period", "roll")
 
 
 def time_domain_records(aircraft, condition, design, trim,
-                        amplitude_deg: float = DEFAULT_AMPLITUDE_DEG, tol: Tolerances | None = None) -> list:
+                        amplitude_deg: float | None = None, tol: Tolerances | None = None) -> list:
     """The time-domain stage's records: steps and ramps, the four identification experiments
     (design step and integrators) and the default-integrator bias experiments (JSBSim's
     defaults at its default 1/120 s)."""
@@ -120,9 +119,14 @@ def time_domain_records(aircraft, condition, design, trim,
 
     tol = tol or default_tolerances()
     specs = step_records(aircraft, condition, amplitude_deg, trim, design, tol, output_rate_hz=20.0)
-    specs += [mode_record(m, amplitude_deg, design.dt_s, design.integrators, design.fit_start_s[m].value,
-                          experiment=e) for m, e in (design.experiments or EXPERIMENTS).items()]
-    specs += [mode_record(m, amplitude_deg, design.bias_dt.value, JSBSIM_DEFAULTS,
+    experiments = design.experiments or EXPERIMENTS
+
+    def amp(mode):
+        return design.amplitude_of(experiments[mode].surface) if amplitude_deg is None else amplitude_deg
+
+    specs += [mode_record(m, amp(m), design.dt_s, design.integrators, design.fit_start_s[m].value,
+                          experiment=e) for m, e in experiments.items()]
+    specs += [mode_record(m, amp(m), design.bias_dt.value, JSBSIM_DEFAULTS,
                           design.bias_fit_start_s[m].value, key=f"bias/{m}",
                           experiment=design.experiments.get(m)) for m in BIAS_MODES]
     return specs
@@ -168,7 +172,7 @@ def _bias_checks(flown: dict, model, tol: Tolerances) -> list[Check]:
 
 
 def time_domain_stage(aircraft, condition, design, flown: dict, trim,
-                      amplitude_deg: float = DEFAULT_AMPLITUDE_DEG) -> StageResult:
+                      amplitude_deg: float | None = None) -> StageResult:
     """Checks of the flown :func:`time_domain_records`.
 
     Steps and ramps on every surface against the linear model at JSBSim's trim:
@@ -202,7 +206,10 @@ def time_domain_stage(aircraft, condition, design, flown: dict, trim,
             checks.append(Check(
                 name=f"time.{key}.{c.channel}.nrmse", stage="time_domain", value=100 * c.nrmse,
                 tolerance=100 * c.tolerance, unit="%", passed=bool(c.ok),
-                note=f"{amplitude_deg:g} deg {cmp.kind}; RMS error / peak-to-peak of the linear "
+                note=f"{cmp.amplitude_deg:g} deg {cmp.kind} ({cmp.size_class} response: "
+                     f"abs(dV/V) {100 * cmp.response_size.get('speed_rel', 0.0):.3g} %, abs(alpha/beta) "
+                     f"{math.degrees(cmp.response_size.get('angle_rad', 0.0)):.3g} deg); "
+                     f"RMS error / peak-to-peak of the linear "
                      f"({cmp.model_label}, {cmp.input_hold.upper()} + {cmp.input_delay_steps} frame) "
                      f"response over {c.window.start_s:.0f}-{c.window.end_s:.0f} s "
                      f"({c.window.limited_by})"))
@@ -210,8 +217,10 @@ def time_domain_stage(aircraft, condition, design, flown: dict, trim,
                for m in EXPERIMENTS if f"modes/{m}" in flown}
     checks += _identified_mode_checks(matches, tol)
     checks += _bias_checks(flown, model_h, tol)
-    if not math.isclose(amplitude_deg, DEFAULT_AMPLITUDE_DEG):
-        notes.append(f"time-domain checks use the {amplitude_deg:g} deg tolerance class of tolerances.toml")
+    classes = sorted({str(c.size_class) for c in checked})
+    if classes != ["small"]:
+        notes.append(f"time-domain checks use the response-size classes {', '.join(classes)} of "
+                     f"tolerances.toml")
     return StageResult(tuple(checks), histories, tuple(notes), comparisons=tuple(checked),
                        identified_modes=dict(matches))
 

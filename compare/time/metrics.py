@@ -9,7 +9,8 @@ Metrics (:class:`ChannelAgreement`)
   (last exit from its 2 % band before 90 % of the window); the nonlinear steady
   value is the mean over the settled part.
 
-Tolerances per amplitude class: ``[nrmse]`` of ``compare/data/tolerances.toml``.
+Tolerances per response-size class (peak |dV/V|, |alpha|, |beta| of the linear response over
+the window): ``[nrmse]`` of ``compare/data/tolerances.toml``.
 """
 
 from __future__ import annotations
@@ -154,6 +155,10 @@ class RunComparison:
     input_hold : str
         ``foh`` or ``zoh``: how the linear response joins the input samples
         (:func:`rq4verify.compare.time.simulation.linear_response`).
+    size_class : str or None
+        The ``[nrmse]`` class of the linear response's size (None: above every class).
+    response_size : dict
+        :func:`response_size` of the linear response over the window.
     """
 
     label: str
@@ -167,6 +172,8 @@ class RunComparison:
     linear: pd.DataFrame = field(repr=False)
     nonlinear: pd.DataFrame = field(repr=False)
     input_hold: str = "foh"
+    size_class: str | None = None
+    response_size: dict = field(default_factory=dict)
 
     def channel(self, name: str) -> ChannelAgreement:
         for c in self.channels:
@@ -197,7 +204,8 @@ class RunComparison:
         return {"label": self.label, "model": self.model_label,
                 "condition": self.condition_name, "surface": self.surface, "kind": self.kind,
                 "amplitude_deg": self.amplitude_deg, "input_delay_steps": self.input_delay_steps,
-                "input_hold": self.input_hold, "ok": self.ok, "channels": [c.to_dict() for c in self.channels]}
+                "input_hold": self.input_hold, "size_class": self.size_class,
+                "response_size": dict(self.response_size), "ok": self.ok, "channels": [c.to_dict() for c in self.channels]}
 
 
 def compare_run(run_history: pd.DataFrame, dt_s: float, inputs: Sequence, model: LinearModel,
@@ -227,16 +235,8 @@ def compare_run(run_history: pd.DataFrame, dt_s: float, inputs: Sequence, model:
     sys = subsystem(model, first.surface)
     t = run_history["t_s"].to_numpy()
     lin = linear_response(model, inputs, t, dt_s, input_delay_steps, hold=input_hold)
-    cls_tol = {col: tol.nrmse(amp_deg, col) for col, _ in STATE_COLUMNS.values()}
-    if windows and sub in windows:
-        window = windows[sub]
-    elif sub == "longitudinal":
-        window = longitudinal_window(model, tol)
-    else:
-        strict = min(v for k, v in cls_tol.items() if v is not None and k in
-                     ("beta_deg", "p_dps", "r_dps", "phi_deg", "psi_deg")) \
-            if any(v is not None for v in cls_tol.values()) else tol.get("envelope", "nrmse")
-        window = lateral_window(model, lin, strict, tol)
+    cls, window = _class_and_window(model, lin, sub, tol, (windows or {}).get(sub))
+    cls_tol = {col: tol.nrmse(cls, col) for col, _ in STATE_COLUMNS.values()}
     final = {}
     for i in inputs:
         final[i.surface] = final.get(i.surface, 0.0) + float(i.value_rad(1e9))
@@ -254,4 +254,46 @@ def compare_run(run_history: pd.DataFrame, dt_s: float, inputs: Sequence, model:
     return RunComparison(label=label, model_label=model_label, condition_name=condition_name,
                          surface=first.surface, kind=first.kind, amplitude_deg=amp_deg,
                          input_delay_steps=input_delay_steps, channels=tuple(chans), linear=lin,
-                         nonlinear=run_history, input_hold=input_hold)
+                         nonlinear=run_history, input_hold=input_hold, size_class=cls,
+                         response_size=response_size(model, lin, window))
+
+
+def response_size(model: LinearModel, linear: pd.DataFrame, window: Window) -> dict:
+    """Peak |dV/V| [-] and peak |alpha|, |beta| [rad] of a linear response over ``window``: the
+    size that picks its NRMSE class (``[nrmse]`` of ``tolerances.toml``)."""
+    t = linear["t_s"].to_numpy()
+    # up to the window's end, without the sample that ends it (where a bound is first exceeded)
+    w = (t >= window.start_s - 1e-9) & (t < window.end_s - 1e-9)
+    if not w.any():
+        w = t <= window.end_s + 1e-9
+    v0 = model.trim.condition.speed_mps
+    out = {"speed_rel": 0.0, "angle_rad": 0.0}
+    if "u_mps" in linear:
+        out["speed_rel"] = float(np.max(np.abs(linear["u_mps"].to_numpy()[w]))) / v0
+    for col in ("alpha_deg", "beta_deg"):
+        if col in linear:
+            out["angle_rad"] = max(out["angle_rad"], math.radians(float(np.max(np.abs(
+                linear[col].to_numpy()[w])))))
+    return out
+
+
+def _class_and_window(model: LinearModel, lin: pd.DataFrame, sub: str, tol: Tolerances,
+                      fixed: Window | None):
+    """(NRMSE class, window) of a linear response: the first class (strictest first) whose
+    bounds hold over the window that class gives (the lateral window ends earlier the
+    stricter the class: :func:`lateral_window`); ``fixed`` overrides the window."""
+    last = None
+    for name, _, t_min in tol.nrmse_classes():
+        if fixed is not None:
+            window = fixed
+        elif sub == "longitudinal":
+            window = longitudinal_window(model, tol)
+        else:
+            window = lateral_window(model, lin, t_min, tol)
+        last = window
+        size = response_size(model, lin, window)
+        if tol.response_class(size["speed_rel"], size["angle_rad"]) == name:
+            return name, window
+    if fixed is None and sub == "lateral":
+        last = lateral_window(model, lin, tol.get("envelope", "nrmse"), tol)
+    return None, last

@@ -42,9 +42,12 @@ def models_at_trim(aircraft: AircraftData, condition: FlightCondition, trim) -> 
             for label, coupled in (("4-state", False), ("altitude-coupled", True))}
 
 
-def step_records(aircraft: AircraftData, condition: FlightCondition, amplitude_deg: float, trim,
+def step_records(aircraft: AircraftData, condition: FlightCondition, amplitude_deg: float | None, trim,
                  design, tol: Tolerances | None = None, output_rate_hz: float = 40.0) -> list:
     """The :class:`~rq4verify.compare.runs.records.RecordSpec` of every surface x {step, ramp}.
+
+    ``amplitude_deg`` [deg] on every surface, or None: the design's per-surface amplitude
+    (:attr:`~rq4verify.compare.design.ExperimentDesign.amplitude_deg`).
 
     Durations: the longitudinal window of both models (``[window] phugoid_periods``) and the
     lateral one (``[window] dutch_roll_periods``, small-angle bound), from the models at
@@ -52,13 +55,15 @@ def step_records(aircraft: AircraftData, condition: FlightCondition, amplitude_d
     """
     from ..runs.records import RecordSpec
 
-    check_amplitude_deg(amplitude_deg)
+    if amplitude_deg is not None:
+        check_amplitude_deg(amplitude_deg)
     tol = tol or default_tolerances()
     models = models_at_trim(aircraft, condition, trim)
     out = []
     for surf in SURFACES:
+        amp = design.amplitude_of(surf) if amplitude_deg is None else amplitude_deg
         for kind in STEP_KINDS:
-            inp = InputSignal.from_degrees(surf, kind, amplitude_deg, ramp_time_s=REPORT_RAMP_TIME_S)
+            inp = InputSignal.from_degrees(surf, kind, amp, ramp_time_s=REPORT_RAMP_TIME_S)
             if surf == "elevator":
                 windows = [longitudinal_window(m, tol) for m in models.values()]
                 duration = max(w.end_s for w in windows)
@@ -104,10 +109,11 @@ def steps_flight(aircraft, condition, trim, flown: dict) -> StepsFlight:
                        comparisons=tuple(comparisons))
 
 
-def fly_steps(aircraft: AircraftData, condition: FlightCondition, amplitude_deg: float,
+def fly_steps(aircraft: AircraftData, condition: FlightCondition, amplitude_deg: float | None,
               tol: Tolerances | None = None, root_dir=None, output_rate_hz: float = 40.0,
               write: bool = True, design=None, executor=None, quiet: bool = True) -> StepsFlight:
-    """Fly every surface x {step, ramp} at ``amplitude_deg`` [deg] and compare with the models.
+    """Fly every surface x {step, ramp} at ``amplitude_deg`` [deg] (None: the design's
+    per-surface amplitudes, as ``rq4-verify run`` flies them) and compare with the models.
 
     A run that diverges (large amplitudes at the seed condition spiral down out
     of the altitude range, below -500 m) is kept for the quarter of its duration
@@ -123,10 +129,12 @@ def fly_steps(aircraft: AircraftData, condition: FlightCondition, amplitude_deg:
     from ..design import design_experiments
     from ..runs.records import fly_in_directory
 
-    check_amplitude_deg(amplitude_deg)
+    if amplitude_deg is not None:
+        check_amplitude_deg(amplitude_deg)
     trim = trim_level(aircraft, condition, root_dir=root_dir, write=write)
     if design is None:
-        design = design_experiments(models_at_trim(aircraft, condition, trim)["altitude-coupled"])
+        design = design_experiments(models_at_trim(aircraft, condition, trim)["altitude-coupled"],
+                                    amplitude_deg=amplitude_deg)
     specs = step_records(aircraft, condition, amplitude_deg, trim, design, tol, output_rate_hz)
     flown = fly_in_directory(specs, aircraft, condition, root_dir, executor, quiet=quiet,
                              desc="rq4-verify steps", write=write)
