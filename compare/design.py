@@ -392,7 +392,9 @@ def identification_experiments(linear_model, settle_s: float = 0.0) -> tuple[dic
       damped periods;
     * ERA order = the number of roots of the subsystem's modes still present at the fit start
       (a missing root biases the others: an order-3 roll fit without the spiral put the roll tau
-      of the published aircraft 0.6-0.7 % off, on the linear model's own response);
+      of the published aircraft 0.6-0.7 % off, on the linear model's own response), plus one at
+      s = 0 for the steady state of the drift that FGTrim's residual accelerations start (without
+      it the RQ-4A's order-3 phugoid fit picked a wrong root, 98 % off);
     * fitted samples at :func:`_fit_rate_hz` of the fastest mode present.
     """
     from .time.modefit import Experiment
@@ -418,7 +420,7 @@ def identification_experiments(linear_model, settle_s: float = 0.0) -> tuple[dic
                        f"{-wm.eigenvalue.real:.4g} 1/s")
         present = [getattr(modes, m) for m in _SUBSYSTEM_MODES[sub]
                    if getattr(modes, m) is not None and m not in wait_for]
-        order = sum(2 if m.wn_rad_s is not None else 1 for m in present)
+        order = sum(2 if m.wn_rad_s is not None else 1 for m in present) + 1
         decay = _decay_time_s(mode)
         if mode.period_s is not None and FIT_PERIODS * mode.period_s < decay:
             length = FIT_PERIODS * mode.period_s
@@ -437,7 +439,9 @@ def identification_experiments(linear_model, settle_s: float = 0.0) -> tuple[dic
                                                       "only the integrator's start-up (settle_frames)"),
             "fit_length_s": Derived(length, "s", len_why),
             "order": Derived(float(order), "roots", "the roots of the modes still present at the fit "
-                                                    "start: " + ", ".join(m.name for m in present)),
+                                                    "start (" + ", ".join(m.name for m in present) +
+                                                    ") and one at s = 0: the steady state of the drift "
+                                                    "FGTrim's residual accelerations start"),
             "sample_rate_hz": Derived(rate, "Hz", f"{SAMPLES_PER_PERIOD:g} samples per period of the "
                                                   f"fastest mode present ({fastest:.4g} rad/s) and >= "
                                                   f"{MIN_FIT_SAMPLES} fitted samples"),

@@ -125,6 +125,7 @@ class FrequencyTolerance:
     fit_wn_pct: float
     fit_zeta_abs: float
     fit_tau_pct: float
+    dynamic_range_db: float
 
 
 @dataclass(frozen=True)

@@ -379,7 +379,13 @@ def scale_to_limits(excitation: Excitation, linear_model, limits: dict | None = 
 
     from rq4verify.linear import conventions as cv
 
-    limits = RESPONSE_LIMITS if limits is None else limits
+    if limits is None:
+        limits = dict(RESPONSE_LIMITS)
+        # the speed as a fraction of the trim speed, as the time-domain small class bounds it
+        # ([nrmse.small] speed_rel of tolerances.toml: q-bar goes as V^2), not in m/s
+        from ..tolerances import default_tolerances
+        v_rel = default_tolerances().nrmse_classes()[0][1]
+        limits["u_mps"] = v_rel * linear_model.trim.condition.speed_mps
     sys = linear_model.longitudinal if excitation.surface == "elevator" else linear_model.lateral
     t = excitation.t_s
     # decimate for speed: the response is smooth at 20 Hz

@@ -345,6 +345,22 @@ def _errors(est: FrequencyResponseEstimate, ref):
     return 20.0 * np.log10(np.abs(ratio)), np.degrees(np.angle(ratio))
 
 
+def compared_band(est: FrequencyResponseEstimate, reference, coherence_band: float,
+                  dynamic_range_db: float | None = None):
+    """(indices, [lo, hi] rad/s) of the compared band: the longest contiguous run of lines with
+    gamma^2 >= ``coherence_band`` and the linear ``reference`` magnitude within
+    ``dynamic_range_db`` of its peak over the excited lines (``[frequency] dynamic_range_db``)."""
+    from ..tolerances import default_tolerances
+
+    dr = default_tolerances().frequency.dynamic_range_db if dynamic_range_db is None else dynamic_range_db
+    mag = 20.0 * np.log10(np.maximum(np.abs(np.asarray(reference)), 1e-300))
+    ok = (np.asarray(est.coherence) >= coherence_band) & (mag >= mag.max() - dr)
+    idx = coherent_run(ok.astype(float), 0.5)
+    if idx is None:
+        return None, None
+    return idx, [float(est.omega_rad_s[idx[0]]), float(est.omega_rad_s[idx[-1]])]
+
+
 def _max_over(idx, arr):
     return None if idx is None else float(np.max(np.abs(arr[idx])))
 
@@ -503,8 +519,7 @@ def _validate_channel(lm, lma, output: str, surface: str, records: list, sine_re
     delay = input_delay(w, _point_steps(records, w))
     ref_model, ref_name = (lma, "altitude_coupled") if surface == "elevator" else (lm, "constant_density")
     dm, dp = _errors(est, _response_si(ref_model, output, surface, w) * delay)
-    idx = coherent_run(est.coherence, settings.coherence_band)
-    band = est.band_rad_s(settings.coherence_band)
+    idx, band = compared_band(est, _response_si(ref_model, output, surface, w), settings.coherence_band)
     vs_cd = {}
     if ref_model is not lm:
         dm0, dp0 = _errors(est, _response_si(lm, output, surface, w) * delay)

@@ -230,7 +230,8 @@ def _bode_checks(name: str, ch, tol: Tolerances) -> list[Check]:
     ft = tol.frequency
     key = name.replace("/", "_")
     band = ch.band_rad_s
-    where = (f"over {band[0]:.3g}-{band[1]:.3g} rad/s (gamma^2 >= {ft.coherence_band:g}) vs the "
+    where = (f"over {band[0]:.3g}-{band[1]:.3g} rad/s (gamma^2 >= {ft.coherence_band:g}, linear magnitude "
+             f"within {ft.dynamic_range_db:g} dB of its peak) vs the "
              f"{ch.reference.replace('_', '-')} linear model") if band else "no coherent band"
     checks = [Check(f"bode.{key}.max_mag_error_db", "frequency", ch.max_mag_error_db,
                     ft.magnitude_db, "dB", ch.max_mag_error_db is not None
@@ -241,6 +242,10 @@ def _bode_checks(name: str, ch, tol: Tolerances) -> list[Check]:
     for mode, d in ch.fitted_modes.items():
         if d["fitted"].get("fixed") or mode in ("phugoid", "spiral"):
             continue   # held at the linear value, or not a fitted-mode criterion of the issue
+        lin = d["linear"]
+        w_mode = lin.get("wn_rad_s") or (1.0 / abs(lin["tau_s"]) if lin.get("tau_s") else None)
+        if band is None or w_mode is None or not band[0] <= w_mode <= band[1]:
+            continue   # freed to shape the fit near the band's edge, but only the band determines a mode
         note = f"{name} Bode fit (CIFER-style cost {ch.fit.cost:.2f}) vs the linear eigenvalue"
         if "wn_error_pct" in d:
             checks.append(Check(f"bode_fit.{key}.{mode}.wn_rad_s", "frequency",
