@@ -142,7 +142,7 @@ def test_doublet_response_is_the_linear_models(fly, rq4a):
         y_lin = lin[col].to_numpy()
         # NRMSE as compare.time.metrics: RMS(y_nl - y_lin) / (max y_lin - min y_lin)
         nrmse = math.sqrt(np.mean((y_nl.to_numpy()[keep] - y_lin) ** 2)) / np.ptp(y_lin)
-        assert nrmse <= tol.nrmse(DEFAULT_AMPLITUDE_DEG, col), (col, nrmse)
+        assert nrmse <= tol.nrmse("small", col), (col, nrmse)
     # the elevator logged is the trim plus the doublet
     de = log["elevator_rad"].to_numpy()[keep] - trim_row["elevator_rad"]
     assert np.max(de) == pytest.approx(math.radians(DEFAULT_AMPLITUDE_DEG), rel=1e-9)

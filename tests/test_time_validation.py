@@ -123,7 +123,7 @@ def test_four_state_model_misses_the_phugoid_by_the_density_gradient(request, fl
     four = f.compare("elevator", "step", 0.1, coupled=False)
     coupled = f.compare("elevator", "step", 0.1, coupled=True)
     assert four.channel("u_mps").nrmse > 0.15
-    assert coupled.channel("u_mps").nrmse < TOL.nrmse(0.1, "u_mps")
+    assert coupled.channel("u_mps").nrmse < TOL.nrmse("small", "u_mps")
     w4 = f.models[False].modes.phugoid.wn_rad_s
     wh = f.models[True].modes.phugoid.wn_rad_s
     assert 0.02 < (wh - w4) / w4 < 0.07
@@ -155,7 +155,7 @@ def test_lateral_window_bounded_by_small_angles(mission):
     cmp_ = mission.compare("aileron", "step", 1.0)
     w = cmp_.channels[0].window
     assert w.limited_by == "small_angle_phi"
-    a_max = math.degrees(TOL.small_angle_bound_rad(TOL.nrmse(1.0, "phi_deg")))
+    a_max = math.degrees(TOL.small_angle_bound_rad(TOL.nrmse("one_degree", "phi_deg")))
     lin_phi = cmp_.linear.loc[cmp_.linear.t_s <= w.end_s, "phi_deg"].abs().max()
     assert lin_phi == pytest.approx(a_max, abs=0.1)
 
@@ -247,7 +247,7 @@ def test_linearity_envelope(mission):
         by.setdefault((p.surface, p.channel), []).append(p)
     for key, ps in by.items():
         if ps[0].amplitude_deg == 0.1:
-            assert ps[0].nrmse <= TOL.nrmse(0.1, key[1]), key
+            assert ps[0].nrmse <= TOL.nrmse("small", key[1]), key
     # the longitudinal speed channel leaves 3 % somewhere between 1 and 10 deg
     u = next(l for l in limits if l.surface == "elevator" and l.channel == "u_mps")
     assert u.amplitude_limit_deg is None or u.amplitude_limit_deg > 1.0

@@ -199,6 +199,28 @@ def _design_lines(result) -> list:
     return lines
 
 
+def experiment_choice_lines(result) -> list:
+    """The input amplitudes, identification experiments and compared bands the design chose, with
+    the reasons (issue 11): a self-contained section of the report."""
+    d = result.design
+    if d is None or not (d.amplitude_deg or d.experiment_reasons):
+        return []
+    lines = ["", "## Experiment choices: amplitudes, identification windows, bands", "",
+             "| experiment | quantity | value | unit | reason |", "|---|---|---|---|---|"]
+    for surf, v in d.amplitude_deg.items():
+        lines.append(f"| {surf} steps, ramps, doublets | amplitude | {_fmt(v.value, 4)} | {v.unit} | "
+                     f"{v.reason} |")
+    for mode, reasons in d.experiment_reasons.items():
+        for q, v in reasons.items():
+            lines.append(f"| {mode.replace('_', ' ')} identification | {q.replace('_', ' ')} | "
+                         f"{_fmt(v.value, 5)} | {v.unit} | {v.reason} |")
+    for c in result.checks:
+        if c.name.startswith("bode.") and c.name.endswith("max_mag_error_db"):
+            lines.append(f"| {c.name[5:-len('.max_mag_error_db')].replace('_', '/')} frequency response | "
+                         f"compared band | - | rad/s | {c.note} |")
+    return lines
+
+
 def markdown_report(result, figure_files: dict) -> str:
     c = result.condition
     s = result.summary()
@@ -235,6 +257,7 @@ def markdown_report(result, figure_files: dict) -> str:
     lines += flying_qualities_markdown(result)
     lines += sensitivity_markdown(result)
     lines += _design_lines(result)
+    lines += experiment_choice_lines(result)
     lines += ["", "## Checks", "", "| check | stage | value | tolerance | unit | passed | note |",
               "|---|---|---|---|---|---|---|"]
     for k in result.checks:

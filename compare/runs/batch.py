@@ -78,7 +78,7 @@ from rq4verify.linear.errors import ConfigFileError, InputError, Rq4VerifyError,
 from rq4verify.linear.flight_condition import FlightCondition
 
 from ..checks import check_margin
-from ..constants import ALL_STAGES, AMPLITUDE_RULE, DEFAULT_AMPLITUDE_DEG, amplitude_ok
+from ..constants import ALL_STAGES, AMPLITUDE_RULE, amplitude_ok
 from ..io import to_jsonable
 from .executor import ExecutorSpec, run_tasks
 from .points import package_version
@@ -133,8 +133,9 @@ class BatchCase:
         A key of :data:`INPUT_SETS`, or ``"custom"`` when ``stages`` was given.
     stages : tuple of str
         Pipeline stages run.
-    amplitude_deg : float
-        Surface step/ramp amplitude [deg].
+    amplitude_deg : float or None
+        Surface step/ramp amplitude [deg] (None: per surface from the linear model,
+        :func:`rq4verify.compare.design.input_amplitudes`).
     derivative_frame : str
         The derivative frame the case runs in (``"stability"`` or
         ``"body_fixed"``; the data file's unless the case sets it).
@@ -148,7 +149,7 @@ class BatchCase:
     speed_kt: float
     input_set: str
     stages: tuple
-    amplitude_deg: float
+    amplitude_deg: float | None
     derivative_frame: str = "stability"
 
     def condition(self) -> FlightCondition:
@@ -347,8 +348,8 @@ def _make_case(cid, values, where, base_dir: Path, sources, fail) -> BatchCase:
         stages = INPUT_SETS[input_set]
 
     amplitude = (_number(values, "amplitude_deg", where, fail) if "amplitude_deg" in values
-                 else DEFAULT_AMPLITUDE_DEG)
-    if not amplitude_ok(amplitude):
+                 else None)   # None: the design's per-surface amplitudes, as rq4-verify run
+    if amplitude is not None and not amplitude_ok(amplitude):
         fail(f"{amplitude:g} deg {AMPLITUDE_RULE}",
              f"{where}.amplitude_deg")
     frame = values.get("derivative_frame", aircraft.derivative_frame)
