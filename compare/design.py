@@ -421,6 +421,8 @@ def identification_experiments(linear_model, settle_s: float = 0.0) -> tuple[dic
         present = [getattr(modes, m) for m in _SUBSYSTEM_MODES[sub]
                    if getattr(modes, m) is not None and m not in wait_for]
         order = sum(2 if m.wn_rad_s is not None else 1 for m in present) + 1
+        if sub == "longitudinal" and modes.height is None:
+            order += 1   # JSBSim flies through the density gradient: its height mode is there
         decay = _decay_time_s(mode)
         if mode.period_s is not None and FIT_PERIODS * mode.period_s < decay:
             length = FIT_PERIODS * mode.period_s
@@ -441,7 +443,11 @@ def identification_experiments(linear_model, settle_s: float = 0.0) -> tuple[dic
             "order": Derived(float(order), "roots", "the roots of the modes still present at the fit "
                                                     "start (" + ", ".join(m.name for m in present) +
                                                     ") and one at s = 0: the steady state of the drift "
-                                                    "FGTrim's residual accelerations start"),
+                                                    "FGTrim's residual accelerations start" +
+                                                    ("; and the height mode, which JSBSim's run through "
+                                                     "the density gradient has and this model lacks"
+                                                     if sub == "longitudinal" and modes.height is None
+                                                     else "")),
             "sample_rate_hz": Derived(rate, "Hz", f"{SAMPLES_PER_PERIOD:g} samples per period of the "
                                                   f"fastest mode present ({fastest:.4g} rad/s) and >= "
                                                   f"{MIN_FIT_SAMPLES} fitted samples"),

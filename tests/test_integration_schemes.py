@@ -97,8 +97,14 @@ def test_design_of_the_rq4a(rq4a, name):
     assert d.dt_s == d.frequency_dt_s == 1 / 120             # |lambda_max| dt 0.041 / 0.064
     assert abs(d.lambda_max_rad_s) * d.dt_s <= ROOT_STEP_BOUND
     for mode in ("short_period", "roll"):                  # the former fixed 0.02/0.05 s, derived
-        assert d.fit_start_s[mode].value == pytest.approx(d.settle_frames.value * d.dt_s)
-    assert d.fit_start_s["phugoid"].value == 9.0           # the physics start is the later one
+        rate = d.experiments[mode].output_rate_hz          # on the fitted samples' grid
+        assert d.fit_start_s[mode].value == pytest.approx(
+            math.ceil(d.settle_frames.value * d.dt_s * rate - 1e-9) / rate)
+    # the physics start is the later one: the short period decayed by 1e-3, on the fit's sample grid
+    sp = lm.modes.short_period
+    rate = d.experiments["phugoid"].output_rate_hz
+    assert d.fit_start_s["phugoid"].value == math.ceil(math.log(1e3) / -sp.eigenvalue.real * rate) / rate
+    assert d.fit_start_s["phugoid"].value == {"mission": 8.0, "seed": 4.0}[name]
     doc = d.to_dict()
     assert doc["integrators"]["codes"] == [4, 4, 4, 4] and doc["dt_s"]["reason"]
 

@@ -155,7 +155,10 @@ def test_lateral_window_bounded_by_small_angles(mission):
     cmp_ = mission.compare("aileron", "step", 1.0)
     w = cmp_.channels[0].window
     assert w.limited_by == "small_angle_phi"
-    a_max = math.degrees(TOL.small_angle_bound_rad(TOL.nrmse("one_degree", "phi_deg")))
+    # a 1 deg aileron step's beta stays small (0.36 deg per 0.1 deg ... 3.6 deg < 5.73): the
+    # response is in the small class, whose window ends where phi reaches sqrt(2 x 0.5 x 1 %)
+    assert cmp_.size_class == "small"
+    a_max = math.degrees(TOL.small_angle_bound_rad(TOL.nrmse("small", "phi_deg")))
     lin_phi = cmp_.linear.loc[cmp_.linear.t_s <= w.end_s, "phi_deg"].abs().max()
     assert lin_phi == pytest.approx(a_max, abs=0.1)
 

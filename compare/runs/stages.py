@@ -128,7 +128,7 @@ def time_domain_records(aircraft, condition, design, trim,
                           experiment=e) for m, e in experiments.items()]
     specs += [mode_record(m, amp(m), design.bias_dt.value, JSBSIM_DEFAULTS,
                           design.bias_fit_start_s[m].value, key=f"bias/{m}",
-                          experiment=design.experiments.get(m)) for m in BIAS_MODES]
+                          experiment=design.experiments.get(m)) for m in BIAS_MODES if m in experiments]
     return specs
 
 
