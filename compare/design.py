@@ -42,6 +42,7 @@ from rq4verify.nonlinear.integration import (JSBSIM_DEFAULTS, SCHEMES, VALIDATIO
                                              VALIDATION_INTEGRATORS_REASON, IntegratorSet)
 
 __all__ = ["Derived", "ExperimentDesign", "design_experiments", "integration_step",
+           "identification_experiments", "input_amplitudes", "MAX_DESIGN_AMPLITUDE_DEG",
            "largest_eigenvalue_rad_s", "settle_frames", "fit_starts", "record_output_rate_hz", "BASE_RATE_HZ",
            "OUTPUT_OVERSAMPLING", "ROOT_STEP_BOUND",
            "BAND_STEP_BOUND", "PARASITIC_DECAY", "JSBSIM_DEFAULTS"]
@@ -69,6 +70,11 @@ OUTPUT_OVERSAMPLING = 4.0
 #: response to the input change, so 1e-3 of it leaves < 1e-4 of the response, below the
 #: identification's own residuals (1e-5 in zeta).
 PARASITIC_DECAY = 1e-3
+#: Largest designed input [deg]: the amplitude at which the small class of ``tolerances.toml``
+#: was measured ([nrmse.small], the RQ-4A at both conditions); the response bounds only lower it
+#: (a larger input would leave FGTrim's residual drift smaller but nothing above it is measured
+#: at the small class's numbers). ``--amplitude-deg`` can still ask for any amplitude.
+MAX_DESIGN_AMPLITUDE_DEG = 0.1
 
 
 @dataclass(frozen=True)
@@ -157,6 +163,13 @@ class ExperimentDesign:
         :attr:`settle_frames` for JSBSim's default integrators at :attr:`bias_dt` [-].
     bias_fit_start_s : dict of Derived
         :attr:`fit_start_s` of the default-integrator bias experiments [s].
+    experiments : dict
+        ``{mode: Experiment}``: the identification experiments
+        (:func:`identification_experiments`).
+    experiment_reasons : dict
+        ``{mode: {quantity: Derived}}``: why each experiment is what it is.
+    amplitude_deg : dict
+        ``{surface: Derived}``: input amplitude [deg] (:func:`input_amplitudes`).
     """
 
     integrators: IntegratorSet
@@ -170,6 +183,14 @@ class ExperimentDesign:
     bias_dt: Derived | None = None
     bias_settle_frames: Derived | None = None
     bias_fit_start_s: dict = field(default_factory=dict)
+    experiments: dict = field(default_factory=dict)
+    experiment_reasons: dict = field(default_factory=dict)
+    amplitude_deg: dict = field(default_factory=dict)
+
+    def amplitude_of(self, surface: str, default: float = MAX_DESIGN_AMPLITUDE_DEG) -> float:
+        """The designed input amplitude [deg] of ``surface`` (:func:`input_amplitudes`)."""
+        d = self.amplitude_deg.get(surface)
+        return default if d is None else d.value
 
     @property
     def dt_s(self) -> float:
@@ -189,7 +210,10 @@ class ExperimentDesign:
                 "bias_dt_s": None if self.bias_dt is None else self.bias_dt.to_dict(),
                 "bias_settle_frames": (None if self.bias_settle_frames is None
                                        else self.bias_settle_frames.to_dict()),
-                "bias_fit_start_s": {k: v.to_dict() for k, v in self.bias_fit_start_s.items()}}
+                "bias_fit_start_s": {k: v.to_dict() for k, v in self.bias_fit_start_s.items()},
+                "amplitude_deg": {k: v.to_dict() for k, v in self.amplitude_deg.items()},
+                "identification": {m: {q: d.to_dict() for q, d in r.items()}
+                                   for m, r in self.experiment_reasons.items()}}
 
 
 def _eigenvalues(linear_model) -> np.ndarray:
@@ -197,7 +221,7 @@ def _eigenvalues(linear_model) -> np.ndarray:
                            np.linalg.eigvals(np.asarray(linear_model.lateral.A))])
 
 
-def fit_starts(settle: int, dt_s: float) -> dict:
+def fit_starts(settle: int, dt_s: float, experiments: dict | None = None) -> dict:
     """``{mode: Derived}``: fit start after each doublet [s], the later of the experiment's
     physics start and ``settle`` frames of ``dt_s``, rounded up to the fitted samples' grid
     (:data:`rq4verify.compare.time.modefit.EXPERIMENTS`)."""
@@ -206,7 +230,7 @@ def fit_starts(settle: int, dt_s: float) -> dict:
     from .time.modefit import EXPERIMENTS
 
     out = {}
-    for mode, e in EXPERIMENTS.items():
+    for mode, e in (EXPERIMENTS if experiments is None else experiments).items():
         rate = e.decimate_hz or divisor_output_rate_hz(dt_s, e.output_rate_hz)
         frames_s = settle * dt_s
         start = math.ceil(max(e.physics_start_s, frames_s) * rate - 1e-9) / rate
@@ -221,7 +245,8 @@ def fit_starts(settle: int, dt_s: float) -> dict:
 
 def design_experiments(linear_model, integrators: IntegratorSet = VALIDATION_INTEGRATORS,
                        omega_top_rad_s: float | None = None, record_lengths: dict | None = None,
-                       fixed_dt_s: float | None = None) -> ExperimentDesign:
+                       fixed_dt_s: float | None = None,
+                       amplitude_deg: float | None = None) -> ExperimentDesign:
     """The :class:`ExperimentDesign` of ``linear_model``'s aircraft at its condition.
 
     Parameters
@@ -237,6 +262,8 @@ def design_experiments(linear_model, integrators: IntegratorSet = VALIDATION_INT
     fixed_dt_s : float, optional
         Fly every record at this step instead of the derived one (e.g. JSBSim's default
         1/120 s with its default integrators, to see their bias).
+    amplitude_deg : float, optional
+        The user's ``--amplitude-deg`` on every surface (default: :func:`input_amplitudes`).
     """
     from .frequency.excitation import channel_band
 
@@ -270,14 +297,239 @@ def design_experiments(linear_model, integrators: IntegratorSet = VALIDATION_INT
                                      f"({integrators.label} at abs(lambda) dt <= {abs(lam) * dt:.3f})")
     bias_dt = 1.0 / BASE_RATE_HZ
     nb = settle_frames(JSBSIM_DEFAULTS, eig, bias_dt)
+    experiments, reasons = identification_experiments(linear_model, max(n * dt, nb * bias_dt))
     return ExperimentDesign(
         integrators=integrators,
         integrators_reason=(VALIDATION_INTEGRATORS_REASON if integrators == VALIDATION_INTEGRATORS
                             else f"{integrators.label}, chosen by the caller"),
         dt=dt_d, frequency_dt=fdt_d, lambda_max_rad_s=lam, settle_frames=sf,
-        fit_start_s=fit_starts(n, dt), record_length_s=dict(record_lengths or {}),
+        fit_start_s=fit_starts(n, dt, experiments), record_length_s=dict(record_lengths or {}),
         bias_dt=Derived(bias_dt, "s", "JSBSim's default step, with its default integrators "
                                       f"{JSBSIM_DEFAULTS.label}: what users fly"),
         bias_settle_frames=Derived(float(nb), "frames", f"settle_frames of {JSBSIM_DEFAULTS.label} "
                                                         f"at {bias_dt:.5g} s"),
-        bias_fit_start_s=fit_starts(nb, bias_dt))
+        bias_fit_start_s=fit_starts(nb, bias_dt, experiments),
+        experiments=experiments, experiment_reasons=reasons,
+        amplitude_deg=input_amplitudes(linear_model, forced_deg=amplitude_deg))
+
+
+# ---------------------------------------------------------------------------------------------
+# Mode-identification experiments (issue 11): doublet, fit window, sample rate and ERA order
+# from the aircraft's own modes.
+# ---------------------------------------------------------------------------------------------
+
+#: A doublet of half-width T has the amplitude spectrum 4 A sin^2(omega T / 2) / omega, largest at
+#: omega T = 2.331 (the root of tan(x/2) = x); the half-width that puts a mode's frequency at the
+#: doublet's spectral peak is T = 2.331 / omega (Tischler & Remple, *Aircraft and Rotorcraft System
+#: Identification*, 2nd ed. 2012, sec. 5.8, the doublet's "2.33/T" frequency). Real modes: omega = 1/tau.
+DOUBLET_OMEGA_T = 2.331
+#: A mode is gone from a free response once its envelope has decayed by this factor (the same
+#: 1e-3 as :data:`PARASITIC_DECAY`: what is left is < 1e-3 of the response, below the identification's
+#: residuals); a fit of a slower mode starts there, and a fit of a mode ends there.
+MODE_DECAY = 1e-3
+#: Longest fit of a lightly damped mode: this many damped periods (its decay to MODE_DECAY
+#: may take thousands of seconds; ten periods pin the frequency to 1e-5 in a noise-free run).
+FIT_PERIODS = 10.0
+#: Samples per damped period of the fastest mode in the fitted samples (well inside Nyquist's 2).
+SAMPLES_PER_PERIOD = 16.0
+#: Fewest fitted samples: the ERA Hankel matrix then has >= 130 block rows.
+MIN_FIT_SAMPLES = 400
+
+#: The modes of each subsystem (the heading integrator psi is not observable in beta, p, r).
+_SUBSYSTEM_MODES = {"longitudinal": ("short_period", "phugoid", "height"),
+                    "lateral": ("roll", "spiral", "dutch_roll")}
+#: Per experiment: (surface, fitted channels, the mode whose doublet it is, modes that must
+#: have decayed before the fit starts).
+_IDENTIFICATION = {
+    "short_period": ("elevator", ("alpha_deg", "q_dps"), "short_period", ()),
+    "phugoid": ("elevator", ("u_mps", "theta_deg", "h_m"), "short_period", ("short_period",)),
+    "dutch_roll": ("rudder", ("beta_deg", "r_dps", "p_dps"), "dutch_roll", ("roll",)),
+    "roll": ("aileron", ("p_dps", "r_dps", "beta_deg"), "roll", ()),
+}
+
+
+def _mode_omega(mode) -> float:
+    """Frequency scale [rad/s] of a mode: omega_n of a pair, 1/|tau| of a real root."""
+    return mode.wn_rad_s if mode.wn_rad_s is not None else abs(mode.eigenvalue.real)
+
+
+def _decay_time_s(mode, decay: float = MODE_DECAY) -> float:
+    """Time [s] for ``mode``'s envelope to decay by ``decay`` (inf for a neutral or unstable mode)."""
+    sigma = -mode.eigenvalue.real
+    return math.inf if sigma <= 0.0 else math.log(1.0 / decay) / sigma
+
+
+def _fit_rate_hz(fastest_rad_s: float, length_s: float, base_rate_hz: float = BASE_RATE_HZ) -> float:
+    """The lowest divisor of the base rate [Hz] giving SAMPLES_PER_PERIOD samples per period of
+    ``fastest_rad_s`` and MIN_FIT_SAMPLES samples over ``length_s``."""
+    need = max(SAMPLES_PER_PERIOD * fastest_rad_s / (2.0 * math.pi), MIN_FIT_SAMPLES / length_s)
+    rate = int(round(base_rate_hz))
+    return float(min((d for d in range(1, rate + 1) if rate % d == 0 and d >= need - 1e-9), default=rate))
+
+
+def identification_experiments(linear_model, settle_s: float = 0.0) -> tuple[dict, dict]:
+    """The four identification experiments of ``linear_model``'s aircraft, from its modes.
+
+    ``settle_s`` [s]: the longest integrator start-up (:func:`settle_frames` x dt) of the runs
+    that fly these experiments (the record covers it).
+
+    Returns
+    -------
+    (experiments, reasons) : dict, dict
+        ``{mode: Experiment}`` (:class:`rq4verify.compare.time.modefit.Experiment`) and
+        ``{mode: {quantity: Derived}}`` (doublet half-width, physics fit start, fit length,
+        sample rate, ERA order, record length), each with its reason.
+
+    Rules
+    -----
+    * doublet half-width T = :data:`DOUBLET_OMEGA_T` / omega of the experiment's mode (the phugoid
+      is excited by the short-period doublet: a doublet at its own frequency would take V out of
+      small perturbations long before its fit);
+    * the fit starts when the faster modes of the fitted channels have decayed by
+      :data:`MODE_DECAY` (phugoid: the short period; Dutch roll: the roll subsidence), else as soon
+      as the integrator allows (:func:`settle_frames`);
+    * the fit ends when the mode has decayed by :data:`MODE_DECAY`, at most :data:`FIT_PERIODS`
+      damped periods;
+    * ERA order = the number of roots of the subsystem's modes still present at the fit start
+      (a missing root biases the others: an order-3 roll fit without the spiral put the roll tau
+      of the published aircraft 0.6-0.7 % off, on the linear model's own response), plus one at
+      s = 0 for the steady state of the drift that FGTrim's residual accelerations start (without
+      it the RQ-4A's order-3 phugoid fit picked a wrong root, 98 % off);
+    * fitted samples at :func:`_fit_rate_hz` of the fastest mode present.
+    """
+    from .time.modefit import Experiment
+
+    modes = linear_model.modes
+    experiments, reasons = {}, {}
+    for name, (surface, channels, doublet_mode, wait_for) in _IDENTIFICATION.items():
+        mode = getattr(modes, name)
+        dm = getattr(modes, doublet_mode)
+        if mode is None or dm is None:
+            continue
+        sub = "longitudinal" if surface == "elevator" else "lateral"
+        width = DOUBLET_OMEGA_T / _mode_omega(dm)
+        width_d = Derived(width, "s", f"{DOUBLET_OMEGA_T:g} / omega of the {doublet_mode.replace('_', ' ')} "
+                                      f"({_mode_omega(dm):.4g} rad/s): its frequency at the doublet's "
+                                      f"spectral peak")
+        start, why = 0.0, ""
+        for w in wait_for:
+            wm = getattr(modes, w)
+            if wm is not None and _decay_time_s(wm) > start:
+                start = _decay_time_s(wm)
+                why = (f"the {w.replace('_', ' ')} decayed by {MODE_DECAY:g}: ln({1 / MODE_DECAY:g}) / "
+                       f"{-wm.eigenvalue.real:.4g} 1/s")
+        present = [getattr(modes, m) for m in _SUBSYSTEM_MODES[sub]
+                   if getattr(modes, m) is not None and m not in wait_for]
+        order = sum(2 if m.wn_rad_s is not None else 1 for m in present) + 1
+        if sub == "longitudinal" and modes.height is None:
+            order += 1   # JSBSim flies through the density gradient: its height mode is there
+        decay = _decay_time_s(mode)
+        if mode.period_s is not None and FIT_PERIODS * mode.period_s < decay:
+            length = FIT_PERIODS * mode.period_s
+            len_why = f"{FIT_PERIODS:g} damped periods of {mode.period_s:.4g} s (it decays more slowly)"
+        else:
+            length = decay
+            len_why = f"until the {name.replace('_', ' ')} has decayed by {MODE_DECAY:g}"
+        fastest = max(abs(m.eigenvalue) for m in present)
+        rate = _fit_rate_hz(fastest, length)
+        duration = 2.0 * width + max(start, settle_s) + length
+        exp = Experiment(name, surface, width, duration, channels, start, why, length, None, order, rate)
+        experiments[name] = exp
+        reasons[name] = {
+            "doublet_half_width_s": width_d,
+            "fit_start_s": Derived(start, "s", why or "no faster mode in the fitted channels: "
+                                                      "only the integrator's start-up (settle_frames)"),
+            "fit_length_s": Derived(length, "s", len_why),
+            "order": Derived(float(order), "roots", "the roots of the modes still present at the fit "
+                                                    "start (" + ", ".join(m.name for m in present) +
+                                                    ") and one at s = 0: the steady state of the drift "
+                                                    "FGTrim's residual accelerations start" +
+                                                    ("; and the height mode, which JSBSim's run through "
+                                                     "the density gradient has and this model lacks"
+                                                     if sub == "longitudinal" and modes.height is None
+                                                     else "")),
+            "sample_rate_hz": Derived(rate, "Hz", f"{SAMPLES_PER_PERIOD:g} samples per period of the "
+                                                  f"fastest mode present ({fastest:.4g} rad/s) and >= "
+                                                  f"{MIN_FIT_SAMPLES} fitted samples"),
+            "record_length_s": Derived(duration, "s", "the doublet, the fit start (or the integrator's "
+                                                      "start-up frames if later) and the fit"),
+        }
+    return experiments, reasons
+
+
+# ---------------------------------------------------------------------------------------------
+# Input amplitudes (issue 11): per surface, from the linear model's response size.
+# ---------------------------------------------------------------------------------------------
+
+#: Designed amplitudes are rounded down to 1, 2, 5 x 10^k deg: a printed amplitude is exact, and
+#: a small change of the model does not move it.
+_GRID = (1.0, 2.0, 5.0)
+
+
+def _round_down_125(x: float) -> float:
+    """The largest 1, 2, 5 x 10^k <= x (x > 0)."""
+    k = math.floor(math.log10(x))
+    for m in reversed(_GRID):
+        v = m * 10.0 ** k
+        if v <= x * (1 + 1e-12):
+            return float(f"{v:.12g}")
+    return float(f"{10.0 ** (k - 1) * 5:.12g}")
+
+
+def input_amplitudes(linear_model, tol=None, forced_deg: float | None = None) -> dict:
+    """``{surface: Derived}``: the input amplitude [deg] of each surface's steps, ramps and doublets.
+
+    The largest 1-2-5 amplitude <= :data:`MAX_DESIGN_AMPLITUDE_DEG` whose linear step and ramp
+    responses (the model linear in the input: sizes scale with it) stay inside the small class of
+    ``[nrmse]`` over their windows: peak |dV/V| <= speed_rel and peak |alpha|, |beta| <= a_max
+    (:meth:`rq4verify.compare.tolerances.Tolerances.response_class`); the attitude angles are
+    bounded by the windows. ``forced_deg``: the user's ``--amplitude-deg`` on every surface.
+    """
+    from rq4verify.linear.signals import SURFACES, InputSignal
+
+    from .constants import MIN_AMPLITUDE_DEG, REPORT_RAMP_TIME_S
+    from .time.metrics import response_size
+    from .time.simulation import linear_response
+    from .time.windows import lateral_duration_s, lateral_window, longitudinal_window
+    from .tolerances import default_tolerances
+
+    tol = tol or default_tolerances()
+    if forced_deg is not None:
+        return {s: Derived(float(forced_deg), "deg", "forced by --amplitude-deg") for s in SURFACES}
+    name, v_max, t_min = tol.nrmse_classes()[0]
+    a_max = tol.small_angle_bound_rad(t_min)
+    dt = 1.0 / BASE_RATE_HZ
+    out = {}
+    for surf in SURFACES:
+        sizes = []
+        for kind in ("step", "ramp"):
+            inp = InputSignal.from_degrees(surf, kind, 1.0, ramp_time_s=REPORT_RAMP_TIME_S)
+            if surf == "elevator":
+                window = longitudinal_window(linear_model, tol)
+                t = np.arange(0.0, window.end_s + 1e-9, 0.1)
+                lin = linear_response(linear_model, [inp], t, dt)
+            else:
+                t = np.arange(0.0, lateral_duration_s(linear_model, tol) + 1e-9, 0.05)
+                lin = linear_response(linear_model, [inp], t, dt)
+                # the window of the amplitude at the cap (beta and phi bound it themselves)
+                small = lin.copy()
+                cols = [c for c in small.columns if c != "t_s"]
+                small[cols] = small[cols] * MAX_DESIGN_AMPLITUDE_DEG
+                window = lateral_window(linear_model, small, t_min, tol)
+            sizes.append(response_size(linear_model, lin, window))
+        v1 = max(s["speed_rel"] for s in sizes)
+        a1 = max(s["angle_rad"] for s in sizes)
+        limits = {"cap": (MAX_DESIGN_AMPLITUDE_DEG,
+                          f"the small class's measured amplitude {MAX_DESIGN_AMPLITUDE_DEG:g} deg")}
+        if v1 > 0:
+            limits["speed"] = (v_max / v1, f"peak abs(dV/V) {100 * v1:.3g} %/deg of the linear "
+                                           f"step/ramp <= {100 * v_max:g} % ([nrmse.{name}] speed_rel)")
+        if a1 > 0:
+            limits["angle"] = (a_max / a1, f"peak abs(alpha), abs(beta) {math.degrees(a1):.3g} deg/deg "
+                                           f"<= {math.degrees(a_max):.3g} deg (a_max of [nrmse.{name}])")
+        by, (amp, why) = min(limits.items(), key=lambda kv: kv[1][0])
+        chosen = max(_round_down_125(amp), MIN_AMPLITUDE_DEG)
+        resp = (f"; response at {chosen:g} deg: abs(dV/V) {100 * v1 * chosen:.3g} %, abs(alpha/beta) "
+                f"{math.degrees(a1) * chosen:.3g} deg")
+        out[surf] = Derived(chosen, "deg", f"largest 1-2-5 amplitude within: {why}{resp}")
+    return out

@@ -135,7 +135,7 @@ def fly_closed_loop_runs(sim, models: dict, amplitude_deg: float, tol: Tolerance
             else:
                 duration = lateral_duration_s(model, tol)
             amp, why = run_amplitude_deg(model, InputSignal.from_degrees(surf, kind, 1.0, **kw), duration,
-                                         sim.dt_s, amplitude_deg, tol.nrmse(amplitude_deg, "u_mps"))
+                                         sim.dt_s, amplitude_deg, tol.nrmse(tol.nrmse_classes()[0][0], "u_mps"))
             amplitudes[f"{surf}.{kind}"] = (amp, why)
             inp = InputSignal.from_degrees(surf, kind, amp, **kw)
             # a doublet leaves the slow channels (u, h) almost where they were, and a step brought

@@ -6,7 +6,7 @@ import sys
 
 from rq4verify._tempdirs import TempDir
 
-from ..constants import DEFAULT_AMPLITUDE_DEG, MAX_AMPLITUDE_DEG, check_amplitude_deg
+from ..constants import MAX_AMPLITUDE_DEG, check_amplitude_deg
 from ._common import (add_aircraft_argument, add_category_argument, add_condition_arguments,
                       add_jobs_argument, jobs_from_args, load_aircraft_arg, output_folder,
                       resolve_condition)
@@ -20,10 +20,10 @@ def add_arguments(parser):
     add_aircraft_argument(parser)
     add_condition_arguments(parser, density=False)
     parser.add_argument("--out", metavar="DIR", default="results", help="output folder (default ./results)")
-    parser.add_argument("--amplitude-deg", type=float, default=DEFAULT_AMPLITUDE_DEG,
-                        help=f"surface step/ramp/doublet amplitude [deg] (default "
-                             f"{DEFAULT_AMPLITUDE_DEG:g}, the small-perturbation validation; at most "
-                             f"{MAX_AMPLITUDE_DEG:g})")
+    parser.add_argument("--amplitude-deg", type=float, default=None,
+                        help=f"surface step/ramp/doublet amplitude [deg] on every surface (default: "
+                             f"per surface from the linear model, the largest whose response stays "
+                             f"small, see the report's experiment design; at most {MAX_AMPLITUDE_DEG:g})")
     add_category_argument(parser)
     parser.add_argument("--sas", metavar="LOOPS", nargs="?", const="yaw,pitch", default=None,
                         help="also design, write and verify a SAS (loops, default yaw,pitch; the "
@@ -40,7 +40,8 @@ def run(args) -> int:
 
     aircraft = load_aircraft_arg(args)
     condition = resolve_condition(args, aircraft)
-    check_amplitude_deg(args.amplitude_deg)
+    if args.amplitude_deg is not None:
+        check_amplitude_deg(args.amplitude_deg)
     stages, loops = None, None
     if args.sas is not None:
         from ..closed_loop.job import parse_loops
