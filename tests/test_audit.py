@@ -308,7 +308,7 @@ def test_cli_text_and_fail_on(tmp_path):
     lines = proc.stdout.splitlines()
     assert any(line.startswith("ERROR") and "implied_altitude" in line for line in lines)
     assert lines[-1].startswith("summary: ") and "3 error" in lines[-1]
-    assert "OK " not in _run("--quiet").stdout
+    assert "OK " not in _run("--hide-ok").stdout
     assert _run("--fail-on", "error").returncode == 1
     assert _run("--fail-on", "warning").returncode == 1
     doc = copy.deepcopy(RQ4A_DOC)

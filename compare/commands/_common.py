@@ -37,11 +37,17 @@ def add_derivative_frame_argument(parser: argparse.ArgumentParser) -> None:
                              "stability-axis data)")
 
 
+#: What ``--condition`` accepts (the help text; the data file decides, :meth:`AircraftData.condition`).
+CONDITION_HELP = ("a named condition of the data file: 'reference' (its [reference] condition, in every "
+                  "file) or any of its [conditions.NAME]; the embedded RQ-4A has mission (10,000 m, "
+                  "320 kt TAS), seed (10,000 ft, 320 kt TAS, where the report's tables hold) and "
+                  "reference (the report's printed 10,000 m, 320 kt); an unknown name lists the "
+                  "file's")
+
+
 def add_condition_arguments(parser: argparse.ArgumentParser, density: bool = True) -> None:
     g = parser.add_argument_group("flight condition (default: --condition mission)")
-    g.add_argument("--condition", metavar="NAME", default=None,
-                   help="named condition of the data file: mission (10,000 m, 320 kt TAS) or "
-                        "seed (10,000 ft, 320 kt TAS, where the report's tables hold)")
+    g.add_argument("--condition", metavar="NAME", default=None, help=CONDITION_HELP)
     g.add_argument("--altitude-m", type=float, default=None, help="geometric altitude [m]")
     g.add_argument("--speed-kt", type=float, default=None, help="true airspeed [kt]")
     if density:
@@ -106,6 +112,45 @@ def output_folder(args, path):
         print(f"rq4-verify {args.command}: waiting for another rq4-verify command writing into '{p}'",
               file=sys.stderr, flush=True)
     return _folder(path, on_wait=waiting)
+
+
+#: The three options of every command, one meaning each (README, "Commands"; tested over all commands).
+JSON_HELP = "print the result as one JSON document on stdout instead of text (nothing else on stdout)"
+QUIET_HELP = ("no progress bar (none either off a terminal or with CI set); the result is printed "
+              "all the same")
+
+
+def add_output_arguments(parser: argparse.ArgumentParser, out_help: str | None = None, *,
+                         out_default: str | None = None, out_required: bool = False,
+                         out_metavar: str = "DIR") -> None:
+    """``--json``, ``--out`` and ``--quiet``, with the same meaning on every command.
+
+    ``--json``: the result as one JSON document on stdout. ``--out``: where the command's files
+    go (a folder, written atomically; ``export``: a file); without ``out_help`` the folder gets
+    ``<command>.json``, the ``--json`` document. ``--quiet``: no progress bar, nothing else.
+    """
+    parser.add_argument("--json", action="store_true", help=JSON_HELP)
+    if out_help is None:
+        out_help = ("also write the result into DIR as <command>.json (the --json document; "
+                    "created if needed, written atomically)")
+    parser.add_argument("--out", metavar=out_metavar, default=out_default, required=out_required,
+                        help=out_help)
+    parser.add_argument("--quiet", action="store_true", help=QUIET_HELP)
+
+
+def write_json_document(args, doc, out_dir=None) -> "object":
+    """``<out>/<command>.json`` holding ``doc`` (atomically, in the locked folder ``out_dir`` or
+    ``args.out``); the path written."""
+    from rq4verify._io import OutputSet
+
+    from ..io import to_jsonable
+    text = json.dumps(to_jsonable(doc), indent=2, allow_nan=False) + "\n"
+    if out_dir is not None:
+        with OutputSet(out_dir, owned=(f"{args.command}.json",)) as out:
+            return out.write_text(f"{args.command}.json", text)
+    with output_folder(args, args.out) as folder:
+        with OutputSet(folder, owned=(f"{args.command}.json",)) as out:
+            return out.write_text(f"{args.command}.json", text)
 
 
 def print_json(obj) -> None:

@@ -3,14 +3,15 @@
 Prints one line per finding (severity, check, message), or with ``--json``
 an object ``{"aircraft": ..., "source": ..., "summary": {...}, "findings": [...]}``.
 
-Exit status: 0 whatever the findings (the audit is a report), unless
-``--fail-on warning`` or ``--fail-on error`` is given, in which case findings
-of that severity or worse exit 1. A data file that does not load exits 2.
+Exit status: 0 whatever the findings (the audit is a report on the data file, and prints
+severities, never FAIL), unless ``--fail-on warning`` or ``--fail-on error`` is given, in
+which case findings of that severity or worse exit 1. A data file that does not load exits 2.
 """
 
 from __future__ import annotations
 
-from ._common import add_aircraft_argument, load_aircraft_arg, print_json
+from ._common import (add_aircraft_argument, add_output_arguments, load_aircraft_arg, print_json,
+                      write_json_document)
 
 NAME = "audit"
 HELP = ("check an aircraft data file for internal consistency (level-flight density, thrust, "
@@ -19,12 +20,12 @@ HELP = ("check an aircraft data file for internal consistency (level-flight dens
 
 def add_arguments(parser) -> None:
     add_aircraft_argument(parser)
-    parser.add_argument("--json", action="store_true", help="print the findings as JSON")
     parser.add_argument("--fail-on", choices=("never", "warning", "error"), default="never",
                         help="exit 1 if a finding of this severity or worse is present "
                              "(default: never; the audit is a report)")
-    parser.add_argument("--quiet", action="store_true",
+    parser.add_argument("--hide-ok", action="store_true",
                         help="text output: omit findings with severity 'ok'")
+    add_output_arguments(parser)
 
 
 def run(args) -> int:
@@ -33,14 +34,17 @@ def run(args) -> int:
     aircraft = load_aircraft_arg(args)
     findings = audit_aircraft(aircraft)
     summary = summarize(findings)
+    doc = {"aircraft": aircraft.name, "source": aircraft.source_path,
+           "summary": summary, "findings": [f.to_dict() for f in findings]}
+    if args.out:
+        write_json_document(args, doc)
     if args.json:
-        print_json({"aircraft": aircraft.name, "source": aircraft.source_path,
-                    "summary": summary, "findings": [f.to_dict() for f in findings]})
+        print_json(doc)
     else:
         print(f"audit of {aircraft.title} ({aircraft.source_path})")
         width = max(len(f.check) for f in findings)
         for f in findings:
-            if args.quiet and f.severity == "ok":
+            if args.hide_ok and f.severity == "ok":
                 continue
             print(f"{f.severity.upper():8s} {f.check:{width}s}  {f.message}")
         print("summary: " + ", ".join(f"{summary[s]} {s}" for s in SEVERITIES))

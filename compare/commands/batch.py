@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import sys
 
-from ._common import output_folder
+from ._common import add_output_arguments, output_folder, print_json
 from .sweep import add_executor_arguments, executor_from_args
 
 NAME = "batch"
@@ -15,8 +15,9 @@ HELP = ("run the validation cases of a TOML file (aircraft x condition x input s
 
 def add_arguments(parser):
     parser.add_argument("config", metavar="CONFIG.toml", help="batch configuration (format: compare/batch.py)")
-    parser.add_argument("--out", metavar="DIR", default="batch", help="output folder (default ./batch)")
     add_executor_arguments(parser)
+    add_output_arguments(parser, "output folder: batch.csv, batch.json (the --json document), batch.html "
+                                 "and cases/<case>/ (default ./batch)", out_default="batch")
 
 
 def run(args) -> int:
@@ -31,7 +32,9 @@ def run(args) -> int:
     with output_folder(args, args.out) as out:
         result = run_batch(config, out, executor=executor, quiet=args.quiet)
         written = write_batch(result, out)
-    if not args.quiet:
+    if args.json:
+        print_json({**result.to_dict(), "files": {k: str(v) for k, v in written.items()}})
+    else:
         c = result.counts()
         print(f"{'PASS' if result.passed else 'FAIL'}: {len(result.results)} cases: {c['passed']} passed, "
               f"{c['failed']} failed, {c['no_trim']} no trim, {c['error']} error; computed "

@@ -22,8 +22,9 @@ import json
 
 from rq4verify.linear.errors import InputError
 
-from ._common import (add_aircraft_argument, add_condition_arguments, add_jobs_argument, jobs_from_args,
-                      load_aircraft_arg, output_folder, print_json, resolve_condition)
+from ._common import (add_aircraft_argument, add_condition_arguments, add_jobs_argument,
+                      add_output_arguments, jobs_from_args, load_aircraft_arg, output_folder,
+                      print_json, resolve_condition)
 
 NAME = "bode"
 HELP = "frequency sweeps in JSBSim vs the linear model: Bode/Nichols, coherence, TF fits"
@@ -32,9 +33,8 @@ HELP = "frequency sweeps in JSBSim vs the linear model: Bode/Nichols, coherence,
 def add_arguments(parser):
     add_aircraft_argument(parser)
     add_condition_arguments(parser, density=False)
-    parser.add_argument("--json", action="store_true", help="print JSON instead of a table")
-    parser.add_argument("--out", metavar="DIR", default=None,
-                        help="write bode.json, estimate CSVs and Bode/Nichols PNGs here")
+    add_output_arguments(parser, "also write bode.json (the --json document with the estimates), "
+                                 "estimate CSVs and Bode/Nichols PNGs into DIR")
     parser.add_argument("--dt-s", type=float, default=None,
                         help="one integration step [s] for every record (default: the design's, "
                              "1/(120 k) from the aircraft's fastest mode and the band top)")
@@ -49,8 +49,6 @@ def add_arguments(parser):
                         help="read modal magnitudes off the multisine estimate instead of flying "
                              "single sines at the modal frequencies")
     add_jobs_argument(parser, "independent JSBSim records")
-    parser.add_argument("--quiet", action="store_true",
-                        help="no progress bar (none either off a terminal or with CI set)")
 
 
 def _settings(args):
@@ -126,10 +124,16 @@ def run(args) -> int:
         print_json(doc)
         return 0
     c = condition
-    print(f"{aircraft.title}: {c.altitude_m:.0f} m, {c.speed_kt:.1f} kt TAS "
-          f"(errors vs the linear model at the same trim; elevator: altitude-coupled)")
-    print(f"{'channel':<16} {'band [rad/s]':<18} {'|dmag| dB':>9} {'|dphase| deg':>12} "
-          f"{'J fit':>7} {'delay ms':>8}  fitted modes (vs linear)")
+    print(f"{aircraft.title}: {c.altitude_m:.0f} m, {c.speed_kt:.1f} kt TAS; linear models at "
+          f"JSBSim's trim")
+    print("|dmag|, |dphase|: the JSBSim estimate against the reference model of each channel "
+          "('vs': alt = altitude-coupled 5-state, 4st = constant-density 4-state), over the "
+          "coherent band")
+    print("fitted modes: the Bode fit's (4-state structure) against the 4-state model's, in brackets; "
+          "the phugoid also against the altitude-coupled model's [alt]")
+    alt_phugoid = validation.linear_alt.modes.phugoid if validation.linear_alt is not None else None
+    print(f"{'channel':<16} {'vs':<4} {'band [rad/s]':<18} {'|dmag| dB':>9} {'|dphase| deg':>12} "
+          f"{'J fit':>7} {'delay ms':>8}  fitted modes (4-state) [alt]")
     for name, ch in validation.channels.items():
         b = ch.band_rad_s
         band = "-" if b is None else f"{b[0]:.3g}-{b[1]:.3g}"
@@ -138,11 +142,14 @@ def run(args) -> int:
             if d["fitted"].get("fixed"):
                 continue
             if "wn_rad_s" in d["fitted"]:
+                alt = (f" [{alt_phugoid.wn_rad_s:.4g}, z {alt_phugoid.zeta:.3f}]"
+                       if m == "phugoid" and alt_phugoid is not None else "")
                 modes.append(f"{m} {d['fitted']['wn_rad_s']:.4g} ({d['linear']['wn_rad_s']:.4g}) "
-                             f"z {d['fitted']['zeta']:.3f} ({d['linear']['zeta']:.3f})")
+                             f"z {d['fitted']['zeta']:.3f} ({d['linear']['zeta']:.3f}){alt}")
             else:
                 modes.append(f"{m} tau {d['fitted']['tau_s']:.4g} ({d['linear']['tau_s']:.4g}) s")
-        print(f"{name:<16} {band:<18} {_f(ch.max_mag_error_db, '9.3f')} "
+        vs = "alt" if ch.reference == "altitude_coupled" else "4st"
+        print(f"{name:<16} {vs:<4} {band:<18} {_f(ch.max_mag_error_db, '9.3f')} "
               f"{_f(ch.max_phase_error_deg, '12.2f')} {ch.fit.cost:7.2f} "
               f"{1e3 * ch.fit.delay_s:8.2f}  {'; '.join(modes)}")
     seed = doc["meta"].get("seed_modal_magnitudes")

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 from rq4verify.linear.export_formats import EXPORT_FORMATS, format_from_path
 
-from ._common import add_aircraft_argument, add_condition_arguments, load_aircraft_arg, resolve_condition
+from ._common import (add_aircraft_argument, add_condition_arguments, add_output_arguments,
+                      load_aircraft_arg, print_json, resolve_condition)
 
 NAME = "export"
 HELP = ("write A, B, C, D of the longitudinal, altitude-coupled longitudinal and lateral models "
@@ -20,8 +21,8 @@ def add_arguments(parser):
                              "struct per model with ss() property names; scipy.io.loadmat reads "
                              "it) or py (a module of literal values rebuilding "
                              "control.StateSpace objects); default: from the --out suffix")
-    parser.add_argument("--out", metavar="FILE", required=True,
-                        help="file to write (atomically); .json, .mat or .py picks the format")
+    add_output_arguments(parser, "file to write (atomically); .json, .mat or .py picks the format",
+                         out_required=True, out_metavar="FILE")
 
 
 def _row(a) -> str:
@@ -45,6 +46,9 @@ def run(args) -> int:
     condition = resolve_condition(args, aircraft)
     export = build_export(aircraft, condition)
     path = write_export(export, args.out, fmt)
+    if args.json:
+        print_json({"path": str(path), "file_format": fmt, **export.to_dict()})
+        return 0
     c = condition
     print(f"{path} ({fmt}): {', '.join(f'{m.name} {len(m.states)} states' for m in export.models)}; "
           f"{aircraft.name} at {c.altitude_m:g} m, {c.speed_kt:.1f} kt TAS")

@@ -5,7 +5,8 @@ from __future__ import annotations
 from rq4verify.linear.flight_phase import DEFAULT_CATEGORY
 
 from ._common import (add_aircraft_argument, add_category_argument, add_condition_arguments,
-                      load_aircraft_arg, output_folder, print_json, resolve_condition)
+                      add_output_arguments, load_aircraft_arg, output_folder, print_json,
+                      resolve_condition, write_json_document)
 
 NAME = "linear"
 HELP = "analytic trim, modes and factored transfer functions at a condition"
@@ -17,10 +18,9 @@ def add_arguments(parser):
     parser.add_argument("--altitude-coupled", action="store_true",
                         help="add the altitude state (density gradient) to the longitudinal model")
     add_category_argument(parser)
-    parser.add_argument("--json", action="store_true", help="print JSON instead of tables")
-    parser.add_argument("--out", metavar="DIR", default=None,
-                        help="also write Bode/Nichols and step/ramp figures (PNG) of the report's "
-                             "eight transfer functions into DIR")
+    add_output_arguments(parser, "also write linear.json (the --json document) and Bode/Nichols and "
+                                 "step/ramp figures (PNG) of the report's eight transfer functions "
+                                 "into DIR")
 
 
 def linear_report(aircraft, condition, altitude_coupled: bool = False,
@@ -108,6 +108,7 @@ def run(args) -> int:
     if args.out:
         with output_folder(args, args.out) as out:
             write_figures(aircraft, condition, out)
+            write_json_document(args, doc, out)
     if args.json:
         print_json(doc)
         return 0

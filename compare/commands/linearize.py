@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from rq4verify._tempdirs import TempDir
 
-from ._common import (add_aircraft_argument, add_condition_arguments, load_aircraft_arg,
-                      print_json, resolve_condition)
+from ._common import (add_aircraft_argument, add_condition_arguments, add_output_arguments,
+                      load_aircraft_arg, print_json, resolve_condition, write_json_document)
 
 NAME = "linearize"
 HELP = ("trim and linearize the JSBSim model and compare its modes with the analytic model "
@@ -19,7 +19,7 @@ def add_arguments(parser):
                         choices=("central_difference", "fglinearization", "fglinearization_raw"),
                         help="JSBSim linearization: our central differences (default), "
                              "FGLinearization with the alpha-dot loop restored, or raw")
-    parser.add_argument("--json", action="store_true", help="print the comparison as JSON")
+    add_output_arguments(parser)
 
 
 def run(args) -> int:
@@ -30,6 +30,8 @@ def run(args) -> int:
     condition = resolve_condition(args, aircraft)
     with TempDir("lin") as tmp:
         cmp = compare_linearization(aircraft, condition, method=args.method, root_dir=tmp)
+    if args.out:
+        write_json_document(args, cmp.to_dict())
     if args.json:
         print_json(cmp.to_dict())
     else:

@@ -8,8 +8,8 @@ from rq4verify._tempdirs import TempDir
 
 from ..constants import DEFAULT_AMPLITUDE_DEG, MAX_AMPLITUDE_DEG, check_amplitude_deg
 from ._common import (add_aircraft_argument, add_category_argument, add_condition_arguments,
-                      add_jobs_argument, jobs_from_args, load_aircraft_arg, output_folder,
-                      resolve_condition)
+                      add_jobs_argument, add_output_arguments, jobs_from_args, load_aircraft_arg,
+                      output_folder, print_json, resolve_condition)
 
 NAME = "run"
 HELP = ("audit -> linear -> XML -> trim -> JSBSim linearization -> steps/ramps -> sweeps -> report "
@@ -19,15 +19,15 @@ HELP = ("audit -> linear -> XML -> trim -> JSBSim linearization -> steps/ramps -
 def add_arguments(parser):
     add_aircraft_argument(parser)
     add_condition_arguments(parser, density=False)
-    parser.add_argument("--out", metavar="DIR", default="results", help="output folder (default ./results)")
     parser.add_argument("--amplitude-deg", type=float, default=DEFAULT_AMPLITUDE_DEG,
                         help=f"surface step/ramp/doublet amplitude [deg] (default "
                              f"{DEFAULT_AMPLITUDE_DEG:g}, the small-perturbation validation; at most "
                              f"{MAX_AMPLITUDE_DEG:g})")
     add_category_argument(parser)
     add_jobs_argument(parser, "independent JSBSim records (and report figures) in parallel")
-    parser.add_argument("--quiet", action="store_true",
-                        help="no progress bar and no summary (no bar either off a terminal or with CI set)")
+    add_output_arguments(parser, "output folder: report.html, report.md, summary.json (the --json "
+                                 "document), figures/, histories/ (default ./results)",
+                         out_default="results")
 
 
 def run(args) -> int:
@@ -46,7 +46,10 @@ def run(args) -> int:
                                     category=args.category)
         written = write_report(result, out, executor=executor, quiet=args.quiet)
     n_fail = sum(not c.passed for c in result.checks)
-    if not args.quiet:
+    if args.json:
+        print_json({**result.summary(), "files": {k: str(v) for k, v in written.items()
+                                                  if not k.startswith(("figure:", "history:"))}})
+    else:
         print(f"{'PASS' if result.passed else 'FAIL'}: {len(result.checks) - n_fail}/{len(result.checks)} "
               f"checks passed at {condition.name} ({condition.altitude_m:.0f} m, {condition.speed_kt:.0f} kt)")
         print(f"report: {written['html']}")

@@ -4,23 +4,26 @@ from __future__ import annotations
 
 import argparse
 
-from ._common import print_json
+from ._common import add_output_arguments, print_json, write_json_document
 
 NAME = "seed"
 HELP = ("recompute every value of the seed report's Tables 4.1-5.16 at the seed condition "
-        "(10,000 ft, 320 kt TAS) and give a verdict: match, erratum or mismatch")
+        "(10,000 ft, 320 kt TAS) and give a verdict: match, erratum or mismatch (a finding about "
+        "the report, not a failed check: exit 0 unless --fail-on mismatch)")
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--json", action="store_true",
-                        help="print a JSON list of {table, quantity, seed_value, value, unit, "
-                             "verdict, note}")
     parser.add_argument("--model", choices=("reference", "trim"), default="reference",
                         help="reference: the report's construction (data C_L, C_D as the trim, "
                              "default); trim: the analytically trimmed model")
     parser.add_argument("--verdict", choices=("match", "erratum", "mismatch"), default=None,
                         help="show only checks with this verdict")
     parser.add_argument("--no-notes", action="store_true", help="table without the note column")
+    parser.add_argument("--fail-on", choices=("never", "mismatch"), default="never",
+                        help="exit 1 if a value's verdict is mismatch (default: never; like audit, "
+                             "the comparison is a report on the data source)")
+    add_output_arguments(parser, "also write the JSON list of {table, quantity, seed_value, value, "
+                                 "unit, verdict, note} into DIR as seed.json")
 
 
 def _value(v) -> str:
@@ -34,9 +37,13 @@ def run(args) -> int:
 
     checks = seed_checks(model=args.model)
     shown = [c for c in checks if args.verdict is None or c.verdict == args.verdict]
+    doc = [c.to_dict() for c in shown]
+    if args.out:
+        write_json_document(args, doc)
+    failed = 1 if args.fail_on == "mismatch" and any(c.verdict == "mismatch" for c in checks) else 0
     if args.json:
-        print_json([c.to_dict() for c in shown])
-        return 0
+        print_json(doc)
+        return failed
     rows = [("table", "quantity", "seed", "ours", "unit", "verdict")]
     rows += [(c.table, c.quantity, c.seed_value, _value(c.value), c.unit, c.verdict) for c in shown]
     widths = [max(len(r[i]) for r in rows) for i in range(len(rows[0]))]
@@ -48,4 +55,4 @@ def run(args) -> int:
     counts = verdict_counts(checks)
     print(f"\n{len(checks)} values: " + ", ".join(f"{n} {v}" for v, n in counts.items())
           + f" (model: {args.model}, seed condition 3048 m, 320 kt TAS)")
-    return 0
+    return failed

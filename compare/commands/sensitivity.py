@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
-from ._common import (add_aircraft_argument, add_condition_arguments, load_aircraft_arg, print_json,
-                      resolve_condition)
+from ._common import (add_aircraft_argument, add_condition_arguments, add_output_arguments,
+                      load_aircraft_arg, print_json, resolve_condition, write_json_document)
 
 NAME = "sensitivity"
 HELP = ("normalized sensitivity (C/lambda) d lambda/dC of every mode to every derivative, mass "
@@ -16,7 +16,7 @@ def add_arguments(parser):
     add_condition_arguments(parser)
     parser.add_argument("--top", type=int, default=DEFAULT_TOP, metavar="N",
                         help=f"drivers shown per mode (default {DEFAULT_TOP}; 0: all)")
-    parser.add_argument("--json", action="store_true", help="print JSON instead of tables")
+    add_output_arguments(parser)
 
 
 def sensitivity_document(aircraft, condition, top: int | None) -> dict:
@@ -68,6 +68,8 @@ def run(args) -> int:
     if args.top < 0:
         raise InputError(f"--top must be 0 (all) or a positive number of drivers, got {args.top}")
     doc = sensitivity_document(aircraft, condition, args.top)
+    if args.out:
+        write_json_document(args, doc)
     if args.json:
         print_json(doc)
     else:

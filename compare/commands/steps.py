@@ -2,23 +2,22 @@
 
 from __future__ import annotations
 
-from ._common import (add_aircraft_argument, add_condition_arguments, add_jobs_argument, jobs_from_args,
-                      load_aircraft_arg, output_folder, print_json, resolve_condition)
+from ._common import (add_aircraft_argument, add_condition_arguments, add_jobs_argument,
+                      add_output_arguments, jobs_from_args, load_aircraft_arg, output_folder,
+                      print_json, resolve_condition, write_json_document)
 
 NAME = "steps"
-HELP = "JSBSim step/ramp responses vs the linear model: NRMSE, peak, steady value per channel"
+HELP = ("JSBSim step/ramp responses vs the linear model: NRMSE, peak, steady value per channel "
+        "(exit 0 every checked channel within its tolerance, 1 one is not (FAIL rows), 2 bad input)")
 
 def add_arguments(parser):
     add_aircraft_argument(parser)
     add_condition_arguments(parser, density=False)
     parser.add_argument("--amplitude-deg", type=float, default=1.0,
                         help="input amplitude [deg] (step height, ramp plateau at 10 s); default 1")
-    parser.add_argument("--json", action="store_true", help="print JSON instead of the table")
-    parser.add_argument("--out", metavar="DIR", default=None,
-                        help="write CSV histories and PNG comparison plots into DIR")
+    add_output_arguments(parser, "also write steps.json (the --json document), CSV histories and PNG "
+                                 "comparison plots into DIR")
     add_jobs_argument(parser, "independent JSBSim runs")
-    parser.add_argument("--quiet", action="store_true",
-                        help="no progress bar (none either off a terminal or with CI set)")
 
 
 def write_outputs(comparisons, out_dir) -> list:
@@ -46,15 +45,21 @@ def run(args) -> int:
     from rq4verify.compare.runs.executor import ExecutorSpec
     comparisons = fly_steps(aircraft, condition, args.amplitude_deg,
                             executor=ExecutorSpec(jobs=jobs_from_args(args)), quiet=args.quiet).comparisons
+    failed = [ch for c in comparisons for ch in c.channels if ch.ok is False]
+    doc = {"condition": condition.to_dict(), "amplitude_deg": args.amplitude_deg,
+           "passed": not failed, "n_failed": len(failed),
+           "comparisons": [c.to_dict() for c in comparisons]}
     if args.out:
         with output_folder(args, args.out) as out:
             write_outputs(comparisons, out)
+            write_json_document(args, doc, out)
     if args.json:
-        print_json({"condition": condition.to_dict(), "amplitude_deg": args.amplitude_deg,
-                    "comparisons": [c.to_dict() for c in comparisons]})
+        print_json(doc)
     else:
         print(f"{aircraft.title}: {condition.altitude_m:.0f} m, {condition.speed_kt:.1f} kt TAS, "
               f"inputs {args.amplitude_deg:g} deg (ramps reach it at 10 s)")
         print("NRMSE = RMS(nonlinear - linear) / peak-to-peak(linear) over the window\n")
         print(format_table(comparisons))
-    return 0
+        print(f"\nFAIL: {len(failed)} checked channels beyond their tolerance" if failed
+              else "\nPASS: every checked channel within its tolerance")
+    return 1 if failed else 0

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import sys
 
-from ._common import add_aircraft_argument, add_category_argument, output_folder
+from ._common import (add_aircraft_argument, add_category_argument, add_output_arguments, output_folder,
+                      print_json)
 
 NAME = "sweep"
 HELP = ("trim sweep over an altitude x speed grid: analytic and JSBSim trim, linearization and "
@@ -13,7 +14,7 @@ HELP = ("trim sweep over an altitude x speed grid: analytic and JSBSim trim, lin
 
 
 def add_executor_arguments(parser) -> None:
-    """--jobs, --scheduler and --quiet (shared with ``batch``)."""
+    """--jobs and --scheduler (shared with ``batch`` and ``uncertainty``)."""
     from ..runs.executor import default_jobs
     parser.add_argument("--jobs", type=int, default=None, metavar="N",
                         help=f"local worker processes (default {default_jobs()}: the usable CPUs, at most 8; "
@@ -21,8 +22,6 @@ def add_executor_arguments(parser) -> None:
                              f"workers costs more than it saves)")
     parser.add_argument("--scheduler", metavar="ADDRESS", default=None,
                         help="run on the Dask cluster of this scheduler (tcp://host:8786) instead")
-    parser.add_argument("--quiet", action="store_true",
-                        help="no progress bar and no summary (also no bar when CI is set)")
 
 
 #: Below this many grid points the default --jobs is 1. Workers are forked from the command
@@ -46,9 +45,11 @@ def add_arguments(parser):
                         help="geometric altitudes [m], inclusive range (default 3000:15000:1000)")
     parser.add_argument("--speed-kt", metavar="START:STOP:STEP", default="200:400:20",
                         help="true airspeeds [kt], inclusive range (default 200:400:20)")
-    parser.add_argument("--out", metavar="DIR", default="sweep", help="output folder (default ./sweep)")
     add_category_argument(parser)
     add_executor_arguments(parser)
+    add_output_arguments(parser, "output folder: sweep.csv, sweep.json (the --json document), sweep.html, "
+                                 "figures/ and the resume cache points/ (default ./sweep)",
+                         out_default="sweep")
 
 
 def run(args) -> int:
@@ -72,7 +73,10 @@ def run(args) -> int:
         result = run_sweep(source, altitudes, speeds, out, executor=executor, quiet=args.quiet,
                            category=args.category)
         written = write_sweep(result, out, executor=figures_on)
-    if not args.quiet:
+    if args.json:
+        print_json({**result.to_dict(), "files": {k: str(v) for k, v in written.items()
+                                                  if not k.startswith("figure:")}})
+    else:
         c = result.counts()
         print(f"{'PASS' if result.passed else 'FAIL'}: {len(result.points)} points "
               f"({len(altitudes)} altitudes x {len(speeds)} speeds): {c['validated']} validated, "

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from rq4verify._tempdirs import TempDir
 
-from ._common import (add_aircraft_argument, add_condition_arguments, load_aircraft_arg,
-                      print_json, resolve_condition)
+from ._common import (add_aircraft_argument, add_condition_arguments, add_output_arguments,
+                      load_aircraft_arg, print_json, resolve_condition, write_json_document)
 
 NAME = "trim"
 HELP = "trim the JSBSim model in level flight (FGTrim full trim) at a condition"
@@ -14,7 +14,7 @@ HELP = "trim the JSBSim model in level flight (FGTrim full trim) at a condition"
 def add_arguments(parser):
     add_aircraft_argument(parser)
     add_condition_arguments(parser, density=False)
-    parser.add_argument("--json", action="store_true", help="print the result as JSON")
+    add_output_arguments(parser)
 
 
 def run(args) -> int:
@@ -24,9 +24,11 @@ def run(args) -> int:
     condition = resolve_condition(args, aircraft)
     with TempDir("trim") as tmp:
         t = trim_level(aircraft, condition, root_dir=tmp)
+    d = t.to_dict()
+    d["condition"] = condition.to_dict()
+    if args.out:
+        write_json_document(args, d)
     if args.json:
-        d = t.to_dict()
-        d["condition"] = condition.to_dict()
         print_json(d)
         return 0
     print(f"condition {condition.name}: {condition.altitude_m:.0f} m, {condition.speed_kt:.1f} kt TAS")

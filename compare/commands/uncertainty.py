@@ -5,7 +5,7 @@ from __future__ import annotations
 import sys
 
 from ._common import (add_aircraft_argument, add_category_argument, add_condition_arguments,
-                      load_aircraft_arg, print_json, resolve_condition)
+                      add_output_arguments, load_aircraft_arg, print_json, resolve_condition)
 
 NAME = "uncertainty"
 HELP = ("Monte Carlo of the modes and MIL-F-8785C levels over the derivatives' printed precision (or a "
@@ -36,11 +36,10 @@ def add_arguments(parser):
                         help="also write, trim and linearize the first K drawn aircraft in JSBSim and "
                              "compare their modes with the analytic model (default 0)")
     add_category_argument(parser)
-    parser.add_argument("--json", action="store_true", help="print the summary as JSON")
-    parser.add_argument("--out", metavar="DIR", default=None,
-                        help="write draws.csv, uncertainty.json (jsbsim.csv) and figures/ "
-                             "(mode histograms, CAP-zeta and Dutch-roll scatter) into DIR")
     add_executor_arguments(parser)
+    add_output_arguments(parser, "also write draws.csv, uncertainty.json (the --json document), "
+                                 "jsbsim.csv and figures/ (mode histograms, CAP-zeta and Dutch-roll "
+                                 "scatter) into DIR")
 
 
 def _executor(args):
@@ -116,7 +115,7 @@ def run(args) -> int:
     doc = result.to_dict()
     if args.json:
         print_json(doc)
-    elif not args.quiet:
+    else:
         print("\n".join(uncertainty_lines(doc)))
         print(f"\n{args.samples} draws in {result.wall_time_s:.2f} s on {executor.describe()}"
               + (f"; JSBSim draws {result.jsbsim_wall_time_s:.2f} s" if args.jsbsim else ""))

@@ -5,8 +5,8 @@ from __future__ import annotations
 from rq4verify.aircraft_xml.planets import PLANETS
 from rq4verify.compare.constants import DEFAULT_AMPLITUDE_DEG, check_amplitude_deg
 
-from ._common import (add_aircraft_argument, add_condition_arguments, load_aircraft_arg, output_folder,
-                      resolve_condition)
+from ._common import (add_aircraft_argument, add_condition_arguments, add_output_arguments,
+                      load_aircraft_arg, output_folder, print_json, resolve_condition)
 
 NAME = "xml"
 HELP = ("write a JSBSim root directory: the aircraft generated from the data file "
@@ -19,8 +19,6 @@ HELP = ("write a JSBSim root directory: the aircraft generated from the data fil
 def add_arguments(parser):
     add_aircraft_argument(parser)
     add_condition_arguments(parser, density=False)
-    parser.add_argument("--out", metavar="DIR", required=True,
-                        help="JSBSim root directory to write into (created if needed)")
     parser.add_argument("--planet", choices=PLANETS, default="flat",
                         help="flat (default): a non-rotating sphere of 1000 Earth radii with "
                              "g = 9.80665 m/s^2 at sea level, the linear model's gravity and no "
@@ -31,6 +29,8 @@ def add_arguments(parser):
                              f"{DEFAULT_AMPLITUDE_DEG:g})")
     parser.add_argument("--actuator-lag-s", type=float, default=None,
                         help="first-order actuator time constant [s] (default: none)")
+    add_output_arguments(parser, "JSBSim root directory to write into (created if needed)",
+                         out_required=True)
 
 
 def run(args) -> int:
@@ -42,6 +42,10 @@ def run(args) -> int:
     with output_folder(args, args.out) as out:
         paths = write_jsbsim_directory(aircraft, out, condition, amplitude, planet=args.planet,
                                        actuator_lag_s=args.actuator_lag_s)
+    if args.json:
+        print_json({"aircraft": aircraft.name, "condition": condition.to_dict(), "planet": args.planet,
+                    "amplitude_deg": amplitude, "files": {k: str(v) for k, v in paths.items()}})
+        return 0
     for key in ("aircraft", "init", "script"):
         print(paths[key])
     return 0

@@ -44,7 +44,7 @@ def format_comparison(cmp) -> str:
              f"throttle {t.throttle:.5f} / {cmp.analytic_trim.throttle:.5f}",
              f"JSBSim linearization: {cmp.method}",
              "",
-             f"{'mode':<14}{'quantity':<10}{'analytic':>14}{'JSBSim':>14}{'diff %':>10}{'tol %':>8}  ok"]
+             f"{'mode':<14}{'quantity':<10}{'analytic':>14}{'JSBSim':>14}{'diff %':>10}{'tol %':>8}  verdict"]
     for label, diffs in (("4-state (constant density)", cmp.modes),
                          ("5-state (altitude-coupled)", cmp.modes_altitude)):
         lines.append(f"-- {label}")
@@ -53,7 +53,7 @@ def format_comparison(cmp) -> str:
             j = "-" if m.jsbsim is None else f"{m.jsbsim:.6g}"
             r = "-" if m.rel_diff is None else f"{100 * m.rel_diff:+.4f}"
             lines.append(f"{m.mode:<14}{m.quantity:<10}{a:>14}{j:>14}{r:>10}{100 * m.rtol:>8.1f}  "
-                         f"{'yes' if m.ok else 'NO'}")
+                         f"{'PASS' if m.ok else 'FAIL'}")
     lines.append("")
     lines.append("largest element ratios (JSBSim/analytic):")
     for e in cmp.worst_elements(6):
