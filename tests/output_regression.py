@@ -97,7 +97,7 @@ def _mask_text(path: Path) -> str:
         text = re.sub(r"## Stage timings\n.*", "## Stage timings <masked>", text, flags=re.S)
     elif path.name == "report.html":
         text = re.sub(r"^<p>Versions: .*$", "<p>Versions: <masked>", text, flags=re.M)
-        text = re.sub(r"<h2>Stage timings</h2>\n<table>.*?</table>", "<masked timings>", text, flags=re.S)
+        text = re.sub(r"<h2 id='stage-timings'>Stage timings</h2>\n<table>.*?</table>", "<masked timings>", text, flags=re.S)
     elif path.name == "sweep.html":
         text = re.sub(r", [0-9.]+ s\)\.</p>", ", <masked> s).</p>", text)
     return text

@@ -12,7 +12,43 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 __all__ = ["mode_map_figure", "figure_png_bytes", "bode_nichols_figure", "response_figure",
-           "time_comparison_figure", "validation_figures"]
+           "time_comparison_figure", "validation_figures", "axis_label", "plain_symlog_ticks"]
+
+#: Symbols of the channel names (the part before the unit suffix).
+_SYMBOLS = {"alpha": "α", "beta": "β", "theta": "θ", "phi": "φ", "psi": "ψ", "gamma": "γ"}
+#: Unit suffixes of the channel names and how an axis writes them (longest first).
+_UNIT_SUFFIXES = (("_rad_s", "rad/s"), ("_mps", "m/s"), ("_dps", "deg/s"), ("_deg", "deg"),
+                  ("_rad", "rad"), ("_m", "m"), ("_s", "s"), ("_N", "N"))
+
+
+def axis_label(channel: str) -> str:
+    """The axis label of a channel name: ``u_mps`` -> ``u [m/s]``, ``beta_deg`` -> ``β [deg]``."""
+    for suffix, unit in _UNIT_SUFFIXES:
+        if channel.endswith(suffix):
+            base = channel[: -len(suffix)]
+            return f"{_SYMBOLS.get(base, base)} [{unit}]"
+    return _SYMBOLS.get(channel, channel)
+
+
+def _plain_tick(x, _pos=None) -> str:
+    if x == 0:
+        return "0"
+    return f"{x:g}".replace("-", "\u2212")
+
+
+def plain_symlog_ticks(ax, axis: str = "x", max_ticks: int = 7) -> None:
+    """Decimal tick labels on a symlog axis (−1, −0.1, −0.01, 0, 0.01) instead of −10⁰, −10⁻¹;
+    call it once the limits are set (more than ``max_ticks`` decades: every other one)."""
+    import matplotlib.ticker as mticker
+    target = ax.xaxis if axis == "x" else ax.yaxis
+    lo, hi = ax.get_xlim() if axis == "x" else ax.get_ylim()
+    ticks = [t for t in target.get_majorticklocs() if lo <= t <= hi]
+    if len(ticks) > max_ticks:   # crowded decades: zero and every other decade on each side
+        neg = [t for t in ticks if t < 0][::-1][::2][::-1]
+        pos = [t for t in ticks if t > 0][::2]
+        target.set_major_locator(mticker.FixedLocator(neg + [0.0] + pos))
+    target.set_major_formatter(mticker.FuncFormatter(_plain_tick))
+    target.set_minor_formatter(mticker.NullFormatter())
 
 
 def mode_map_figure(linear_model, comparison, title: str | None = None):
@@ -27,7 +63,7 @@ def mode_map_figure(linear_model, comparison, title: str | None = None):
               "longitudinal"),
              ([comparison.analytic_modes, comparison.jsbsim_modes], ("roll", "spiral", "dutch_roll"),
               "lateral-directional"))
-    for ax, (mm, names, title) in zip(axes, pairs):
+    for ax, (mm, names, group) in zip(axes, pairs):
         ea, ej = ([np.array([getattr(m, n).eigenvalue for n in names if getattr(m, n)]) for m in mm])
         ea, ej = np.concatenate([ea, ea.conj()]), np.concatenate([ej, ej.conj()])
         ax.plot(ea.real, ea.imag, "o", mfc="none", ms=10, label="analytic")
@@ -37,11 +73,13 @@ def mode_map_figure(linear_model, comparison, title: str | None = None):
         ax.set_xscale("symlog", linthresh=1e-3)
         re_all = np.concatenate([ea.real, ej.real])
         ax.set_xlim(min(re_all.min() * 3.0, -1e-2), max(re_all.max() * 3.0, 1e-2))
-        ax.set_xlabel("real part [1/s] (symlog)")
+        plain_symlog_ticks(ax)
+        ax.set_xlabel("real part [1/s] (symlog: linear within ±0.001)")
         ax.set_ylabel("imaginary part [rad/s]")
-        ax.set_title(f"{title} eigenvalues")
+        ax.set_title(f"{group} eigenvalues")
         ax.grid(True, which="both", alpha=0.3)
-        ax.legend(loc="best")
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside lower center", ncol=2, fontsize=8, frameon=False)
     if title is None:
         c = linear_model.condition
         title = f"{linear_model.aircraft.title}: {c.altitude_m:.0f} m, {c.speed_kt:.0f} kt TAS"
@@ -118,18 +156,26 @@ def time_comparison_figure(comparison):
     chans = comparison.channels
     fig, axes = plt.subplots(len(chans), 1, figsize=(8, 1.9 * len(chans)), sharex=True)
     lin, nl = comparison.linear, comparison.nonlinear
+    axes = np.atleast_1d(axes)
     for ax, c in zip(axes, chans):
         ax.plot(nl["t_s"], nl[c.channel], label="JSBSim", lw=1.4)
         ax.plot(lin["t_s"], lin[c.channel], "--", label=f"linear ({comparison.model_label})", lw=1.1)
-        ax.axvline(c.window.end_s, color="0.6", lw=0.8)
-        ax.set_ylabel(c.channel)
+        ax.axvline(c.window.end_s, color="0.45", lw=0.9, ls=":",
+                   label=f"end of the compared window ({c.window.limited_by})")
+        ax.annotate("window end", (c.window.end_s, 0.97), xycoords=("data", "axes fraction"),
+                    ha="right", va="top", fontsize=7, color="0.35", xytext=(-2, 0),
+                    textcoords="offset points")
+        ax.set_ylabel(axis_label(c.channel))
         ax.set_title(f"NRMSE {100 * c.nrmse:.2f} %", fontsize=8, loc="right")
-    axes[0].legend(fontsize=7, loc="upper right")
-    axes[-1].set_xlabel("t [s]")
+    axes[-1].set_xlabel("time t [s]")
     fig.suptitle(f"{comparison.condition_name}: {comparison.label}")
+    h_in = fig.get_figheight()
+    handles, labels = axes[0].get_legend_handles_labels()
+    # the legend above the panels, below the title: it covers no data
+    fig.legend(handles, labels, loc="upper center", ncol=3, fontsize=7, frameon=False,
+               bbox_to_anchor=(0.5, 1.0 - 0.32 / h_in))
     # fixed margins: tight_layout draws the figure twice to measure it
-    fig.subplots_adjust(left=0.13, right=0.97, top=1.0 - 0.45 / fig.get_figheight(),
-                        bottom=0.45 / fig.get_figheight(), hspace=0.45)
+    fig.subplots_adjust(left=0.13, right=0.97, top=1.0 - 0.75 / h_in, bottom=0.45 / h_in, hspace=0.45)
     return fig
 
 

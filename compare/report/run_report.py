@@ -9,7 +9,6 @@ leaves a half-written report.
 
 from __future__ import annotations
 
-import html
 import json
 import math
 from functools import partial
@@ -17,9 +16,10 @@ from pathlib import Path
 
 from rq4verify._io import OutputSet
 
+from ..checks import check_margin
 from ..io import to_jsonable
 from .figures import render_pngs, validation_figures
-from .html import CSS, figures_html
+from .html import LONG_TABLE_ROWS, markdown_page  # noqa: F401 - LONG_TABLE_ROWS named in a docstring
 
 __all__ = ["markdown_report", "html_report", "write_report"]
 
@@ -199,22 +199,190 @@ def _design_lines(result) -> list:
     return lines
 
 
-def markdown_report(result, figure_files: dict) -> str:
+#: Figures shown in the report's summary (the first screen), in this order, when drawn.
+KEY_FIGURES = ("modes", "time_elevator_step", "bode_theta_elevator")
+
+#: Stage names in the order the pipeline runs them (checks are grouped by stage in this order).
+STAGE_TITLES = {"trim": "trim (JSBSim FGTrim vs the analytic level trim)",
+                "linearization": "linearization (JSBSim vs the analytic model at the same trim)",
+                "time_domain": "time domain (JSBSim steps, ramps and doublets vs the linear responses)",
+                "frequency": "frequency domain (JSBSim sweeps vs the linear frequency responses)"}
+
+
+def _pct_of_tol(k) -> str:
+    m = check_margin(k)
+    return "-" if not math.isfinite(m) else f"{100.0 * m:.3g} %"
+
+
+def _verdict(k) -> str:
+    return "PASS" if k.passed else "**FAIL**"
+
+
+def amplitude_text(result) -> str:
+    """How the surface amplitude of the records was chosen (the banner's last item)."""
+    amps = sorted({c.amplitude_deg for c in result.time_comparisons})
+    if not amps:
+        return "no steps flown"
+    reason = getattr(result, "amplitude_reason", None)
+    text = " / ".join(f"{a:g}°" for a in amps) + " steps and ramps"
+    return f"{text} ({reason})" if reason else f"{text} (--amplitude-deg)"
+
+
+def verdict_banner(result) -> list[str]:
+    """The report's first lines: PASS/FAIL and the six things the verdict is about."""
+    c, s = result.condition, result.summary()
+    d = result.design
+    integ = d.integrators.label if d is not None else "-"
+    return [f"**{'PASS' if result.passed else 'FAIL'}** — {s['n_checks'] - s['n_failed']} of "
+            f"{s['n_checks']} checks passed · condition **{c.name}** ({c.altitude_m:.0f} m, "
+            f"{c.speed_kt:.1f} kt TAS, Mach {c.mach:.3f}) · aircraft **{result.aircraft.name}** · "
+            f"derivative frame **{result.aircraft.derivative_frame}** · JSBSim integrators **{integ}** · "
+            f"amplitude {amplitude_text(result)}"]
+
+
+def _mode_summary_cell(m) -> str:
+    if m is None:
+        return "-"
+    if m.wn_rad_s is not None:
+        return f"ωn {m.wn_rad_s:.4g} rad/s, ζ {m.zeta:.4g}"
+    return f"τ {m.tau_s:.5g} s"
+
+
+def summary_lines(result, figure_files: dict) -> list[str]:
+    """The one-screen summary: modes on every side, the worst check of each stage, key figures."""
+    fq, fi = result.flying_qualities, result.identified_flying_qualities
+    det = result.determinacy
+    lines = ["", "## Summary", "",
+             "| mode | analytic | JSBSim linearization | identified in JSBSim runs | flying-qualities level "
+             "(analytic / identified) |", "|---|---|---|---|---|"]
+    for name, m in result.linear_model.modes.items():
+        if m is None or name == "height":
+            continue
+        jm = getattr(result.jsbsim_modes, name, None) if result.jsbsim_modes is not None else None
+        im = result.identified_modes.get(name)
+        cell = _mode_summary_cell(m)
+        if det is not None and name in det.modes and not det[name].sign_determined:
+            cell += " (sign not determined by the data)"
+        lvl = "-"
+        if fq is not None:
+            try:
+                lvl = fq.mode(name).level_text
+                if fi is not None:
+                    lvl += f" / {fi.mode(name).level_text}"
+            except KeyError:
+                pass
+        ident = "-"
+        if im is not None:
+            ident = _mode_summary_cell(im.identified)
+            if abs(im.linear.eigenvalue - m.eigenvalue) > 1e-6 * abs(m.eigenvalue):
+                ident += f" (checked against the altitude-coupled model's {_mode_summary_cell(im.linear)})"
+        lines.append(f"| {name} | {cell} | {_mode_summary_cell(jm)} | {ident} | {lvl} |")
+    lines += ["", "Worst check of each stage (|value| / tolerance; 100 % is the tolerance):", "",
+              "| stage | check | value | tolerance | unit | of tolerance | verdict |",
+              "|---|---|---|---|---|---|---|"]
+    for stage, checks in _checks_by_stage(result.checks).items():
+        k = max(checks, key=lambda c: (not c.passed, check_margin(c)))
+        lines.append(f"| {stage} | {k.name} | {_fmt(k.value, 3)} | {_fmt(k.tolerance, 3)} | {k.unit} | "
+                     f"{_pct_of_tol(k)} | {_verdict(k)} |")
+    failed = [k for k in result.checks if not k.passed]
+    if failed:
+        lines += ["", "Failed: " + "; ".join(f"{k.name} {_fmt(k.value, 3)} {k.unit} > {_fmt(k.tolerance, 3)}"
+                                             for k in failed)]
+    n_err = sum(f.severity == "error" for f in result.audit)
+    if n_err:
+        lines += ["", f"The data-file audit has {n_err} error finding(s): they concern the data source "
+                      f"(its stated reference condition), not this run's checks; see "
+                      f"[the audit](#audit-of-the-data-file)."]
+    keys = [k for k in KEY_FIGURES if k in figure_files]
+    if keys:
+        lines += ["", "<!-- key-figures -->"] + [f"![{k}]({figure_files[k]})" for k in keys]
+    return lines
+
+
+def _checks_by_stage(checks) -> dict:
+    out: dict = {}
+    for k in checks:
+        out.setdefault(k.stage, []).append(k)
+    return out
+
+
+def checks_lines(result) -> list[str]:
+    """Checks grouped by stage: value, tolerance, share of the tolerance; each distinct note once."""
+    lines = ["", "## Checks", "",
+             f"{len(result.checks)} checks: |value| ≤ tolerance passes; 'of tolerance' is |value| / "
+             f"tolerance. Each stage's notes are listed once and referred to as [n]."]
+    for stage, checks in _checks_by_stage(result.checks).items():
+        n_fail = sum(not k.passed for k in checks)
+        lines += ["", f"### Stage: {STAGE_TITLES.get(stage, stage)}", "",
+                  f"{len(checks)} checks, " + (f"**{n_fail} failed**" if n_fail else "all pass") + "."]
+        notes: dict = {}
+        for k in checks:
+            if k.note:
+                notes.setdefault(k.note, len(notes) + 1)
+        lines += ["", f"<!-- details: {stage}: {len(checks)} checks -->",
+                  "| check | value | tolerance | unit | of tolerance | verdict | note |",
+                  "|---|---|---|---|---|---|---|"]
+        for k in checks:
+            lines.append(f"| {k.name} | {_fmt(k.value, 3)} | {_fmt(k.tolerance, 3)} | {k.unit} | "
+                         f"{_pct_of_tol(k)} | {_verdict(k)} | {f'[{notes[k.note]}]' if k.note else ''} |")
+        if notes:
+            lines += [""] + [f"- [{n}] {note}" for note, n in notes.items()]
+    return lines
+
+
+#: Audit findings that are about this run's condition rather than the data file alone.
+def _audit_concerns(finding, condition) -> str:
+    if finding.check == f"condition_CL.{condition.name}":
+        return "this run's condition"
+    return "the data source"
+
+
+def audit_lines(result) -> list[str]:
+    """The audit of the data file, saying which findings concern the source and which this run."""
+    findings = list(result.audit)
+    shown = [f for f in findings if f.severity != "ok"]
+    ok = [f for f in findings if f.severity == "ok"]
     c = result.condition
-    s = result.summary()
-    lines = [f"# rq4-verify validation report: {result.aircraft.title}", "",
-             f"Condition **{c.name}**: {c.altitude_m:.0f} m geometric altitude, {c.speed_kt:.1f} kt TAS, "
-             f"ISA density {c.density_kg_m3:.5f} kg/m³, Mach {c.mach:.3f}.", "",
-             f"Derivative frame **{result.aircraft.derivative_frame}**: "
-             f"{_FRAME_TEXT[result.aircraft.derivative_frame]}.", "",
-             f"**Verdict: {'PASS' if result.passed else 'FAIL'}** — {s['n_checks'] - s['n_failed']} of "
-             f"{s['n_checks']} checks passed.", "",
-             "Versions: " + ", ".join(f"{k} {v}" for k, v in result.versions.items()), ""]
-    lines += ["## Audit of the data file", "", "| check | severity | value | expected | unit | finding |",
-              "|---|---|---|---|---|---|"]
-    for f in result.audit:
-        lines.append(f"| {f.check} | {f.severity} | {_fmt(f.value)} | {_fmt(f.expected)} | {f.unit} | "
-                     f"{f.message} |")
+    lines = ["", "## Audit of the data file", "",
+             "The audit checks the data file against itself (its stated reference condition, C_L, "
+             "thrust, signs, static margin) before anything is flown. Its findings are about the **data "
+             "source**, not about this run: an error such as the implied density says the source's "
+             "printed condition contradicts its own C_L, while this run's checks compare JSBSim with "
+             f"the linear model at the condition above ({c.name}), built from the same data. "
+             "The 'concerns' column says which findings bear on this run's condition.", "",
+             "| check | severity | concerns | value | expected | unit | finding |",
+             "|---|---|---|---|---|---|---|"]
+    for f in shown:
+        lines.append(f"| {f.check} | {f.severity} | {_audit_concerns(f, c)} | {_fmt(f.value)} | "
+                     f"{_fmt(f.expected)} | {f.unit} | {f.message} |")
+    if ok:
+        lines += ["", f"<!-- details: {len(ok)} findings with severity ok -->",
+                  "| check | value | expected | unit | finding |", "|---|---|---|---|---|"]
+        for f in ok:
+            lines.append(f"| {f.check} | {_fmt(f.value)} | {_fmt(f.expected)} | {f.unit} | {f.message} |")
+    return lines
+
+
+def markdown_report(result, figure_files: dict) -> str:
+    """The report as Markdown: verdict banner and summary first, then the sections in detail.
+
+    The HTML page (:func:`html_report`) is made from these lines: every ``## `` section gets an
+    anchor and a table-of-contents entry, and tables preceded by ``<!-- details: ... -->`` (or
+    longer than :data:`LONG_TABLE_ROWS`) collapse. A new section goes into the list below.
+    """
+    c = result.condition
+    lines = [f"# rq4-verify validation report: {result.aircraft.title}", ""]
+    lines += verdict_banner(result)
+    lines += summary_lines(result, figure_files)
+    lines += ["", "## Condition and versions", "",
+              f"Condition **{c.name}**: {c.altitude_m:.0f} m geometric altitude, {c.speed_kt:.1f} kt TAS, "
+              f"ISA density {c.density_kg_m3:.5f} kg/m³, Mach {c.mach:.3f}.", "",
+              f"Derivative frame **{result.aircraft.derivative_frame}**: "
+              f"{_FRAME_TEXT[result.aircraft.derivative_frame]}.", "",
+              f"**Verdict: {'PASS' if result.passed else 'FAIL'}** — "
+              f"{sum(k.passed for k in result.checks)} of {len(result.checks)} checks passed.", "",
+              "Versions: " + ", ".join(f"{k} {v}" for k, v in result.versions.items())]
+    lines += checks_lines(result)
     t = result.linear_model.trim
     jt = result.jsbsim_trim
     lines += ["", "## Trim", "", "| quantity | analytic | JSBSim |", "|---|---|---|"]
@@ -234,17 +402,18 @@ def markdown_report(result, figure_files: dict) -> str:
     lines += _frame_lines(result)
     lines += flying_qualities_markdown(result)
     lines += sensitivity_markdown(result)
+    # the experiment design (how the records were flown) and, from other stages, their sections
     lines += _design_lines(result)
-    lines += ["", "## Checks", "", "| check | stage | value | tolerance | unit | passed | note |",
-              "|---|---|---|---|---|---|---|"]
-    for k in result.checks:
-        lines.append(f"| {k.name} | {k.stage} | {_fmt(k.value, 3)} | {_fmt(k.tolerance, 3)} | {k.unit} | "
-                     f"{'PASS' if k.passed else '**FAIL**'} | {k.note} |")
+    lines += audit_lines(result)
     if result.notes:
         lines += ["", "## Notes", ""] + [f"- {n}" for n in result.notes]
+    rest = {k: v for k, v in figure_files.items() if k not in KEY_FIGURES}
     if figure_files:
         lines += ["", "## Figures", ""]
-        for name, fname in figure_files.items():
+        shown = [k for k in KEY_FIGURES if k in figure_files]
+        if shown:
+            lines += [f"In the [summary](#summary): {', '.join(shown)}.", ""]
+        for name, fname in rest.items():
             lines.append(f"![{name}]({fname})")
     lines += ["", "## Stage timings", "", "| stage | wall time [s] |", "|---|---|"]
     lines += [f"| {k} | {v:.2f} |" for k, v in result.timings_s.items()]
@@ -252,44 +421,11 @@ def markdown_report(result, figure_files: dict) -> str:
 
 
 def html_report(result, figures_png: dict) -> str:
-    """Self-contained HTML (figures embedded as base64 PNG)."""
-    md = markdown_report(result, {})
-    out = ["<!doctype html><html><head><meta charset='utf-8'>",
-           f"<title>rq4-verify: {html.escape(result.aircraft.title)}</title><style>{CSS}</style></head><body>"]
-    table_open = False
-    for line in md.splitlines():
-        if line.startswith("|"):
-            cells = [c.strip() for c in line.strip("|").split("|")]
-            if set("".join(cells)) <= set("-"):
-                continue
-            if not table_open:
-                out.append("<table>")
-                table_open = True
-                out.append("<tr>" + "".join(f"<th>{html.escape(c)}</th>" for c in cells) + "</tr>")
-                continue
-            tds = []
-            for c in cells:
-                cls = " class='pass'" if c == "PASS" else (" class='fail'" if c == "**FAIL**" else "")
-                tds.append(f"<td{cls}>{html.escape(c.replace('**', ''))}</td>")
-            out.append("<tr>" + "".join(tds) + "</tr>")
-            continue
-        if table_open:
-            out.append("</table>")
-            table_open = False
-        if line.startswith("# "):
-            out.append(f"<h1>{html.escape(line[2:])}</h1>")
-        elif line.startswith("## "):
-            out.append(f"<h2>{html.escape(line[3:])}</h2>")
-        elif line.startswith("- "):
-            out.append(f"<li>{html.escape(line[2:])}</li>")
-        elif line.strip():
-            text = html.escape(line).replace("**", "")
-            out.append(f"<p>{text}</p>")
-    if table_open:
-        out.append("</table>")
-    out += figures_html(figures_png)
-    out.append("</body></html>")
-    return "\n".join(out) + "\n"
+    """Self-contained HTML (figures embedded as base64 PNG), made from :func:`markdown_report`."""
+    names = {name: f"figures/{name}.png" for name in figures_png}
+    md = markdown_report(result, names)
+    return markdown_page(md, f"rq4-verify: {result.aircraft.title}", figures_png,
+                         verdict="pass" if result.passed else "fail")
 
 
 #: The files a report folder holds (glob patterns): on a re-run, those this run does not

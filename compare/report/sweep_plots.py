@@ -25,6 +25,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from ..tolerances import default_tolerances
+from .figures import plain_symlog_ticks
 
 
 _MAP_PANELS = (("short_period_wn_rad_s", "short period ω_n [rad/s]"),
@@ -109,7 +110,7 @@ def root_locus_figure(result, altitudes_m=None):
            else [result.altitudes_m.index(h) for h in altitudes_m])
     n_v = len(result.speeds_kt)
     fig, axes = plt.subplots(1, 3, figsize=(15, 4.8))
-    fig.subplots_adjust(left=0.05, right=0.9, bottom=0.12, top=0.86, wspace=0.25)
+    fig.subplots_adjust(left=0.05, right=0.9, bottom=0.22, top=0.86, wspace=0.25)
     groups = ((axes[0], ("short_period",), "short period"), (axes[1], ("phugoid",), "phugoid"),
               (axes[2], ("dutch_roll", "roll", "spiral"), "lateral-directional"))
     markers = ("x", "+", "1", "2", "3")
@@ -140,13 +141,18 @@ def root_locus_figure(result, altitudes_m=None):
         ax.axhline(0.0, color="0.6", lw=0.8)
         if title == "lateral-directional":
             ax.set_xscale("symlog", linthresh=1e-3)
-        ax.set_xlabel("real part [1/s]" + (" (symlog)" if title == "lateral-directional" else ""))
+            plain_symlog_ticks(ax)
+        ax.set_xlabel("real part [1/s]" + (" (symlog: linear within ±0.001)"
+                                           if title == "lateral-directional" else ""))
         ax.set_ylabel("imaginary part [rad/s]")
-        ax.set_title(f"{title}: speed {vmin:g}–{vmax:g} kt (colour); ○ analytic")
+        ax.set_title(f"{title}: speed {vmin:g}–{vmax:g} kt (colour); ○ analytic", fontsize=10)
         ax.grid(True, which="both", alpha=0.3)
-        if ax.get_legend_handles_labels()[0]:   # no JSBSim point (none trims): no legend, no warning
-            ax.legend(loc="best", fontsize=8)
-    fig.colorbar(matplotlib.cm.ScalarMappable(norm=norm, cmap=cmap), cax=fig.add_axes((0.92, 0.12, 0.012, 0.74)),
+    # one legend for the three panels (the altitudes' markers), under the titles
+    handles, labels = max((a.get_legend_handles_labels() for a in axes), key=lambda hl: len(hl[1]))
+    if handles:   # no JSBSim point (none trims): no legend, no warning
+        fig.legend(handles, labels, loc="lower center", ncol=len(labels), fontsize=8, frameon=False,
+                   title="altitude (JSBSim markers)", title_fontsize=8)
+    fig.colorbar(matplotlib.cm.ScalarMappable(norm=norm, cmap=cmap), cax=fig.add_axes((0.92, 0.22, 0.012, 0.64)),
                  label="true airspeed [kt]")
     fig.suptitle(f"{result.source.aircraft.title}: root locus across speed")
     return fig
@@ -156,7 +162,7 @@ def trim_curves_figure(result):
     """Trim alpha [deg], elevator [deg] and throttle [-] against speed, one curve per altitude."""
     n_v = len(result.speeds_kt)
     fig, axes = plt.subplots(1, 3, figsize=(15, 4.5))
-    fig.subplots_adjust(left=0.05, right=0.98, bottom=0.12, top=0.88, wspace=0.25)
+    fig.subplots_adjust(left=0.05, right=0.87, bottom=0.12, top=0.88, wspace=0.25)
     quantities = (("alpha_deg", "trim α [deg]"), ("elevator_deg", "trim δe [deg]"),
                   ("throttle", "throttle [-]"))
     colors = plt.get_cmap("plasma")(np.linspace(0.0, 0.85, max(1, len(result.altitudes_m))))
@@ -171,7 +177,10 @@ def trim_curves_figure(result):
         ax.set_xlabel("true airspeed [kt]")
         ax.set_ylabel(label)
         ax.grid(True, alpha=0.3)
-    axes[0].legend(title="altitude (— analytic, × JSBSim)", fontsize=8)
+    # outside the panels, right of them: the curves fill the axes
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="center left", bbox_to_anchor=(0.875, 0.5), fontsize=8,
+               title="altitude\n(— analytic,\n× JSBSim)", title_fontsize=8, frameon=False)
     fig.suptitle(f"{result.source.aircraft.title}: level-flight trim (ISA)")
     return fig
 

@@ -13,7 +13,7 @@ from ..io import to_jsonable
 from ..runs.points import STATUS_ERROR, STATUS_MISMATCH, STATUS_NO_TRIM, STATUS_VALIDATED, package_version
 from ..runs.sweep import SweepResult, sweep_csv
 from .figures import render_pngs
-from .html import CSS, figures_html
+from .html import CSS, SORT_JS, banner_html, figure_html, short_text, slug, table_html, toc_html
 from .sweep_plots import sweep_figures
 
 __all__ = ["write_sweep", "sweep_html"]
@@ -57,40 +57,85 @@ def _cell(v) -> str:
     return _html.escape(str(v))
 
 
+_STATUS_MARK = {STATUS_VALIDATED: "✓", STATUS_MISMATCH: "✗", STATUS_NO_TRIM: "·", STATUS_ERROR: "!"}
+
+
+def _status_grid(result: SweepResult) -> str:
+    """Altitude rows x speed columns of status marks (the first-screen map of the envelope)."""
+    n_v = len(result.speeds_kt)
+    header = ["altitude [m] \\ speed [kt]"] + [f"{v:g}" for v in result.speeds_kt]
+    rows, classes = [], []
+    for i, h in reversed(list(enumerate(result.altitudes_m))):
+        pts = result.points[i * n_v:(i + 1) * n_v]
+        rows.append([f"{h:g}"] + [f"<span title='{_html.escape(p.status + (': ' + p.reason if p.reason else ''), quote=True)}'>"
+                                  f"{_STATUS_MARK.get(p.status, '?')}</span>" for p in pts])
+        classes.append([""] + [p.status for p in pts])
+    return table_html(header, rows, cell_classes=lambda i, j: classes[i][j], raw_cells=True)
+
+
 def sweep_html(result: SweepResult, pngs: dict, css: str = "") -> str:
-    """Self-contained HTML page of the sweep (figures embedded as PNG)."""
+    """Self-contained HTML page of the sweep: verdict, summary and status map first, then the
+    figures, then the full table (scrollable, sortable by a click on a column head)."""
     c = result.counts()
     src = result.source
     df = result.to_pandas().drop(columns=["key"])
+    verdict = "pass" if result.passed else "fail"
+    worst = [p for p in result.points if p.max_mode_discrepancy_pct is not None]
+    worst = max(worst, key=lambda p: p.max_mode_discrepancy_pct) if worst else None
+    sections = [("summary", "Summary"), ("contents", "Contents")]
+    sections += [(f"fig-{slug(n)}", n.replace("_", " ")) for n in pngs]
+    sections += [("points", "Points (table)")]
     out = ["<!doctype html><html><head><meta charset='utf-8'>",
            f"<title>rq4-verify sweep: {_html.escape(src.aircraft.title)}</title><style>{css}"
            "td.validated{color:#176617}td.mismatch,td.error{color:#b00;font-weight:bold}"
-           "td.no_trim{color:#777}</style></head><body>",
+           "td.no_trim{color:#999}</style></head><body>",
            f"<h1>Trim sweep: {_html.escape(src.aircraft.title)}</h1>",
-           f"<p>Data file {_html.escape(src.label)} (sha256 {src.sha256[:16]}…), derivative frame "
-           f"<b>{_html.escape(src.aircraft.derivative_frame)}</b>, rq4-verify "
-           f"{_html.escape(package_version())}. Grid: {len(result.altitudes_m)} altitudes "
-           f"{min(result.altitudes_m):g}–{max(result.altitudes_m):g} m × {len(result.speeds_kt)} speeds "
-           f"{min(result.speeds_kt):g}–{max(result.speeds_kt):g} kt TAS (ISA, level flight).</p>",
-           f"<p><b>{c[STATUS_VALIDATED]}</b> validated, <b>{c[STATUS_MISMATCH]}</b> mismatch, "
-           f"<b>{c[STATUS_NO_TRIM]}</b> no trim, <b>{c[STATUS_ERROR]}</b> error "
-           f"({len(result.points)} points; this run computed {result.n_computed}, reused "
-           f"{result.n_reused}, on {_html.escape(result.executor.describe())}, "
-           f"{result.wall_time_s:.1f} s).</p>",
-           "<p>validated: both trims exist and JSBSim's linearization agrees with the analytic "
+           banner_html(verdict,
+                       f"<b>{'PASS' if result.passed else 'FAIL'}</b> — {len(result.points)} points: "
+                       f"{c[STATUS_VALIDATED]} validated, {c[STATUS_MISMATCH]} mismatch, "
+                       f"{c[STATUS_NO_TRIM]} no trim, {c[STATUS_ERROR]} error · aircraft "
+                       f"<b>{_html.escape(src.aircraft.name)}</b> · derivative frame "
+                       f"<b>{_html.escape(src.aircraft.derivative_frame)}</b> · "
+                       f"{min(result.altitudes_m):g}–{max(result.altitudes_m):g} m × "
+                       f"{min(result.speeds_kt):g}–{max(result.speeds_kt):g} kt TAS (ISA, level flight)"),
+           "<h2 id='summary'>Summary</h2>",
+           "<p>validated (✓): both trims exist and JSBSim's linearization agrees with the analytic "
            "model within the tolerances of <code>rq4-verify run</code> (modes, trim α, δe, thrust); "
-           "no_trim: neither trims (the reason is the trim error); mismatch: a check failed or only "
-           "one side trims.</p>"]
-    out += figures_html(pngs)
-    out.append("<h2>Points</h2><table><tr>" + "".join(f"<th>{_html.escape(k)}</th>" for k in df.columns)
-               + "</tr>")
+           "no trim (·): neither trims (hover for the trim error); mismatch (✗): a check failed or only "
+           "one side trims; error (!): the point could not be computed. PASS: no mismatch and no error "
+           "(points outside the envelope are not failures).</p>",
+           _status_grid(result)]
+    if worst is not None:
+        out.append(f"<p>Largest analytic vs JSBSim mode discrepancy: <b>{worst.max_mode_discrepancy_pct:.3g} %"
+                   f"</b> at {worst.altitude_m:g} m, {worst.speed_kt:g} kt.</p>")
+    out.append(f"<p>Data file {_html.escape(src.label)} (sha256 {src.sha256[:16]}…), rq4-verify "
+               f"{_html.escape(package_version())} (this run computed {result.n_computed} points, reused "
+               f"{result.n_reused}, on {_html.escape(result.executor.describe())}, "
+               f"{result.wall_time_s:.1f} s).</p>")
+    out.append(toc_html(sections[2:]))
+    for name, png in pngs.items():
+        out.append(f"<h2 id='fig-{slug(name)}'>{_html.escape(name.replace('_', ' '))}</h2>")
+        out.append(figure_html(name, png).replace(f" id='fig-{slug(name)}'", ""))
+    cols = list(df.columns)
+    rows, classes = [], []
     for row in df.to_dict("records"):
-        cells = []
+        cells, cls = [], []
         for k, v in row.items():
             if isinstance(v, float) and math.isnan(v):
                 v = None
-            cls = f" class='{row['status']}'" if k == "status" else ""
-            cells.append(f"<td{cls}>{_cell(v)}</td>")
-        out.append("<tr>" + "".join(cells) + "</tr>")
-    out.append("</table></body></html>")
+            if k == "reason" and v:
+                cells.append(f"<span title='{_html.escape(str(v), quote=True)}'>{_html.escape(short_text(v))}</span>")
+                cls.append("reason")
+                continue
+            cells.append(_cell(v))
+            cls.append(row["status"] if k == "status" else "")
+        rows.append(cells)
+        classes.append(cls)
+    out.append("<h2 id='points'>Points (table)</h2>")
+    out.append(f"<p>{len(rows)} points × {len(cols)} columns; click a column head to sort; hover a "
+               f"reason for the whole text.</p>")
+    out.append("<div class='scroll'>" + table_html(cols, rows, cell_classes=lambda i, j: classes[i][j],
+                                                   sortable=True, raw_cells=True) + "</div>")
+    out.append(SORT_JS)
+    out.append("</body></html>")
     return "\n".join(out) + "\n"
