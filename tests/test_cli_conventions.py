@@ -34,21 +34,22 @@ def _subparsers() -> dict:
 SUBPARSERS = _subparsers()
 
 #: argv of each command for the behaviour tests ("{out}" is replaced by a fresh folder or file)
-#: and whether it needs more than a few seconds (run, bode, batch: marked slow).
+#: FAST ones take a few seconds each; the others (run, bode, batch, and those that draw or
+#: compute for more than ~10 s on 2 CPUs) are marked slow.
 FAST = {
     "audit": [],
-    "seed": [],
     "trim": ["--condition", "seed"],
     "linearize": ["--condition", "seed"],
-    "linear": ["--condition", "seed"],
     "sensitivity": ["--top", "2"],
-    "uncertainty": ["--samples", "20", "--jobs", "1"],
     "export": ["--out", "{out}/model.json"],
     "xml": ["--out", "{out}/root"],
-    "sweep": ["--altitude-m", "3000", "--speed-kt", "300", "--jobs", "1", "--out", "{out}/sweep"],
     "steps": ["--amplitude-deg", "0.1", "--jobs", "1"],
 }
 SLOW = {
+    "linear": ["--condition", "seed"],           # --out draws 16 figures
+    "seed": [],
+    "uncertainty": ["--samples", "20", "--jobs", "1"],
+    "sweep": ["--altitude-m", "3000", "--speed-kt", "300", "--jobs", "1", "--out", "{out}/sweep"],
     "run": ["--jobs", "1", "--out", "{out}/results"],
     "bode": ["--surfaces", "aileron", "--jobs", "1"],
     "batch": ["{out}/batch.toml", "--jobs", "1", "--out", "{out}/batch"],
@@ -138,6 +139,7 @@ def test_audit_hide_ok_and_fail_on(tmp_path):
     assert _cli(["audit", "--fail-on", "error"]).returncode == 1
 
 
+@pytest.mark.slow
 def test_seed_fail_on_mismatch():
     assert _cli(["seed", "--fail-on", "mismatch"]).returncode == 1   # 9 unexplained values (README)
     assert _cli(["seed"]).returncode == 0

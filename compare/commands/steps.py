@@ -7,7 +7,7 @@ from ._common import (add_aircraft_argument, add_condition_arguments, add_jobs_a
                       print_json, resolve_condition, write_json_document)
 
 NAME = "steps"
-HELP = ("JSBSim step/ramp responses vs the linear model: NRMSE, peak, steady value per channel "
+HELP = ("JSBSim step/ramp responses vs the linear models: NRMSE, peak, steady value per channel "
         "(exit 0 every checked channel within its tolerance, 1 one is not (FAIL rows), 2 bad input)")
 
 def add_arguments(parser):
@@ -37,7 +37,7 @@ def write_outputs(comparisons, out_dir) -> list:
 
 def run(args) -> int:
     from rq4verify.compare.report.tables import format_table
-    from rq4verify.compare.time.steps import fly_steps
+    from rq4verify.compare.time.steps import UNCHECKED_MODELS, fly_steps
 
     aircraft = load_aircraft_arg(args)
     condition = resolve_condition(args, aircraft)
@@ -45,7 +45,8 @@ def run(args) -> int:
     from rq4verify.compare.runs.executor import ExecutorSpec
     comparisons = fly_steps(aircraft, condition, args.amplitude_deg,
                             executor=ExecutorSpec(jobs=jobs_from_args(args)), quiet=args.quiet).comparisons
-    failed = [ch for c in comparisons for ch in c.channels if ch.ok is False]
+    failed = [ch for c in comparisons if c.model_label not in UNCHECKED_MODELS
+              for ch in c.channels if ch.ok is False]
     doc = {"condition": condition.to_dict(), "amplitude_deg": args.amplitude_deg,
            "passed": not failed, "n_failed": len(failed),
            "comparisons": [c.to_dict() for c in comparisons]}
@@ -59,7 +60,10 @@ def run(args) -> int:
         print(f"{aircraft.title}: {condition.altitude_m:.0f} m, {condition.speed_kt:.1f} kt TAS, "
               f"inputs {args.amplitude_deg:g} deg (ramps reach it at 10 s)")
         print("NRMSE = RMS(nonlinear - linear) / peak-to-peak(linear) over the window\n")
-        print(format_table(comparisons))
+        print(format_table(comparisons, unchecked_models=UNCHECKED_MODELS))
+        print(f"\n{', '.join(UNCHECKED_MODELS)} rows: shown for comparison, not checked (the constant-"
+              f"density model misses the phugoid of a run through the density gradient; the "
+              f"elevator channels are checked against the altitude-coupled model, as in run)")
         print(f"\nFAIL: {len(failed)} checked channels beyond their tolerance" if failed
               else "\nPASS: every checked channel within its tolerance")
     return 1 if failed else 0

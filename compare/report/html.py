@@ -135,10 +135,8 @@ def _md_table(lines: list[str], details: str | None) -> str:
         return "pass" if c == "PASS" else ("fail" if c == "**FAIL**" else "")
     text = table_html(header, [[_inline(c.replace("**FAIL**", "FAIL")) for c in r] for r in body],
                       cell_classes=cls, raw_cells=True)
-    if details is None and len(body) > LONG_TABLE_ROWS:
-        details = f"{len(body)} rows"
-    if details is not None:
-        return f"<details><summary>{html.escape(details)}</summary>{text}</details>"
+    if len(body) > LONG_TABLE_ROWS:   # collapsed, under the summary line the Markdown gave it
+        return f"<details><summary>{html.escape(details or f'{len(body)} rows')}</summary>{text}</details>"
     return text
 
 
@@ -146,7 +144,9 @@ def markdown_page(md: str, title: str, pngs: dict, verdict: str) -> str:
     """An HTML page from the report's Markdown (the subset :mod:`run_report` writes).
 
     The first paragraph after the title becomes the verdict banner; the table of contents
-    (every ``## `` heading, with its ``### `` ones) follows the first section (the summary);
+    (every ``## `` heading) follows the first section (the summary); tables longer than
+    :data:`LONG_TABLE_ROWS` collapse, under the text of a ``<!-- details: text -->`` line before
+    them if there is one;
     ``![name](path)`` embeds ``pngs[name]``; the images after ``<!-- key-figures -->`` sit side
     by side.
     """

@@ -367,8 +367,9 @@ def markdown_report(result, figure_files: dict) -> str:
     """The report as Markdown: verdict banner and summary first, then the sections in detail.
 
     The HTML page (:func:`html_report`) is made from these lines: every ``## `` section gets an
-    anchor and a table-of-contents entry, and tables preceded by ``<!-- details: ... -->`` (or
-    longer than :data:`LONG_TABLE_ROWS`) collapse. A new section goes into the list below.
+    anchor and a table-of-contents entry, and tables longer than :data:`LONG_TABLE_ROWS` collapse
+    (under the text of a ``<!-- details: ... -->`` line before them). A new section goes into the
+    sequence below, as its own ``## `` heading.
     """
     c = result.condition
     lines = [f"# rq4-verify validation report: {result.aircraft.title}", ""]

@@ -8,9 +8,14 @@ from typing import Sequence
 __all__ = ["format_table", "format_comparison"]
 
 
-def format_table(comparisons: Sequence, worst_only: int | None = None) -> str:
+def format_table(comparisons: Sequence, worst_only: int | None = None,
+                 unchecked_models: Sequence[str] = ()) -> str:
     """Plain-text table of per-channel metrics of :class:`~rq4verify.compare.time.metrics.RunComparison`
-    objects (the ``worst_only`` worst channels, worst first, if given)."""
+    objects (the ``worst_only`` worst channels, worst first, if given).
+
+    Rows beyond their tolerance end in ``FAIL``; those of a comparison whose ``model_label`` is
+    in ``unchecked_models`` (shown for comparison, not checked) in ``over tol (not checked)``.
+    """
     lines = [f"{'case':<26} {'model':<17} {'channel':<10} {'NRMSE %':>8} {'tol %':>6} "
              f"{'peak lin':>10} {'peak nl':>10} {'dt_pk s':>8} {'steady err %':>12} "
              f"{'window s':>9} limited by"]
@@ -25,7 +30,8 @@ def format_table(comparisons: Sequence, worst_only: int | None = None) -> str:
     for cmp_, c in rows:
         tol = "-" if c.tolerance is None else f"{100 * c.tolerance:.1f}"
         ss = "-" if c.steady_error_rel is None else f"{100 * c.steady_error_rel:+.2f}"
-        flag = "" if c.ok is not False else "  FAIL"
+        flag = "" if c.ok is not False else (
+            "  over tol (not checked)" if cmp_.model_label in unchecked_models else "  FAIL")
         lines.append(f"{cmp_.label:<26} {cmp_.model_label:<17} {c.channel:<10} "
                      f"{100 * c.nrmse:>8.3f} {tol:>6} {c.peak_linear:>10.4g} "
                      f"{c.peak_nonlinear:>10.4g} {c.t_peak_error_s:>8.2f} {ss:>12} "

@@ -77,6 +77,12 @@ def step_records(aircraft: AircraftData, condition: FlightCondition, amplitude_d
     return out
 
 
+#: Models the elevator runs are also compared with for information, never checked: the
+#: constant-density 4-state model misses the phugoid of a run through the density gradient
+#: (README, "What the linear model cannot do"); ``run`` checks the altitude-coupled model.
+UNCHECKED_MODELS = ("4-state",)
+
+
 def analyse_step_record(source, spec, run, context) -> tuple:
     """Worker side of :func:`step_records`: the run against the models at its trim.
 
