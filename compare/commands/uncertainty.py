@@ -122,7 +122,10 @@ def run(args) -> int:
         for kind in ("csv", "json"):
             if kind in written:
                 print(f"{kind}: {written[kind]}")
-        for j in result.jsbsim:
-            if not j.ok:
-                print(f"  JSBSim draw {j.draw}: {j.status} {j.reason}", file=sys.stderr)
+        bad = [j for j in result.jsbsim if not j.ok]
+        for j in bad:
+            print(f"  JSBSim draw {j.draw}: {j.status} {j.reason}", file=sys.stderr)
+        if args.jsbsim:   # the only judged part (README, Exit codes: FAIL printed <=> exit 1)
+            print(f"{'PASS' if result.passed else 'FAIL'}: {args.jsbsim - len(bad)} of {args.jsbsim} "
+                  f"JSBSim draws agree with the analytic model")
     return 0 if result.passed else 1
