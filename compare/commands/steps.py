@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
-from ._common import (add_aircraft_argument, add_condition_arguments, add_jobs_argument, jobs_from_args,
-                      load_aircraft_arg, output_folder, print_json, resolve_condition)
+from ._common import (add_aircraft_argument, add_condition_arguments, add_jobs_argument,
+                      add_output_arguments, jobs_from_args, load_aircraft_arg, output_folder,
+                      print_json, resolve_condition, write_json_document)
 
 NAME = "steps"
-HELP = "JSBSim step/ramp responses vs the linear model: NRMSE, peak, steady value per channel"
+HELP = ("JSBSim step/ramp responses vs the linear models: NRMSE, peak, steady value per channel "
+        "(exit 0 every checked channel within its tolerance, 1 one is not (FAIL rows), 2 bad input)")
 
 def add_arguments(parser):
     add_aircraft_argument(parser)
@@ -14,12 +16,9 @@ def add_arguments(parser):
     parser.add_argument("--amplitude-deg", type=float, default=None,
                         help="input amplitude [deg] (step height, ramp plateau at 10 s); default: per "
                              "surface from the linear model, as rq4-verify run chooses it")
-    parser.add_argument("--json", action="store_true", help="print JSON instead of the table")
-    parser.add_argument("--out", metavar="DIR", default=None,
-                        help="write CSV histories and PNG comparison plots into DIR")
+    add_output_arguments(parser, "also write steps.json (the --json document), CSV histories and PNG "
+                                 "comparison plots into DIR")
     add_jobs_argument(parser, "independent JSBSim runs")
-    parser.add_argument("--quiet", action="store_true",
-                        help="no progress bar (none either off a terminal or with CI set)")
 
 
 def write_outputs(comparisons, out_dir) -> list:
@@ -39,7 +38,7 @@ def write_outputs(comparisons, out_dir) -> list:
 
 def run(args) -> int:
     from rq4verify.compare.report.tables import format_table
-    from rq4verify.compare.time.steps import fly_steps
+    from rq4verify.compare.time.steps import UNCHECKED_MODELS, fly_steps
 
     aircraft = load_aircraft_arg(args)
     condition = resolve_condition(args, aircraft)
@@ -48,15 +47,25 @@ def run(args) -> int:
     comparisons = fly_steps(aircraft, condition, args.amplitude_deg,
                             executor=ExecutorSpec(jobs=jobs_from_args(args)), quiet=args.quiet).comparisons
     amps = {c.surface: c.amplitude_deg for c in comparisons}
+    failed = [ch for c in comparisons if c.model_label not in UNCHECKED_MODELS
+              for ch in c.channels if ch.ok is False]
+    doc = {"condition": condition.to_dict(), "amplitude_deg": amps,
+           "passed": not failed, "n_failed": len(failed),
+           "comparisons": [c.to_dict() for c in comparisons]}
     if args.out:
         with output_folder(args, args.out) as out:
             write_outputs(comparisons, out)
+            write_json_document(args, doc, out)
     if args.json:
-        print_json({"condition": condition.to_dict(), "amplitude_deg": amps,
-                    "comparisons": [c.to_dict() for c in comparisons]})
+        print_json(doc)
     else:
         print(f"{aircraft.title}: {condition.altitude_m:.0f} m, {condition.speed_kt:.1f} kt TAS, "
               "inputs " + ", ".join(f"{s} {a:g} deg" for s, a in amps.items()) + " (ramps reach it at 10 s)")
         print("NRMSE = RMS(nonlinear - linear) / peak-to-peak(linear) over the window\n")
-        print(format_table(comparisons))
-    return 0
+        print(format_table(comparisons, unchecked_models=UNCHECKED_MODELS))
+        print(f"\n{', '.join(UNCHECKED_MODELS)} rows: shown for comparison, not checked (the constant-"
+              f"density model misses the phugoid of a run through the density gradient; the "
+              f"elevator channels are checked against the altitude-coupled model, as in run)")
+        print(f"\nFAIL: {len(failed)} checked channels beyond their tolerance" if failed
+              else "\nPASS: every checked channel within its tolerance")
+    return 1 if failed else 0

@@ -167,7 +167,11 @@ def write_sas_report(result, out_dir: str | Path) -> dict:
         files[name] = f"figures/{p.name}"
         written[f"figure:{name}"] = p
     title = f"rq4-verify sas: {result.aircraft.title}"
-    md = [f"# {title}", ""] + sas_markdown(result) + ["", "## Figures", ""]
+    n_fail = sum(not c.passed for c in result.checks)
+    verdict = (f"**Verdict: {'PASS' if result.passed else 'FAIL'}** — {len(result.checks) - n_fail} of "
+               f"{len(result.checks)} SAS checks passed; {result.condition.name}, "
+               f"{result.condition.altitude_m:.0f} m, {result.condition.speed_kt:.1f} kt TAS.")
+    md = [f"# {title}", "", verdict, ""] + sas_markdown(result) + ["", "## Figures", ""]
     md += [f"![{n}]({f})" for n, f in files.items()]
     md += ["", "## Timings", "", "| step | wall time [s] |", "|---|---|"]
     md += [f"| {k} | {v:.2f} |" for k, v in result.timings_s.items()]
@@ -175,6 +179,6 @@ def write_sas_report(result, out_dir: str | Path) -> dict:
     written["json"] = atomic_write_text(out / "sas.json",
                                         json.dumps(to_jsonable(result.to_dict()), indent=2, allow_nan=False) + "\n")
     written["markdown"] = atomic_write_text(out / "report.md", text)
-    html_md = "\n".join(line for line in text.splitlines() if not line.startswith("!["))
-    written["html"] = atomic_write_text(out / "report.html", markdown_page(html_md, title, pngs))
+    written["html"] = atomic_write_text(out / "report.html",
+                                        markdown_page(text, title, pngs, "pass" if result.passed else "fail"))
     return written
