@@ -49,6 +49,12 @@ def mode_map_figure(linear_model, comparison, title: str | None = None):
     return fig
 
 
+#: zlib level of the PNG files (Pillow's default is 6). PNG is lossless: the level changes only
+#: the size and the time. Measured on the main job's 25 figures (17.2 Mpx): encoding 0.58 s of
+#: CPU at level 6, 0.41 s at level 1, the files 1.75 -> 2.0 MB.
+PNG_COMPRESS_LEVEL = 1
+
+
 def figure_png_bytes(fig, dpi: int = 110) -> bytes:
     """PNG bytes of a figure (closes it); bytes pass through unchanged."""
     import io
@@ -56,7 +62,7 @@ def figure_png_bytes(fig, dpi: int = 110) -> bytes:
     if isinstance(fig, (bytes, bytearray)):
         return bytes(fig)
     buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=dpi)
+    fig.savefig(buf, format="png", dpi=dpi, pil_kwargs={"compress_level": PNG_COMPRESS_LEVEL})
     plt.close(fig)
     return buf.getvalue()
 
