@@ -388,8 +388,7 @@ def bench_floor_runner(rounds: int, duration_s: float = DURATION_S) -> dict:
 # --------------------------------------------------------------------------- 3: main job
 
 def _cli_cmd(*args) -> list[str]:
-    return [sys.executable, "-c", "import sys; from rq4verify.compare.cli import main; sys.exit(main())",
-            *args]
+    return [sys.executable, "-c", "from rq4verify.compare.cli import console_main; console_main()", *args]
 
 
 def _timed_subprocess(cmd, cwd) -> dict:
@@ -432,8 +431,8 @@ def _timed_subprocess(cmd, cwd) -> dict:
     return out
 
 
-#: Runs ``compare.cli.main`` (what the ``rq4-verify`` console script calls) and records
-#: its own timings. argv: timing-file, replay-file-or-"-", then the CLI arguments.
+#: Runs ``compare.cli.main`` and ``exit_process`` (what the ``rq4-verify`` console script,
+#: ``compare.cli.console_main``, does) and records its own timings. argv: timing-file, replay-file-or-"-", then the CLI arguments.
 #: Without a replay file it runs the job as is and saves the modules it imported;
 #: with one it first imports those modules (timed), so the stage timings of that
 #: run are computation only and the import cost is measured in the same process.
@@ -449,16 +448,17 @@ if replay != "-":
         except Exception:
             pass
 t1 = time.perf_counter()
+from rq4verify.compare.cli import exit_process, main
 if len(sys.argv) > 3 and sys.argv[3] == "--imports-only":   # start-up: interpreter + the job's imports
-    json.dump({"imports_s": t1 - t0}, open(timing_file, "w"))
-    sys.exit(0)
-from rq4verify.compare.cli import main
+    with open(timing_file, "w") as f:
+        json.dump({"imports_s": t1 - t0}, f)
+    exit_process(0)                                          # and the console script's exit
 rc = main(sys.argv[3:])
 t2 = time.perf_counter()
 mods = [m for m in sys.modules if m not in before and m != "__main__"]
-json.dump({"imports_s": t1 - t0, "main_s": t2 - t1, "modules": mods},
-          open(timing_file, "w"))
-sys.exit(rc)
+with open(timing_file, "w") as f:
+    json.dump({"imports_s": t1 - t0, "main_s": t2 - t1, "modules": mods}, f)
+exit_process(rc)
 """
 
 
@@ -506,12 +506,13 @@ def bench_main_job(reps: int, breakdown_reps: int) -> dict:
                                    "--imports-only"], cwd=tmp)
             startups.append(r["wall_s"])
     wall = median([r["wall_s"] for r in runs])
-    out = {"command": "rq4-verify run --quiet --out <tmp> (compare.cli.main in a fresh interpreter, "
-                      "as the console script runs it)",
+    out = {"command": "rq4-verify run --quiet --out <tmp> (compare.cli.console_main in a fresh "
+                      "interpreter, as the console script runs it)",
            "reps": reps, "runs": runs, "breakdown_runs": replays,
            "wall_s_median": wall, "wall_s_spread": spread([r["wall_s"] for r in runs]),
            "startup_s_median": median(startups), "startup_s_spread": spread(startups),
-           "startup_method": "a fresh interpreter importing the modules the job imported, then exiting",
+           "startup_method": "a fresh interpreter importing the modules the job imported, then exiting as "
+                             "the console script does (compare.cli.exit_process)",
            "jsbsim_steps": runs[0].get("jsbsim_steps") if runs else None,
            "jobs": runs[0].get("jobs") if runs else None,
            "all_checks_pass": all(r.get("n_failed") == 0 for r in runs),

@@ -139,5 +139,48 @@ def main(argv: list[str] | None = None) -> int:
             return EXIT_BAD_INPUT
 
 
+def _fast_exit_safe() -> bool:
+    """True when nothing else runs in this process tree: no other thread, no live child process."""
+    import threading
+
+    if threading.active_count() > 1:
+        return False
+    mp = sys.modules.get("multiprocessing")
+    return mp is None or not mp.active_children()   # active_children() also reaps finished ones
+
+
+def exit_process(code: int) -> None:
+    """End the process with ``code``, skipping the interpreter's teardown when that is safe.
+
+    Python's finalization frees every module and object one by one; with numpy, SciPy,
+    python-control, pandas, matplotlib and JSBSim loaded that takes 0.3-0.6 s after the main
+    job (measured on 2 shared vCPUs; 0.04 s with ``os._exit``), paid at the end of every
+    command. The exit handlers still run (``atexit``: the temporary directories' safety net,
+    ``weakref.finalize``, logging) and the standard streams are flushed; then the process
+    ends. When another thread or a child process is still alive, the ordinary ``sys.exit``
+    path runs instead.
+    """
+    import atexit
+
+    if not _fast_exit_safe():
+        sys.exit(code)
+    atexit._run_exitfuncs()
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            if stream is not None:
+                stream.flush()
+        except (OSError, ValueError):   # a closed pipe (output piped into head) or stream
+            pass
+    os._exit(code)
+
+
+def console_main() -> None:
+    """The ``rq4-verify`` console script: :func:`main`, then :func:`exit_process`.
+
+    :func:`main` itself returns its exit code normally (tests and scripts call it in-process).
+    """
+    exit_process(main())
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    console_main()

@@ -120,3 +120,21 @@ def test_version_prints_the_installed_version_and_exits_0():
     proc = _run("--version")
     assert proc.returncode == 0, proc.stderr
     assert proc.stdout == f"rq4-verify {metadata.version('rq4-verify')}\n"
+
+
+def test_console_exit_keeps_code_output_and_exit_handlers(tmp_path):
+    """``console_main`` ends with ``os._exit`` (no interpreter teardown): the exit code, every line
+    of the buffered (piped) output and the ``atexit`` handlers are those of the ordinary exit."""
+    marker = tmp_path / "atexit.txt"
+    runs = {}
+    for entry in ("import sys; from rq4verify.compare.cli import main; sys.exit(main())",
+                  "from rq4verify.compare.cli import console_main; console_main()"):
+        code = (f"import atexit, sys; atexit.register(lambda: open({str(marker)!r}, 'a').write('ran\\n')); "
+                f"sys.argv = ['rq4-verify', 'audit']; {entry}")
+        runs[entry] = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                                     timeout=120)
+    plain, fast = runs.values()
+    assert fast.returncode == plain.returncode
+    assert fast.stdout == plain.stdout and fast.stdout.rstrip().splitlines()[-1].startswith("summary:")
+    assert fast.stderr == plain.stderr
+    assert marker.read_text().splitlines() == ["ran", "ran"]
