@@ -316,3 +316,25 @@ def test_every_saved_value_is_finite_or_none(source, tmp_path):
     for side in ("analytic_modes", "jsbsim_modes"):
         assert all(v is None or math.isfinite(v) for v in d[side].values())
     assert res.points[0].passed
+
+
+def _drawn(log, name):
+    log.append(name)
+    return name.encode()
+
+
+def test_render_pngs_hands_out_the_costliest_first_and_keeps_the_report_order():
+    """``costs`` orders the drawing only (longest first, stable among equals); the result keeps the
+    order of the figures, on one process and on two."""
+    from functools import partial
+
+    from rq4verify.compare.report.figures import render_pngs
+    from rq4verify.compare.runs.executor import ExecutorSpec
+
+    log = []
+    figs = {n: partial(_drawn, log, n) for n in ("a", "b", "c", "d")}
+    out = render_pngs(figs, costs={"c": 3.0, "b": 2.0})
+    assert list(out) == ["a", "b", "c", "d"] and out == {n: n.encode() for n in figs}
+    assert log == ["c", "b", "a", "d"]
+    assert render_pngs({n: partial(_drawn, [], n) for n in figs}, ExecutorSpec(jobs=2),
+                       costs={"d": 5.0}) == out

@@ -177,17 +177,23 @@ def _render(draw):
     return made if isinstance(made, (bytes, str)) else figure_png_bytes(made)
 
 
-def render_pngs(figures: dict, executor=None, quiet: bool = True, desc: str = "figures") -> dict:
+def render_pngs(figures: dict, executor=None, quiet: bool = True, desc: str = "figures",
+                costs: dict | None = None) -> dict:
     """``{name: PNG bytes}`` of ``{name: draw}`` (:func:`validation_figures`), drawn on ``executor``.
 
     The figures are independent: on N worker processes (the executor of ``run --jobs``)
     they take 1/N of the time; the bytes do not depend on where they were drawn. A ``draw``
-    that returns bytes or text (a formatted table) passes it through.
+    that returns bytes or text (a formatted table) passes it through. ``costs``: the relative
+    drawing cost of figures (``{name: weight}``, 1 for those not named): they are handed out
+    most expensive first, so that the longest does not start last and leave the other
+    workers idle; the result keeps the order of ``figures``.
     """
     from ..runs.executor import ExecutorSpec, run_tasks
 
     names = list(figures)
-    pngs = run_tasks(_render, [figures[n] for n in names], executor or ExecutorSpec(), quiet=quiet,
+    costs = costs or {}
+    order = sorted(names, key=lambda n: -costs.get(n, 1.0))   # stable: equal costs keep their order
+    pngs = run_tasks(_render, [figures[n] for n in order], executor or ExecutorSpec(), quiet=quiet,
                      desc=desc)
-    return dict(zip(names, pngs))
-
+    made = dict(zip(order, pngs))
+    return {n: made[n] for n in names}

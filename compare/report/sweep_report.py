@@ -24,6 +24,13 @@ __all__ = ["write_sweep", "sweep_html"]
 SWEEP_FILES = ("sweep.csv", "sweep.json", "sweep.html", "figures/*.png")
 
 
+#: Relative drawing cost of the sweep's figures (CPU seconds of each, 6 x 6 grid, 2 shared vCPUs:
+#: mode maps 0.84, level maps 0.66, root locus 0.45, trim curves 0.22): the order in which they are
+#: handed to the workers, most expensive first (two workers: 1.06 and 1.11 s instead of 0.84 and
+#: 1.33 s in report order). Only the order depends on it, never a figure.
+FIGURE_COSTS = {"mode_maps": 0.84, "level_maps": 0.66, "root_locus": 0.45, "trim_curves": 0.22}
+
+
 def write_sweep(result: SweepResult, out_dir: str | Path, figures: bool = True, executor=None) -> dict:
     """Write ``sweep.csv``, ``sweep.json``, ``sweep.html`` and ``figures/*.png``, all or none.
 
@@ -36,7 +43,7 @@ def write_sweep(result: SweepResult, out_dir: str | Path, figures: bool = True, 
     """
     pngs = {}
     if figures:
-        pngs = render_pngs(sweep_figures(result), executor)
+        pngs = render_pngs(sweep_figures(result), executor, costs=FIGURE_COSTS)
     with OutputSet(out_dir, owned=SWEEP_FILES) as out:   # all or none; stale figures removed
         written = {"csv": out.write_text("sweep.csv", sweep_csv(result)),
                    "json": out.write_text("sweep.json", json.dumps(to_jsonable(result.to_dict()), indent=2,
