@@ -140,10 +140,13 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def _fast_exit_safe() -> bool:
-    """True when nothing else runs in this process tree: no other thread, no live child process."""
+    """True when nothing else runs in this process tree: no live non-daemon thread but this one
+    (the interpreter would wait for those; daemon threads such as tqdm's monitor it abandons
+    either way), no live child process."""
     import threading
 
-    if threading.active_count() > 1:
+    me = threading.current_thread()
+    if any(t is not me and t.is_alive() and not t.daemon for t in threading.enumerate()):
         return False
     mp = sys.modules.get("multiprocessing")
     return mp is None or not mp.active_children()   # active_children() also reaps finished ones
@@ -157,8 +160,8 @@ def exit_process(code: int) -> None:
     job (measured on 2 shared vCPUs; 0.04 s with ``os._exit``), paid at the end of every
     command. The exit handlers still run (``atexit``: the temporary directories' safety net,
     ``weakref.finalize``, logging) and the standard streams are flushed; then the process
-    ends. When another thread or a child process is still alive, the ordinary ``sys.exit``
-    path runs instead.
+    ends. When a non-daemon thread or a child process is still alive, the ordinary
+    ``sys.exit`` path runs instead.
     """
     import atexit
 
