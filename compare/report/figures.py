@@ -87,6 +87,12 @@ def mode_map_figure(linear_model, comparison, title: str | None = None):
     return fig
 
 
+#: zlib level of the PNG files (Pillow's default is 6). PNG is lossless: the level changes only
+#: the size and the time. Measured on the main job's 25 figures (17.2 Mpx): encoding 0.58 s of
+#: CPU at level 6, 0.41 s at level 1, the files 1.75 -> 2.0 MB.
+PNG_COMPRESS_LEVEL = 1
+
+
 def figure_png_bytes(fig, dpi: int = 110) -> bytes:
     """PNG bytes of a figure (closes it); bytes pass through unchanged."""
     import io
@@ -94,7 +100,7 @@ def figure_png_bytes(fig, dpi: int = 110) -> bytes:
     if isinstance(fig, (bytes, bytearray)):
         return bytes(fig)
     buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=dpi)
+    fig.savefig(buf, format="png", dpi=dpi, pil_kwargs={"compress_level": PNG_COMPRESS_LEVEL})
     plt.close(fig)
     return buf.getvalue()
 
@@ -220,17 +226,23 @@ def _render(draw):
     return made if isinstance(made, (bytes, str)) else figure_png_bytes(made)
 
 
-def render_pngs(figures: dict, executor=None, quiet: bool = True, desc: str = "figures") -> dict:
+def render_pngs(figures: dict, executor=None, quiet: bool = True, desc: str = "figures",
+                costs: dict | None = None) -> dict:
     """``{name: PNG bytes}`` of ``{name: draw}`` (:func:`validation_figures`), drawn on ``executor``.
 
     The figures are independent: on N worker processes (the executor of ``run --jobs``)
     they take 1/N of the time; the bytes do not depend on where they were drawn. A ``draw``
-    that returns bytes or text (a formatted table) passes it through.
+    that returns bytes or text (a formatted table) passes it through. ``costs``: the relative
+    drawing cost of figures (``{name: weight}``, 1 for those not named): they are handed out
+    most expensive first, so that the longest does not start last and leave the other
+    workers idle; the result keeps the order of ``figures``.
     """
     from ..runs.executor import ExecutorSpec, run_tasks
 
     names = list(figures)
-    pngs = run_tasks(_render, [figures[n] for n in names], executor or ExecutorSpec(), quiet=quiet,
+    costs = costs or {}
+    order = sorted(names, key=lambda n: -costs.get(n, 1.0))   # stable: equal costs keep their order
+    pngs = run_tasks(_render, [figures[n] for n in order], executor or ExecutorSpec(), quiet=quiet,
                      desc=desc)
-    return dict(zip(names, pngs))
-
+    made = dict(zip(order, pngs))
+    return {n: made[n] for n in names}
