@@ -53,6 +53,7 @@ SLOW = {
     "run": ["--jobs", "1", "--out", "{out}/results"],
     "bode": ["--surfaces", "aileron", "--jobs", "1"],
     "batch": ["{out}/batch.toml", "--jobs", "1", "--out", "{out}/batch"],
+    "sas": ["--condition", "seed", "--loops", "yaw", "--out", "{out}/sas"],
 }
 BATCH_TOML = '[[case]]\nid = "seed"\ncondition = "seed"\ninput_set = "modes"\n'
 #: Commands whose --out only writes <command>.json (their product is what they print).

@@ -8,7 +8,8 @@ from rq4verify._tempdirs import TempDir
 
 from ..constants import DEFAULT_AMPLITUDE_DEG
 from ._common import (add_aircraft_argument, add_category_argument, add_condition_arguments,
-                      load_aircraft_arg, output_folder, print_json, resolve_condition)
+                      load_aircraft_arg, output_folder, print_json, resolve_condition,
+                      add_output_arguments)
 
 NAME = "sas"
 HELP = ("design yaw/pitch/roll dampers on the linear model, write them into the JSBSim FCS and verify "
@@ -25,11 +26,8 @@ def add_arguments(parser):
     add_category_argument(parser)
     parser.add_argument("--amplitude-deg", type=float, default=DEFAULT_AMPLITUDE_DEG,
                         help=f"closed-loop step/doublet amplitude [deg] (default {DEFAULT_AMPLITUDE_DEG:g})")
-    parser.add_argument("--json", action="store_true", help="print the result as JSON")
-    parser.add_argument("--out", metavar="DIR", default=None,
-                        help="write report.html, report.md, sas.json and figures into DIR")
-    parser.add_argument("--quiet", action="store_true",
-                        help="no summary on stdout (--json still prints the JSON)")
+    add_output_arguments(parser, "write report.html, report.md, sas.json (the --json document) and "
+                                 "figures into DIR")
 
 
 def run(args) -> int:
@@ -50,7 +48,7 @@ def run(args) -> int:
             written = write_sas_report(result, out)
     if args.json:
         print_json(result.to_dict())
-    elif not args.quiet:
+    else:
         print(format_sas_text(result))
         if written:
             print(f"report: {written['html']}")

@@ -221,7 +221,6 @@ def experiment_choice_lines(result) -> list:
     return lines
 
 
-def markdown_report(result, figure_files: dict) -> str:
 #: Figures shown in the report's summary (the first screen), in this order, when drawn.
 KEY_FIGURES = ("modes", "time_elevator_step", "bode_theta_elevator")
 
