@@ -62,7 +62,7 @@ from .sas import (AIRFRAME_PARTICIPATION_MIN, LOOP_KINDS, airframe_participation
 
 __all__ = ["SasTargets", "TargetCheck", "Level1Check", "LoopDesign", "SasDesignResult",
            "WASHOUT_SEPARATION", "SEARCH_DECADES", "SEARCH_POINTS", "design_sas",
-           "washout_time_constant", "level1_check", "target_checks", "closed_loop_inputs",
+           "washout_time_constant", "level1_check", "GoalShortfall", "LocusBest", "GOAL_SOURCE", "target_checks", "closed_loop_inputs",
            "closed_loop_flying_qualities", "closed_loop_n_alpha_g_per_rad"]
 
 #: Washout corner = wn_d / WASHOUT_SEPARATION (module docstring).
@@ -129,9 +129,78 @@ class TargetCheck:
     kind: str
     met: bool
     source: str
+    goal: bool = False
 
     def to_dict(self) -> dict:
         return dataclasses.asdict(self)
+
+
+#: The ``source`` of a design goal (a target beyond the MIL-F-8785C Level 1 requirement).
+GOAL_SOURCE = "design target"
+
+
+@dataclass(frozen=True)
+class LocusBest:
+    """The best value of one goal quantity on a loop's root locus, requirements held.
+
+    Attributes
+    ----------
+    washout_time_constant_s : float or None
+        The washout of that locus [s] (None: pure rate feedback, the limit tau_w -> inf).
+    label : str
+        Which washout: the design's, the longest the spiral separation allows, none.
+    value : float or None
+        The best value over the searched gains (largest for a minimum, smallest for a maximum).
+    gain_rad_per_rad_s : float or None
+        The gain where it is reached (signed).
+    """
+
+    washout_time_constant_s: float | None
+    label: str
+    value: float | None
+    gain_rad_per_rad_s: float | None
+
+    def to_dict(self) -> dict:
+        return dataclasses.asdict(self)
+
+
+@dataclass(frozen=True)
+class GoalShortfall:
+    """A design goal no gain of the loop's architecture reaches (the requirements held).
+
+    Attributes
+    ----------
+    loop, quantity, kind : str
+    bound : float
+        The goal.
+    achieved : float or None
+        At the design gain.
+    best : LocusBest
+        The best over the gain range with the design's filters: the root-locus branch's
+        maximum (minimum) of the quantity; ``best.value`` short of ``bound`` proves the
+        goal out of reach of the loop as built.
+    other_bounds : tuple of LocusBest
+        The same bound for the washout the spiral separation still allows and for none.
+    shortfall : float
+        (bound - best) / bound for a minimum, (best - bound) / bound for a maximum (> 0).
+    reason : str
+    """
+
+    loop: str
+    quantity: str
+    kind: str
+    bound: float
+    achieved: float | None
+    best: LocusBest
+    other_bounds: tuple
+    shortfall: float
+    reason: str
+
+    def to_dict(self) -> dict:
+        d = dataclasses.asdict(self)
+        d["best"] = self.best.to_dict()
+        d["other_bounds"] = [b.to_dict() for b in self.other_bounds]
+        return d
 
 
 @dataclass(frozen=True)
@@ -285,9 +354,9 @@ def _loop_targets(loop: str, modes: Modes, ctx: _Context, participation: float |
         out.append(TargetCheck(loop, "dutch_roll.oscillatory", float(osc), 1.0, "min", osc,
                                "the Dutch-roll branch stays an oscillatory pair"))
         z, wn = (m.zeta, m.wn_rad_s) if osc else (None, None)
-        out.append(_chk(loop, "dutch_roll.zeta", z, t.dutch_roll_zeta_min, "min", "design target"))
+        out.append(_chk(loop, "dutch_roll.zeta", z, t.dutch_roll_zeta_min, "min", GOAL_SOURCE))
         out.append(_chk(loop, "dutch_roll.zeta_wn_rad_s", None if z is None else z * wn,
-                        t.dutch_roll_zeta_wn_min_rad_s, "min", "design target"))
+                        t.dutch_roll_zeta_wn_min_rad_s, "min", GOAL_SOURCE))
         if ctx.dr_wn_min is not None:
             out.append(_chk(loop, "dutch_roll.wn_rad_s", wn, ctx.dr_wn_min, "min",
                             "MIL-F-8785C Table VI Level 1 minimum wn_d"))
@@ -297,8 +366,8 @@ def _loop_targets(loop: str, modes: Modes, ctx: _Context, participation: float |
         out.append(TargetCheck(loop, "short_period.oscillatory", float(osc), 1.0, "min", osc,
                                "the short-period branch stays an oscillatory pair"))
         z = m.zeta if osc else None
-        out.append(_chk(loop, "short_period.zeta", z, t.short_period_zeta_min, "min", "design target"))
-        out.append(_chk(loop, "short_period.zeta", z, t.short_period_zeta_max, "max", "design target"))
+        out.append(_chk(loop, "short_period.zeta", z, t.short_period_zeta_min, "min", GOAL_SOURCE))
+        out.append(_chk(loop, "short_period.zeta", z, t.short_period_zeta_max, "max", GOAL_SOURCE))
     elif loop == "roll":
         m = modes.roll
         real = m is not None and m.wn_rad_s is None and m.tau_s > 0
@@ -307,7 +376,7 @@ def _loop_targets(loop: str, modes: Modes, ctx: _Context, participation: float |
         tau = m.tau_s if real else None
         ol = ctx.open_modes.roll.tau_s
         out.append(_chk(loop, "roll.tau_s", tau, t.roll_tau_fraction * ol, "max",
-                        f"design target: {t.roll_tau_fraction:g} x open-loop tau_R {ol:.4g} s"))
+                        f"{GOAL_SOURCE}: {t.roll_tau_fraction:g} x open-loop tau_R {ol:.4g} s"))
         if ctx.roll_tau_max is not None:
             out.append(_chk(loop, "roll.tau_s", tau, ctx.roll_tau_max, "max",
                             "MIL-F-8785C Table VII Level 1 maximum tau_R"))
@@ -316,7 +385,7 @@ def _loop_targets(loop: str, modes: Modes, ctx: _Context, participation: float |
 
 def _chk(loop, q, value, bound, kind, source) -> TargetCheck:
     met = value is not None and (value >= bound if kind == "min" else value <= bound)
-    return TargetCheck(loop, q, value, bound, kind, met, source)
+    return TargetCheck(loop, q, value, bound, kind, met, source, goal=source.startswith(GOAL_SOURCE))
 
 
 def _stability_check(loop: str, roots_cl: dict, roots_ol: dict) -> TargetCheck:
@@ -351,6 +420,8 @@ class LoopDesign:
         The mode's closed-loop root (upper member for a pair) along the grid [1/s].
     upper_end : str
         What ends the interval (a target, or the search bound).
+    goal_shortfalls : tuple of GoalShortfall
+        The design goals no gain of the loop reaches with the requirements met.
     """
 
     loop: SasLoop
@@ -364,6 +435,11 @@ class LoopDesign:
     targets_met: bool = False
     checks: tuple = ()
     upper_end: str = ""
+    goal_shortfalls: tuple = ()
+
+    @property
+    def requirements_met(self) -> bool:
+        return _requirements_met(self.checks)
 
     def to_dict(self) -> dict:
         return {"loop": self.loop.to_dict(), "reference_gain_rad_per_rad_s": self.reference_gain_rad_per_rad_s,
@@ -372,6 +448,8 @@ class LoopDesign:
                                            else list(self.interval_rad_per_rad_s)),
                 "target_margin_db": self.target_margin_db, "targets_met": self.targets_met,
                 "upper_end": self.upper_end, "checks": [c.to_dict() for c in self.checks],
+                "requirements_met": self.requirements_met,
+                "goals_not_reachable": [g.to_dict() for g in self.goal_shortfalls],
                 "root_locus": {"gain_rad_per_rad_s": self.gains_rad_per_rad_s.tolist(),
                                "root_re": self.branch.real.tolist(), "root_im": self.branch.imag.tolist(),
                                "targets_met": self.met.tolist()}}
@@ -413,6 +491,12 @@ class _Locus:
         checks.append(_stability_check(self.kind.name, dict(zip(self.labels, roots)), self.ol))
         return checks
 
+    def evaluate_grid(self, ks, tracks) -> list:
+        """:meth:`evaluate` along a tracked grid (kept: the fallback search reuses it)."""
+        if getattr(self, "_grid", None) is None or self._grid[0] is not ks:
+            self._grid = (ks, [self.evaluate(k, r) for k, r in zip(ks, tracks)])
+        return self._grid[1]
+
     def branch_root(self, roots) -> complex:
         name = self.kind.mode
         lab = f"{name}+" if f"{name}+" in self.labels else name
@@ -433,7 +517,7 @@ def _design_loop(airframe, design: SasDesign, loop_name: str, ctx: _Context, was
     loc = _Locus(airframe, trial, loop_name, ctx)
     ks = np.concatenate([[0.0], k_ref * np.logspace(*SEARCH_DECADES, SEARCH_POINTS)])
     tr = track_eigenvalues(loc.a_of, ks, loc.base_roots)
-    met = np.array([all(c.met for c in loc.evaluate(k, r)) for k, r in zip(ks, tr)])
+    met = np.array([all(c.met for c in cs) for cs in loc.evaluate_grid(ks, tr)])
     branch = np.array([loc.branch_root(r) for r in tr])
     notes = [f"gain sign {'+' if sign > 0 else '-'}: b = d{kind.sensor}'/d{kind.surface} = {b:.5g} 1/s^2, "
              f"feedback adds b K to the {kind.sensor} damping (damps for b K < 0)",
@@ -446,17 +530,8 @@ def _design_loop(airframe, design: SasDesign, loop_name: str, ctx: _Context, was
                           tuple(loc.evaluate(0.0, tr[0])), "open loop")
     idx = np.nonzero(met)[0]
     if idx.size == 0:
-        # no gain meets every target: the gain that comes closest (most targets met, then best slack)
-        def score(i):
-            cs = loc.evaluate(ks[i], tr[i])
-            return (sum(c.met for c in cs), _slack(cs))
-        best = max(range(len(ks)), key=score)
-        k = ks[best]
-        loop = SasLoop(loop_name, float(k), washout_tau, None,
-                       tuple(notes + [f"no gain in the searched range meets every target; K = {k:.4g} "
-                                      f"comes closest"]))
-        return LoopDesign(loop, k_ref, b, ks, met, branch, None, None, False,
-                          tuple(loc.evaluate(k, tr[best])), "none")
+        return _closest_design(airframe, design, loc, ctx, loop_name, washout_tau, ks, tr, met, branch,
+                               k_ref, b, notes)
     i0 = int(idx[0])
     i1 = i0
     while i1 + 1 < len(ks) and met[i1 + 1]:
@@ -487,6 +562,135 @@ def _design_loop(airframe, design: SasDesign, loop_name: str, ctx: _Context, was
     loop = SasLoop(loop_name, float(k), washout_tau, (float(lo), float(hi)), tuple(notes))
     return LoopDesign(loop, k_ref, b, ks, met, branch, (float(lo), float(hi)), margin_db,
                       all(c.met for c in checks), checks, upper)
+
+
+def _requirements_met(checks) -> bool:
+    return all(c.met for c in checks if not c.goal)
+
+
+def _goal_slack(checks) -> float:
+    """The smallest relative slack of the goals (-inf if a requirement fails)."""
+    if not _requirements_met(checks):
+        return -math.inf
+    return _slack([c for c in checks if c.goal])
+
+
+def _goal_value(checks, quantity: str, kind: str) -> float:
+    """A goal's value as a score (larger is better), -inf where a requirement fails."""
+    if not _requirements_met(checks):
+        return -math.inf
+    c = next(c for c in checks if c.quantity == quantity and c.kind == kind)
+    if c.value is None:
+        return -math.inf
+    return c.value if kind == "min" else -c.value
+
+
+def _refined_best(loc, ks, tracks, score) -> tuple:
+    """(gain, roots, score) of the best ``score(checks)`` on the tracked grid, refined between
+    the neighbouring grid points (bounded scalar search on log|K|, roots tracked from the
+    lower neighbour). ``(None, None, -inf)`` if no grid point scores above -inf."""
+    from scipy.optimize import minimize_scalar
+    scores = [score(cs) for cs in loc.evaluate_grid(ks, tracks)]
+    i = int(np.argmax(scores))
+    if not math.isfinite(scores[i]):
+        return None, None, -math.inf
+    best = (float(ks[i]), tracks[i], scores[i])
+    if i < 1 or i + 1 >= len(ks) or ks[i - 1] == 0.0:
+        return best
+    sign = math.copysign(1.0, ks[i])
+
+    def roots_at(u):
+        k = sign * math.exp(u)
+        return k, track_eigenvalues(loc.a_of, [ks[i - 1], k], tracks[i - 1])[-1]
+
+    def neg(u):
+        k, r = roots_at(u)
+        return -score(loc.evaluate(k, r))
+
+    opt = minimize_scalar(neg, bounds=(math.log(abs(ks[i - 1])), math.log(abs(ks[i + 1]))),
+                          method="bounded", options={"xatol": 1e-7})
+    if opt.success and -opt.fun > best[2]:
+        k, r = roots_at(float(opt.x))
+        best = (k, r, float(-opt.fun))
+    return best
+
+
+def _locus_best(loc, ks, tracks, quantity: str, kind: str, washout_tau, label: str) -> LocusBest:
+    k, r, sc = _refined_best(loc, ks, tracks, lambda cs: _goal_value(cs, quantity, kind))
+    if k is None:
+        return LocusBest(washout_tau, label, None, None)
+    return LocusBest(washout_tau, label, float(sc if kind == "min" else -sc), k)
+
+
+def _closest_design(airframe, design, loc, ctx, loop_name, washout_tau, ks, tr, met, branch, k_ref, b,
+                    notes) -> LoopDesign:
+    """No gain meets every target. If gains meet every requirement (Level 1, the branch still
+    the airframe mode, no new unstable root, the Table VI/VII limits), the design gain is
+    the one of those whose worst goal is closest (largest smallest relative slack), and each
+    goal missed there is a :class:`GoalShortfall` with the branch's best value over the whole
+    gain range: the proof that the loop as built cannot reach it. Otherwise the gain meeting
+    most targets (then the best slack), and the design fails."""
+    evals = loc.evaluate_grid(ks, tr)
+    k, r, _ = _refined_best(loc, ks, tr, _goal_slack)
+    if k is None:
+        def score(i):
+            return (sum(c.met for c in evals[i]), _slack(evals[i]))
+        best = max(range(len(ks)), key=score)
+        k = float(ks[best])
+        loop = SasLoop(loop_name, k, washout_tau, None,
+                       tuple(notes + [f"no gain in the searched range meets the requirements; K = {k:.4g} "
+                                      f"comes closest"]))
+        return LoopDesign(loop, k_ref, b, ks, met, branch, None, None, False,
+                          tuple(loc.evaluate(k, tr[best])), "none")
+    checks = tuple(loc.evaluate(k, r))
+    kind = loc.kind
+    alternatives = []
+    if washout_tau is not None:
+        sp = ctx.open_modes.spiral
+        if sp is not None and sp.eigenvalue.real < 0.0:
+            tau_max = 1.0 / (WASHOUT_SEPARATION * abs(sp.eigenvalue.real))
+            if tau_max > washout_tau:
+                alternatives.append((tau_max, f"the longest washout the spiral separation allows "
+                                              f"(corner {WASHOUT_SEPARATION:g} x |lambda_s|)"))
+        alternatives.append((None, "no washout (pure rate feedback, the limit tau_w -> inf)"))
+    alt_loci = []
+    for tau, label in alternatives:
+        aloc = _Locus(airframe, design.with_loop(SasLoop(loop_name, 0.0, tau)), loop_name, ctx)
+        alt_loci.append((aloc, track_eigenvalues(aloc.a_of, ks, aloc.base_roots), tau, label))
+    shortfalls = []
+    wo = "" if washout_tau is None else f", washout {washout_tau:.3g} s"
+    for c in checks:
+        if not c.goal or c.met:
+            continue
+        best = _locus_best(loc, ks, tr, c.quantity, c.kind, washout_tau, "the design's filters")
+        others = tuple(_locus_best(al, ks, atr, c.quantity, c.kind, tau, label)
+                       for al, atr, tau, label in alt_loci)
+        rel = (c.bound - best.value) / c.bound if c.kind == "min" else (best.value - c.bound) / c.bound
+        op = ">=" if c.kind == "min" else "<="
+        most = "at most" if c.kind == "min" else "at least"
+        reason = (f"{c.quantity} {op} {c.bound:g}: the {kind.mode.replace('_', ' ')} branch of the "
+                  f"{kind.sensor} -> {kind.surface} root locus{wo} reaches {most} {best.value:.4g} "
+                  f"(K = {best.gain_rad_per_rad_s:.4g}) over K_ref x 10^[{SEARCH_DECADES[0]:g}, "
+                  f"{SEARCH_DECADES[1]:g}] with the requirements met")
+        if rel <= 0.0:
+            reason += "; reachable alone, not together with the other goals of the loop"
+        else:
+            reason += f", {100 * rel:.1f} % short"
+        for o in others:
+            if o.value is None:
+                continue
+            tw = "" if o.washout_time_constant_s is None else f" (tau_w = {o.washout_time_constant_s:.3g} s)"
+            reach = "would reach" if (o.value >= c.bound if c.kind == "min" else o.value <= c.bound) else "also short"
+            reason += f"; with {o.label}{tw} {most} {o.value:.4g} ({reach})"
+        shortfalls.append(GoalShortfall(c.loop, c.quantity, c.kind, c.bound, c.value, best, others,
+                                        float(max(rel, 0.0)), reason))
+    missed = ", ".join(f"{s.quantity} {'>=' if s.kind == 'min' else '<='} {s.bound:g} "
+                       f"(achieved {s.achieved:.4g}, best {s.best.value:.4g})" for s in shortfalls)
+    loop = SasLoop(loop_name, float(k), washout_tau, None,
+                   tuple(notes + [f"no gain meets every design goal; K = {k:.5g} meets every requirement "
+                                  f"with the worst goal closest: not reachable with this loop: {missed}"]))
+    return LoopDesign(loop, k_ref, b, ks, met, branch, None, None, False, checks, "none",
+                      tuple(shortfalls))
 
 
 def _slack(checks) -> float:
@@ -560,6 +764,8 @@ class SasDesignResult:
     aircraft_class : AircraftClass
     targets_met : bool
         Every target of every loop holds with all loops closed.
+    goals_not_reachable : tuple of GoalShortfall
+        Design goals the loops' root loci prove out of reach (requirements held).
     checks : tuple of TargetCheck
         Every target of every loop, all loops closed.
     """
@@ -577,10 +783,16 @@ class SasDesignResult:
     def targets_met(self) -> bool:
         return all(c.met for c in self.checks)
 
+    @property
+    def goals_not_reachable(self) -> tuple:
+        """The :class:`GoalShortfall` of every loop: design goals no gain reaches."""
+        return tuple(g for ld in self.loops.values() for g in ld.goal_shortfalls)
+
     def to_dict(self) -> dict:
         return {"design": self.design.to_dict(), "targets": self.targets.to_dict(),
                 "category": self.category, "class": self.aircraft_class.name,
                 "targets_met": self.targets_met,
+                "goals_not_reachable": [g.to_dict() for g in self.goals_not_reachable],
                 "level1_check": [c.to_dict() for c in self.level1],
                 "loops": {k: v.to_dict() for k, v in self.loops.items()},
                 "checks": [c.to_dict() for c in self.checks],

@@ -497,3 +497,59 @@ def test_closed_loop_step_amplitude_bound(rq4a, mission_design):
     assert 2.0 * du_v * amp >= 0.01 / 3.0 * 0.9
     assert "instead of 0.1" in why
     assert run_amplitude_deg(cl, unit, 300.0, 1.0 / 240.0, 0.1, 0.1)[0] == 0.1
+
+
+# --------------------------------------------------------------------------- goals out of reach
+@pytest.mark.parametrize("name, zeta_best, zwn_best, zwn_no_washout_reaches", [
+    ("nt33a", 0.3422, 0.3040, True),     # a washout longer than the spiral allows would reach it
+    ("b747", 0.3302, 0.2425, False),     # r -> rudder alone cannot: 0.333 rad/s even with no washout
+])
+def test_dutch_roll_goals_out_of_reach_are_reported_not_failed(name, zeta_best, zwn_best,
+                                                              zwn_no_washout_reaches):
+    """NT-33A and 747 FC9: no yaw-damper gain reaches zeta_d >= 0.4 or zeta_d wn_d >= 0.35 rad/s
+    with the requirements met. The design says so (best value on the locus, its gain, the
+    bounds with the longest washout the spiral allows and with none), keeps Level 1 and
+    the structural conditions, and the job leaves exactly those two goals out of its checks."""
+    from rq4verify.compare.closed_loop.job import _design_checks
+    from rq4verify.linear.aircraft_data import load_aircraft
+    ac = load_aircraft(name)
+    lm = build_linear_model(ac, FlightCondition.named(ac, "mission"))
+    res = design_sas(lm, ("yaw",))
+    ld = res.loops["yaw"]
+    assert not ld.targets_met and ld.requirements_met
+    short = {(g.quantity, g.kind): g for g in ld.goal_shortfalls}
+    assert set(short) == {("dutch_roll.zeta", "min"), ("dutch_roll.zeta_wn_rad_s", "min")}
+    # the best values are the locus's own maxima (grid, refined between grid points) and short of the goal
+    br = ld.branch[1:]
+    z_grid = np.max(-br.real / np.abs(br))
+    zwn_grid = np.max(-br.real)
+    gz, gw = short[("dutch_roll.zeta", "min")], short[("dutch_roll.zeta_wn_rad_s", "min")]
+    assert gz.best.value == pytest.approx(zeta_best, abs=5e-5) and z_grid <= gz.best.value + 1e-12
+    assert gw.best.value == pytest.approx(zwn_best, abs=5e-5) and zwn_grid <= gw.best.value + 1e-12
+    assert gz.best.value < 0.4 and gw.best.value < 0.35
+    assert gw.shortfall == pytest.approx(1.0 - gw.best.value / 0.35, rel=1e-12)
+    labels = [b.washout_time_constant_s for b in gw.other_bounds]
+    assert labels[-1] is None                               # pure rate feedback is the last bound
+    assert (gw.other_bounds[-1].value >= 0.35) == zwn_no_washout_reaches
+    # the spiral-separation washout (corner 5 |lambda_s|) does not reach it on either aircraft
+    assert gw.other_bounds[0].washout_time_constant_s == pytest.approx(
+        1.0 / (5.0 * abs(lm.modes.spiral.eigenvalue.real)), rel=1e-9)
+    assert gw.other_bounds[0].value < 0.35
+    # the design gain: the refined optimum of the worst goal, not a grid point such as K_ref
+    assert ld.loop.gain_rad_per_rad_s != ld.reference_gain_rad_per_rad_s
+    # level 1 and the structural checks stay checks and pass; the two goals are not checks
+    names = {c.name: c for c in _design_checks(res)}
+    assert "sas.design.yaw.dutch_roll.zeta.min" not in names
+    assert "sas.design.yaw.dutch_roll.zeta_wn_rad_s.min" not in names
+    assert names["sas.design.yaw.dutch_roll.level.max"].passed
+    assert names["sas.design.yaw.dutch_roll.airframe_participation.min"].passed
+    assert all(c.passed for c in names.values())
+    assert res.to_dict()["goals_not_reachable"][0]["best"]["value"] == gz.best.value
+
+
+def test_reachable_goals_stay_checks(mission_design):
+    """The RQ-4A at mission reaches every goal: nothing is reported out of reach, the goals are checks."""
+    from rq4verify.compare.closed_loop.job import _design_checks
+    assert mission_design.goals_not_reachable == ()
+    names = [c.name for c in _design_checks(mission_design)]
+    assert "sas.design.yaw.dutch_roll.zeta.min" in names and "sas.design.pitch.short_period.zeta.max" in names

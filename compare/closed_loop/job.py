@@ -152,6 +152,11 @@ class SasResult:
     def loops(self) -> tuple:
         return self.design.design.loop_names
 
+    @property
+    def goals_not_reachable(self) -> tuple:
+        """Design goals out of reach of the loops as built (not checks; :func:`_design_checks`)."""
+        return self.design.goals_not_reachable
+
     def loop_summary(self, name: str) -> dict:
         """Per loop: gain, filter, analytic and JSBSim closed-loop mode, margins, FQ before/after."""
         kind = LOOP_KINDS[name]
@@ -184,6 +189,7 @@ class SasResult:
                                  "after": self.fq_closed.mode(mode).level,
                                  "after_jsbsim": self.fq_closed_jsbsim.mode(mode).level},
             "checks_failed": [c.name for c in self.checks if not c.passed and f".{name}." in f".{c.name}."],
+            "goals_not_reachable": [g.to_dict() for g in self.goals_not_reachable if g.loop == name],
         }
 
     def design_margins(self, name: str):
@@ -203,6 +209,7 @@ class SasResult:
             "condition": {"name": c.name, "altitude_m": c.altitude_m, "speed_kt": c.speed_kt},
             "category": self.category, "passed": self.passed,
             "n_checks": len(self.checks), "n_failed": sum(not k.passed for k in self.checks),
+            "goals_not_reachable": [g.to_dict() for g in self.goals_not_reachable],
             "loops": {n: self.loop_summary(n) for n in self.loops},
             "loop_delay_s": self.loop_delay_s, "loop_delay_note": self.loop_delay_note, "dt_s": self.dt_s,
             "design": self.design.to_dict(),
@@ -249,8 +256,17 @@ def _target_check(name: str, value, bound, kind: str, met: bool, note: str) -> C
 
 
 def _design_checks(dres: SasDesignResult) -> list[Check]:
+    """The design's targets as checks. A design goal (a target beyond MIL-F-8785C Level 1) that
+    the loop's root locus proves out of reach (:class:`~rq4verify.linear.sas_design.GoalShortfall`:
+    no gain reaches it with the requirements met) is not a check the verification can pass or
+    fail: it is reported beside the checks (:attr:`SasResult.goals_not_reachable`), with the best
+    achievable value, its gain and why. Every requirement (Level 1, the Table VI/VII limits, the
+    branch still the airframe mode, no new unstable root) and every reachable goal stays a check."""
     out = []
+    unreachable = {(g.loop, g.quantity, g.kind) for g in dres.goals_not_reachable}
     for c in dres.checks:
+        if c.goal and (c.loop, c.quantity, c.kind) in unreachable:
+            continue
         out.append(_target_check(f"sas.design.{c.loop}.{c.quantity}.{c.kind}", c.value, c.bound, c.kind,
                                  c.met, c.source))
     for c in dres.level1:

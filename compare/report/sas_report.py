@@ -74,6 +74,16 @@ def sas_markdown(result, heading: str = "##") -> list[str]:
     for c in r.design.level1:
         lines.append(f"| {c.loop} | {c.quantity} | {c.kind} {_f(c.target)} | {_f(c.level1_bound)} | "
                      f"{'yes' if c.inside_level1 else 'no'} | {c.reference} |")
+    if r.goals_not_reachable:
+        lines += ["", "Design goals not reachable with these loops (not checks: the root locus proves no gain "
+                  "reaches them with the requirements met; the requirements, Level 1 among them, are "
+                  "checked):", "",
+                  "| loop | goal | achieved at K | best on the locus (gain) | short by | why |",
+                  "|---|---|---|---|---|---|"]
+        for g in r.goals_not_reachable:
+            lines.append(f"| {g.loop} | {g.quantity} {'≥' if g.kind == 'min' else '≤'} {_f(g.bound)} | "
+                         f"{_f(g.achieved)} | {_f(g.best.value)} ({_f(g.best.gain_rad_per_rad_s)}) | "
+                         f"{100 * g.shortfall:.1f} % | {g.reason} |")
     lines += ["", f"{hh} Closed-loop modes (at JSBSim's trim)", "",
               "| mode | open loop | closed loop, analytic | closed loop, JSBSim linearization + XML FCS | "
               "identified in JSBSim (ERA) |", "|---|---|---|---|---|"]
@@ -149,6 +159,10 @@ def format_sas_text(result) -> str:
         fq = s["flying_qualities"]
         lines.append(f"    MIL-F-8785C {mode}: {level_text(fq['before'])} -> {level_text(fq['after'])} "
                      f"(JSBSim: {level_text(fq['after_jsbsim'])})")
+    for g in r.goals_not_reachable:
+        lines.append(f"  design goal not reachable (not a check): {g.loop} {g.quantity} "
+                     f"{'>=' if g.kind == 'min' else '<='} {g.bound:g}: achieved {g.achieved:.4g}, best "
+                     f"{g.best.value:.4g} at K = {g.best.gain_rad_per_rad_s:.4g} ({100 * g.shortfall:.1f} % short)")
     for c in r.checks:
         if not c.passed:
             lines.append(f"  FAILED {c.name}: {c.value} {c.unit} > {c.tolerance} ({c.note})")
