@@ -255,7 +255,7 @@ class SasTolerance:
     closed_loop_mode_rtol [-]: closed-loop modes of JSBSim's linearization (closed with
     the XML's FCS) relative to the analytic closed loop; magnitude_db [dB], phase_deg [deg]: the broken-loop frequency response;
     gain_margin_db [dB], phase_margin_deg [deg], crossover_rel [-]: the margins;
-    line_spacing_fraction [-], band_factor [-]: the loop-break excitation.
+    line_spacing_fraction [-], band_factor [-], settle_decay_db [dB]: the loop-break excitation.
     """
 
     closed_loop_mode_rtol: float
@@ -266,6 +266,7 @@ class SasTolerance:
     crossover_rel: float
     line_spacing_fraction: float
     band_factor: float
+    settle_decay_db: float
 
 
 def sas_tolerance(tol: Tolerances) -> SasTolerance:

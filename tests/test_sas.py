@@ -553,3 +553,33 @@ def test_reachable_goals_stay_checks(mission_design):
     assert mission_design.goals_not_reachable == ()
     names = [c.name for c in _design_checks(mission_design)]
     assert "sas.design.yaw.dutch_roll.zeta.min" in names and "sas.design.pitch.short_period.zeta.max" in names
+
+
+def test_loop_break_settling_from_the_slowest_root_the_return_sees():
+    """747 FC9 pitch loop (altitude-coupled, as the measurement's reference): the closed-loop
+    phugoid (tau ~ 482 s) must decay 60 dB before the analysed periods: ln(1000) tau / T
+    rounded up, 2 periods; the height root (tau ~ 589 s) barely enters the return (|R/lambda|
+    ~ 4e-5) and does not count. The RQ-4A at mission keeps one period on both loops (its
+    spiral is slower than the record: a drift, removed with the polynomial)."""
+    from rq4verify.compare.closed_loop.frequency import loop_excitation, settle_periods
+    from rq4verify.compare.tolerances import default_tolerances
+    from rq4verify.linear.aircraft_data import load_aircraft
+    tol = default_tolerances()
+    ac = load_aircraft("b747")
+    cond = FlightCondition.named(ac, "mission")
+    res = design_sas(build_linear_model(ac, cond))
+    lm = build_linear_model(ac, cond, altitude_coupled=True)
+    cl = closed_loop_model(lm.longitudinal, lm.lateral, res.design, ac, lm.trim, True)
+    ex = loop_excitation(cl, "pitch", 1 / 240, tol).excitation
+    ph = cl.modes.phugoid.eigenvalue
+    need = math.log(1000.0) / abs(ph.real)
+    assert ex.settle_s == pytest.approx(math.ceil(need / ex.segment_s) * ex.segment_s)
+    assert ex.settle_s / ex.segment_s == 2
+    n, note = settle_periods(cl, "pitch", ex.segment_s, ex.omega_rad_s, 60.0)
+    assert n == 2 and f"tau {-1 / ph.real:.4g} s" in note
+    rq = load_aircraft(None)
+    mcond = FlightCondition.named(rq, "mission")
+    mres = design_sas(build_linear_model(rq, mcond))
+    for loop in ("yaw", "pitch"):
+        e = loop_excitation(mres.closed_loop, loop, 1 / 240, tol).excitation
+        assert e.settle_s == pytest.approx(e.segment_s)

@@ -43,7 +43,7 @@ from ..frequency.freqresp import estimate_h1
 from ..tolerances import Tolerances, sas_tolerance
 
 __all__ = ["LoopExcitation", "BrokenLoopResult", "loop_excitation", "measure_broken_loop",
-           "broken_loop_checks", "margin_search_band", "merge_close"]
+           "broken_loop_checks", "margin_search_band", "merge_close", "settle_periods"]
 
 #: Multisine periods flown after the settling period(s) (the H1 averages).
 N_PERIODS = 2
@@ -96,14 +96,54 @@ def loop_excitation(cl: ClosedLoopModel, loop: str, dt_s: float, tol: Tolerances
         extra += [w - spacing, w, w + spacing]
     ex = multisine(kind.surface, lo, hi, math.radians(0.1), n_lines=60, n_periods=N_PERIODS,
                    settle_periods=1, period_s=period, dt_s=dt_s, extra_omega_rad_s=extra)
+    n_settle, settle_note = settle_periods(cl, loop, ex.segment_s, ex.omega_rad_s, st.settle_decay_db)
+    if n_settle > 1:
+        ex = multisine(kind.surface, lo, hi, math.radians(0.1), n_lines=60, n_periods=N_PERIODS,
+                       settle_periods=n_settle, period_s=period, dt_s=dt_s, extra_omega_rad_s=extra)
     ex = scale_to_limits(ex, cl)
     notes.append(f"band {lo:.4g}-{hi:.4g} rad/s ({st.band_factor:g} x beyond the crossovers, within "
                  f"{BAND_FLOOR_RAD_S:g}-{BAND_CEILING_RAD_S:g} rad/s); period {ex.segment_s:.0f} s "
                  f"(line spacing {2 * math.pi / ex.segment_s:.4g} rad/s, {st.line_spacing_fraction:g} of "
                  f"the lowest crossover); lines at and beside every crossover; peak "
                  f"{math.degrees(ex.peak_rad):.3g} deg (closed-loop response within the small-"
-                 f"perturbation limits); 1 settling + {N_PERIODS} analysed periods")
+                 f"perturbation limits); {n_settle} settling + {N_PERIODS} analysed periods ({settle_note})")
     return LoopExcitation(loop=loop, excitation=ex, crossovers_rad_s=cross, notes=tuple(notes))
+
+
+def settle_periods(cl: ClosedLoopModel, loop: str, period_s: float, omega_rad_s, decay_db: float) -> tuple:
+    """Multisine periods flown before the analysed ones, and why (``[sas] settle_decay_db``).
+
+    The transient of the record's start decays with the closed-loop roots lambda_i of the
+    loop's subsystem (every loop closed); in the return y = K f it enters with the residue
+    R_i of y/d (d the injection). A root counts if its transient's weight |R_i / lambda_i|
+    (its share of y/d at s = 0) lies within ``decay_db`` of the largest |y/d| at the lines,
+    and if it is faster than the analysed record (a slower one is a drift over the record,
+    which :func:`rq4verify.compare.frequency.freqresp.remove_drift` takes out). The settling
+    lasts until the slowest counted root has decayed by ``decay_db``:
+    t >= tau ln(10^(decay_db/20)), in whole periods, at least one.
+    """
+    kind = LOOP_KINDS[loop]
+    aug = cl.augmented[kind.subsystem]
+    A = aug.a_matrix()
+    b = np.asarray(aug.b[loop], dtype=float)
+    c = aug.gains[loop] * np.asarray(aug.g[loop], dtype=float)
+    lam, V = np.linalg.eig(A)
+    res = (c @ V) * np.linalg.solve(V, b)
+    w = np.asarray(omega_rad_s, dtype=float)
+    eye = np.eye(A.shape[0])
+    peak = max(abs(c @ np.linalg.solve(1j * wi * eye - A, b)) for wi in w)
+    floor = peak * 10.0 ** (-decay_db / 20.0)
+    record_s = N_PERIODS * period_s
+    counted = [(-1.0 / z.real, z) for z, r in zip(lam, res)
+               if z.real < 0.0 and abs(r / z) >= floor and -1.0 / z.real <= record_s]
+    if not counted:
+        return 1, "no closed-loop root slower than a period within the settling rule"
+    tau, z = max(counted, key=lambda p: p[0])
+    need_s = tau * math.log(10.0 ** (decay_db / 20.0))
+    n = max(1, math.ceil(need_s / period_s - 1e-9))
+    root = f"{z.real:.3g}{'' if z.imag == 0 else f'{z.imag:+.3g}j'}"
+    return n, (f"slowest closed-loop root the return sees {root} 1/s, tau {tau:.4g} s: {decay_db:g} dB "
+               f"decay takes {need_s:.4g} s")
 
 
 @dataclass(frozen=True, eq=False)
