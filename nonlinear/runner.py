@@ -65,12 +65,13 @@ class NonlinearRun:
     history: pd.DataFrame = field(repr=False)
     baseline_subtracted: bool = False
     integrators: IntegratorSet = VALIDATION_INTEGRATORS
+    baseline_reused: bool = False
 
     @property
     def n_steps(self) -> int:
-        """JSBSim steps flown (the baseline's included)."""
+        """JSBSim steps flown (the baseline's included unless it was reused, :meth:`Simulator.run`)."""
         n = int(round(float(self.history["t_s"].iloc[-1]) / self.dt_s))
-        return 2 * n if self.baseline_subtracted else n
+        return 2 * n if self.baseline_subtracted and not self.baseline_reused else n
 
     def to_dict(self) -> dict:
         return {"trim": self.trim.to_dict(), "inputs": [i.to_dict() for i in self.inputs],
@@ -114,6 +115,10 @@ class Simulator:
         self.condition = condition
         self.dt_s = dt_s
         self.integrators = integrators
+        #: No-input runs by (steps, steps per sample): a run from the re-trimmed state is
+        #: bit-identical whatever was flown before (class doc), so one baseline serves every
+        #: record of that length (an elevator step and ramp fly one between them).
+        self._baselines: dict = {}
         self.model: LoadedModel = load_model(aircraft, root_dir, dt_s=dt_s, integrators=integrators,
                                              write=write)
         try:
@@ -144,7 +149,8 @@ class Simulator:
         """Fly ``inputs`` for ``duration_s`` [s]; deviations from trim every 1/output_rate_hz s.
 
         ``subtract_baseline`` also flies the same time without input and
-        subtracts it, removing the slow drift of the residual trim accelerations.
+        subtracts it, removing the slow drift of the residual trim accelerations (the no-input
+        run is flown once per length and output rate on this Simulator and reused).
         """
         if not duration_s > 0:
             raise InputError(f"duration must be positive, got {duration_s} s")
@@ -162,13 +168,19 @@ class Simulator:
                                     integrators=self.integrators)
             self.model.temp_dir = old.temp_dir   # the directory now belongs to the new model
             raise
+        reused = False
         if subtract_baseline:
-            base = self._fly((), duration_s, steps_per_sample)
+            key = (int(round(duration_s / self.dt_s)), steps_per_sample)
+            reused = key in self._baselines
+            if not reused:
+                self._baselines[key] = self._fly((), duration_s, steps_per_sample)
+            base = self._baselines[key]
             cols = [c for c in hist.columns if c != "t_s"]
             hist[cols] = hist[cols].to_numpy() - base[cols].to_numpy()
         return NonlinearRun(trim=self.trim, inputs=tuple(inputs), dt_s=self.dt_s,
                             output_rate_hz=output_rate_hz, history=hist,
-                            baseline_subtracted=subtract_baseline, integrators=self.integrators)
+                            baseline_subtracted=subtract_baseline, integrators=self.integrators,
+                            baseline_reused=reused)
 
     def _fly(self, inputs, duration_s, steps_per_sample) -> pd.DataFrame:
         """Trim, fly ``inputs`` for ``duration_s`` [s], log every ``steps_per_sample`` steps."""

@@ -46,6 +46,24 @@ def test_baseline_subtraction_removes_the_no_input_drift(sim):
     assert sim.run([], 30.0, subtract_baseline=True).history["h_m"].abs().max() == 0.0
 
 
+def test_baseline_is_flown_once_per_length_and_reused(rq4a, tmp_path):
+    """A second record of the same length reuses the no-input run: same numbers as a fresh
+    Simulator's, and its JSBSim steps count only its own run."""
+    cond = FlightCondition.named(rq4a, "seed")
+    step = [InputSignal.from_degrees("elevator", "step", 0.1)]
+    ramp = [InputSignal.from_degrees("elevator", "ramp", 0.1)]
+    with Simulator(rq4a, cond, root_dir=tmp_path / "a") as s1, \
+            Simulator(rq4a, cond, root_dir=tmp_path / "b") as s2:
+        a = s1.run(step, 20.0, subtract_baseline=True)
+        b = s1.run(ramp, 20.0, subtract_baseline=True)
+        fresh = s2.run(ramp, 20.0, subtract_baseline=True)
+    n = int(round(20.0 / a.dt_s))
+    assert (a.n_steps, a.baseline_reused) == (2 * n, False)
+    assert (b.n_steps, b.baseline_reused) == (n, True)
+    np.testing.assert_array_equal(b.history.to_numpy(), fresh.history.to_numpy())
+    assert abs(b.history["h_m"].iloc[-1]) > 0.0
+
+
 def test_diverged_run_raises_and_the_simulator_recovers(sim):
     with pytest.raises(InputError, match="diverged"):
         sim.run([InputSignal.from_degrees("aileron", "step", 1.0)], 120.0)

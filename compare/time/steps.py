@@ -1,4 +1,22 @@
-"""The report's steps and ramps flown in JSBSim on every surface, against the linear models."""
+"""The report's steps and ramps flown in JSBSim on every surface, against the linear models.
+
+Trim residual (issue 11): every record is compared after subtracting a no-input run from the
+same trim (:meth:`rq4verify.nonlinear.runner.Simulator.run` ``subtract_baseline``; flown once
+per record length and shared by the records of that length). FGTrim stops with residual
+accelerations (|w'| < 1e-3 ft/s^2) that start a drift of the phugoid and height mode the size of
+which does not scale with the input: at the small inputs the design chooses it is a large part of
+the error, of either sign (it adds to the model's own error or cancels part of it), so a verdict
+near its limit would depend on how well one trim converged. Measured (NRMSE of the worst
+altitude-coupled elevator channel, h, without -> with the baseline; AB3, the design's amplitudes):
+747 FC3 0.997 % -> 0.775 %, 747 FC9 0.424 % -> 0.359 %, Navion 500 m 0.658 % -> 0.498 %, sea level
+0.533 % -> 0.535 %, NT-33A 0.393 % -> 0.521 %, RQ-4A mission 0.397 % -> 0.432 %, seed 0.606 % ->
+0.636 %; the lateral channels are unchanged to four digits (a symmetric trim has no lateral
+residual). What is left is the model's own error at the input. Subtracting the run, rather than
+starting the linear reference from FGTrim's residual accelerations, removes the drift however it
+is made up (u', w', q' residuals and their nonlinear growth) and needs no residual read back from
+JSBSim; the closed-loop steps do the same (compare/closed_loop/time.py). Cost: one no-input run per
+record length and worker (two elevator records share one, four lateral records another).
+"""
 
 from __future__ import annotations
 
@@ -78,7 +96,8 @@ def step_records(aircraft: AircraftData, condition: FlightCondition, amplitude_d
                                   output_rate_hz=output_rate_hz, integrators=design.integrators,
                                   inputs=(inp,), analyse=analyse_step_record,
                                   params={"tol": tol, "length_reason": why},
-                                  shorten_on_divergence=True))
+                                  shorten_on_divergence=True,
+                                  subtract_baseline=True))   # the trim residual (module doc)
     return out
 
 
