@@ -135,7 +135,12 @@ def test_records_in_parallel_give_the_same_check_values(rq4a, tmp_path):
     two = run_validation(rq4a, cond, tmp_path / "two", stages=stages, executor=ExecutorSpec(jobs=2))
     assert len(one.checks) > 40 and one.passed
     assert _check_values(one) == _check_values(two)
-    assert one.jsbsim_steps == two.jsbsim_steps == sum(r["n_steps"] for r in one.records)
+    assert one.jsbsim_steps == sum(r["n_steps"] for r in one.records)
+    assert two.jsbsim_steps == sum(r["n_steps"] for r in two.records)
+    # each worker flies a record length's no-input baseline once (Simulator.run): two workers
+    # fly each at most once more than one does
+    extra = sum(r["n_steps"] for r in one.records if r["key"].startswith("time/"))
+    assert one.jsbsim_steps <= two.jsbsim_steps <= one.jsbsim_steps + extra
     assert {r["key"] for r in two.records} >= {"time/elevator_step", "modes/phugoid", "bias/roll"}
 
 
@@ -149,4 +154,6 @@ def test_run_jobs_1_and_2_write_identical_check_values(tmp_path):
         docs[jobs] = json.loads((tmp_path / f"j{jobs}" / "summary.json").read_text())
     assert _check_values(docs[1]) == _check_values(docs[2])
     assert docs[1]["experiment_design"] == docs[2]["experiment_design"]
-    assert docs[2]["executor"]["jobs"] == 2 and docs[1]["jsbsim_steps"] == docs[2]["jsbsim_steps"]
+    assert docs[2]["executor"]["jobs"] == 2
+    # the no-input baselines are flown once per worker (Simulator.run): two workers fly more
+    assert docs[1]["jsbsim_steps"] <= docs[2]["jsbsim_steps"]
