@@ -539,7 +539,8 @@ def test_disk_full_during_linear_figures_leaves_no_partial_set(tmp_path):
     assert not out.exists()                             # no figure; and the folder it made is gone
     assert _run("linear", "--out", out).returncode == 0
     before = _snapshot(out)
-    assert len(before) == 16
+    assert len([k for k in before if k.endswith(".png")]) == 16 and "linear.json" in before
+    assert len(before) == 17                            # the 16 figures and linear.json (--out)
     proc = _run_disk_full("response_r_rudder.png", "linear", "--condition", "seed", "--out", out)
     _one_line(proc, "linear", "No space left on device")
     assert _snapshot(out) == before                     # the previous set, untouched

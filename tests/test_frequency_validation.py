@@ -191,16 +191,30 @@ def _table(validation):
 
 
 @pytest.mark.slow
-def test_mission_every_channel_matches_the_linear_model_where_coherent(mission_validation):
+def test_mission_every_channel_matches_the_linear_model_where_coherent(mission_validation, rq4a):
+    from rq4verify.compare.frequency.validation import _response_si
+    from rq4verify.compare.tolerances import default_tolerances
+    from rq4verify.linear.model import build_linear_model
     v = mission_validation
     assert set(v.channels) == {"u/elevator", "alpha/elevator", "theta/elevator", "q/elevator",
                                "p/aileron", "r/aileron", "beta/rudder", "r/rudder"}
     table = _table(v)
+    cond = FlightCondition.named(rq4a, "mission")
+    lm, lma = build_linear_model(rq4a, cond), build_linear_model(rq4a, cond, altitude_coupled=True)
+    dr_db = default_tolerances().frequency.dynamic_range_db
     for name, ch in v.channels.items():
         lo, hi = ch.band_rad_s
-        band = v.bands[name.split("/")[1]]
-        # coherent over (nearly) the whole designed band
-        assert lo <= 2.5 * band.omega_lo_rad_s and hi >= 0.75 * band.omega_hi_rad_s, table
+        output, surface = name.split("/")
+        band = v.bands[surface]
+        # the band the physics allows: the designed band, cut where the linear reference falls more
+        # than [frequency] dynamic_range_db below its own peak over the excited lines (u/elevator:
+        # above ~1.5 rad/s at mission)
+        w = ch.estimate.omega_rad_s
+        ref = lma if surface == "elevator" else lm
+        mag = 20 * np.log10(np.abs(_response_si(ref, output, surface, w)))
+        top = min(band.omega_hi_rad_s, float(w[mag >= mag.max() - dr_db].max()))
+        # coherent over (nearly) the whole of that band
+        assert lo <= 2.5 * band.omega_lo_rad_s and hi >= 0.75 * top, table
         assert ch.max_mag_error_db <= MAG_TOL_DB, f"{name} magnitude\n{table}"
         assert ch.max_phase_error_deg <= PHASE_TOL_DEG, f"{name} phase\n{table}"
 
@@ -212,6 +226,12 @@ def test_mission_fitted_modes_match_the_linear_model(mission_validation):
         modes = ch.fitted_modes
         key = "short_period" if name.endswith("elevator") else "dutch_roll"
         m = modes[key]
+        lo, hi = ch.band_rad_s
+        if not lo <= m["linear"]["wn_rad_s"] <= hi:
+            # outside the compared band (u/elevator: the band ends 60 dB below u's peak, under the
+            # short period): held at the linear value, not fitted and not checked
+            assert m["fitted"]["fixed"], f"{name} {key}: {m}"
+            continue
         assert not m["fitted"]["fixed"]
         assert abs(m["wn_error_pct"]) <= 100 * WN_TOL, f"{name} {key} wn: {m}"
         assert abs(m["zeta_error"]) <= ZETA_TOL, f"{name} {key} zeta: {m}"
