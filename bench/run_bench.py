@@ -179,7 +179,7 @@ def bench_floor_runner(rounds: int, duration_s: float = DURATION_S) -> dict:
     from rq4verify.linear import load_aircraft
     from rq4verify.linear.flight_condition import FlightCondition
     from rq4verify.nonlinear.fdm import DEFAULT_DT_S, load_model
-    from rq4verify.nonlinear.runner import _CMD, LOGGED, InputSignal, Simulator
+    from rq4verify.nonlinear.runner import _CMD, LOGGED, InputSignal, Simulator, _history
     from rq4verify.nonlinear.trim import trim_fdm
 
     aircraft = load_aircraft(None)
@@ -327,19 +327,23 @@ def bench_floor_runner(rounds: int, duration_s: float = DURATION_S) -> dict:
             raw[name].append(dt_s)
             last[name] = out
 
-    # the floor with reads did the runner's JSBSim work: same samples
-    factors = np.array([f for _, _, f in LOGGED])
-    floor_hist = np.array(last["floor_reads"]) * factors
-    floor_hist -= floor_hist[0].copy()
-    run_hist = last["runner"].history[[c for c, _, _ in LOGGED]].to_numpy()
+    # the floor with reads did the runner's JSBSim work: same samples. The floor's rows go through
+    # the runner's own conversion (_history: units, deviations from the trim, psi unwrapped -- a
+    # heading near 0/360 deg wraps, and the raw rows then differ by exactly 360 deg), so that only
+    # the JSBSim samples are compared.
+    cols = [c for c, _, _ in LOGGED]
+
+    def as_history(rows, steps_per_sample):
+        return _history(rows, steps_per_sample, dt)[cols].to_numpy()
+
+    floor_hist = as_history(last["floor_reads"], per_sample)
+    run_hist = last["runner"].history[cols].to_numpy()
     same = floor_hist.shape == run_hist.shape
     max_diff = float(np.max(np.abs(floor_hist - run_hist))) if same else None
-    fs = np.array(last["floor_sampled"]) * factors
-    fs -= fs[0].copy()
-    rs = last["runner_sampled"].history[[c for c, _, _ in LOGGED]].to_numpy()
+    fs = as_history(last["floor_sampled"], sampled_sps)
+    rs = last["runner_sampled"].history[cols].to_numpy()
     same_s = fs.shape == rs.shape
     max_diff_s = float(np.max(np.abs(fs - rs))) if same_s else None
-    # psi is unwrapped in the runner; it stays near 0 here
 
     work.cleanup()
     med = {k: median(v) for k, v in raw.items()}
