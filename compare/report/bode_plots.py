@@ -19,6 +19,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from ..frequency.curves import BodeCurves
+from .figures import light_minor_ticks
 
 
 def bode_figure(c: BodeCurves, title: str | None = None) -> plt.Figure:
@@ -29,7 +30,7 @@ def bode_figure(c: BodeCurves, title: str | None = None) -> plt.Figure:
     for ax in (ax_m, ax_p, ax_c):
         if c.band_rad_s:
             ax.axvspan(*c.band_rad_s, color="0.92", zorder=0)
-        ax.grid(True, which="both", lw=0.3)
+        ax.grid(True, lw=0.3)
     ax_m.semilogx(c.omega_model_rad_s, c.magnitude_linear_db, "k-", lw=1.4, label=c.reference_label)
     if c.magnitude_constant_density_db is not None:
         ax_m.semilogx(c.omega_model_rad_s, c.magnitude_constant_density_db, "0.5", ls=":", lw=1.2,
@@ -56,6 +57,7 @@ def bode_figure(c: BodeCurves, title: str | None = None) -> plt.Figure:
     ax_c.set_ylim(0.0, 1.05)
     ax_c.set_ylabel("coherence \u03b3\u00b2 [-]")
     ax_c.set_xlabel("frequency [rad/s]")
+    light_minor_ticks((ax_m, ax_p, ax_c), "x", grid_kw={"lw": 0.3})
     fig.suptitle(title or f"{c.name}: Bode (shaded: \u03b3\u00b2 \u2265 0.9)")
     fig.subplots_adjust(left=0.13, right=0.97, top=0.94, bottom=0.07, hspace=0.12)
     return fig
@@ -81,6 +83,6 @@ def nichols_figure(c: BodeCurves, title: str | None = None) -> plt.Figure:
     ax.set_ylabel(f"magnitude [dB re 1 {c.unit}]")
     ax.grid(True, lw=0.3)
     ax.legend(loc="best", fontsize=8)
-    ax.set_title(title or f"{c.name}: Nichols")
+    ax.set_title(title or f"{c.name}: Nichols", y=1.0)
     fig.subplots_adjust(left=0.12, right=0.97, top=0.93, bottom=0.09)
     return fig

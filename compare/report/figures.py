@@ -12,7 +12,8 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 __all__ = ["mode_map_figure", "figure_png_bytes", "bode_nichols_figure", "response_figure",
-           "time_comparison_figure", "validation_figures", "axis_label", "plain_symlog_ticks"]
+           "time_comparison_figure", "validation_figures", "axis_label", "plain_symlog_ticks",
+           "light_minor_ticks"]
 
 #: Symbols of the channel names (the part before the unit suffix).
 _SYMBOLS = {"alpha": "α", "beta": "β", "theta": "θ", "phi": "φ", "psi": "ψ", "gamma": "γ"}
@@ -51,6 +52,53 @@ def plain_symlog_ticks(ax, axis: str = "x", max_ticks: int = 7) -> None:
     target.set_minor_formatter(mticker.NullFormatter())
 
 
+def light_minor_ticks(axes, axis: str = "x", grid_kw: dict | None = None) -> None:
+    """Draw the minor ticks (and, with ``grid_kw``, the minor grid) of log/symlog axes as two
+    artists per axes instead of a Tick (three lines, two texts) per minor tick.
+
+    The same marks in the same places: matplotlib's own minor locations inside the view
+    (call it once the limits are set), tick marks of the rc minor size/width/colour, grid
+    lines of ``grid_kw`` (the keywords ``ax.grid`` would get). Drawing cost: a Bode figure's
+    three log axes carry about 120 minor ticks; building them was 40 % of its CPU.
+    ``axes`` sharing the axis share its locator: pass them together.
+    """
+    import matplotlib as mpl
+    import matplotlib.ticker as mticker
+    from matplotlib.collections import LineCollection
+    from matplotlib.lines import Line2D
+    from matplotlib.markers import TICKDOWN, TICKLEFT
+
+    axes = list(np.atleast_1d(axes))
+    first = axes[0].xaxis if axis == "x" else axes[0].yaxis
+    lo, hi = sorted(axes[0].get_xlim() if axis == "x" else axes[0].get_ylim())
+    locs = np.array([t for t in first.get_minorticklocs() if lo <= t <= hi])
+    rc = mpl.rcParams
+    pre = "xtick" if axis == "x" else "ytick"
+    for ax in axes:
+        target = ax.xaxis if axis == "x" else ax.yaxis
+        target.set_minor_locator(mticker.NullLocator())
+        if not len(locs):
+            continue
+        trans = ax.get_xaxis_transform() if axis == "x" else ax.get_yaxis_transform()
+        zero = np.zeros_like(locs)
+        xy = (locs, zero) if axis == "x" else (zero, locs)
+        # added as plain artists: they must not enter the data limits (autoscaling would widen the view)
+        marks = Line2D(*xy, ls="none", marker=TICKDOWN if axis == "x" else TICKLEFT,
+                       ms=rc[f"{pre}.minor.size"], mew=rc[f"{pre}.minor.width"],
+                       color=rc[f"{pre}.color"], transform=trans, clip_on=False, zorder=2.01)
+        marks.set_in_layout(False)     # as tick marks: not in the layout's bounding boxes
+        ax.add_artist(marks)
+        if grid_kw is not None:
+            kw = {"color": rc["grid.color"], "linestyle": rc["grid.linestyle"],
+                  "linewidth": rc["grid.linewidth"], "alpha": rc["grid.alpha"], "zorder": 1.5}
+            kw.update({{"lw": "linewidth", "ls": "linestyle", "c": "color"}.get(k, k): v
+                       for k, v in grid_kw.items()})
+            segs = [((v, 0.0), (v, 1.0)) if axis == "x" else ((0.0, v), (1.0, v)) for v in locs]
+            lines = LineCollection(segs, transform=trans, **kw)
+            lines.set_in_layout(False)
+            ax.add_collection(lines, autolim=False)
+
+
 def mode_map_figure(linear_model, comparison, title: str | None = None):
     """s-plane map of analytic and JSBSim eigenvalues.
 
@@ -76,8 +124,9 @@ def mode_map_figure(linear_model, comparison, title: str | None = None):
         plain_symlog_ticks(ax)
         ax.set_xlabel("real part [1/s] (symlog: linear within ±0.001)")
         ax.set_ylabel("imaginary part [rad/s]")
-        ax.set_title(f"{group} eigenvalues")
-        ax.grid(True, which="both", alpha=0.3)
+        ax.set_title(f"{group} eigenvalues", y=1.0)
+        ax.grid(True, alpha=0.3)
+        light_minor_ticks(ax, "x", grid_kw={"alpha": 0.3})
     handles, labels = axes[0].get_legend_handles_labels()
     fig.legend(handles, labels, loc="outside lower center", ncol=2, fontsize=8, frameon=False)
     if title is None:
@@ -172,7 +221,7 @@ def time_comparison_figure(comparison):
                     ha="right", va="top", fontsize=7, color="0.35", xytext=(-2, 0),
                     textcoords="offset points")
         ax.set_ylabel(axis_label(c.channel))
-        ax.set_title(f"NRMSE {100 * c.nrmse:.2f} %", fontsize=8, loc="right")
+        ax.set_title(f"NRMSE {100 * c.nrmse:.2f} %", fontsize=8, loc="right", y=1.0)
     axes[-1].set_xlabel("time t [s]")
     fig.suptitle(f"{comparison.condition_name}: {comparison.label}")
     h_in = fig.get_figheight()

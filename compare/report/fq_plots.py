@@ -22,6 +22,8 @@ from matplotlib.patches import Rectangle
 
 from rq4verify.linear.flying_qualities import level_text, required_dutch_roll_zeta
 
+from .figures import light_minor_ticks
+
 __all__ = ["cap_zeta_figure", "dutch_roll_figure", "level_map_figure", "LEVEL_COLORS"]
 
 #: Fill colours of Levels 1, 2, 3 and "worse than Level 3".
@@ -102,8 +104,10 @@ def cap_zeta_figure(fq, identified=None, cloud=None):
     sub = ("; the ω_sp and n/α floors of the figure are not shown on this plane (they are checked)"
            if floors else "")
     ax.set_title(_title(fq, "Short period") + f"\nn/α per 6.2.5 (constant-speed steady state){sub}",
-                 fontsize=9)
-    ax.grid(True, which="both", alpha=0.3)
+                 fontsize=9, y=1.0)
+    ax.grid(True, alpha=0.3)
+    light_minor_ticks(ax, "x", grid_kw={"alpha": 0.3})
+    light_minor_ticks(ax, "y", grid_kw={"alpha": 0.3})
     ax.legend(loc="lower right", fontsize=8)
     return fig
 
@@ -167,7 +171,7 @@ def dutch_roll_figure(fq, identified=None, cloud=None):
     note = (f"ω²|φ/β| = {x:.3g} (rad/s)²" + (" > 20: ζω minima raised" if x is not None and x > 20
                                               else " ≤ 20: no increase")) if x is not None else ""
     ax.set_title(_title(fq, "Dutch roll (Table VI, 3.3.1.1)") +
-                 f"\nζ ≥ max(ζ_min, (ζω)_min/ω_n), ω_n ≥ ω_min; {note}", fontsize=9)
+                 f"\nζ ≥ max(ζ_min, (ζω)_min/ω_n), ω_n ≥ ω_min; {note}", fontsize=9, y=1.0)
     ax.grid(True, alpha=0.3)
     ax.legend(loc="upper right", fontsize=8)
     return fig
@@ -214,7 +218,7 @@ def level_map_figure(altitudes_m, speeds_kt, levels: dict, category: str, aircra
             d = np.asarray(differs[mode], dtype=bool)
             ax.plot(xx[d], yy[d], ".", color="#b00", ms=6, label="JSBSim level differs")
             ax.legend(fontsize=7, loc="lower right")
-        ax.set_title(mode.replace("_", " "), fontsize=9)
+        ax.set_title(mode.replace("_", " "), fontsize=9, y=1.0)
         ax.set_xlabel("true airspeed [kt]")
         ax.set_ylabel("altitude [km]")
     for ax in axes.ravel()[n:]:

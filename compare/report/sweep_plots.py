@@ -25,7 +25,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from ..tolerances import default_tolerances
-from .figures import plain_symlog_ticks
+from .figures import light_minor_ticks, plain_symlog_ticks
 
 
 _MAP_PANELS = (("short_period_wn_rad_s", "short period ω_n [rad/s]"),
@@ -62,7 +62,7 @@ def _map(ax, fig, result, z, title, cmap="viridis", norm=None):
         xx, yy = np.meshgrid(x, y)
         ax.plot(xx[bad], yy[bad], "x", color="0.5", ms=5, label="no trim")
     fig.colorbar(art, ax=ax)
-    ax.set_title(title, fontsize=9)
+    ax.set_title(title, fontsize=9, y=1.0)
     ax.set_xlabel("true airspeed [kt]")
     ax.set_ylabel("altitude [km]")
 
@@ -145,8 +145,10 @@ def root_locus_figure(result, altitudes_m=None):
         ax.set_xlabel("real part [1/s]" + (" (symlog: linear within ±0.001)"
                                            if title == "lateral-directional" else ""))
         ax.set_ylabel("imaginary part [rad/s]")
-        ax.set_title(f"{title}: speed {vmin:g}–{vmax:g} kt (colour); ○ analytic", fontsize=10)
-        ax.grid(True, which="both", alpha=0.3)
+        ax.set_title(f"{title}: speed {vmin:g}–{vmax:g} kt (colour); ○ analytic", fontsize=10, y=1.0)
+        ax.grid(True, alpha=0.3)
+        if title == "lateral-directional":
+            light_minor_ticks(ax, "x", grid_kw={"alpha": 0.3})
     # one legend for the three panels (the altitudes' markers), under the titles
     handles, labels = max((a.get_legend_handles_labels() for a in axes), key=lambda hl: len(hl[1]))
     if handles:   # no JSBSim point (none trims): no legend, no warning
