@@ -160,6 +160,34 @@ def test_figures_have_units_legends_and_log_axes():
     assert "deg" in ax.get_xlabel() and "dB" in ax.get_ylabel() and ax.get_legend() is not None
 
 
+def test_reused_figure_templates_give_the_png_bytes_of_new_figures():
+    """render_pngs draws each figure kind into one reused figure per process: the PNG of a
+    reused figure equals that of a new one, whatever was drawn into it before (other
+    curves, decades, optional lines, legend entries)."""
+    from functools import partial
+
+    from rq4verify.compare.frequency.curves import BodeCurves
+    from rq4verify.compare.report import figures as F
+    from rq4verify.compare.report.bode_plots import bode_figure, nichols_figure
+
+    def curves(lo, hi, cd):
+        w = np.geomspace(lo, hi, 60)
+        mag = -20 * np.log10(np.sqrt(1 + w ** 2))
+        ph = -np.degrees(np.arctan(w))
+        est = np.linspace(0.3, 1, 12)
+        return BodeCurves("theta/elevator", "deg/deg", w, mag, ph, mag + 1, ph - 2, w[::5],
+                          mag[::5], ph[::5], est, est >= 0.8, [w[10], w[50]], "linear",
+                          mag - 3 if cd else None, ph + 4 if cd else None)
+
+    cases = [curves(0.1, 10, True), curves(0.003, 40, False), curves(0.1, 10, True)]
+    fresh = [F.figure_png_bytes(fn(c)) for c in cases for fn in (bode_figure, nichols_figure)]
+    F._TEMPLATES.clear()
+    reused = [F._render(partial(fn, c)) for c in cases for fn in (bode_figure, nichols_figure)]
+    assert set(F._TEMPLATES) == {"bode", "nichols"}
+    assert reused == fresh
+    F._TEMPLATES.clear()
+
+
 def test_cli_rejects_bad_arguments(capsys):
     from rq4verify.compare.cli import main
     assert main(["bode", "--surfaces", "flap"]) == 2

@@ -10,7 +10,9 @@ return a Figure. Three curves each: the linear model, the nonlinear estimate
 Drawing cost (the main job draws 16 of these): fixed margins instead of
 ``tight_layout`` (which draws every figure twice to measure it), plain-text
 labels instead of mathtext, and a fixed legend corner instead of ``loc="best"``
-(which searches the data): about half the time, the same content.
+(which searches the data): about half the time, the same content. In the
+report (:func:`rq4verify.compare.report.figures.render_pngs`) each kind is drawn
+into one reused figure per process (:func:`~rq4verify.compare.report.figures.reusable_figure`).
 """
 
 from __future__ import annotations
@@ -19,13 +21,13 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from ..frequency.curves import BodeCurves
-from .figures import light_minor_ticks
+from .figures import light_minor_ticks, reusable_figure
 
 
 def bode_figure(c: BodeCurves, title: str | None = None) -> plt.Figure:
     """Magnitude, phase and coherence against log frequency, coherent band shaded."""
-    fig, (ax_m, ax_p, ax_c) = plt.subplots(3, 1, sharex=True, figsize=(7.5, 8.5),
-                                           gridspec_kw={"height_ratios": [3, 3, 1.4]})
+    fig, (ax_m, ax_p, ax_c) = reusable_figure("bode", lambda: plt.subplots(
+        3, 1, sharex=True, figsize=(7.5, 8.5), gridspec_kw={"height_ratios": [3, 3, 1.4]}))
     ok, bad = c.usable, ~c.usable
     for ax in (ax_m, ax_p, ax_c):
         if c.band_rad_s:
@@ -63,9 +65,14 @@ def bode_figure(c: BodeCurves, title: str | None = None) -> plt.Figure:
     return fig
 
 
+def _nichols_axes():
+    fig, ax = plt.subplots(figsize=(7.0, 6.0))
+    return fig, (ax,)
+
+
 def nichols_figure(c: BodeCurves, title: str | None = None) -> plt.Figure:
     """Magnitude [dB] against phase [deg]; estimate points inside the coherent band filled."""
-    fig, ax = plt.subplots(figsize=(7.0, 6.0))
+    fig, (ax,) = reusable_figure("nichols", _nichols_axes)
     ax.plot(c.phase_linear_deg, c.magnitude_linear_db, "k-", lw=1.4, label=c.reference_label)
     if c.magnitude_constant_density_db is not None:
         ax.plot(c.phase_constant_density_deg, c.magnitude_constant_density_db, "0.5", ls=":", lw=1.2,

@@ -52,6 +52,67 @@ def plain_symlog_ticks(ax, axis: str = "x", max_ticks: int = 7) -> None:
     target.set_minor_formatter(mticker.NullFormatter())
 
 
+#: Figure templates of this process, reused while :func:`reusing_figures` is active
+#: (``{key: (figure, axes)}``): see :func:`reusable_figure`.
+_TEMPLATES: dict = {}
+_REUSE = [False]
+
+
+class reusing_figures:
+    """Context in which :func:`reusable_figure` hands back one figure per kind, emptied.
+
+    Building a figure's axes, ticks and labels is about half of drawing it; the report
+    renders 6 time comparisons and 8 Bode and 8 Nichols charts of identical layout, so
+    :func:`render_pngs` draws each kind into one figure per process, saved to PNG before
+    the next one reuses it (the PNG bytes are the same as from a new figure: tested).
+    Outside this context (a script, a notebook) every call returns a new figure.
+    """
+
+    def __enter__(self):
+        self._was = _REUSE[0]
+        _REUSE[0] = True
+        return self
+
+    def __exit__(self, *exc):
+        _REUSE[0] = self._was
+        return False
+
+
+def _empty(fig, axes) -> None:
+    """Remove what a figure function drew (artists, legends, titles), keep axes and ticks."""
+    for leg in list(fig.legends):
+        leg.remove()
+    for ax in axes:
+        for group in (ax.lines, ax.collections, ax.patches, ax.texts, ax.images, ax.artists):
+            for art in list(group):
+                art.remove()
+        if ax.legend_ is not None:
+            ax.legend_.remove()
+        for loc in ("left", "center", "right"):
+            ax.set_title("", loc=loc)
+        ax.set_prop_cycle(None)       # colours restart at C0
+        ax.relim()
+        ax.autoscale(True)
+        for which in ("x", "y"):      # light_minor_ticks set NullLocator: give the scale's back
+            target = ax.xaxis if which == "x" else ax.yaxis
+            saved = getattr(target, "_rq4_minor_locator", None)
+            if saved is not None:
+                target.set_minor_locator(saved)
+
+
+def reusable_figure(key, build):
+    """``build()`` -> ``(figure, axes)``; inside :func:`reusing_figures` the figure built
+    for ``key`` before in this process, emptied (:func:`_empty`), instead of a new one."""
+    if not _REUSE[0]:
+        return build()
+    made = _TEMPLATES.get(key)
+    if made is None:
+        made = _TEMPLATES[key] = build()
+    else:
+        _empty(*made)
+    return made
+
+
 def light_minor_ticks(axes, axis: str = "x", grid_kw: dict | None = None) -> None:
     """Draw the minor ticks (and, with ``grid_kw``, the minor grid) of log/symlog axes as two
     artists per axes instead of a Tick (three lines, two texts) per minor tick.
@@ -76,6 +137,8 @@ def light_minor_ticks(axes, axis: str = "x", grid_kw: dict | None = None) -> Non
     pre = "xtick" if axis == "x" else "ytick"
     for ax in axes:
         target = ax.xaxis if axis == "x" else ax.yaxis
+        if not isinstance(target.get_minor_locator(), mticker.NullLocator):
+            target._rq4_minor_locator = target.get_minor_locator()   # for a reused figure
         target.set_minor_locator(mticker.NullLocator())
         if not len(locs):
             continue
@@ -209,9 +272,13 @@ def response_figure(name: str, step, ramp, unit: str, t_max_s: float | None = No
 def time_comparison_figure(comparison):
     """Linear vs JSBSim histories of a :class:`rq4verify.compare.time.metrics.RunComparison`, one panel a channel."""
     chans = comparison.channels
-    fig, axes = plt.subplots(len(chans), 1, figsize=(8, 1.9 * len(chans)), sharex=True)
+
+    def build():
+        fig, axes = plt.subplots(len(chans), 1, figsize=(8, 1.9 * len(chans)), sharex=True)
+        return fig, np.atleast_1d(axes)
+
+    fig, axes = reusable_figure(("time_comparison", len(chans)), build)
     lin, nl = comparison.linear, comparison.nonlinear
-    axes = np.atleast_1d(axes)
     for ax, c in zip(axes, chans):
         ax.plot(nl["t_s"], nl[c.channel], label="JSBSim", lw=1.4)
         ax.plot(lin["t_s"], lin[c.channel], "--", label=f"linear ({comparison.model_label})", lw=1.1)
@@ -271,7 +338,8 @@ def validation_figures(result) -> dict:
 
 
 def _render(draw):
-    made = draw()
+    with reusing_figures():
+        made = draw()
     return made if isinstance(made, (bytes, str)) else figure_png_bytes(made)
 
 
