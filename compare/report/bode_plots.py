@@ -10,7 +10,9 @@ return a Figure. Three curves each: the linear model, the nonlinear estimate
 Drawing cost (the main job draws 16 of these): fixed margins instead of
 ``tight_layout`` (which draws every figure twice to measure it), plain-text
 labels instead of mathtext, and a fixed legend corner instead of ``loc="best"``
-(which searches the data): about half the time, the same content.
+(which searches the data): about half the time, the same content. In the
+report (:func:`rq4verify.compare.report.figures.render_pngs`) each kind is drawn
+into one reused figure per process (:func:`~rq4verify.compare.report.figures.reusable_figure`).
 """
 
 from __future__ import annotations
@@ -19,17 +21,18 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from ..frequency.curves import BodeCurves
+from .figures import light_minor_ticks, reusable_figure
 
 
 def bode_figure(c: BodeCurves, title: str | None = None) -> plt.Figure:
     """Magnitude, phase and coherence against log frequency, coherent band shaded."""
-    fig, (ax_m, ax_p, ax_c) = plt.subplots(3, 1, sharex=True, figsize=(7.5, 8.5),
-                                           gridspec_kw={"height_ratios": [3, 3, 1.4]})
+    fig, (ax_m, ax_p, ax_c) = reusable_figure("bode", lambda: plt.subplots(
+        3, 1, sharex=True, figsize=(7.5, 8.5), gridspec_kw={"height_ratios": [3, 3, 1.4]}))
     ok, bad = c.usable, ~c.usable
     for ax in (ax_m, ax_p, ax_c):
         if c.band_rad_s:
             ax.axvspan(*c.band_rad_s, color="0.92", zorder=0)
-        ax.grid(True, which="both", lw=0.3)
+        ax.grid(True, lw=0.3)
     ax_m.semilogx(c.omega_model_rad_s, c.magnitude_linear_db, "k-", lw=1.4, label=c.reference_label)
     if c.magnitude_constant_density_db is not None:
         ax_m.semilogx(c.omega_model_rad_s, c.magnitude_constant_density_db, "0.5", ls=":", lw=1.2,
@@ -56,14 +59,20 @@ def bode_figure(c: BodeCurves, title: str | None = None) -> plt.Figure:
     ax_c.set_ylim(0.0, 1.05)
     ax_c.set_ylabel("coherence \u03b3\u00b2 [-]")
     ax_c.set_xlabel("frequency [rad/s]")
+    light_minor_ticks((ax_m, ax_p, ax_c), "x", grid_kw={"lw": 0.3})
     fig.suptitle(title or f"{c.name}: Bode (shaded: \u03b3\u00b2 \u2265 0.9)")
     fig.subplots_adjust(left=0.13, right=0.97, top=0.94, bottom=0.07, hspace=0.12)
     return fig
 
 
+def _nichols_axes():
+    fig, ax = plt.subplots(figsize=(7.0, 6.0))
+    return fig, (ax,)
+
+
 def nichols_figure(c: BodeCurves, title: str | None = None) -> plt.Figure:
     """Magnitude [dB] against phase [deg]; estimate points inside the coherent band filled."""
-    fig, ax = plt.subplots(figsize=(7.0, 6.0))
+    fig, (ax,) = reusable_figure("nichols", _nichols_axes)
     ax.plot(c.phase_linear_deg, c.magnitude_linear_db, "k-", lw=1.4, label=c.reference_label)
     if c.magnitude_constant_density_db is not None:
         ax.plot(c.phase_constant_density_deg, c.magnitude_constant_density_db, "0.5", ls=":", lw=1.2,
@@ -81,6 +90,6 @@ def nichols_figure(c: BodeCurves, title: str | None = None) -> plt.Figure:
     ax.set_ylabel(f"magnitude [dB re 1 {c.unit}]")
     ax.grid(True, lw=0.3)
     ax.legend(loc="best", fontsize=8)
-    ax.set_title(title or f"{c.name}: Nichols")
+    ax.set_title(title or f"{c.name}: Nichols", y=1.0)
     fig.subplots_adjust(left=0.12, right=0.97, top=0.93, bottom=0.09)
     return fig
