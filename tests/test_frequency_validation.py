@@ -330,3 +330,41 @@ def test_cli_bode_json_and_files(tmp_path, capsys):
     for f in ("bode.json", "beta_rudder.csv", "beta_rudder_bode.png", "r_rudder_nichols.png"):
         assert (tmp_path / f).stat().st_size > 0
     assert not list(tmp_path.glob(".*.tmp")), "atomic writes leave no temporaries"
+
+
+@pytest.mark.parametrize("output", ["u", "alpha", "q"])
+def test_elevator_fit_with_the_altitude_coupled_structure_recovers_its_phugoid(rq4a, output):
+    """The RQ-4A's altitude-coupled u, alpha, q/elevator at the mission condition, sampled over the
+    run's compared band (0.0109-20.3 rad/s, one frame late at 1/120 s): its own structure gives
+    back its phugoid (the height root, 0.0013 rad/s, held below the band). The constant-density
+    structure finds the same phugoid pair (it is free) but leaves the slow root/zero out (a larger
+    cost), and its reference, the 4-state eigenvalue, is 4.8 % slower than the flown phugoid:
+    checked against it the phugoid would fail, which is why it was not checked before."""
+    from rq4verify.compare.frequency.validation import fitted_modes
+    from rq4verify.compare.tolerances import default_tolerances
+    from rq4verify.linear.model import build_linear_model
+
+    cond = FlightCondition.named(rq4a, "mission")
+    lma = build_linear_model(rq4a, cond, altitude_coupled=True)
+    lm = build_linear_model(rq4a, cond)
+    tol = default_tolerances().frequency
+    w = np.geomspace(0.0109, 20.3 if output != "u" else 1.45, 120)
+    h = np.asarray(ct.frequency_response(lma.transfer_function(output, "elevator"), w).complex).ravel()
+    est = fr.FrequencyResponseEstimate(output, "elevator", w, h * np.exp(-1j * w / 120.0)
+                                       / fr.report_factor(output), np.ones_like(w),
+                                       np.zeros_like(w), 10, "synthetic")
+    alt = lma.modes.phugoid
+    fit = fit_transfer_function(est, lma.factored(output, "elevator"), initial_scale=1.05)
+    ph = fitted_modes(fit, lma, "elevator")["phugoid"]
+    assert not ph["fitted"]["fixed"]
+    assert abs(ph["wn_error_pct"]) < 1e-3 and abs(ph["zeta_error"]) < 1e-5
+    height = next(f for f in fit.factors if f.role == "pole" and f.kind == "real")
+    assert height.fixed and "outside the fitted band" in height.why
+    assert abs(height.root.real) == pytest.approx(0.001322, rel=1e-3)
+    assert fit.delay_s == pytest.approx(1.0 / 120.0, rel=1e-3)
+    # the 4-state structure: the flown phugoid again, but the 4-state reference misses it
+    fit4 = fit_transfer_function(est, lm.factored(output, "elevator"))
+    ph4 = fitted_modes(fit4, lm, "elevator")["phugoid"]
+    assert ph4["fitted"]["wn_rad_s"] == pytest.approx(alt.wn_rad_s, rel=2e-3)
+    assert abs(ph4["wn_error_pct"]) > tol.fit_wn_pct
+    assert fit4.cost > fit.cost

@@ -129,11 +129,12 @@ def run(args) -> int:
     print("|dmag|, |dphase|: the JSBSim estimate against the reference model of each channel "
           "('vs': alt = altitude-coupled 5-state, 4st = constant-density 4-state), over the "
           "coherent band")
-    print("fitted modes: the Bode fit's (4-state structure) against the 4-state model's, in brackets; "
-          "the phugoid also against the altitude-coupled model's [alt]")
-    alt_phugoid = validation.linear_alt.modes.phugoid if validation.linear_alt is not None else None
+    print("fitted modes: the Bode fit's (the reference model's structure: elevator channels the "
+          "altitude-coupled model's, height root held) against the reference model's, in brackets; "
+          "the phugoid also against the constant-density 4-state model's [4st]")
+    cd_phugoid = validation.linear.modes.phugoid
     print(f"{'channel':<16} {'vs':<4} {'band [rad/s]':<18} {'|dmag| dB':>9} {'|dphase| deg':>12} "
-          f"{'J fit':>7} {'delay ms':>8}  fitted modes (4-state) [alt]")
+          f"{'J fit':>7} {'delay ms':>8}  fitted modes (reference) [4st]")
     for name, ch in validation.channels.items():
         b = ch.band_rad_s
         band = "-" if b is None else f"{b[0]:.3g}-{b[1]:.3g}"
@@ -142,8 +143,8 @@ def run(args) -> int:
             if d["fitted"].get("fixed"):
                 continue
             if "wn_rad_s" in d["fitted"]:
-                alt = (f" [{alt_phugoid.wn_rad_s:.4g}, z {alt_phugoid.zeta:.3f}]"
-                       if m == "phugoid" and alt_phugoid is not None else "")
+                alt = (f" [{cd_phugoid.wn_rad_s:.4g}, z {cd_phugoid.zeta:.3f}]"
+                       if m == "phugoid" and ch.reference == "altitude_coupled" else "")
                 modes.append(f"{m} {d['fitted']['wn_rad_s']:.4g} ({d['linear']['wn_rad_s']:.4g}) "
                              f"z {d['fitted']['zeta']:.3f} ({d['linear']['zeta']:.3f}){alt}")
             else:

@@ -526,14 +526,17 @@ def _validate_channel(lm, lma, output: str, surface: str, records: list, sine_re
         j = None if idx is None else idx[np.argmax(np.abs(dm0[idx]))]
         vs_cd = {"max_mag_error_db": _max_over(idx, dm0), "max_phase_error_deg": _max_over(idx, dp0),
                  "at_omega_rad_s": None if j is None else float(w[j])}
-    fit = fit_transfer_function(est, lm.factored(output, surface), band_rad_s=band,
+    # the fit takes the reference's structure: on the elevator channels the altitude-coupled
+    # model's, with the height root (and its near-cancelling slow zero) held by the
+    # outside-the-band rule of fit_transfer_function (bodefit.OUTSIDE_FACTOR_LO)
+    fit = fit_transfer_function(est, ref_model.factored(output, surface), band_rad_s=band,
                                 fit_delay=settings.fit_delay)
     steps = {r.dt_s for r in records}
     return ChannelValidation(
         name=f"{output}/{surface}", reference=ref_name, band_rad_s=band,
         max_mag_error_db=_max_over(idx, dm), max_phase_error_deg=_max_over(idx, dp),
         vs_constant_density=vs_cd, estimate=est, magnitude_error_db=dm, phase_error_deg=dp,
-        fit=fit, fitted_modes=fitted_modes(fit, lm, surface),
+        fit=fit, fitted_modes=fitted_modes(fit, ref_model, surface),
         modal_points=_modal_points(lm, lma, output, surface, est, sine_records, settings),
         input_delay_s=float(steps.pop()) if len(steps) == 1 else float("nan"))
 

@@ -240,13 +240,16 @@ def _bode_checks(name: str, ch, tol: Tolerances) -> list[Check]:
                     ft.phase_deg, "deg", ch.max_phase_error_deg is not None
                     and abs(ch.max_phase_error_deg) <= ft.phase_deg, note=where)]
     for mode, d in ch.fitted_modes.items():
-        if d["fitted"].get("fixed") or mode in ("phugoid", "spiral"):
+        if d["fitted"].get("fixed") or mode == "spiral":
             continue   # held at the linear value, or not a fitted-mode criterion of the issue
+        # the phugoid is checked like the short period: the elevator fits take the altitude-coupled
+        # structure (the height root held below the band), so the fit sees the phugoid the run flies
         lin = d["linear"]
         w_mode = lin.get("wn_rad_s") or (1.0 / abs(lin["tau_s"]) if lin.get("tau_s") else None)
         if band is None or w_mode is None or not band[0] <= w_mode <= band[1]:
             continue   # freed to shape the fit near the band's edge, but only the band determines a mode
-        note = f"{name} Bode fit (CIFER-style cost {ch.fit.cost:.2f}) vs the linear eigenvalue"
+        note = (f"{name} Bode fit (CIFER-style cost {ch.fit.cost:.2f}, the "
+                f"{ch.reference.replace('_', '-')} model's structure) vs its linear eigenvalue")
         if "wn_error_pct" in d:
             checks.append(Check(f"bode_fit.{key}.{mode}.wn_rad_s", "frequency",
                                 abs(d["wn_error_pct"]), ft.fit_wn_pct, "%",
