@@ -368,3 +368,33 @@ def test_elevator_fit_with_the_altitude_coupled_structure_recovers_its_phugoid(r
     assert ph4["fitted"]["wn_rad_s"] == pytest.approx(alt.wn_rad_s, rel=2e-3)
     assert abs(ph4["wn_error_pct"]) > tol.fit_wn_pct
     assert fit4.cost > fit.cost
+
+
+def test_integration_error_is_the_measured_one_and_limits_the_band(rq4a):
+    """The companion model's H_d / (H e^-j omega dt) at the RQ-4A mission condition, 1/120 s,
+    against the estimate / model ratios measured in JSBSim (issue 12 study, section 2: AB3
+    q/elevator +0.008 dB / +0.115 deg at 20 rad/s; JSBSim's Euler defaults +0.95 dB measured,
+    +1.03 dB predicted at the short period): AB3 leaves every line of the band in, the defaults
+    would lose the short-period region (a 1 dB resonance against the 0.125 dB share)."""
+    from rq4verify.compare.frequency.validation import compared_band, integration_limited
+    from rq4verify.compare.time.companion import integration_error
+    from rq4verify.linear.model import build_linear_model
+    from rq4verify.nonlinear.integration import JSBSIM_DEFAULTS, VALIDATION_INTEGRATORS
+
+    lma = build_linear_model(rq4a, FlightCondition.named(rq4a, "mission"), altitude_coupled=True)
+    db, deg = integration_error(lma, VALIDATION_INTEGRATORS, 1 / 120, "q", "elevator", [20.0])
+    assert db[0] == pytest.approx(0.008, abs=5e-4) and deg[0] == pytest.approx(0.115, abs=5e-4)
+    db, _ = integration_error(lma, JSBSIM_DEFAULTS, 1 / 120, "q", "elevator", [4.94])
+    assert db[0] == pytest.approx(1.032, abs=5e-3)
+    w = np.geomspace(0.0109, 20.3, 200)
+    ab3 = integration_limited(lma, VALIDATION_INTEGRATORS, "alpha", "elevator", w, 1 / 120)
+    assert ab3["limit_db"] == pytest.approx(0.125) and ab3["limit_deg"] == pytest.approx(0.75)
+    assert ab3["keep"].all() and 0.2 < np.max(np.abs(ab3["phase_deg"])) < 0.25
+    euler = integration_limited(lma, JSBSIM_DEFAULTS, "alpha", "elevator", w, 1 / 120)
+    assert not euler["keep"][np.argmin(np.abs(w - 4.94))]
+    h = np.asarray(ct.frequency_response(lma.transfer_function("alpha", "elevator"), w).complex).ravel()
+    est = fr.FrequencyResponseEstimate("alpha", "elevator", w, h / fr.report_factor("alpha"),
+                                       np.ones_like(w), np.zeros_like(w), 10, "synthetic")
+    assert compared_band(est, h, 0.9, keep=ab3["keep"])[1] == [w[0], w[-1]]
+    _, band = compared_band(est, h, 0.9, keep=euler["keep"])
+    assert band[1] < 4.94 or band[0] > 4.94

@@ -284,6 +284,10 @@ class ChannelValidation:
     modal_points : tuple of ModalPoint
     input_delay_s : float
         The input delay [s] the reference carries (:func:`input_delay`: one integration step).
+    integration_error : dict
+        :func:`integration_limited` over the compared band: the largest estimated integration
+        error (``max_mag_db`` [dB], ``max_phase_deg`` [deg] at ``at_omega_rad_s``), the limits,
+        ``n_dropped`` lines the rule took out of the band (empty without integrators).
     """
 
     name: str
@@ -299,11 +303,13 @@ class ChannelValidation:
     fitted_modes: dict = field(default_factory=dict)
     modal_points: tuple = ()
     input_delay_s: float = 0.0
+    integration_error: dict = field(default_factory=dict)
 
     def to_dict(self, with_data: bool = False) -> dict:
         d = {"band_rad_s": self.band_rad_s, "max_mag_error_db": self.max_mag_error_db,
              "max_phase_error_deg": self.max_phase_error_deg, "reference": self.reference,
              "reference_input_delay_s": self.input_delay_s,
+             "integration_error": self.integration_error,
              "vs_constant_density": self.vs_constant_density, "fit": self.fit.to_dict(),
              "fitted_modes": self.fitted_modes,
              "modal_magnitudes": {p.mode: p.to_dict() for p in self.modal_points},
@@ -346,19 +352,66 @@ def _errors(est: FrequencyResponseEstimate, ref):
 
 
 def compared_band(est: FrequencyResponseEstimate, reference, coherence_band: float,
-                  dynamic_range_db: float | None = None):
+                  dynamic_range_db: float | None = None, keep=None):
     """(indices, [lo, hi] rad/s) of the compared band: the longest contiguous run of lines with
     gamma^2 >= ``coherence_band`` and the linear ``reference`` magnitude within
-    ``dynamic_range_db`` of its peak over the excited lines (``[frequency] dynamic_range_db``)."""
+    ``dynamic_range_db`` of its peak over the excited lines (``[frequency] dynamic_range_db``)
+    and, if given, ``keep`` true (:func:`integration_limited`: the lines whose estimated
+    integration error stays within its share of the tolerance)."""
     from ..tolerances import default_tolerances
 
     dr = default_tolerances().frequency.dynamic_range_db if dynamic_range_db is None else dynamic_range_db
     mag = 20.0 * np.log10(np.maximum(np.abs(np.asarray(reference)), 1e-300))
     ok = (np.asarray(est.coherence) >= coherence_band) & (mag >= mag.max() - dr)
+    if keep is not None:
+        ok &= np.asarray(keep, dtype=bool)
     idx = coherent_run(ok.astype(float), 0.5)
     if idx is None:
         return None, None
     return idx, [float(est.omega_rad_s[idx[0]]), float(est.omega_rad_s[idx[-1]])]
+
+
+def integration_limited(model, integrators, output: str, surface: str, omega_rad_s, dt_s,
+                        tolerance=None) -> dict:
+    """The estimated integration error of every line and the lines it leaves in the band.
+
+    The error is what JSBSim's stepping adds beyond the one-frame input delay the reference
+    carries: the companion model's H_d / (H e^{-j omega dt}) at each line's record step
+    (:func:`rq4verify.compare.time.companion.integration_error`; measured against JSBSim to
+    <= 0.01 dB / 0.02 deg, issue 12 study, section 2). A line is kept while both stay within
+    ``[frequency] integration_error_fraction`` of the magnitude and phase tolerances.
+
+    Returns
+    -------
+    dict
+        ``keep`` (bool per line), ``mag_db`` and ``phase_deg`` (per line), ``limit_db``,
+        ``limit_deg``, ``integrators`` (label), ``dt_s`` (the record steps, sorted).
+    """
+    from ..time.companion import integration_error
+    from ..tolerances import default_tolerances
+
+    ft = tolerance or default_tolerances().frequency
+    w = np.asarray(omega_rad_s, dtype=float)
+    db, deg = integration_error(model, integrators, dt_s, output, surface, w)
+    lim_db = ft.integration_error_fraction * ft.magnitude_db
+    lim_deg = ft.integration_error_fraction * ft.phase_deg
+    return {"keep": (np.abs(db) <= lim_db) & (np.abs(deg) <= lim_deg), "mag_db": db, "phase_deg": deg,
+            "limit_db": lim_db, "limit_deg": lim_deg, "integrators": integrators.label,
+            "dt_s": sorted({float(x) for x in np.atleast_1d(dt_s)})}
+
+
+def _integration_summary(integ: dict, idx, coherent_idx, w) -> dict:
+    """The largest estimated integration error over the compared band, and the lines the rule
+    dropped from the band the other criteria give (``coherent_idx``)."""
+    if not integ:
+        return {}
+    out = {k: integ[k] for k in ("limit_db", "limit_deg", "integrators", "dt_s")}
+    sel = idx if idx is not None else np.arange(w.size)
+    j = sel[np.argmax(np.abs(integ["phase_deg"][sel]))]
+    out.update(max_mag_db=float(np.max(np.abs(integ["mag_db"][sel]))),
+               max_phase_deg=float(np.max(np.abs(integ["phase_deg"][sel]))), at_omega_rad_s=float(w[j]),
+               n_dropped=0 if coherent_idx is None else int((~integ["keep"][coherent_idx]).sum()))
+    return out
 
 
 def _max_over(idx, arr):
@@ -511,7 +564,7 @@ def _modal_points(lm, lma, output: str, surface: str, est: FrequencyResponseEsti
 
 
 def _validate_channel(lm, lma, output: str, surface: str, records: list, sine_records: dict,
-                      settings: SweepSettings) -> ChannelValidation:
+                      settings: SweepSettings, integrators=None) -> ChannelValidation:
     """Estimate, compare (reference one frame late, :func:`input_delay`) and fit one channel
     ``output/surface`` from its flown records."""
     est = estimate_from_records(records, output, surface, settings)
@@ -519,7 +572,12 @@ def _validate_channel(lm, lma, output: str, surface: str, records: list, sine_re
     delay = input_delay(w, _point_steps(records, w))
     ref_model, ref_name = (lma, "altitude_coupled") if surface == "elevator" else (lm, "constant_density")
     dm, dp = _errors(est, _response_si(ref_model, output, surface, w) * delay)
-    idx, band = compared_band(est, _response_si(ref_model, output, surface, w), settings.coherence_band)
+    ref_w = _response_si(ref_model, output, surface, w)
+    integ = ({} if integrators is None else
+             integration_limited(ref_model, integrators, output, surface, w, _point_steps(records, w)))
+    idx, band = compared_band(est, ref_w, settings.coherence_band, keep=integ.get("keep"))
+    idx_any, _ = compared_band(est, ref_w, settings.coherence_band) if integ else (None, None)
+    integration = _integration_summary(integ, idx, idx_any, w)
     vs_cd = {}
     if ref_model is not lm:
         dm0, dp0 = _errors(est, _response_si(lm, output, surface, w) * delay)
@@ -538,7 +596,8 @@ def _validate_channel(lm, lma, output: str, surface: str, records: list, sine_re
         vs_constant_density=vs_cd, estimate=est, magnitude_error_db=dm, phase_error_deg=dp,
         fit=fit, fitted_modes=fitted_modes(fit, ref_model, surface),
         modal_points=_modal_points(lm, lma, output, surface, est, sine_records, settings),
-        input_delay_s=float(steps.pop()) if len(steps) == 1 else float("nan"))
+        input_delay_s=float(steps.pop()) if len(steps) == 1 else float("nan"),
+        integration_error=integration)
 
 
 def validation_from_records(aircraft, condition, settings: SweepSettings, design, flown: dict,
@@ -555,7 +614,7 @@ def validation_from_records(aircraft, condition, settings: SweepSettings, design
         elif kind == "sinestream":
             sine_records.setdefault(surface, {})[name] = _sweep_record(f)
     out = {f"{output}/{surface}": _validate_channel(lm, lma, output, surface, records[surface],
-                                                    sine_records, settings)
+                                                    sine_records, settings, design.integrators)
            for output, surface in channels if surface in records}
     if not out:
         raise InputError("no channel to validate: check the surfaces and channels asked for")

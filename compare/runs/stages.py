@@ -233,6 +233,13 @@ def _bode_checks(name: str, ch, tol: Tolerances) -> list[Check]:
     where = (f"over {band[0]:.3g}-{band[1]:.3g} rad/s (gamma^2 >= {ft.coherence_band:g}, linear magnitude "
              f"within {ft.dynamic_range_db:g} dB of its peak) vs the "
              f"{ch.reference.replace('_', '-')} linear model") if band else "no coherent band"
+    ie = ch.integration_error
+    if ie and band:
+        where += (f"; estimated integration error ({ie['integrators']} at "
+                  f"{', '.join(f'1/{1 / dt:.0f}' for dt in ie['dt_s'])} s, companion model) "
+                  f"<= {ie['max_mag_db']:.2g} dB, {ie['max_phase_deg']:.2g} deg over the band "
+                  f"(largest at {ie['at_omega_rad_s']:.3g} rad/s; lines above "
+                  f"{ie['limit_db']:g} dB or {ie['limit_deg']:g} deg dropped: {ie['n_dropped']})")
     checks = [Check(f"bode.{key}.max_mag_error_db", "frequency", ch.max_mag_error_db,
                     ft.magnitude_db, "dB", ch.max_mag_error_db is not None
                     and abs(ch.max_mag_error_db) <= ft.magnitude_db, note=where),

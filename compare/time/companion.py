@@ -39,7 +39,7 @@ from rq4verify.linear.modes import Mode
 from rq4verify.nonlinear.integration import SCHEMES, IntegratorSet, Scheme
 
 __all__ = ["characteristic_roots", "principal_root", "parasitic_radius", "companion_matrix",
-           "predicted_modes"]
+           "predicted_modes", "discrete_frequency_response", "integration_error"]
 
 #: Companion-model group of each JSBSim integrator (index into IntegratorSet.codes).
 _ROT_RATE, _TRANS_RATE, _ROT_POS, _TRANS_POS = 0, 1, 2, 3
@@ -194,3 +194,76 @@ def predicted_modes(linear_model, integrators: IntegratorSet, dt_s: float,
         if mode is not None:
             out[name] = Mode.from_eigenvalue(name, _nearest(roots, mode.eigenvalue))
     return out
+
+
+def discrete_frequency_response(linear_model, integrators: IntegratorSet, dt_s: float, output: str,
+                                surface: str, omega_rad_s) -> tuple[np.ndarray, np.ndarray]:
+    """(H_d(e^{j omega dt}), H(j omega)) of ``output``/``surface`` [SI per rad]: the companion model
+    driven as JSBSim drives it, and the continuous model.
+
+    The input is sampled once per frame and enters the derivatives one frame late
+    (d_n = A0 x_n + B0 u_{n-1} + b alphadot_{n-1}, the command set before frame n acting in
+    frame n + 1), so H_d carries the one-frame delay e^{-j omega dt} as well as each scheme's
+    truncation error and the alpha-dot lag. Measured against JSBSim (issue 12 study, section 2,
+    the RQ-4A at both conditions, AB3, JSBSim's defaults and AB4 on the rotational rates at
+    1/120 s): the predicted H_d / H matches the measured estimate / model ratio to <= 0.01 dB /
+    0.02 deg away from the short-period peak.
+
+    Parameters
+    ----------
+    linear_model : LinearModel
+        Constant-density or altitude-coupled (the elevator channels' reference).
+    output : str
+        A state of the model (``u`` for V).
+    omega_rad_s : array
+        Frequencies [rad/s], 0 < omega < pi/dt.
+    """
+    lon = surface == "elevator"
+    sys = linear_model.longitudinal if lon else linear_model.lateral
+    states = list(sys.state_labels)
+    state = {"u": "V"}.get(output, output)
+    if state not in states:
+        raise ValueError(f"output '{output}' is not a state of the {'longitudinal' if lon else 'lateral'} "
+                         f"model ({', '.join(states)})")
+    io = states.index(state)
+    Bf = np.asarray(sys.B)[:, list(sys.input_labels).index(surface)]
+    if lon:
+        A0, b, T, groups, ia = _longitudinal_pieces(linear_model)
+        B0 = Bf - b * Bf[ia]              # alpha-dot's share of B enters through the lagged history
+        Phi = companion_matrix(A0, groups, integrators, dt_s, T, b, ia)
+    else:
+        A0, T, groups = _lateral_pieces(linear_model)
+        B0 = Bf
+        Phi = companion_matrix(A0, groups, integrators, dt_s, T)
+    A = np.asarray(sys.A)
+    n, N = A.shape[0], Phi.shape[0]
+    beta0 = np.array([SCHEMES[integrators.codes[g]].coefficients[0] for g in groups])
+    M0 = np.linalg.inv(T) @ np.diag(beta0) @ T
+    P = np.zeros((N + 1, N + 1))          # the state carries u_{n-1}
+    P[:N, :N] = Phi
+    P[:n, N] = dt_s * M0 @ B0             # x_{n+1} += dt M0 B0 u_{n-1}
+    P[n:2 * n, N] = B0                    # the new history slot d_n holds B0 u_{n-1}
+    G = np.zeros(N + 1)
+    G[N] = 1.0
+    w = np.asarray(omega_rad_s, dtype=float).ravel()
+    hd = np.empty(w.size, dtype=complex)
+    hc = np.empty(w.size, dtype=complex)
+    for i, wi in enumerate(w):
+        hd[i] = np.linalg.solve(np.exp(1j * wi * dt_s) * np.eye(N + 1) - P, G)[io]
+        hc[i] = np.linalg.solve(1j * wi * np.eye(n) - A, Bf)[io]
+    return hd, hc
+
+
+def integration_error(linear_model, integrators: IntegratorSet, dt_s, output: str, surface: str,
+                      omega_rad_s) -> tuple[np.ndarray, np.ndarray]:
+    """(magnitude [dB], phase [deg]) of H_d / (H e^{-j omega dt}) at each line: what JSBSim's
+    integration adds to a response beyond the one-frame input delay the reference already models
+    (:func:`discrete_frequency_response`). ``dt_s`` may be an array (each line's record step)."""
+    w = np.asarray(omega_rad_s, dtype=float).ravel()
+    dts = np.broadcast_to(np.asarray(dt_s, dtype=float), w.shape)
+    ratio = np.full(w.size, np.nan, dtype=complex)      # a line without a step stays NaN
+    for dt in np.unique(dts[np.isfinite(dts)]):
+        sel = dts == dt
+        hd, hc = discrete_frequency_response(linear_model, integrators, float(dt), output, surface, w[sel])
+        ratio[sel] = hd / (hc * np.exp(-1j * w[sel] * dt))
+    return 20.0 * np.log10(np.abs(ratio)), np.degrees(np.angle(ratio))
