@@ -34,6 +34,19 @@ density gradient, which the constant-density 4-state model ignores (4 dB at
 omega_P at the mission condition; see ``docs``/physics notes). Both are
 reported (``vs_constant_density``).
 
+The compared band is also limited by the integration: a line whose estimated integration
+error (:func:`integration_limited`: the companion model's H_d / (H e^{-j omega dt}), what
+JSBSim's stepping adds beyond the modelled delay) exceeds ``[frequency]
+integration_error_fraction`` of the tolerances leaves the band. With AB3 at 1/120 s none
+does on the shipped aircraft (largest 0.065 dB / 0.37 deg, the Navion's alpha-dot lag just
+above its short period, against 0.125 dB / 0.75 deg).
+
+The Bode fits take the reference's structure: on the elevator channels the altitude-coupled
+model's, whose height root (a slow real pole, 0.0006-0.0017 rad/s on the shipped aircraft) and
+the slow zero that nearly cancels it lie more than :data:`bodefit.OUTSIDE_FACTOR_LO` below every
+band and are held at the model's values by the fit's outside-the-band rule; the phugoid pair is
+fitted and checked against the altitude-coupled eigenvalue.
+
 Lateral records are short (5 periods of about 100 s) because the spiral is
 unstable at the mission condition (tau_S = -604 s): bank drifts as
 exp(t/604); the record stays within a few degrees and the slow drift is
