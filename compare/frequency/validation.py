@@ -34,6 +34,19 @@ density gradient, which the constant-density 4-state model ignores (4 dB at
 omega_P at the mission condition; see ``docs``/physics notes). Both are
 reported (``vs_constant_density``).
 
+The compared band is also limited by the integration: a line whose estimated integration
+error (:func:`integration_limited`: the companion model's H_d / (H e^{-j omega dt}), what
+JSBSim's stepping adds beyond the modelled delay) exceeds ``[frequency]
+integration_error_fraction`` of the tolerances leaves the band. With AB3 at 1/120 s none
+does on the shipped aircraft (largest 0.065 dB / 0.37 deg, the Navion's alpha-dot lag just
+above its short period, against 0.125 dB / 0.75 deg).
+
+The Bode fits take the reference's structure: on the elevator channels the altitude-coupled
+model's, whose height root (a slow real pole, 0.0006-0.0017 rad/s on the shipped aircraft) and
+the slow zero that nearly cancels it lie more than :data:`bodefit.OUTSIDE_FACTOR_LO` below every
+band and are held at the model's values by the fit's outside-the-band rule; the phugoid pair is
+fitted and checked against the altitude-coupled eigenvalue.
+
 Lateral records are short (5 periods of about 100 s) because the spiral is
 unstable at the mission condition (tau_S = -604 s): bank drifts as
 exp(t/604); the record stays within a few degrees and the slow drift is
@@ -284,6 +297,10 @@ class ChannelValidation:
     modal_points : tuple of ModalPoint
     input_delay_s : float
         The input delay [s] the reference carries (:func:`input_delay`: one integration step).
+    integration_error : dict
+        :func:`integration_limited` over the compared band: the largest estimated integration
+        error (``max_mag_db`` [dB], ``max_phase_deg`` [deg] at ``at_omega_rad_s``), the limits,
+        ``n_dropped`` lines the rule took out of the band (empty without integrators).
     """
 
     name: str
@@ -299,11 +316,13 @@ class ChannelValidation:
     fitted_modes: dict = field(default_factory=dict)
     modal_points: tuple = ()
     input_delay_s: float = 0.0
+    integration_error: dict = field(default_factory=dict)
 
     def to_dict(self, with_data: bool = False) -> dict:
         d = {"band_rad_s": self.band_rad_s, "max_mag_error_db": self.max_mag_error_db,
              "max_phase_error_deg": self.max_phase_error_deg, "reference": self.reference,
              "reference_input_delay_s": self.input_delay_s,
+             "integration_error": self.integration_error,
              "vs_constant_density": self.vs_constant_density, "fit": self.fit.to_dict(),
              "fitted_modes": self.fitted_modes,
              "modal_magnitudes": {p.mode: p.to_dict() for p in self.modal_points},
@@ -346,19 +365,66 @@ def _errors(est: FrequencyResponseEstimate, ref):
 
 
 def compared_band(est: FrequencyResponseEstimate, reference, coherence_band: float,
-                  dynamic_range_db: float | None = None):
+                  dynamic_range_db: float | None = None, keep=None):
     """(indices, [lo, hi] rad/s) of the compared band: the longest contiguous run of lines with
     gamma^2 >= ``coherence_band`` and the linear ``reference`` magnitude within
-    ``dynamic_range_db`` of its peak over the excited lines (``[frequency] dynamic_range_db``)."""
+    ``dynamic_range_db`` of its peak over the excited lines (``[frequency] dynamic_range_db``)
+    and, if given, ``keep`` true (:func:`integration_limited`: the lines whose estimated
+    integration error stays within its share of the tolerance)."""
     from ..tolerances import default_tolerances
 
     dr = default_tolerances().frequency.dynamic_range_db if dynamic_range_db is None else dynamic_range_db
     mag = 20.0 * np.log10(np.maximum(np.abs(np.asarray(reference)), 1e-300))
     ok = (np.asarray(est.coherence) >= coherence_band) & (mag >= mag.max() - dr)
+    if keep is not None:
+        ok &= np.asarray(keep, dtype=bool)
     idx = coherent_run(ok.astype(float), 0.5)
     if idx is None:
         return None, None
     return idx, [float(est.omega_rad_s[idx[0]]), float(est.omega_rad_s[idx[-1]])]
+
+
+def integration_limited(model, integrators, output: str, surface: str, omega_rad_s, dt_s,
+                        tolerance=None) -> dict:
+    """The estimated integration error of every line and the lines it leaves in the band.
+
+    The error is what JSBSim's stepping adds beyond the one-frame input delay the reference
+    carries: the companion model's H_d / (H e^{-j omega dt}) at each line's record step
+    (:func:`rq4verify.compare.time.companion.integration_error`; measured against JSBSim to
+    <= 0.01 dB / 0.02 deg, issue 12 study, section 2). A line is kept while both stay within
+    ``[frequency] integration_error_fraction`` of the magnitude and phase tolerances.
+
+    Returns
+    -------
+    dict
+        ``keep`` (bool per line), ``mag_db`` and ``phase_deg`` (per line), ``limit_db``,
+        ``limit_deg``, ``integrators`` (label), ``dt_s`` (the record steps, sorted).
+    """
+    from ..time.companion import integration_error
+    from ..tolerances import default_tolerances
+
+    ft = tolerance or default_tolerances().frequency
+    w = np.asarray(omega_rad_s, dtype=float)
+    db, deg = integration_error(model, integrators, dt_s, output, surface, w)
+    lim_db = ft.integration_error_fraction * ft.magnitude_db
+    lim_deg = ft.integration_error_fraction * ft.phase_deg
+    return {"keep": (np.abs(db) <= lim_db) & (np.abs(deg) <= lim_deg), "mag_db": db, "phase_deg": deg,
+            "limit_db": lim_db, "limit_deg": lim_deg, "integrators": integrators.label,
+            "dt_s": sorted({float(x) for x in np.atleast_1d(dt_s)})}
+
+
+def _integration_summary(integ: dict, idx, coherent_idx, w) -> dict:
+    """The largest estimated integration error over the compared band, and the lines the rule
+    dropped from the band the other criteria give (``coherent_idx``)."""
+    if not integ:
+        return {}
+    out = {k: integ[k] for k in ("limit_db", "limit_deg", "integrators", "dt_s")}
+    sel = idx if idx is not None else np.arange(w.size)
+    j = sel[np.argmax(np.abs(integ["phase_deg"][sel]))]
+    out.update(max_mag_db=float(np.max(np.abs(integ["mag_db"][sel]))),
+               max_phase_deg=float(np.max(np.abs(integ["phase_deg"][sel]))), at_omega_rad_s=float(w[j]),
+               n_dropped=0 if coherent_idx is None else int((~integ["keep"][coherent_idx]).sum()))
+    return out
 
 
 def _max_over(idx, arr):
@@ -511,7 +577,7 @@ def _modal_points(lm, lma, output: str, surface: str, est: FrequencyResponseEsti
 
 
 def _validate_channel(lm, lma, output: str, surface: str, records: list, sine_records: dict,
-                      settings: SweepSettings) -> ChannelValidation:
+                      settings: SweepSettings, integrators=None) -> ChannelValidation:
     """Estimate, compare (reference one frame late, :func:`input_delay`) and fit one channel
     ``output/surface`` from its flown records."""
     est = estimate_from_records(records, output, surface, settings)
@@ -519,23 +585,32 @@ def _validate_channel(lm, lma, output: str, surface: str, records: list, sine_re
     delay = input_delay(w, _point_steps(records, w))
     ref_model, ref_name = (lma, "altitude_coupled") if surface == "elevator" else (lm, "constant_density")
     dm, dp = _errors(est, _response_si(ref_model, output, surface, w) * delay)
-    idx, band = compared_band(est, _response_si(ref_model, output, surface, w), settings.coherence_band)
+    ref_w = _response_si(ref_model, output, surface, w)
+    integ = ({} if integrators is None else
+             integration_limited(ref_model, integrators, output, surface, w, _point_steps(records, w)))
+    idx, band = compared_band(est, ref_w, settings.coherence_band, keep=integ.get("keep"))
+    idx_any, _ = compared_band(est, ref_w, settings.coherence_band) if integ else (None, None)
+    integration = _integration_summary(integ, idx, idx_any, w)
     vs_cd = {}
     if ref_model is not lm:
         dm0, dp0 = _errors(est, _response_si(lm, output, surface, w) * delay)
         j = None if idx is None else idx[np.argmax(np.abs(dm0[idx]))]
         vs_cd = {"max_mag_error_db": _max_over(idx, dm0), "max_phase_error_deg": _max_over(idx, dp0),
                  "at_omega_rad_s": None if j is None else float(w[j])}
-    fit = fit_transfer_function(est, lm.factored(output, surface), band_rad_s=band,
+    # the fit takes the reference's structure: on the elevator channels the altitude-coupled
+    # model's, with the height root (and its near-cancelling slow zero) held by the
+    # outside-the-band rule of fit_transfer_function (bodefit.OUTSIDE_FACTOR_LO)
+    fit = fit_transfer_function(est, ref_model.factored(output, surface), band_rad_s=band,
                                 fit_delay=settings.fit_delay)
     steps = {r.dt_s for r in records}
     return ChannelValidation(
         name=f"{output}/{surface}", reference=ref_name, band_rad_s=band,
         max_mag_error_db=_max_over(idx, dm), max_phase_error_deg=_max_over(idx, dp),
         vs_constant_density=vs_cd, estimate=est, magnitude_error_db=dm, phase_error_deg=dp,
-        fit=fit, fitted_modes=fitted_modes(fit, lm, surface),
+        fit=fit, fitted_modes=fitted_modes(fit, ref_model, surface),
         modal_points=_modal_points(lm, lma, output, surface, est, sine_records, settings),
-        input_delay_s=float(steps.pop()) if len(steps) == 1 else float("nan"))
+        input_delay_s=float(steps.pop()) if len(steps) == 1 else float("nan"),
+        integration_error=integration)
 
 
 def validation_from_records(aircraft, condition, settings: SweepSettings, design, flown: dict,
@@ -552,7 +627,7 @@ def validation_from_records(aircraft, condition, settings: SweepSettings, design
         elif kind == "sinestream":
             sine_records.setdefault(surface, {})[name] = _sweep_record(f)
     out = {f"{output}/{surface}": _validate_channel(lm, lma, output, surface, records[surface],
-                                                    sine_records, settings)
+                                                    sine_records, settings, design.integrators)
            for output, surface in channels if surface in records}
     if not out:
         raise InputError("no channel to validate: check the surfaces and channels asked for")
