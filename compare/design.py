@@ -41,7 +41,7 @@ from rq4verify.linear.errors import InputError
 from rq4verify.nonlinear.integration import (JSBSIM_DEFAULTS, SCHEMES, VALIDATION_INTEGRATORS,
                                              VALIDATION_INTEGRATORS_REASON, IntegratorSet)
 
-__all__ = ["Derived", "ExperimentDesign", "design_experiments", "integration_step",
+__all__ = ["Derived", "FORCED_AMPLITUDE_REASON", "ExperimentDesign", "design_experiments", "integration_step",
            "identification_experiments", "input_amplitudes", "MAX_DESIGN_AMPLITUDE_DEG",
            "largest_eigenvalue_rad_s", "settle_frames", "fit_starts", "record_output_rate_hz", "BASE_RATE_HZ",
            "OUTPUT_OVERSAMPLING", "ROOT_STEP_BOUND",
@@ -464,6 +464,8 @@ def identification_experiments(linear_model, settle_s: float = 0.0) -> tuple[dic
 #: Designed amplitudes are rounded down to 1, 2, 5 x 10^k deg: a printed amplitude is exact, and
 #: a small change of the model does not move it.
 _GRID = (1.0, 2.0, 5.0)
+#: The reason of an amplitude the user forced (``--amplitude-deg``), on every surface.
+FORCED_AMPLITUDE_REASON = "forced by --amplitude-deg"
 
 
 def _round_down_125(x: float) -> float:
@@ -495,7 +497,7 @@ def input_amplitudes(linear_model, tol=None, forced_deg: float | None = None) ->
 
     tol = tol or default_tolerances()
     if forced_deg is not None:
-        return {s: Derived(float(forced_deg), "deg", "forced by --amplitude-deg") for s in SURFACES}
+        return {s: Derived(float(forced_deg), "deg", FORCED_AMPLITUDE_REASON) for s in SURFACES}
     name, v_max, t_min = tol.nrmse_classes()[0]
     a_max = tol.small_angle_bound_rad(t_min)
     dt = 1.0 / BASE_RATE_HZ

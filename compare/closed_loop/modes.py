@@ -36,6 +36,7 @@ from rq4verify.linear.modes import Mode, Modes
 from rq4verify.linear.sas import LOOP_KINDS, ClosedLoopModel
 
 from ..checks import Check, relative_check
+from ..design import DOUBLET_OMEGA_T
 from ..time.modefit import ModeMatch, era_roots, match_mode
 from ..tolerances import Tolerances
 
@@ -45,8 +46,9 @@ __all__ = ["MODE_QUANTITIES", "closed_loop_mode_checks", "Experiment", "experime
 #: Quantities compared per mode.
 MODE_QUANTITIES = {"short_period": ("wn_rad_s", "zeta"), "phugoid": ("wn_rad_s", "zeta"),
                    "dutch_roll": ("wn_rad_s", "zeta"), "roll": ("tau_s",), "spiral": ("tau_s",)}
-#: omega T at the peak of a doublet's energy spectrum 4 sin^2(omega T / 2) / omega.
-DOUBLET_PEAK = 2.33
+#: omega T at the peak of a doublet's energy spectrum 4 sin^2(omega T / 2) / omega: the
+#: open-loop design's constant (rq4verify.compare.design.DOUBLET_OMEGA_T), one value for both.
+DOUBLET_PEAK = DOUBLET_OMEGA_T
 #: Channels of each identified mode.
 _CHANNELS = {"dutch_roll": ("beta_deg", "r_dps", "p_dps"), "short_period": ("alpha_deg", "q_dps"),
              "roll": ("p_dps", "r_dps", "beta_deg")}

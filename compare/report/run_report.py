@@ -17,6 +17,7 @@ from pathlib import Path
 from rq4verify._io import OutputSet
 
 from ..checks import check_margin
+from ..design import FORCED_AMPLITUDE_REASON
 from ..io import to_jsonable
 from .figures import render_pngs, validation_figures
 from .html import LONG_TABLE_ROWS, markdown_page  # noqa: F401 - LONG_TABLE_ROWS named in a docstring
@@ -248,8 +249,8 @@ def amplitude_text(result) -> str:
         flown = sorted({c.amplitude_deg for c in result.time_comparisons})
         return " / ".join(f"{a:g}°" for a in flown) + " steps and ramps" if flown else "no steps flown"
     text = ", ".join(f"{s} {v.value:g}°" for s, v in amps.items())
-    forced = all(v.reason.startswith("forced") for v in amps.values())
-    why = "forced by --amplitude-deg" if forced else \
+    forced = all(v.reason == FORCED_AMPLITUDE_REASON for v in amps.values())
+    why = FORCED_AMPLITUDE_REASON if forced else \
         "from the linear response size, [experiment choices](#experiment-choices-amplitudes-identification-windows-bands)"
     return f"{text} ({why})"
 
