@@ -140,16 +140,25 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def _fast_exit_safe() -> bool:
-    """True when nothing else runs in this process tree: no live non-daemon thread but this one
-    (the interpreter would wait for those; daemon threads such as tqdm's monitor it abandons
-    either way), no live child process."""
+    """True when nothing else runs in this process tree: no live child process, and no live
+    non-daemon thread but this one (the interpreter would wait for those; daemon threads such as
+    tqdm's monitor it abandons either way).
+
+    A process pool's manager thread does not count once no child is alive: it only serves the
+    workers. After :func:`rq4verify.compare.runs.executor.stop_workers` has killed them (SIGTERM
+    or Ctrl-C during the records or the figures), it can wait forever on a result pipe a worker
+    died writing into; the interpreter's ordinary exit joins it and hung (measured: ``run``
+    terminated 4.1 s in, still alive 30 s later)."""
     import threading
 
-    me = threading.current_thread()
-    if any(t is not me and t.is_alive() and not t.daemon for t in threading.enumerate()):
-        return False
     mp = sys.modules.get("multiprocessing")
-    return mp is None or not mp.active_children()   # active_children() also reaps finished ones
+    if mp is not None and mp.active_children():   # active_children() also reaps finished ones
+        return False
+    cf_process = sys.modules.get("concurrent.futures.process")
+    manager = getattr(cf_process, "_ExecutorManagerThread", ())
+    me = threading.current_thread()
+    return not any(t is not me and t.is_alive() and not t.daemon and not isinstance(t, manager)
+                   for t in threading.enumerate())
 
 
 def exit_process(code: int) -> None:

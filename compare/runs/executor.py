@@ -244,6 +244,12 @@ def stop_workers(pool: cf.ProcessPoolExecutor, grace_s: float = WORKER_GRACE_S) 
         if p.is_alive():
             p.kill()
             p.join(1.0)
+    # Tasks still queued for the dead workers would keep the call queue's feeder thread
+    # writing into a pipe nobody reads (a figure's data fills it), and the exit handlers
+    # join that thread: the command hung at exit after SIGTERM. Nothing queued is wanted now.
+    call_queue = getattr(pool, "_call_queue", None)
+    if call_queue is not None:
+        call_queue.cancel_join_thread()
 
 
 def parse_scheduler_address(address: str) -> str:
