@@ -7,11 +7,13 @@ dB) happen only through the constants and functions of this module.
 All factors are exact by definition (international foot and pound, 1959),
 not JSBSim's rounded ones (JSBSim uses KG*M2 -> SLUG*FT2 = 1.35594 where the
 exact value is 1/1.3558179...; convert yourself where precision matters).
-Where :mod:`scipy.constants` holds the same double it is used (knot, standard
-gravity, pound-force, degree); the foot, the pound and the horsepower are
-written out because scipy derives them (12 inch, 7000 grain, 550 ft lbf/s)
-and lands one unit of the last digit away from the definition
-(``scipy.constants.foot`` = 0.30479999999999996).
+Every factor is written out from its definition, with the standard library only:
+importing :mod:`scipy.constants` cost 0.09-0.18 s of every command's start-up (a sixth
+of the 6 x 6 sweep's serial import time) for four numbers. The written-out knot,
+standard gravity, pound-force and degree are the same doubles as scipy's (tested in
+``tests/test_units.py``); the foot, the pound and the horsepower are the definitions,
+where scipy derives them (12 inch, 7000 grain, 550 ft lbf/s) and lands one unit of the
+last digit away (``scipy.constants.foot`` = 0.30479999999999996).
 """
 
 from __future__ import annotations
@@ -19,23 +21,22 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy import constants
 
 # --- exact definitions --------------------------------------------------------
 M_PER_FT = 0.3048                            # international foot, exact
 FT_PER_M = 1.0 / M_PER_FT
-MPS_PER_KT = constants.knot                  # international knot, 1852 m / 3600 s, exact
-KT_PER_MPS = 1.0 / constants.knot
+MPS_PER_KT = 1852.0 / 3600.0                # international knot, 1852 m / 3600 s, exact
+KT_PER_MPS = 1.0 / MPS_PER_KT
 LB_PER_KG = 1.0 / 0.45359237                 # avoirdupois pound, exact
-G0_MPS2 = constants.g                        # standard gravity [m/s^2], 9.80665 exact
+G0_MPS2 = 9.80665                            # standard gravity [m/s^2], exact (CGPM 1901)
 SLUG_PER_KG = 1.0 / (0.45359237 * G0_MPS2 / M_PER_FT)   # 1 slug = 14.5939 kg
-LBF_PER_N = 1.0 / constants.lbf              # 1 lbf = 0.45359237 kg x g0 = 4.44822 N
+LBF_PER_N = 1.0 / (0.45359237 * G0_MPS2)     # 1 lbf = 0.45359237 kg x g0 = 4.44822 N
 SLUGFT2_PER_KGM2 = SLUG_PER_KG * FT_PER_M**2  # 1 kg m^2 = 0.737562 slug ft^2
 SQFT_PER_M2 = FT_PER_M**2
 PSF_PER_PA = LBF_PER_N / SQFT_PER_M2
 KGM3_PER_SLUGFT3 = 1.0 / (SLUG_PER_KG * FT_PER_M**-3)
-RAD_PER_DEG = constants.degree               # pi / 180
-DEG_PER_RAD = 1.0 / constants.degree         # 180 / pi
+RAD_PER_DEG = math.pi / 180.0                # pi / 180
+DEG_PER_RAD = 1.0 / RAD_PER_DEG              # 180 / pi
 W_PER_HP = 745.69987158227022                # mechanical horsepower [W]
 
 
