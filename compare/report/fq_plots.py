@@ -58,6 +58,15 @@ def _cloud(ax, cloud, label: str) -> None:
                    label=f"{int(ok.sum())} {label}")
 
 
+def _fq_axes():
+    """One 7.2 x 5.4 in axes with fixed margins [in] for the two-line title and the log tick labels
+    (constrained_layout measured 0.05-0.08 s a chart: it lays the figure out by drawing it)."""
+    w_in, h_in = 7.2, 5.4
+    fig, ax = plt.subplots(figsize=(w_in, h_in))
+    fig.subplots_adjust(left=0.85 / w_in, right=1.0 - 0.2 / w_in, bottom=0.6 / h_in, top=1.0 - 0.62 / h_in)
+    return fig, ax
+
+
 def cap_zeta_figure(fq, identified=None, cloud=None):
     """Short period on the CAP-zeta_sp plane (log-log) with the Level 1-3 boxes of the category.
 
@@ -73,7 +82,7 @@ def cap_zeta_figure(fq, identified=None, cloud=None):
     m = fq.mode("short_period")
     damp, cap = m.criterion("damping"), m.criterion("cap")
     x_lo, x_hi, y_lo, y_hi = 0.05, 3.0, 0.01, 30.0
-    fig, ax = plt.subplots(figsize=(7.2, 5.4), constrained_layout=True)
+    fig, ax = _fq_axes()
     ax.add_patch(Rectangle((x_lo, y_lo), x_hi - x_lo, y_hi - y_lo, color=LEVEL_COLORS[3], alpha=0.5, lw=0))
     ax.annotate("worse than Level 3", (x_lo, y_lo), textcoords="offset points", xytext=(4, 4), fontsize=8,
                 color="0.25")
@@ -135,7 +144,7 @@ def dutch_roll_figure(fq, identified=None, cloud=None):
     z_hi = max(0.6, 1.3 * max(z_pts))
     z_lo = min(-0.05, 1.3 * min(z_pts))
     w = np.linspace(1e-3, w_hi, 600)
-    fig, ax = plt.subplots(figsize=(7.2, 5.4), constrained_layout=True)
+    fig, ax = _fq_axes()
     ax.fill_between([0, w_hi], z_lo, z_hi, color=LEVEL_COLORS[3], alpha=0.5, lw=0)
     ax.annotate("worse than Level 3", (0.0, z_lo), textcoords="offset points", xytext=(4, 4), fontsize=8,
                 color="0.25")
@@ -196,8 +205,12 @@ def level_map_figure(altitudes_m, speeds_kt, levels: dict, category: str, aircra
     n = len(modes)
     ncol = min(3, n)
     nrow = math.ceil(n / ncol)
-    fig, axes = plt.subplots(nrow, ncol, figsize=(4.4 * ncol, 3.4 * nrow), constrained_layout=True,
-                             squeeze=False)
+    w_in, h_in = 4.4 * ncol + 1.0, 3.4 * nrow
+    fig, axes = plt.subplots(nrow, ncol, figsize=(w_in, h_in), squeeze=False)
+    # fixed margins in inches, the colour bar in its own strip on the right: constrained_layout
+    # measured 0.15 s of this figure's 0.39 s (it lays the figure out by drawing it)
+    fig.subplots_adjust(left=0.6 / w_in, right=1.0 - 1.35 / w_in, bottom=0.55 / h_in, top=1.0 - 0.55 / h_in,
+                        wspace=0.3, hspace=0.45)
     cmap = ListedColormap(LEVEL_COLORS)
     norm = BoundaryNorm([0.5, 1.5, 2.5, 3.5, 4.5], cmap.N)
     x = np.asarray(speeds_kt, dtype=float)
@@ -224,7 +237,8 @@ def level_map_figure(altitudes_m, speeds_kt, levels: dict, category: str, aircra
     for ax in axes.ravel()[n:]:
         ax.set_visible(False)
     if art is not None:
-        cb = fig.colorbar(art, ax=axes.ravel().tolist(), ticks=[1, 2, 3, 4], shrink=0.8)
+        cax = fig.add_axes((1.0 - 1.1 / w_in, 0.15, 0.18 / w_in, 0.7))
+        cb = fig.colorbar(art, cax=cax, ticks=[1, 2, 3, 4])
         cb.ax.set_yticklabels(["Level 1", "Level 2", "Level 3", "worse"])
     fig.suptitle(f"MIL-F-8785C levels of the analytic model, Class {aircraft_class}, Category {category} "
                  f"(x: no trim)", fontsize=10)

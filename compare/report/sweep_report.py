@@ -25,10 +25,10 @@ SWEEP_FILES = ("sweep.csv", "sweep.json", "sweep.html", "figures/*.png")
 
 
 #: Relative drawing cost of the sweep's figures (CPU seconds of each, 6 x 6 grid, 2 shared vCPUs:
-#: mode maps 0.84, level maps 0.66, root locus 0.45, trim curves 0.22): the order in which they are
-#: handed to the workers, most expensive first (two workers: 1.06 and 1.11 s instead of 0.84 and
-#: 1.33 s in report order). Only the order depends on it, never a figure.
-FIGURE_COSTS = {"mode_maps": 0.84, "level_maps": 0.66, "root_locus": 0.45, "trim_curves": 0.22}
+#: mode maps 0.84, level maps 0.66 -> 0.32 since its fixed margins, root locus 0.45, trim curves
+#: 0.22): the order in which they are handed to the workers, most expensive first. Only the order
+#: depends on it, never a figure.
+FIGURE_COSTS = {"mode_maps": 0.84, "level_maps": 0.32, "root_locus": 0.45, "trim_curves": 0.22}
 
 
 def write_sweep(result: SweepResult, out_dir: str | Path, figures: bool = True, executor=None) -> dict:
