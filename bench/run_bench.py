@@ -33,9 +33,11 @@ What is measured
 3. **Main job**: ``rq4-verify run --quiet --out <tmp>`` as a subprocess (default
    ``--jobs``: the usable CPUs): wall time, peak RSS, the share of each stage from
    its ``summary.json`` ``timings_s``, its JSBSim steps (``jsbsim_steps``, every
-   record's in ``records``) and the **ratio** wall / (steps x bare-floor us/step /
-   jobs + start-up), start-up being a fresh interpreter importing what the job
-   imports (issue 12: drive it toward 1, at most 1.5). A breakdown run of the same
+   record's in ``records``) and the **ratio** (wall - start-up) / (steps x bare-floor
+   us/step / jobs), start-up being a fresh interpreter importing what the job
+   imports (issue 12: wall <= 1.5 x steps x floor / jobs + start-up; drive the ratio
+   toward 1); also wall / (steps x floor / jobs + start-up), the looser figure earlier
+   runs reported as the ratio. A breakdown run of the same
    job first imports the modules the job imported (timed), so that its stage
    times are computation only.
 4. **--help**: ``rq4-verify --help``, ``run --help``, ``sweep --help`` in fresh
@@ -555,14 +557,23 @@ def bench_main_job(reps: int, breakdown_reps: int) -> dict:
 
 
 def main_job_ratio(mj: dict, floor_us_per_step: float) -> dict:
-    """Wall against the ideal: JSBSim steps x floor [us/step] / jobs + start-up (issue 12's figure)."""
+    """Wall against the JSBSim work of the job (issue 12's figure).
+
+    The issue's target reads ``wall <= 1.5 x (JSBSim steps x floor us/step) / jobs + fixed start-up``:
+    the factor multiplies the JSBSim term only, so its ratio is ``(wall - start-up) / (steps x floor /
+    jobs)`` (``ratio``, the one the target is checked on). ``ratio_incl_startup`` is the looser
+    ``wall / (steps x floor / jobs + start-up)`` that earlier runs of this script reported as the ratio.
+    """
     steps, jobs, wall, start = mj.get("jsbsim_steps"), mj.get("jobs") or 1, mj.get("wall_s_median"), \
         mj.get("startup_s_median")
     if not (steps and wall and start is not None):
         return {}
-    ideal = steps * floor_us_per_step * 1e-6 / jobs + start
-    return {"ideal_s": ideal, "ratio": wall / ideal, "steps_x_floor_s": steps * floor_us_per_step * 1e-6,
-            "formula": "wall / (JSBSim steps x bare-floor us/step / jobs + start-up)"}
+    work = steps * floor_us_per_step * 1e-6 / jobs
+    ideal = work + start
+    return {"ideal_s": ideal, "ratio": (wall - start) / work, "ratio_incl_startup": wall / ideal,
+            "allowed_wall_s": 1.5 * work + start, "steps_x_floor_s": steps * floor_us_per_step * 1e-6,
+            "formula": "(wall - start-up) / (JSBSim steps x bare-floor us/step / jobs); "
+                       "ratio_incl_startup: wall / (JSBSim steps x bare-floor us/step / jobs + start-up)"}
 
 
 def bench_help(reps: int) -> dict:
@@ -868,7 +879,9 @@ def print_table(res: dict) -> None:
         if ratio:
             lines.append(f"  {mj['jsbsim_steps']:,} JSBSim steps on {mj['jobs']} jobs; start-up "
                          f"{mj['startup_s_median']:.2f} s; ideal {ratio['ideal_s']:.2f} s; "
-                         f"ratio {ratio['ratio']:.2f}  target <= 1.5")
+                         f"ratio (wall - start-up) / (steps x floor / jobs) {ratio['ratio']:.2f}  target "
+                         f"<= 1.5 (wall <= {ratio['allowed_wall_s']:.2f} s); wall / ideal "
+                         f"{ratio['ratio_incl_startup']:.2f}")
         for k, v in sorted(mj.get("parts_s", {}).items(), key=lambda kv: -kv[1]):
             lines.append(f"  {k:<66} {v:7.3f} s {100 * mj['shares'][k]:5.1f} %")
     hp = res.get("help")
