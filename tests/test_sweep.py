@@ -338,3 +338,42 @@ def test_render_pngs_hands_out_the_costliest_first_and_keeps_the_report_order():
     assert log == ["c", "b", "a", "d"]
     assert render_pngs({n: partial(_drawn, [], n) for n in figs}, ExecutorSpec(jobs=2),
                        costs={"d": 5.0}) == out
+
+
+_MEANWHILE = """
+import sys
+from rq4verify.compare.runs.executor import ExecutorSpec, run_tasks
+def probe(_):
+    return "tabnanny" in sys.modules
+jobs = int(sys.argv[1])
+seen = run_tasks(probe, [0, 1, 2, 3], ExecutorSpec(jobs=jobs), import_meanwhile=("tabnanny",))
+print(any(seen), "tabnanny" in sys.modules)
+"""
+
+
+@pytest.mark.parametrize("jobs, expected", [(2, "False True"), (1, "False False")])
+def test_import_meanwhile_imports_in_the_parent_after_the_workers_forked(jobs, expected):
+    """Local processes: the parent imports the modules while the workers run, and the workers,
+    forked before, never see them; one process imports nothing (the caller's import does it)."""
+    import subprocess
+    import sys
+
+    out = subprocess.run([sys.executable, "-c", _MEANWHILE, str(jobs)], capture_output=True, text=True,
+                         check=True, timeout=120)
+    assert out.stdout.strip() == expected
+
+
+def test_the_sweep_reaches_its_workers_without_pandas():
+    """What the sweep command imports before its workers start holds no pandas (it is the report's,
+    imported while the points are computed: ``import_meanwhile``)."""
+    import subprocess
+    import sys
+
+    code = ("import sys, rq4verify.compare.commands.sweep, rq4verify.compare.runs.sweep, "
+            "rq4verify.compare.runs.points, rq4verify.compare.runs.source, rq4verify.compare.runs.executor\n"
+            "from rq4verify.compare.runs.sweep import POINT_MODULES\n"
+            "import importlib\n"
+            "[importlib.import_module(m) for m in POINT_MODULES]\n"
+            "print('pandas' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, timeout=120)
+    assert out.stdout.strip() == "False"

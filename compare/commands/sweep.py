@@ -57,9 +57,12 @@ def add_arguments(parser):
                          out_default="sweep")
 
 
+#: The sweep report's module, imported while the points are computed.
+REPORT_MODULE = "rq4verify.compare.report.sweep_report"
+
+
 def run(args) -> int:
     from ..constants import ALTITUDE_RANGE_M, SPEED_RANGE_KT
-    from ..report.sweep_report import write_sweep
     from ..runs.executor import ExecutorSpec, default_jobs, probe_scheduler
     from ..runs.points import STATUS_ERROR, STATUS_MISMATCH
     from ..runs.ranges import parse_range
@@ -75,8 +78,9 @@ def run(args) -> int:
     # the figures are drawn on local processes (a Dask cluster's workers have the points, not them)
     figures_on = ExecutorSpec(jobs=executor.jobs if executor.kind != "dask" else default_jobs())
     with output_folder(args, args.out) as out:
+        # the report's modules (pandas, the figures) are imported while the workers compute
         result = run_sweep(source, altitudes, speeds, out, executor=executor, quiet=args.quiet,
-                           category=args.category)
+                           category=args.category, import_meanwhile=(REPORT_MODULE,))
         if args.sas is not None:          # fixed-gain SAS columns (compare/closed_loop/sweep.py)
             import dataclasses
 
@@ -89,6 +93,7 @@ def run(args) -> int:
             result = dataclasses.replace(result, sas=fixed_gain_sweep(
                 source.aircraft, altitudes, speeds, design_condition, loops, result.category,
                 frame_delay_s=jsbsim_loop_delay_s(source.aircraft)[0]))
+        from ..report.sweep_report import write_sweep
         written = write_sweep(result, out, executor=figures_on)
     if args.json:
         print_json({**result.to_dict(), "files": {k: str(v) for k, v in written.items()

@@ -127,7 +127,7 @@ def run_tasks(fn: Callable, tasks: Sequence, spec: ExecutorSpec,
               on_result: Callable[[int, object], None] | None = None,
               desc: str = "rq4-verify", quiet: bool = True,
               weights: Sequence[float] | None = None, unit: str = "task",
-              preload: Sequence[str] = ()) -> list:
+              preload: Sequence[str] = (), import_meanwhile: Sequence[str] = ()) -> list:
     """Run ``fn(task)`` for every task; return the results in task order.
 
     Parameters
@@ -155,6 +155,12 @@ def run_tasks(fn: Callable, tasks: Sequence, spec: ExecutorSpec,
         Modules the task function imports when it runs (lazily, inside it): imported here
         before local workers are forked, so that each worker does not import them again
         (about 1 s each for the numerical stack and JSBSim).
+    import_meanwhile : sequence of str
+        Modules this process needs after the tasks (a report's: pandas, the figure
+        code), imported while local workers run, once they have forked: on 2 cores the
+        workers' first tasks and this import share the time instead of queueing behind
+        each other (the 6 x 6 sweep: the report's 0.28 s of imports). Elsewhere (one
+        process, Dask) nothing is imported: the caller's own import later does it.
 
     Raises
     ------
@@ -185,7 +191,7 @@ def run_tasks(fn: Callable, tasks: Sequence, spec: ExecutorSpec,
         elif spec.kind == "processes":
             for name in preload:
                 importlib.import_module(name)
-            _run_processes(fn, tasks, spec.jobs, done)
+            _run_processes(fn, tasks, spec.jobs, done, import_meanwhile)
         else:
             for i, task in enumerate(tasks):
                 done(i, fn(task))
@@ -204,7 +210,7 @@ def _start_method() -> str:
     return "fork" if "fork" in methods else "spawn"
 
 
-def _run_processes(fn, tasks, jobs, done) -> None:
+def _run_processes(fn, tasks, jobs, done, import_meanwhile: Sequence[str] = ()) -> None:
     # the task function's module and the ``preload`` modules (JSBSim, numpy, scipy,
     # control) are imported in the parent before the fork, so workers start ready to work
     ctx = multiprocessing.get_context(_start_method())
@@ -212,6 +218,10 @@ def _run_processes(fn, tasks, jobs, done) -> None:
                                   initializer=init_worker, initargs=(os.getpid(),))
     try:
         futures = {pool.submit(fn, t): i for i, t in enumerate(tasks)}
+        # the first submit forked every worker (the fork start method starts them all at
+        # once), so importing here cannot leave an import lock held in a child
+        for name in import_meanwhile:
+            importlib.import_module(name)
         for fut in cf.as_completed(futures):
             try:
                 res = fut.result()

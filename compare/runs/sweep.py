@@ -25,9 +25,9 @@ import time
 from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pandas as pd
 
 from rq4verify._io import output_folder
 from rq4verify._tempdirs import TempDir
@@ -44,6 +44,9 @@ from .points import (MODE_QUANTITIES, STATUS_ERROR, STATUS_MISMATCH, STATUS_NO_T
                      point_key)
 from .ranges import MAX_POINTS
 from .source import AircraftSource
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 __all__ = ["SweepResult", "compute_point", "point_flying_qualities", "run_sweep", "sweep_csv",
            "sweep_table", "sweep_tasks"]
@@ -286,6 +289,8 @@ def sweep_table(points, category: str = DEFAULT_CATEGORY, aircraft_class=None,
         row.update(max_mode_discrepancy_pct=p.max_mode_discrepancy_pct, worst_check=p.worst_check,
                    n_checks=p.n_checks, n_failed=p.n_failed, reason=p.reason, key=p.key)
         rows.append(row)
+    import pandas as pd   # here: the sweep's workers start before this process needs pandas
+
     df = pd.DataFrame(rows)
     for col in df.columns:
         if col.endswith("_level"):
@@ -310,7 +315,7 @@ def sweep_tasks(source: AircraftSource, altitudes_m, speeds_kt) -> list[PointTas
 
 def run_sweep(source: AircraftSource, altitudes_m, speeds_kt, out_dir: str | Path,
               executor: ExecutorSpec | None = None, quiet: bool = True,
-              category: str = DEFAULT_CATEGORY) -> SweepResult:
+              category: str = DEFAULT_CATEGORY, import_meanwhile: tuple[str, ...] = ()) -> SweepResult:
     """Compute (or load) every point of the grid, saving each as it completes.
 
     Parameters
@@ -329,6 +334,9 @@ def run_sweep(source: AircraftSource, altitudes_m, speeds_kt, out_dir: str | Pat
     category : str
         MIL-F-8785C Flight Phase Category of the level columns (A, B, C). Not part of the
         point keys: the points store the criterion inputs, the levels are evaluated here.
+    import_meanwhile : tuple of str
+        Modules the caller needs afterwards (the report's), imported while local workers
+        compute the points (:func:`rq4verify.compare.runs.executor.run_tasks`).
 
     Returns
     -------
@@ -348,7 +356,8 @@ def run_sweep(source: AircraftSource, altitudes_m, speeds_kt, out_dir: str | Pat
             store.save(res)
 
         computed = run_tasks(compute_point, [tasks[i] for i in todo], executor, on_result=save,
-                             preload=POINT_MODULES, desc="rq4-verify sweep", quiet=quiet)
+                             preload=POINT_MODULES, desc="rq4-verify sweep", quiet=quiet,
+                             import_meanwhile=import_meanwhile)
         for i, res in zip(todo, computed):
             results[i] = res
     return SweepResult(source=source, altitudes_m=tuple(altitudes_m), speeds_kt=tuple(speeds_kt),
