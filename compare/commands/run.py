@@ -33,8 +33,13 @@ def add_arguments(parser):
                          out_default="results")
 
 
+#: The report's modules, imported while the JSBSim records fly (0.08-0.13 s of the parent's
+#: time otherwise spent before the records).
+REPORT_MODULES = ("rq4verify.compare.report.run_report", "rq4verify.compare.report.bode_plots",
+                  "rq4verify.compare.report.fq_plots")
+
+
 def run(args) -> int:
-    from ..report.run_report import write_report
     from ..runs.executor import ExecutorSpec
     from ..runs.pipeline import run_validation
 
@@ -52,7 +57,9 @@ def run(args) -> int:
         with TempDir("run") as work:
             result = run_validation(aircraft, condition, work, quiet=args.quiet,
                                     amplitude_deg=args.amplitude_deg, executor=executor,
-                                    category=args.category, stages=stages, sas_loops=loops)
+                                    category=args.category, stages=stages, sas_loops=loops,
+                                    import_meanwhile=REPORT_MODULES)
+        from ..report.run_report import write_report
         written = write_report(result, out, executor=executor, quiet=args.quiet)
     n_fail = sum(not c.passed for c in result.checks)
     if args.json:

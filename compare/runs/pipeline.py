@@ -291,8 +291,8 @@ def _record_lengths(specs) -> dict:
 def run_validation(aircraft: AircraftData, condition: FlightCondition, work_dir: str | Path,
                    quiet: bool = True, amplitude_deg: float | None = None,
                    stages: tuple[str, ...] | None = None, executor=None,
-                   category: str = DEFAULT_CATEGORY, sas_loops: tuple[str, ...] | None = None
-                   ) -> ValidationResult:
+                   category: str = DEFAULT_CATEGORY, sas_loops: tuple[str, ...] | None = None,
+                   import_meanwhile: tuple[str, ...] = ()) -> ValidationResult:
     """Run the whole validation at one condition.
 
     Parameters
@@ -316,6 +316,9 @@ def run_validation(aircraft: AircraftData, condition: FlightCondition, work_dir:
         on it.
     category : str
         MIL-F-8785C Flight Phase Category of the flying-qualities levels (A, B, C).
+    import_meanwhile : tuple of str
+        Modules the caller needs afterwards (the report's), imported while local workers fly
+        the records (:func:`rq4verify.compare.runs.executor.run_tasks`).
 
     Returns
     -------
@@ -372,7 +375,9 @@ def run_validation(aircraft: AircraftData, condition: FlightCondition, work_dir:
         design = dataclasses.replace(design, record_length_s=_record_lengths(specs))
         source = FlightSource(aircraft, condition, str(jsb_dir))
         flown_records = run("records", lambda: fly_records(specs, source, executor, quiet=quiet,
-                                                           desc="rq4-verify run"), always=True)
+                                                           desc="rq4-verify run",
+                                                           import_meanwhile=import_meanwhile),
+                            always=True)
         time_res = run("time_domain", lambda: time_domain_stage(aircraft, condition, design, flown_records,
                                                                 jtrim, amplitude_deg=amplitude_deg))
         if deferred is not None:

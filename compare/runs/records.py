@@ -202,8 +202,12 @@ def _modules_of(specs) -> set:
 
 
 def fly_records(specs, source: FlightSource, executor: ExecutorSpec | None = None,
-                quiet: bool = True, desc: str = "JSBSim records") -> dict:
+                quiet: bool = True, desc: str = "JSBSim records",
+                import_meanwhile: tuple[str, ...] = ()) -> dict:
     """Fly every record of ``specs``; ``{key: FlownRecord}`` in plan order.
+
+    ``import_meanwhile``: modules the caller needs afterwards, imported while local workers fly
+    (:func:`rq4verify.compare.runs.executor.run_tasks`).
 
     Longest first (the longest record bounds the wall time on N workers; handing it out
     first keeps the others filling the remaining workers), progress weighted by JSBSim steps.
@@ -218,7 +222,8 @@ def fly_records(specs, source: FlightSource, executor: ExecutorSpec | None = Non
     try:
         done = run_tasks(fly_record, tasks, spec, desc=desc, quiet=quiet,
                          weights=[specs[i].n_steps for i in order], unit="step",
-                         preload=RECORD_MODULES + tuple(_modules_of(specs)))
+                         preload=RECORD_MODULES + tuple(_modules_of(specs)),
+                         import_meanwhile=import_meanwhile)
     finally:
         if spec.kind == "serial":
             release_simulators()
