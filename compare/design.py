@@ -9,13 +9,22 @@ the largest eigenvalue of the linear model, the fit starts from the integrator's
 transient at that eigenvalue, the record lengths from the modes (issue 11 extends this module
 with input amplitudes, comparison windows and bands).
 
-Integration step (:func:`integration_step`)
--------------------------------------------
-dt = 1/(120 k): k the smallest integer >= 1 with |lambda_max| dt <= :data:`ROOT_STEP_BOUND`
-(lambda_max the largest-modulus eigenvalue of the linear model at the condition) and, for
-frequency records, also omega_top dt <= :data:`BAND_STEP_BOUND` (omega_top the top of the
-excited band). 120 Hz is JSBSim's default rate; its divisors keep the output rates
-(60, 40, 20, 10 Hz) whole divisors of the integration rate.
+Integration step (:func:`integration_step`, :func:`frequency_record_step`)
+-------------------------------------------------------------------------
+Time-domain and identification records: dt = 1/(120 k), k the smallest integer >= 1 with
+|lambda_max| dt <= :data:`ROOT_STEP_BOUND` (lambda_max the largest-modulus eigenvalue of the
+linear model at the condition): never coarser than JSBSim's default 1/120 s, the step users fly
+the model at and the one those checks were measured at.
+
+Frequency records: each at the coarsest step its own band and the aircraft's roots allow,
+dt = m/120 with m the largest divisor of 120 meeting |lambda_max| dt <= :data:`ROOT_STEP_BOUND`
+and omega_top dt <= :data:`BAND_STEP_BOUND` (omega_top the top of the band the record excites),
+or 1/(120 k) as above when even m = 1 is too coarse. The bounds are the accuracy argument
+(AB3's root error at the fastest mode, its error at the top line); the records' errors are
+checked all the same (the one-step input delay and the estimated integration error at each
+record's own step, :mod:`rq4verify.compare.frequency.validation`). m divides 120 so that the
+integration rate is a whole number of Hz: the whole-second multisine periods then hold whole
+steps, and the output rates (whole Hz) divide it. 120 Hz is JSBSim's default rate.
 
 Fit start (:func:`settle_frames`)
 ---------------------------------
@@ -42,6 +51,7 @@ from rq4verify.nonlinear.integration import (JSBSIM_DEFAULTS, SCHEMES, VALIDATIO
                                              VALIDATION_INTEGRATORS_REASON, IntegratorSet)
 
 __all__ = ["Derived", "FORCED_AMPLITUDE_REASON", "ExperimentDesign", "design_experiments", "integration_step",
+           "frequency_record_step",
            "identification_experiments", "input_amplitudes", "MAX_DESIGN_AMPLITUDE_DEG",
            "largest_eigenvalue_rad_s", "settle_frames", "fit_starts", "record_output_rate_hz", "BASE_RATE_HZ",
            "OUTPUT_OVERSAMPLING", "ROOT_STEP_BOUND",
@@ -107,6 +117,38 @@ def integration_step(lambda_max_rad_s: float, omega_top_rad_s: float | None = No
     return 1.0 / (base_rate_hz * k), k
 
 
+def frequency_record_step(lambda_max_rad_s: float, omega_top_rad_s: float | None,
+                          base_rate_hz: float = BASE_RATE_HZ) -> Derived:
+    """The step [s] of a frequency record exciting up to ``omega_top_rad_s`` [rad/s], with its reason.
+
+    dt = m / base_rate, m the largest whole divisor of the base rate with abs(lambda_max) dt <=
+    :data:`ROOT_STEP_BOUND` and omega_top dt <= :data:`BAND_STEP_BOUND` (the integration rate
+    base_rate / m stays a whole number of Hz: whole-second multisine periods hold whole steps and
+    whole-Hz output rates divide it); when m = 1 is already too coarse, 1/(base_rate k) as
+    :func:`integration_step`. ``omega_top_rad_s`` None: the root bound alone.
+    """
+    lam = abs(lambda_max_rad_s)
+    top = 0.0 if omega_top_rad_s is None else float(omega_top_rad_s)
+
+    def why(dt: float) -> str:
+        band = ("" if omega_top_rad_s is None else
+                f" and omega_top dt = {top * dt:.3f} <= {BAND_STEP_BOUND:g} (omega_top = {top:.4g} "
+                f"rad/s, the top of the record's band)")
+        return (f"abs(lambda_max) dt = {lam * dt:.3f} <= {ROOT_STEP_BOUND:g} (abs(lambda_max) = "
+                f"{lam:.4g} 1/s){band}")
+
+    dt, k = integration_step(lam, omega_top_rad_s, base_rate_hz)
+    if k > 1:
+        return Derived(dt, "s", f"1/({base_rate_hz:g} x {k}): {why(dt)}")
+    rate = int(round(base_rate_hz))
+    m = max(d for d in range(1, rate + 1) if rate % d == 0
+            and lam * d / base_rate_hz <= ROOT_STEP_BOUND * (1 + 1e-12)
+            and top * d / base_rate_hz <= BAND_STEP_BOUND * (1 + 1e-12))
+    dt = m / base_rate_hz
+    return Derived(dt, "s", f"{m}/{base_rate_hz:g}, m the largest divisor of {rate} (a whole-Hz "
+                            f"integration rate, {rate // m} Hz) with {why(dt)}")
+
+
 def record_output_rate_hz(dt_s: float, omega_top_rad_s: float, lambda_max_rad_s: float) -> float:
     """Output rate [Hz] of a frequency record: the lowest whole number of Hz that divides the
     integration rate 1/dt_s with pi x rate >= :data:`OUTPUT_OVERSAMPLING` x max(omega_top,
@@ -148,7 +190,8 @@ class ExperimentDesign:
     dt : Derived
         Integration step of the time-domain and mode-identification runs [s].
     frequency_dt : Derived
-        Integration step of the frequency records [s].
+        Integration step [s] of a frequency record exciting up to the top of the highest channel
+        band (the finest frequency-record step; each record's own: :meth:`frequency_step`).
     lambda_max_rad_s : complex
         Largest-modulus eigenvalue of the linear model [1/s].
     settle_frames : Derived
@@ -157,6 +200,11 @@ class ExperimentDesign:
         Per identification experiment: the fit start after the doublet ends [s].
     record_length_s : dict of Derived
         Per record: its duration [s] and why.
+    frequency_record_dt : dict of Derived
+        Per frequency record: its integration step [s] and why (:meth:`frequency_step` of its
+        band top, filled in when the records are planned).
+    fixed_dt_s : float or None
+        The step every record flies when the caller fixed it (``design_experiments(fixed_dt_s=)``).
     bias_dt : Derived
         Step of the default-integrator bias experiment (JSBSim's default 1/120 s) [s].
     bias_settle_frames : Derived
@@ -180,6 +228,8 @@ class ExperimentDesign:
     settle_frames: Derived
     fit_start_s: dict = field(default_factory=dict)
     record_length_s: dict = field(default_factory=dict)
+    frequency_record_dt: dict = field(default_factory=dict)
+    fixed_dt_s: float | None = None
     bias_dt: Derived | None = None
     bias_settle_frames: Derived | None = None
     bias_fit_start_s: dict = field(default_factory=dict)
@@ -200,6 +250,14 @@ class ExperimentDesign:
     def frequency_dt_s(self) -> float:
         return self.frequency_dt.value
 
+    def frequency_step(self, omega_top_rad_s: float) -> Derived:
+        """The integration step [s] of a frequency record exciting up to ``omega_top_rad_s``
+        [rad/s]: :func:`frequency_record_step` at this design's lambda_max (or the fixed step)."""
+        if self.fixed_dt_s is not None:
+            return Derived(self.fixed_dt_s, "s", f"fixed by the caller (abs(lambda_max) dt = "
+                                                 f"{abs(self.lambda_max_rad_s) * self.fixed_dt_s:.3f})")
+        return frequency_record_step(abs(self.lambda_max_rad_s), omega_top_rad_s)
+
     def to_dict(self) -> dict:
         return {"integrators": self.integrators.to_dict(), "integrators_reason": self.integrators_reason,
                 "dt_s": self.dt.to_dict(), "frequency_dt_s": self.frequency_dt.to_dict(),
@@ -207,6 +265,7 @@ class ExperimentDesign:
                 "settle_frames": self.settle_frames.to_dict(),
                 "fit_start_s": {k: v.to_dict() for k, v in self.fit_start_s.items()},
                 "record_length_s": {k: v.to_dict() for k, v in self.record_length_s.items()},
+                "frequency_record_dt_s": {k: v.to_dict() for k, v in self.frequency_record_dt.items()},
                 "bias_dt_s": None if self.bias_dt is None else self.bias_dt.to_dict(),
                 "bias_settle_frames": (None if self.bias_settle_frames is None
                                        else self.bias_settle_frames.to_dict()),
@@ -278,16 +337,15 @@ def design_experiments(linear_model, integrators: IntegratorSet = VALIDATION_INT
         omega_top_rad_s = max(tops, default=None)
     if fixed_dt_s is None:
         dt, k = integration_step(abs(lam))
-        fdt, fk = integration_step(abs(lam), omega_top_rad_s)
         dt_d = Derived(dt, "s", f"1/({BASE_RATE_HZ:g} x {k}): abs(lambda_max) dt = {abs(lam) * dt:.3f} "
-                                f"<= {ROOT_STEP_BOUND:g} (abs(lambda_max) = {abs(lam):.4g} 1/s)")
-        top = ("" if omega_top_rad_s is None else
-               f" and omega_top dt = {omega_top_rad_s * fdt:.3f} <= {BAND_STEP_BOUND:g} (omega_top = "
-               f"{omega_top_rad_s:.4g} rad/s)")
-        fdt_d = Derived(fdt, "s", f"1/({BASE_RATE_HZ:g} x {fk}): abs(lambda_max) dt = "
-                                  f"{abs(lam) * fdt:.3f} <= {ROOT_STEP_BOUND:g}{top}")
+                                f"<= {ROOT_STEP_BOUND:g} (abs(lambda_max) = {abs(lam):.4g} 1/s); "
+                                f"never coarser than JSBSim's default 1/{BASE_RATE_HZ:g} s, the step "
+                                f"users fly and these checks were measured at")
+        fdt_d = frequency_record_step(abs(lam), omega_top_rad_s)
+        fdt_d = Derived(fdt_d.value, "s", fdt_d.reason + "; each frequency record at the step of its "
+                                                          "own band top (frequency_record_dt)")
     else:
-        dt = fdt = float(fixed_dt_s)
+        dt = float(fixed_dt_s)
         dt_d = fdt_d = Derived(dt, "s", f"fixed by the caller (abs(lambda_max) dt = {abs(lam) * dt:.3f})")
     eig = _eigenvalues(linear_model)
     n = settle_frames(integrators, eig, dt)
@@ -303,6 +361,7 @@ def design_experiments(linear_model, integrators: IntegratorSet = VALIDATION_INT
         integrators_reason=(VALIDATION_INTEGRATORS_REASON if integrators == VALIDATION_INTEGRATORS
                             else f"{integrators.label}, chosen by the caller"),
         dt=dt_d, frequency_dt=fdt_d, lambda_max_rad_s=lam, settle_frames=sf,
+        fixed_dt_s=None if fixed_dt_s is None else float(fixed_dt_s),
         fit_start_s=fit_starts(n, dt, experiments), record_length_s=dict(record_lengths or {}),
         bias_dt=Derived(bias_dt, "s", "JSBSim's default step, with its default integrators "
                                       f"{JSBSIM_DEFAULTS.label}: what users fly"),

@@ -446,3 +446,66 @@ def test_integration_error_is_the_measured_one_and_limits_the_band(rq4a):
     assert compared_band(est, h, 0.9, keep=ab3["keep"])[1] == [w[0], w[-1]]
     _, band = compared_band(est, h, 0.9, keep=euler["keep"])
     assert band[1] < 4.94 or band[0] > 4.94
+
+
+# --------------------------------------------------------------------------- per-record steps
+def test_records_fly_the_coarsest_step_their_band_top_allows(rq4a):
+    """RQ-4A mission (|lambda_max| 4.944 1/s): the low records (up to the 0.5 rad/s split) at
+    2/120 s (|lambda| dt 0.082, omega_top dt 0.008), the high ones (up to 17.5-20 rad/s) at 1/120 s;
+    each logs at a whole divisor of its own integration rate over whole multisine periods."""
+    from rq4verify.compare.design import design_experiments
+    from rq4verify.compare.frequency.validation import SweepSettings, frequency_records
+    from rq4verify.linear.model import build_linear_model
+
+    cond = FlightCondition.named(rq4a, "mission")
+    lm = build_linear_model(rq4a, cond)
+    design = design_experiments(build_linear_model(rq4a, cond, altitude_coupled=True))
+    _, specs = frequency_records(lm, SweepSettings(), design)
+    steps = {s.key: s.dt_s for s in specs}
+    for surface in ("elevator", "aileron", "rudder"):
+        assert steps[f"frequency/{surface}/0"] == pytest.approx(1 / 60)
+        assert steps[f"frequency/{surface}/1"] == pytest.approx(1 / 120)
+    assert steps["sinestream/elevator/phugoid"] == pytest.approx(1 / 60)        # 0.114 rad/s
+    assert steps["sinestream/elevator/short_period"] == pytest.approx(1 / 60)   # 4.94 x 1/60 = 0.082
+    for s in specs:
+        sig = s.params["excitation"]
+        assert sig.dt_s == s.dt_s and s.params["step"].value == s.dt_s and s.params["step"].reason
+        rate = round(1 / s.dt_s)
+        assert rate % s.output_rate_hz == 0
+        if sig.kind == "multisine":   # whole-second periods: whole steps and whole output samples
+            assert sig.segment_s == pytest.approx(round(sig.segment_s), abs=1e-9)
+            assert sig.segment_s * s.output_rate_hz == pytest.approx(round(sig.segment_s * s.output_rate_hz))
+        assert f"flown at dt = 1/{rate}" in s.params["length_reason"]
+    # the bode command's --dt-s still flies every record at one step
+    _, fixed = frequency_records(lm, SweepSettings(coarse_dt_s=1 / 240, fine_dt_s=1 / 240), design)
+    assert {s.dt_s for s in fixed} == {1 / 240}
+
+
+def test_records_at_two_steps_carry_their_own_delay_in_the_reference_and_the_fit(rq4a):
+    """A synthetic channel whose low record lags one 1/60 s frame and its high record one 1/120 s
+    frame: the reference carries each record's delay (errors ~0), the fit sees one delay (the
+    finest record's) and recovers the short period and phugoid, and the integration-error limit
+    is evaluated at both steps."""
+    from rq4verify.compare.frequency.validation import (SweepRecord, SweepSettings, _validate_channel,
+                                                        input_delay)
+    from rq4verify.linear.model import build_linear_model
+    from rq4verify.nonlinear.integration import VALIDATION_INTEGRATORS
+
+    cond = FlightCondition.named(rq4a, "mission")
+    lm, lma = build_linear_model(rq4a, cond), build_linear_model(rq4a, cond, altitude_coupled=True)
+    records = []
+    for (lo, hi), dt, w in (((0.0, 0.5), 1 / 60, np.geomspace(0.0114, 0.49, 40)),
+                            ((0.5, np.inf), 1 / 120, np.geomspace(0.5, 20.0, 40))):
+        h = np.asarray(ct.frequency_response(lma.transfer_function("theta", "elevator"), w).complex).ravel()
+        est = fr.FrequencyResponseEstimate("theta", "elevator", w, h * input_delay(w, dt),
+                                           np.ones_like(w), np.zeros_like(w), 3, "synthetic")
+        records.append(SweepRecord(None, None, dt, (lo, hi), estimates={"theta": est}))
+    ch = _validate_channel(lm, lma, "theta", "elevator", records, {}, SweepSettings(), VALIDATION_INTEGRATORS)
+    assert ch.max_mag_error_db < 1e-9 and ch.max_phase_error_deg < 1e-7
+    assert np.isnan(ch.input_delay_s)
+    assert ch.input_delay_at([0.1, 0.5, 10.0]) == pytest.approx([1 / 60, 1 / 120, 1 / 120])
+    assert ch.fit.delay_s == pytest.approx(1 / 120, rel=1e-3)
+    for mode in ("short_period", "phugoid"):
+        m = ch.fitted_modes[mode]
+        assert abs(m["wn_error_pct"]) < 1e-3 and abs(m["zeta_error"]) < 1e-5, (mode, m)
+    assert ch.integration_error["dt_s"] == [1 / 120, 1 / 60]

@@ -7,8 +7,9 @@ import math
 import numpy as np
 import pytest
 
-from rq4verify.compare.design import (BASE_RATE_HZ, PARASITIC_DECAY, ROOT_STEP_BOUND,
-                                      design_experiments, integration_step, settle_frames)
+from rq4verify.compare.design import (BAND_STEP_BOUND, BASE_RATE_HZ, PARASITIC_DECAY, ROOT_STEP_BOUND,
+                                      design_experiments, frequency_record_step, integration_step,
+                                      largest_eigenvalue_rad_s, record_output_rate_hz, settle_frames)
 from rq4verify.compare.time.companion import (companion_matrix, parasitic_radius, predicted_modes,
                                               principal_root)
 from rq4verify.compare.time.modefit import euler_root
@@ -80,6 +81,56 @@ def test_integration_step_rule():
     assert 123.0 * dt <= ROOT_STEP_BOUND < 123.0 / (BASE_RATE_HZ * (k - 1))
 
 
+#: (aircraft, condition): (m of a record up to the 0.5 rad/s split, m at the top of the highest band)
+#: from the linear model's largest root (|lambda_max| dt <= 0.1) and the record's top (omega dt <= 0.2).
+_RECORD_STEPS = {("rq4a", "mission"): (2, 1),      # |lambda| 4.944: 2/120 -> 0.082; 20 rad/s x 2/120 = 0.33
+                 ("rq4a", "seed"): (1, 1),         # |lambda| 7.626: 2/120 -> 0.127
+                 ("navion", "sea_level"): (1, 1),  # 8.432
+                 ("nt33a", "sea_level"): (5, 2),   # 2.198: 6/120 -> 0.110; 10.99 rad/s x 3/120 = 0.27
+                 ("b747", "fc9"): (12, 5),         # 0.959: 12/120 -> 0.096; 4.793 x 5/120 = 0.1997
+                 ("b747_fc3", "fc3"): (8, 3)}      # 1.363: 8/120 -> 0.109; 10/120 -> 0.114 fails
+
+
+@pytest.mark.parametrize("aircraft, condition", list(_RECORD_STEPS))
+def test_frequency_record_step_is_the_coarsest_m_over_120_the_roots_allow(aircraft, condition):
+    """dt = m/120, m the largest divisor of 120 with |lambda_max| dt <= 0.1 and omega_top dt <= 0.2,
+    on the shipped aircraft's own roots and bands; the output rate divides the integration rate
+    and a multisine period holds whole steps and whole output samples."""
+    from rq4verify.compare.frequency.excitation import channel_band, multisine
+    from rq4verify.linear import load_aircraft
+
+    ac = load_aircraft(aircraft)
+    lm = build_linear_model(ac, FlightCondition.named(ac, condition), altitude_coupled=True)
+    lam = abs(largest_eigenvalue_rad_s(lm))
+    top = max(channel_band(lm, s).omega_hi_rad_s for s in ("elevator", "aileron", "rudder"))
+    for omega_top, m_expected in zip((0.5, top), _RECORD_STEPS[aircraft, condition]):
+        d = frequency_record_step(lam, omega_top)
+        m = round(d.value * BASE_RATE_HZ)
+        assert m == m_expected and d.value == pytest.approx(m / BASE_RATE_HZ, rel=1e-15)
+        assert lam * d.value <= ROOT_STEP_BOUND and omega_top * d.value <= BAND_STEP_BOUND
+        coarser = [n for n in range(m + 1, 121) if 120 % n == 0]   # the next divisor breaks a bound
+        assert not coarser or (lam * coarser[0] / 120 > ROOT_STEP_BOUND
+                               or omega_top * coarser[0] / 120 > BAND_STEP_BOUND)
+        assert d.reason.startswith(f"{m}/120, m the largest divisor of 120")
+        rate_hz = 120 // m
+        out_hz = record_output_rate_hz(d.value, omega_top, lam)
+        assert rate_hz % out_hz == 0 and math.pi * out_hz >= 4.0 * max(omega_top, lam) - 1e-9
+        sig = multisine("elevator", omega_top / 40.0, omega_top, 1e-3, n_lines=10, dt_s=d.value)
+        steps = sig.segment_s / d.value
+        assert steps == pytest.approx(round(steps), abs=1e-9)
+        assert sig.segment_s * out_hz == pytest.approx(round(sig.segment_s * out_hz), abs=1e-9)
+
+
+def test_frequency_record_step_finer_than_120_hz_when_the_roots_need_it():
+    """m = 1 too coarse: 1/(120 k) as integration_step (the RQ-4A's root with a 30 rad/s top; the
+    closed-loop actuator's 20.2 1/s root)."""
+    d = frequency_record_step(4.944, 30.0)
+    assert d.value == pytest.approx(1 / 240) and d.reason.startswith("1/(120 x 2)")
+    assert frequency_record_step(20.2, 0.5).value == pytest.approx(1 / 240)     # 20.2/240 = 0.084
+    assert frequency_record_step(4.944, None).value == pytest.approx(2 / 120)   # the root bound alone
+    assert frequency_record_step(12.0, 0.5).value == pytest.approx(1 / 120)     # 0.1 exactly
+
+
 def test_settle_frames_counts_delay_history_and_parasitic_decay():
     euler = IntegratorSet(1, 1, 1, 1)
     assert settle_frames(euler, [-3.0, complex(-1, 5)], 1 / 120) == 1     # no history, no parasites
@@ -95,6 +146,9 @@ def test_design_of_the_rq4a(rq4a, name):
     d = design_experiments(lm)
     assert d.integrators == VALIDATION_INTEGRATORS
     assert d.dt_s == d.frequency_dt_s == 1 / 120             # |lambda_max| dt 0.041 / 0.064
+    # a low record (up to the 0.5 rad/s split) at the coarsest step the short period allows
+    assert d.frequency_step(0.5).value == pytest.approx({"mission": 1 / 60, "seed": 1 / 120}[name])
+    assert design_experiments(lm, fixed_dt_s=1 / 240).frequency_step(0.5).value == 1 / 240
     assert abs(d.lambda_max_rad_s) * d.dt_s <= ROOT_STEP_BOUND
     for mode in ("short_period", "roll"):                  # the former fixed 0.02/0.05 s, derived
         rate = d.experiments[mode].output_rate_hz          # on the fitted samples' grid

@@ -36,8 +36,9 @@ def add_arguments(parser):
     add_output_arguments(parser, "also write bode.json (the --json document with the estimates), "
                                  "estimate CSVs and Bode/Nichols PNGs into DIR")
     parser.add_argument("--dt-s", type=float, default=None,
-                        help="one integration step [s] for every record (default: the design's, "
-                             "1/(120 k) from the aircraft's fastest mode and the band top)")
+                        help="one integration step [s] for every record (default: the design's "
+                             "per record, the coarsest m/120 s, or 1/(120 k) if finer is needed, "
+                             "that the aircraft's fastest mode and the record's band top allow)")
     from rq4verify.compare.tolerances import default_tolerances   # numpy-free
     coherence_min = default_tolerances().frequency.coherence_min
     parser.add_argument("--coherence-min", type=float, default=coherence_min,

@@ -63,14 +63,19 @@ def bode_curves(channel, linear_model, n_points: int = 400, constant_density_mod
     ``linear_model`` is the channel's reference model (altitude-coupled for the
     elevator); ``constant_density_model``, if given, adds the 4-state model's
     curve (the report's kind of model). Both carry the channel's input delay
-    (``channel.input_delay_s``, JSBSim's one frame), as in the checks.
+    (``channel.input_delay_at``: JSBSim's one frame of the record flying each frequency), as in
+    the checks.
     """
     out, inp = channel.name.split("/")
     est = channel.estimate
     lo, hi = est.omega_rad_s.min(), est.omega_rad_s.max()
     w = np.geomspace(lo / 2.0, hi * 2.0, n_points)
-    delay = channel.input_delay_s if np.isfinite(channel.input_delay_s) else 0.0
-    lag = np.exp(-1j * w * delay)
+    delays = channel.input_delay_at(w)
+    delays = np.where(np.isfinite(delays), delays, 0.0)
+    lag = np.exp(-1j * w * delays)
+    lo_ms, hi_ms = 1e3 * float(delays.min()), 1e3 * float(delays.max())
+    late = ("" if not hi_ms else f", input {hi_ms:.2f} ms late" if hi_ms - lo_ms < 1e-9 else
+            f", input one step late ({lo_ms:.2f}-{hi_ms:.2f} ms)")
     tf = linear_model.transfer_function(out, inp, units="report")
     g = np.asarray(ct.frequency_response(tf, w).complex).reshape(-1) * lag
     ph_lin = np.degrees(np.unwrap(np.angle(g)))
@@ -92,5 +97,5 @@ def bode_curves(channel, linear_model, n_points: int = 400, constant_density_mod
         phase_estimate_deg=ph_est, coherence=est.coherence, usable=est.usable,
         band_rad_s=channel.band_rad_s,
         reference_label=(("linear, altitude-coupled" if channel.reference == "altitude_coupled"
-                          else "linear") + (f", input {1e3 * delay:.2f} ms late" if delay else "")),
+                          else "linear") + late),
         magnitude_constant_density_db=cd_mag, phase_constant_density_deg=cd_ph)

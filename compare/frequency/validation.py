@@ -8,11 +8,15 @@ multisine records joined at ``split_rad_s``:
   580 s for the phugoid band at the mission condition);
 * the **high record** (split .. band high end): short periods (13 s).
 
-Both fly the :class:`~rq4verify.compare.design.ExperimentDesign`'s frequency step
-(1/(120 k), omega_top dt <= 0.2) with its integrators, AB3: at JSBSim's default
-1/120 s its error over the band is <= 0.02 dB and 0.24 deg (issue 12 study, section
-2), where JSBSim's default Euler on the body rates made the short period 1.0 dB
-resonant and 17 deg late at 19 rad/s (which the former 1/960 s high record was for).
+Each flies the :class:`~rq4verify.compare.design.ExperimentDesign`'s step for its own band
+top (:meth:`~rq4verify.compare.design.ExperimentDesign.frequency_step`: the coarsest m/120 s
+with |lambda_max| dt <= 0.1 and omega_top dt <= 0.2, e.g. 1/60 s for the RQ-4A's low records
+at the mission condition and 1/120 s for its high records) with its integrators, AB3: at
+JSBSim's default 1/120 s its error over the band is <= 0.02 dB and 0.24 deg (issue 12 study,
+section 2), where JSBSim's default Euler on the body rates made the short period 1.0 dB
+resonant and 17 deg late at 19 rad/s (which the former 1/960 s high record was for). The
+reference carries each record's own one-step delay and the integration-error band limit each
+record's own step.
 
 What the linear reference must model: JSBSim sees a command set before frame k
 only in frame k+1 (``FGPropagate`` integrates the derivatives of the previous
@@ -89,8 +93,8 @@ class SweepSettings:
     split_rad_s : float
         Frequency [rad/s] where the low record hands over to the high record.
     coarse_dt_s, fine_dt_s : float or None
-        Integration steps [s] of the low and high records (None: the design's
-        frequency step, :attr:`ExperimentDesign.frequency_dt`).
+        Integration steps [s] of the low and high records (None: each record the design's
+        step for its band top, :meth:`ExperimentDesign.frequency_step`).
     n_lines : int
         Lines requested per record (log-spaced harmonics).
     n_periods, settle_periods : int
@@ -131,10 +135,16 @@ class SweepSettings:
     sinestreams: bool = True
     subtract_baseline: bool = False
 
-    def with_steps(self, dt_s: float) -> "SweepSettings":
-        """These settings with the unset steps filled by ``dt_s`` [s]."""
-        return dataclasses.replace(self, coarse_dt_s=self.coarse_dt_s or dt_s,
-                                   fine_dt_s=self.fine_dt_s or dt_s)
+    def step(self, omega_top_rad_s: float, design_step):
+        """The :class:`~rq4verify.compare.design.Derived` step [s] of a record exciting up to
+        ``omega_top_rad_s`` [rad/s]: ``coarse_dt_s`` below the split and ``fine_dt_s`` from it
+        when set, else ``design_step(omega_top_rad_s)`` (the design's rule)."""
+        from ..design import Derived
+
+        fixed = self.coarse_dt_s if omega_top_rad_s <= self.split_rad_s else self.fine_dt_s
+        if fixed is not None:
+            return Derived(float(fixed), "s", "fixed by the sweep settings")
+        return design_step(omega_top_rad_s)
 
     def to_dict(self) -> dict:
         return dataclasses.asdict(self)
@@ -179,21 +189,32 @@ def settle_time_s(linear_model, surface: str, omega_lo_rad_s: float,
     return time_constants * max(taus) if taus else 0.0
 
 
-def plan_records(linear_model, surface: str, settings: SweepSettings, scale: bool = True):
-    """The multisine records for ``surface``: list of (Excitation, (lo, hi) range [rad/s]).
+def _design_step(linear_model):
+    """The design's frequency-record step rule at ``linear_model``'s largest root."""
+    from ..design import frequency_record_step, largest_eigenvalue_rad_s
+
+    lam = abs(largest_eigenvalue_rad_s(linear_model))
+    return lambda omega_top_rad_s: frequency_record_step(lam, omega_top_rad_s)
+
+
+def plan_records(linear_model, surface: str, settings: SweepSettings, scale: bool = True,
+                 design_step=None):
+    """The multisine records for ``surface``: list of (Excitation, (lo, hi) range [rad/s],
+    Derived integration step [s]).
 
     ``scale``: scale each to the response limits (:func:`excitation.scale_to_limits`);
-    :func:`frequency_records` leaves that to the worker that flies it.
+    :func:`frequency_records` leaves that to the worker that flies it. ``design_step``:
+    omega_top [rad/s] -> Derived step (:meth:`ExperimentDesign.frequency_step`; default the
+    rule at ``linear_model``'s largest root) for the steps ``settings`` leave unset.
     """
+    design_step = design_step or _design_step(linear_model)
     band = ex.channel_band(linear_model, surface)
     lo, hi, split = band.omega_lo_rad_s, band.omega_hi_rad_s, settings.split_rad_s
-    parts = []
-    if split <= lo or split >= hi:
-        parts.append((lo, hi, settings.fine_dt_s if lo >= split else settings.coarse_dt_s))
-    else:
-        parts += [(lo, split, settings.coarse_dt_s), (split, hi, settings.fine_dt_s)]
+    parts = [(lo, hi)] if split <= lo or split >= hi else [(lo, split), (split, hi)]
     out = []
-    for a, b, dt in parts:
+    for a, b in parts:
+        step = settings.step(b, design_step)
+        dt = step.value
         period = 2.0 * math.pi / a
         # fade-in, then settling at full amplitude. A record above the channel's
         # lowest band has slow modes below it that a quick fade-in would ring
@@ -208,7 +229,7 @@ def plan_records(linear_model, surface: str, settings: SweepSettings, scale: boo
             sig = ex.scale_to_limits(sig, linear_model)
         # the period is rounded up to whole seconds, so the fundamental may sit a
         # hair below the band: the lowest record keeps everything below its top
-        out.append((sig, (0.0 if a == lo else a, np.inf if b == hi else b)))
+        out.append((sig, (0.0 if a == lo else a, np.inf if b == hi else b), step))
     return band, out
 
 
@@ -296,7 +317,12 @@ class ChannelValidation:
         Mode name -> {"fitted": {...}, "linear": {...}} (wn, zeta or tau_s).
     modal_points : tuple of ModalPoint
     input_delay_s : float
-        The input delay [s] the reference carries (:func:`input_delay`: one integration step).
+        The input delay [s] the reference carries (:func:`input_delay`: one integration step);
+        NaN when the channel's records fly different steps (then :attr:`input_delay_ranges`).
+    input_delay_ranges : tuple of dict
+        Per record: ``omega_lo_rad_s``, ``omega_hi_rad_s`` (the range it contributes [rad/s]) and
+        ``dt_s``, its step and so the delay [s] the reference carries there
+        (:meth:`input_delay_at`).
     integration_error : dict
         :func:`integration_limited` over the compared band: the largest estimated integration
         error (``max_mag_db`` [dB], ``max_phase_deg`` [deg] at ``at_omega_rad_s``), the limits,
@@ -316,12 +342,27 @@ class ChannelValidation:
     fitted_modes: dict = field(default_factory=dict)
     modal_points: tuple = ()
     input_delay_s: float = 0.0
+    input_delay_ranges: tuple = ()
     integration_error: dict = field(default_factory=dict)
+
+    def input_delay_at(self, omega_rad_s) -> np.ndarray:
+        """The reference's input delay [s] at each ``omega_rad_s`` [rad/s]: the step of the record
+        whose range holds it (the nearest range outside them all; :attr:`input_delay_s` without
+        ranges)."""
+        w = np.atleast_1d(np.asarray(omega_rad_s, dtype=float))
+        if not self.input_delay_ranges:
+            return np.full(w.shape, self.input_delay_s)
+        los = np.array([r["omega_lo_rad_s"] for r in self.input_delay_ranges])
+        dts = np.array([r["dt_s"] for r in self.input_delay_ranges])
+        order = np.argsort(los)
+        i = np.clip(np.searchsorted(los[order], w, side="right") - 1, 0, los.size - 1)
+        return dts[order][i]
 
     def to_dict(self, with_data: bool = False) -> dict:
         d = {"band_rad_s": self.band_rad_s, "max_mag_error_db": self.max_mag_error_db,
              "max_phase_error_deg": self.max_phase_error_deg, "reference": self.reference,
              "reference_input_delay_s": self.input_delay_s,
+             "reference_input_delay_ranges": list(self.input_delay_ranges),
              "integration_error": self.integration_error,
              "vs_constant_density": self.vs_constant_density, "fit": self.fit.to_dict(),
              "fitted_modes": self.fitted_modes,
@@ -475,13 +516,13 @@ def _interp_db(est: FrequencyResponseEstimate, w):
             float(np.interp(math.log(w), lw, est.coherence)))
 
 
-def _sinestream_excitation(linear_model, surface, w, mode, settings):
-    """A sinestream at omega = w (unscaled): settle 5 time constants of the slowest mode it may ring."""
+def _sinestream_excitation(linear_model, surface, w, mode, step):
+    """A sinestream at omega = w (unscaled) at step ``step`` [s]: settle 5 time constants of the
+    slowest mode it may ring."""
     tau = abs(mode.tau_s)
     if surface != "elevator":   # the Dutch roll rings whichever lateral line is driven
         tau = max(tau, abs(linear_model.modes.dutch_roll.tau_s))
-    dt = settings.coarse_dt_s if w < settings.split_rad_s else settings.fine_dt_s
-    return ex.sinestream(surface, w, math.radians(0.1), settle_s=5.0 * tau, n_cycles=4, dt_s=dt)
+    return ex.sinestream(surface, w, math.radians(0.1), settle_s=5.0 * tau, n_cycles=4, dt_s=step)
 
 
 def _outputs_of(surface, channels):
@@ -492,24 +533,27 @@ def frequency_records(linear_model, settings: SweepSettings, design, surfaces=SU
                       channels=CHANNELS) -> tuple[dict, list]:
     """(bands by surface, RecordSpecs): the multisine (and sinestream) records of ``surfaces``.
 
-    ``settings`` with unset steps fly the design's frequency step; every record flies the
-    design's integrators.
+    ``settings`` with unset steps fly each record at the design's step for its band top
+    (:meth:`ExperimentDesign.frequency_step`; ``params["step"]`` holds it with its reason);
+    every record flies the design's integrators.
     """
     from ..design import record_output_rate_hz
     from ..runs.records import RecordSpec
 
-    settings = settings.with_steps(design.frequency_dt_s)
     bands, specs = {}, []
     for surface in surfaces:
-        band, plan = plan_records(linear_model, surface, settings, scale=False)
+        band, plan = plan_records(linear_model, surface, settings, scale=False,
+                                  design_step=design.frequency_step)
         bands[surface] = band
         outputs = _outputs_of(surface, channels)
-        records = [(f"frequency/{surface}/{i}", sig, rng) for i, (sig, rng) in enumerate(plan)]
+        records = [(f"frequency/{surface}/{i}", sig, rng, step) for i, (sig, rng, step) in enumerate(plan)]
         if settings.sinestreams:
-            records += [(f"sinestream/{surface}/{name}",
-                         _sinestream_excitation(linear_model, surface, w, mode, settings), (0.0, np.inf))
-                        for name, w, mode in _modal_targets(linear_model, surface)]
-        for key, sig, rng in records:
+            for name, w, mode in _modal_targets(linear_model, surface):
+                step = settings.step(w, design.frequency_step)
+                records.append((f"sinestream/{surface}/{name}",
+                                _sinestream_excitation(linear_model, surface, w, mode, step.value),
+                                (0.0, np.inf), step))
+        for key, sig, rng, step in records:
             rate = settings.output_rate_hz or record_output_rate_hz(
                 sig.dt_s, float(np.max(sig.omega_rad_s)), design.lambda_max_rad_s)
             periods = round(sig.duration_s / sig.segment_s)
@@ -520,13 +564,15 @@ def frequency_records(linear_model, settings: SweepSettings, design, surfaces=SU
                       f"{band.slowest_mode} and {band.fastest_mode}; settling: fade-in, then 5 time "
                       f"constants of the slowest mode the record rings)"
                       if sig.kind == "multisine" else "")
-                   + f"; logged at {rate:g} Hz (design.record_output_rate_hz)")
+                   + f"; flown at dt = 1/{1.0 / sig.dt_s:.4g} s (design.frequency_record_dt) and logged "
+                     f"at {rate:g} Hz (design.record_output_rate_hz)")
             specs.append(RecordSpec(
                 key=key, duration_s=sig.duration_s, dt_s=sig.dt_s,
                 output_rate_hz=rate, integrators=design.integrators,
                 prepare=prepare_excitation_record, analyse=estimate_record,
                 params={"excitation": sig, "range": rng, "outputs": outputs,
-                        "coherence_min": settings.coherence_min, "length_reason": why},
+                        "coherence_min": settings.coherence_min, "length_reason": why,
+                        "step": step},
                 subtract_baseline=settings.subtract_baseline and surface == "elevator"))
     return bands, specs
 
@@ -600,7 +646,13 @@ def _validate_channel(lm, lma, output: str, surface: str, records: list, sine_re
     # the fit takes the reference's structure: on the elevator channels the altitude-coupled
     # model's, with the height root (and its near-cancelling slow zero) held by the
     # outside-the-band rule of fit_transfer_function (bodefit.OUTSIDE_FACTOR_LO)
-    fit = fit_transfer_function(est, ref_model.factored(output, surface), band_rad_s=band,
+    # records flown at different steps lag by different frames: the fitted pure delay is one
+    # number, so the estimate is referred to the finest record's one-frame delay first (each
+    # point advanced by omega (dt_record - dt_min); nothing changes when all records share a step)
+    pdt = _point_steps(records, w)
+    fit_est = est if np.all(pdt == np.nanmin(pdt)) else dataclasses.replace(
+        est, response=est.response * np.exp(1j * w * np.nan_to_num(pdt - np.nanmin(pdt))))
+    fit = fit_transfer_function(fit_est, ref_model.factored(output, surface), band_rad_s=band,
                                 fit_delay=settings.fit_delay)
     steps = {r.dt_s for r in records}
     return ChannelValidation(
@@ -610,13 +662,15 @@ def _validate_channel(lm, lma, output: str, surface: str, records: list, sine_re
         fit=fit, fitted_modes=fitted_modes(fit, ref_model, surface),
         modal_points=_modal_points(lm, lma, output, surface, est, sine_records, settings),
         input_delay_s=float(steps.pop()) if len(steps) == 1 else float("nan"),
+        input_delay_ranges=tuple({"omega_lo_rad_s": float(r.range_rad_s[0]),
+                                  "omega_hi_rad_s": float(r.range_rad_s[1]), "dt_s": float(r.dt_s)}
+                                 for r in sorted(records, key=lambda r: r.range_rad_s[0])),
         integration_error=integration)
 
 
 def validation_from_records(aircraft, condition, settings: SweepSettings, design, flown: dict,
                             bands: dict, channels=CHANNELS) -> BodeValidation:
     """Merge the flown :func:`frequency_records` per channel, compare with the linear models, fit."""
-    settings = settings.with_steps(design.frequency_dt_s)
     lm = build_linear_model(aircraft, condition)
     lma = build_linear_model(aircraft, condition, altitude_coupled=True)
     records, sine_records = {}, {}

@@ -65,7 +65,7 @@ def seed_comparison(validation: BodeValidation) -> list[SeedMagnitude]:
     """
     tol_db = default_tolerances().seed_report.modal_magnitude_db
     rows = []
-    fine_dt_s = validation.settings.fine_dt_s
+    fine_dt_s = min(r.dt_s for recs in validation.records.values() for r in recs)
     for e in seed_entries("bode_magnitude"):
         name, q = e.function, e.quantity
         printed = e.value

@@ -288,6 +288,11 @@ def _record_lengths(specs) -> dict:
     return {s.key: Derived(s.duration_s, "s", s.params.get("length_reason", "")) for s in specs}
 
 
+def _record_steps(specs) -> dict:
+    """``{key: Derived}``: the integration step of each frequency record, with its reason."""
+    return {s.key: s.params["step"] for s in specs if "step" in s.params}
+
+
 def run_validation(aircraft: AircraftData, condition: FlightCondition, work_dir: str | Path,
                    quiet: bool = True, amplitude_deg: float | None = None,
                    stages: tuple[str, ...] | None = None, executor=None,
@@ -369,7 +374,8 @@ def run_validation(aircraft: AircraftData, condition: FlightCondition, work_dir:
                 specs += fspecs
             except Rq4VerifyError as exc:   # reported after the time-domain stage, in stage order
                 deferred, flying = exc, [s for s in flying if s != "frequency"]
-        design = dataclasses.replace(design, record_length_s=_record_lengths(specs))
+        design = dataclasses.replace(design, record_length_s=_record_lengths(specs),
+                                     frequency_record_dt=_record_steps(specs))
         source = FlightSource(aircraft, condition, str(jsb_dir))
         flown_records = run("records", lambda: fly_records(specs, source, executor, quiet=quiet,
                                                            desc="rq4-verify run"), always=True)

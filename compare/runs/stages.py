@@ -274,8 +274,8 @@ def _bode_checks(name: str, ch, tol: Tolerances) -> list[Check]:
 
 
 def frequency_records(aircraft, condition, design, settings=None) -> tuple:
-    """(bands, RecordSpecs) of the frequency stage: the multisines of every surface at the
-    design's frequency step. The main job flies no sinestreams: they give the exact modal
+    """(bands, RecordSpecs) of the frequency stage: the multisines of every surface, each at the
+    design's step for its band top (:meth:`ExperimentDesign.frequency_step`). The main job flies no sinestreams: they give the exact modal
     magnitudes of ``rq4-verify bode`` and the seed comparison, which it does not check."""
     from rq4verify.linear.model import build_linear_model
 
