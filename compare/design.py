@@ -118,7 +118,7 @@ def integration_step(lambda_max_rad_s: float, omega_top_rad_s: float | None = No
 
 
 def frequency_record_step(lambda_max_rad_s: float, omega_top_rad_s: float | None,
-                          base_rate_hz: float = BASE_RATE_HZ) -> Derived:
+                          base_rate_hz: float = BASE_RATE_HZ, coarser: bool = True) -> Derived:
     """The step [s] of a frequency record exciting up to ``omega_top_rad_s`` [rad/s], with its reason.
 
     dt = m / base_rate, m the largest whole divisor of the base rate with abs(lambda_max) dt <=
@@ -126,6 +126,14 @@ def frequency_record_step(lambda_max_rad_s: float, omega_top_rad_s: float | None
     base_rate / m stays a whole number of Hz: whole-second multisine periods hold whole steps and
     whole-Hz output rates divide it); when m = 1 is already too coarse, 1/(base_rate k) as
     :func:`integration_step`. ``omega_top_rad_s`` None: the root bound alone.
+
+    ``coarser`` False: never coarser than 1/base_rate (m = 1), for the records that carry the
+    modes' resonances (above the sweep's split, :attr:`SweepSettings.split_rad_s`). Measured with
+    m > 1 there too (NT-33A, 747 FC9 and FC3 high bands at omega_top dt up to 0.2): every check
+    still passed, but the integration error the estimate predicts came into the checks (NT-33A
+    theta/de phase +0.26 deg, 747 FC9 beta/dr +0.32 deg, its roll tau 1.91 -> 2.20 % of 3 %);
+    below the split the band term is tiny (omega_top dt <= 0.05 at 10 Hz) and nothing moved by
+    more than 1e-4 (RQ-4A mission).
     """
     lam = abs(lambda_max_rad_s)
     top = 0.0 if omega_top_rad_s is None else float(omega_top_rad_s)
@@ -140,6 +148,9 @@ def frequency_record_step(lambda_max_rad_s: float, omega_top_rad_s: float | None
     dt, k = integration_step(lam, omega_top_rad_s, base_rate_hz)
     if k > 1:
         return Derived(dt, "s", f"1/({base_rate_hz:g} x {k}): {why(dt)}")
+    if not coarser:
+        return Derived(dt, "s", f"1/{base_rate_hz:g}, JSBSim's default (a record above the split, "
+                                f"through the modes' resonances, is never flown coarser): {why(dt)}")
     rate = int(round(base_rate_hz))
     m = max(d for d in range(1, rate + 1) if rate % d == 0
             and lam * d / base_rate_hz <= ROOT_STEP_BOUND * (1 + 1e-12)
@@ -250,13 +261,14 @@ class ExperimentDesign:
     def frequency_dt_s(self) -> float:
         return self.frequency_dt.value
 
-    def frequency_step(self, omega_top_rad_s: float) -> Derived:
+    def frequency_step(self, omega_top_rad_s: float, coarser: bool = True) -> Derived:
         """The integration step [s] of a frequency record exciting up to ``omega_top_rad_s``
-        [rad/s]: :func:`frequency_record_step` at this design's lambda_max (or the fixed step)."""
+        [rad/s]: :func:`frequency_record_step` at this design's lambda_max (or the fixed step);
+        ``coarser`` False: never coarser than JSBSim's default."""
         if self.fixed_dt_s is not None:
             return Derived(self.fixed_dt_s, "s", f"fixed by the caller (abs(lambda_max) dt = "
                                                  f"{abs(self.lambda_max_rad_s) * self.fixed_dt_s:.3f})")
-        return frequency_record_step(abs(self.lambda_max_rad_s), omega_top_rad_s)
+        return frequency_record_step(abs(self.lambda_max_rad_s), omega_top_rad_s, coarser=coarser)
 
     def to_dict(self) -> dict:
         return {"integrators": self.integrators.to_dict(), "integrators_reason": self.integrators_reason,
@@ -341,7 +353,7 @@ def design_experiments(linear_model, integrators: IntegratorSet = VALIDATION_INT
                                 f"<= {ROOT_STEP_BOUND:g} (abs(lambda_max) = {abs(lam):.4g} 1/s); "
                                 f"never coarser than JSBSim's default 1/{BASE_RATE_HZ:g} s, the step "
                                 f"users fly and these checks were measured at")
-        fdt_d = frequency_record_step(abs(lam), omega_top_rad_s)
+        fdt_d = frequency_record_step(abs(lam), omega_top_rad_s, coarser=False)   # the high band's
         fdt_d = Derived(fdt_d.value, "s", fdt_d.reason + "; each frequency record at the step of its "
                                                           "own band top (frequency_record_dt)")
     else:

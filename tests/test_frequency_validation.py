@@ -451,8 +451,10 @@ def test_integration_error_is_the_measured_one_and_limits_the_band(rq4a):
 # --------------------------------------------------------------------------- per-record steps
 def test_records_fly_the_coarsest_step_their_band_top_allows(rq4a):
     """RQ-4A mission (|lambda_max| 4.944 1/s): the low records (up to the 0.5 rad/s split) at
-    2/120 s (|lambda| dt 0.082, omega_top dt 0.008), the high ones (up to 17.5-20 rad/s) at 1/120 s;
-    each logs at a whole divisor of its own integration rate over whole multisine periods."""
+    2/120 s (|lambda| dt 0.082, omega_top dt 0.008), the high ones (up to 17.5-20 rad/s) and the
+    sinestreams above the split at JSBSim's 1/120 s (never coarser there, although 1/60 s would meet
+    both bounds at the short period: 4.94 x 1/60 = 0.082); each logs at a whole divisor of its own
+    integration rate over whole multisine periods."""
     from rq4verify.compare.design import design_experiments
     from rq4verify.compare.frequency.validation import SweepSettings, frequency_records
     from rq4verify.linear.model import build_linear_model
@@ -466,7 +468,7 @@ def test_records_fly_the_coarsest_step_their_band_top_allows(rq4a):
         assert steps[f"frequency/{surface}/0"] == pytest.approx(1 / 60)
         assert steps[f"frequency/{surface}/1"] == pytest.approx(1 / 120)
     assert steps["sinestream/elevator/phugoid"] == pytest.approx(1 / 60)        # 0.114 rad/s
-    assert steps["sinestream/elevator/short_period"] == pytest.approx(1 / 60)   # 4.94 x 1/60 = 0.082
+    assert steps["sinestream/elevator/short_period"] == pytest.approx(1 / 120)  # above the split
     for s in specs:
         sig = s.params["excitation"]
         assert sig.dt_s == s.dt_s and s.params["step"].value == s.dt_s and s.params["step"].reason

@@ -131,6 +131,15 @@ def test_frequency_record_step_finer_than_120_hz_when_the_roots_need_it():
     assert frequency_record_step(12.0, 0.5).value == pytest.approx(1 / 120)     # 0.1 exactly
 
 
+def test_frequency_record_step_never_coarser_than_120_hz_above_the_split():
+    """coarser=False (a record through the modes' resonances): 1/120 s where m = 2 would meet both
+    bounds, still 1/(120 k) where the roots need finer."""
+    assert frequency_record_step(4.944, 2.0).value == pytest.approx(2 / 120)
+    d = frequency_record_step(4.944, 2.0, coarser=False)
+    assert d.value == pytest.approx(1 / 120) and "never flown coarser" in d.reason
+    assert frequency_record_step(4.944, 30.0, coarser=False).value == pytest.approx(1 / 240)
+
+
 def test_settle_frames_counts_delay_history_and_parasitic_decay():
     euler = IntegratorSet(1, 1, 1, 1)
     assert settle_frames(euler, [-3.0, complex(-1, 5)], 1 / 120) == 1     # no history, no parasites

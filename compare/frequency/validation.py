@@ -138,13 +138,15 @@ class SweepSettings:
     def step(self, omega_top_rad_s: float, design_step):
         """The :class:`~rq4verify.compare.design.Derived` step [s] of a record exciting up to
         ``omega_top_rad_s`` [rad/s]: ``coarse_dt_s`` below the split and ``fine_dt_s`` from it
-        when set, else ``design_step(omega_top_rad_s)`` (the design's rule)."""
+        when set, else ``design_step(omega_top_rad_s, coarser=...)`` (the design's rule; coarser
+        than JSBSim's 1/120 s only for a record at or below the split)."""
         from ..design import Derived
 
-        fixed = self.coarse_dt_s if omega_top_rad_s <= self.split_rad_s else self.fine_dt_s
+        low = omega_top_rad_s <= self.split_rad_s * (1 + 1e-12)
+        fixed = self.coarse_dt_s if low else self.fine_dt_s
         if fixed is not None:
             return Derived(float(fixed), "s", "fixed by the sweep settings")
-        return design_step(omega_top_rad_s)
+        return design_step(omega_top_rad_s, coarser=low)
 
     def to_dict(self) -> dict:
         return dataclasses.asdict(self)
@@ -194,7 +196,7 @@ def _design_step(linear_model):
     from ..design import frequency_record_step, largest_eigenvalue_rad_s
 
     lam = abs(largest_eigenvalue_rad_s(linear_model))
-    return lambda omega_top_rad_s: frequency_record_step(lam, omega_top_rad_s)
+    return lambda omega_top_rad_s, coarser=True: frequency_record_step(lam, omega_top_rad_s, coarser=coarser)
 
 
 def plan_records(linear_model, surface: str, settings: SweepSettings, scale: bool = True,
