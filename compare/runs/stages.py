@@ -149,8 +149,8 @@ def _bias_checks(flown: dict, model, tol: Tolerances) -> list[Check]:
         if f is None:
             continue
         lin = getattr(model.modes, mode)
-        m = match_record(f, lin)
         pred = predicted_modes(model, f.spec.integrators, f.spec.dt_s)[mode]
+        m = match_record(f, lin, expected=pred.eigenvalue)   # the root the run shows, not the linear one
         where = (f"JSBSim's default integrators {f.spec.integrators.label} at dt {f.spec.dt_s:.5f} s: "
                  f"{m.experiment}; predicted by the discrete companion model")
         if lin.wn_rad_s is not None:

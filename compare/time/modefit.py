@@ -145,8 +145,19 @@ class ModeMatch:
         return d
 
 
-def match_mode(name: str, roots, linear: Mode, dt_s: float, experiment: str) -> ModeMatch:
-    s = nearest_root(roots, linear.eigenvalue)
+def match_mode(name: str, roots, linear: Mode, dt_s: float, experiment: str,
+               expected: complex | None = None) -> ModeMatch:
+    """The identified root of ``name`` against the ``linear`` mode.
+
+    ``expected`` [1/s]: the root the run is predicted to show (default: the linear eigenvalue).
+    The identified root is the one nearest to it; the errors are always against ``linear``.
+    A run whose integrator moves the root (JSBSim's default Euler at 1/120 s: the roll root by
+    ln(1 + lambda dt)/dt, 4 % at lambda dt = 0.08) must be matched near the predicted root: an
+    ERA fit of a short record can hold a spurious root between the two (a 0.73 s roll fit of
+    order 5 with its slow spiral, drift and Dutch-roll roots beside it), which the linear
+    eigenvalue would select instead of the mode.
+    """
+    s = nearest_root(roots, linear.eigenvalue if expected is None else expected)
     ident = Mode.from_eigenvalue(name, s)
     if linear.wn_rad_s is not None:
         return ModeMatch(name, ident, linear, (ident.wn_rad_s - linear.wn_rad_s) / linear.wn_rad_s,
@@ -283,12 +294,14 @@ def analyse_mode_record(source, spec, run, context) -> np.ndarray:
                             spec.params.get("experiment"))
 
 
-def match_record(flown, linear_mode: Mode) -> ModeMatch:
-    """The :class:`ModeMatch` of a flown :func:`mode_record` against ``linear_mode``."""
+def match_record(flown, linear_mode: Mode, expected: complex | None = None) -> ModeMatch:
+    """The :class:`ModeMatch` of a flown :func:`mode_record` against ``linear_mode``
+    (``expected``: the root the run is predicted to show, :func:`match_mode`)."""
     p = flown.spec.params
     return match_mode(p["mode"], flown.analysis, linear_mode, flown.spec.dt_s,
                       describe_experiment(p["mode"], p["amplitude_deg"], p["fit_start_s"],
-                                          flown.spec.integrators, p.get("experiment")))
+                                          flown.spec.integrators, p.get("experiment")),
+                      expected=expected)
 
 
 def identify_modes_nonlinear(aircraft, condition, linear_model, design=None,
