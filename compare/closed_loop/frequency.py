@@ -35,14 +35,14 @@ import numpy as np
 
 from rq4verify.linear.margins import LoopMargins, analytic_margins, loop_margins, wrap_deg
 from rq4verify.linear.sas import LOOP_KINDS, ClosedLoopModel
-from rq4verify.linear.signals import divisor_output_rate_hz
+from rq4verify.linear.errors import InputError
 
 from ..checks import Check
 from ..frequency.excitation import BAND_CEILING_RAD_S, BAND_FLOOR_RAD_S, multisine, scale_to_limits
 from ..frequency.freqresp import estimate_h1
 from ..tolerances import Tolerances, sas_tolerance
 
-__all__ = ["LoopExcitation", "BrokenLoopResult", "loop_excitation", "measure_broken_loop",
+__all__ = ["LoopExcitation", "BrokenLoopResult", "loop_excitation", "loop_output_rate_hz", "measure_broken_loop",
            "broken_loop_checks", "margin_search_band", "merge_close", "settle_periods"]
 
 #: Multisine periods flown after the settling period(s) (the H1 averages).
@@ -221,6 +221,24 @@ class BrokenLoopResult:
                           "coherence": self.coherence.tolist()}}
 
 
+def loop_output_rate_hz(dt_s: float, wanted_hz: float, period_s: float) -> float:
+    """Output rate [Hz] of a loop-break record: the lowest >= ``wanted_hz`` (at least 8 samples per
+    period of the highest line, and 20 Hz) that divides the frame rate 1/``dt_s`` *and* puts a
+    whole number of samples in the multisine period ``period_s`` [s] (the H1 estimate reads the
+    lines off whole periods). The frame rate's divisors alone are not enough: at 1/240 s a wanted
+    25 Hz gave 240/9 = 26.67 Hz, 453.3 samples in a 17 s period (an RQ-4A variant,
+    tests/variants.py rq4a:2), and the estimate refused the record.
+    """
+    frames = int(round(period_s / dt_s))
+    if abs(frames * dt_s - period_s) > 1e-6 * dt_s:
+        raise InputError(f"the multisine period {period_s:g} s is not a whole number of frames of "
+                         f"{dt_s:.6g} s")
+    n = max(1, int(math.floor(1.0 / (dt_s * wanted_hz) + 1e-9)))
+    while frames % n:
+        n -= 1
+    return 1.0 / (n * dt_s)
+
+
 def measure_broken_loop(model, condition, reference, loop: str, closed, tol: Tolerances,
                         excitation: LoopExcitation | None = None) -> BrokenLoopResult:
     """Fly the loop-break multisine of ``loop`` in the freshly loaded SAS aircraft ``model``; estimate L.
@@ -235,8 +253,8 @@ def measure_broken_loop(model, condition, reference, loop: str, closed, tol: Tol
     dt = float(model.fdm.get_delta_t())
     exc = excitation or loop_excitation(reference(None), loop, dt, tol)
     ex = exc.excitation
-    # output rate: at least 8 samples per period of the highest line (and 20 Hz), dividing the frame rate
-    rate = divisor_output_rate_hz(dt, max(20.0, 8.0 * float(np.max(ex.omega_rad_s)) / (2.0 * math.pi)))
+    rate = loop_output_rate_hz(dt, max(20.0, 8.0 * float(np.max(ex.omega_rad_s)) / (2.0 * math.pi)),
+                               ex.segment_s)
     run = fly_loop_injection(model, condition, loop, ex.values_rad, closed,
                              output_every=int(round(1.0 / (rate * dt))))
     cl_at_trim = reference(run.trim)
