@@ -115,8 +115,8 @@ class FrequencyTolerance:
 
     magnitude_db [dB], phase_deg [deg] over the band of gamma^2 >= coherence_band [-];
     coherence_min [-] excludes points from fits; fit_wn_pct [%], fit_zeta_abs [-],
-    fit_tau_pct [%] for the Bode-fit modes; dynamic_range_db [dB] and integration_error_fraction
-    [-] (of magnitude_db and phase_deg) bound the compared band.
+    fit_tau_pct [%] for the Bode-fit modes; dynamic_range_db [dB], integration_error_fraction
+    [-] and estimate_error_fraction [-] (of magnitude_db and phase_deg) bound the compared band.
     """
 
     magnitude_db: float
@@ -128,6 +128,7 @@ class FrequencyTolerance:
     fit_tau_pct: float
     dynamic_range_db: float
     integration_error_fraction: float
+    estimate_error_fraction: float
 
 
 @dataclass(frozen=True)

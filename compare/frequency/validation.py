@@ -301,6 +301,10 @@ class ChannelValidation:
         :func:`integration_limited` over the compared band: the largest estimated integration
         error (``max_mag_db`` [dB], ``max_phase_deg`` [deg] at ``at_omega_rad_s``), the limits,
         ``n_dropped`` lines the rule took out of the band (empty without integrators).
+    estimate_error : dict
+        :func:`estimate_limited` over the compared band: the largest random error of the
+        estimate (``max_mag_db`` [dB], ``max_phase_deg`` [deg]), the limits, ``n_dropped`` lines
+        the rule took out of the band.
     """
 
     name: str
@@ -317,12 +321,13 @@ class ChannelValidation:
     modal_points: tuple = ()
     input_delay_s: float = 0.0
     integration_error: dict = field(default_factory=dict)
+    estimate_error: dict = field(default_factory=dict)
 
     def to_dict(self, with_data: bool = False) -> dict:
         d = {"band_rad_s": self.band_rad_s, "max_mag_error_db": self.max_mag_error_db,
              "max_phase_error_deg": self.max_phase_error_deg, "reference": self.reference,
              "reference_input_delay_s": self.input_delay_s,
-             "integration_error": self.integration_error,
+             "integration_error": self.integration_error, "estimate_error": self.estimate_error,
              "vs_constant_density": self.vs_constant_density, "fit": self.fit.to_dict(),
              "fitted_modes": self.fitted_modes,
              "modal_magnitudes": {p.mode: p.to_dict() for p in self.modal_points},
@@ -411,6 +416,46 @@ def integration_limited(model, integrators, output: str, surface: str, omega_rad
     return {"keep": (np.abs(db) <= lim_db) & (np.abs(deg) <= lim_deg), "mag_db": db, "phase_deg": deg,
             "limit_db": lim_db, "limit_deg": lim_deg, "integrators": integrators.label,
             "dt_s": sorted({float(x) for x in np.atleast_1d(dt_s)})}
+
+
+def estimate_limited(est: FrequencyResponseEstimate, tolerance=None) -> dict:
+    """The lines whose estimate is precise enough to be compared, by its own random error.
+
+    The normalized random error eps of each line (Bendat & Piersol, *Random Data*, 4th ed.
+    2010, Table 9.6: eps = sqrt(1 - gamma^2)/(|gamma| sqrt(2 n_d)) for |H1|, and the standard
+    deviation of its phase, eps in radians) is the estimate's own scatter: 20 log10(1 + eps)
+    [dB] and arcsin(eps) [deg] must stay within ``[frequency] estimate_error_fraction`` of the
+    magnitude and phase tolerances, the half of a line's budget its residual may take
+    (``compare/data/tolerances.toml``). A line outside it cannot tell a model error of the
+    tolerance's size from its own noise.
+
+    Returns
+    -------
+    dict
+        ``keep`` (bool per line), ``mag_db`` [dB] and ``phase_deg`` [deg] (per line),
+        ``limit_db``, ``limit_deg``.
+    """
+    from ..tolerances import default_tolerances
+
+    ft = tolerance or default_tolerances().frequency
+    eps = np.clip(np.asarray(est.random_error, dtype=float), 0.0, None)
+    db = 20.0 * np.log10(1.0 + eps)
+    deg = np.degrees(np.arcsin(np.minimum(eps, 1.0)))
+    lim_db = ft.estimate_error_fraction * ft.magnitude_db
+    lim_deg = ft.estimate_error_fraction * ft.phase_deg
+    return {"keep": (db <= lim_db) & (deg <= lim_deg), "mag_db": db, "phase_deg": deg,
+            "limit_db": lim_db, "limit_deg": lim_deg}
+
+
+def _estimate_summary(rnd: dict, idx, coherent_idx) -> dict:
+    """The largest estimate random error over the compared band and the lines the rule dropped
+    from the band the other criteria give (``coherent_idx``)."""
+    out = {"limit_db": rnd["limit_db"], "limit_deg": rnd["limit_deg"],
+           "n_dropped": 0 if coherent_idx is None else int((~rnd["keep"][coherent_idx]).sum())}
+    if idx is not None:
+        out.update(max_mag_db=float(np.max(rnd["mag_db"][idx])),
+                   max_phase_deg=float(np.max(rnd["phase_deg"][idx])))
+    return out
 
 
 def _integration_summary(integ: dict, idx, coherent_idx, w) -> dict:
@@ -588,9 +633,12 @@ def _validate_channel(lm, lma, output: str, surface: str, records: list, sine_re
     ref_w = _response_si(ref_model, output, surface, w)
     integ = ({} if integrators is None else
              integration_limited(ref_model, integrators, output, surface, w, _point_steps(records, w)))
-    idx, band = compared_band(est, ref_w, settings.coherence_band, keep=integ.get("keep"))
-    idx_any, _ = compared_band(est, ref_w, settings.coherence_band) if integ else (None, None)
+    rnd = estimate_limited(est)
+    keep = rnd["keep"] if not integ else (rnd["keep"] & integ["keep"])
+    idx, band = compared_band(est, ref_w, settings.coherence_band, keep=keep)
+    idx_any, _ = compared_band(est, ref_w, settings.coherence_band)
     integration = _integration_summary(integ, idx, idx_any, w)
+    estimate_error = _estimate_summary(rnd, idx, idx_any)
     vs_cd = {}
     if ref_model is not lm:
         dm0, dp0 = _errors(est, _response_si(lm, output, surface, w) * delay)
@@ -610,7 +658,7 @@ def _validate_channel(lm, lma, output: str, surface: str, records: list, sine_re
         fit=fit, fitted_modes=fitted_modes(fit, ref_model, surface),
         modal_points=_modal_points(lm, lma, output, surface, est, sine_records, settings),
         input_delay_s=float(steps.pop()) if len(steps) == 1 else float("nan"),
-        integration_error=integration)
+        integration_error=integration, estimate_error=estimate_error)
 
 
 def validation_from_records(aircraft, condition, settings: SweepSettings, design, flown: dict,

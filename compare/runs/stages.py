@@ -240,6 +240,11 @@ def _bode_checks(name: str, ch, tol: Tolerances) -> list[Check]:
                   f"<= {ie['max_mag_db']:.2g} dB, {ie['max_phase_deg']:.2g} deg over the band "
                   f"(largest at {ie['at_omega_rad_s']:.3g} rad/s; lines above "
                   f"{ie['limit_db']:g} dB or {ie['limit_deg']:g} deg dropped: {ie['n_dropped']})")
+    ee = getattr(ch, "estimate_error", None)
+    if ee and band:
+        where += (f"; estimate random error (Bendat & Piersol) <= {ee['max_mag_db']:.2g} dB, "
+                  f"{ee['max_phase_deg']:.2g} deg over the band (lines above {ee['limit_db']:g} dB or "
+                  f"{ee['limit_deg']:g} deg dropped: {ee['n_dropped']})")
     checks = [Check(f"bode.{key}.max_mag_error_db", "frequency", ch.max_mag_error_db,
                     ft.magnitude_db, "dB", ch.max_mag_error_db is not None
                     and abs(ch.max_mag_error_db) <= ft.magnitude_db, note=where),
