@@ -149,8 +149,8 @@ def _bias_checks(flown: dict, model, tol: Tolerances) -> list[Check]:
         if f is None:
             continue
         lin = getattr(model.modes, mode)
-        m = match_record(f, lin)
         pred = predicted_modes(model, f.spec.integrators, f.spec.dt_s)[mode]
+        m = match_record(f, lin, expected=pred.eigenvalue)   # the root the run shows, not the linear one
         where = (f"JSBSim's default integrators {f.spec.integrators.label} at dt {f.spec.dt_s:.5f} s: "
                  f"{m.experiment}; predicted by the discrete companion model")
         if lin.wn_rad_s is not None:
@@ -240,6 +240,11 @@ def _bode_checks(name: str, ch, tol: Tolerances) -> list[Check]:
                   f"<= {ie['max_mag_db']:.2g} dB, {ie['max_phase_deg']:.2g} deg over the band "
                   f"(largest at {ie['at_omega_rad_s']:.3g} rad/s; lines above "
                   f"{ie['limit_db']:g} dB or {ie['limit_deg']:g} deg dropped: {ie['n_dropped']})")
+    ee = getattr(ch, "estimate_error", None)
+    if ee and band:
+        where += (f"; estimate random error (Bendat & Piersol) <= {ee['max_mag_db']:.2g} dB, "
+                  f"{ee['max_phase_deg']:.2g} deg over the band (lines above {ee['limit_db']:g} dB or "
+                  f"{ee['limit_deg']:g} deg dropped: {ee['n_dropped']})")
     checks = [Check(f"bode.{key}.max_mag_error_db", "frequency", ch.max_mag_error_db,
                     ft.magnitude_db, "dB", ch.max_mag_error_db is not None
                     and abs(ch.max_mag_error_db) <= ft.magnitude_db, note=where),
