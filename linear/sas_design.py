@@ -278,6 +278,7 @@ class _Context:
     gravity_mps2: float
     dr_wn_min: float | None
     roll_tau_max: float | None
+    gain_margin: float = 0.0
 
 
 def _n_alpha(aug, A: np.ndarray, speed_mps: float, gravity_mps2: float):
@@ -642,6 +643,9 @@ def _closest_design(airframe, design, loc, ctx, loop_name, washout_tau, ks, tr, 
                                       f"comes closest"]))
         return LoopDesign(loop, k_ref, b, ks, met, branch, None, None, False,
                           tuple(loc.evaluate(k, tr[best])), "none")
+    k, r, backed = _off_the_boundary(loc, k, r, ctx.gain_margin)
+    if backed:
+        notes = notes + [backed]
     checks = tuple(loc.evaluate(k, r))
     kind = loc.kind
     alternatives = []
@@ -693,6 +697,38 @@ def _closest_design(airframe, design, loc, ctx, loop_name, washout_tau, ks, tr, 
                       tuple(shortfalls))
 
 
+def _off_the_boundary(loc, k: float, roots, margin: float) -> tuple:
+    """(gain, roots, note): ``k`` moved, if it must, so that the requirements still hold at
+    k (1 + margin) and k / (1 + margin).
+
+    The gain that brings the goals closest lies on a requirement's boundary (the goal slack
+    grows toward it). When one side of ``k`` within ``margin`` breaks a requirement, the
+    boundary is bisected between them and the gain set ``(1 + margin)^2`` inside it (so the
+    interval of half-width ``margin`` around the new gain lies inside), toward ``k``'s side;
+    the note says so. Unchanged (note "") when ``margin`` is 0, both sides hold, or the
+    moved gain does not keep the requirements either.
+    """
+    if margin <= 0.0 or k == 0.0:
+        return k, roots, ""
+
+    def req_ok(kk):
+        rr = track_eigenvalues(loc.a_of, [k, kk], roots)[-1]
+        return _requirements_met(loc.evaluate(kk, rr)), rr
+
+    for factor in (1.0 + margin, 1.0 / (1.0 + margin)):
+        if req_ok(k * factor)[0]:
+            continue
+        edge = _bisect(k, k * factor, roots, lambda _ka, _ra, kk: req_ok(kk)[0], want_feasible_high=False)
+        k_new = edge / factor ** 2
+        ok, r_new = req_ok(k_new)
+        if ok and req_ok(k_new * factor)[0] and req_ok(k_new / factor)[0]:
+            return (float(k_new), r_new,
+                    f"K moved from {k:.6g} to {k_new:.6g}: a requirement's boundary lay within "
+                    f"{100 * margin:g} % of the gain (at {edge:.6g}); kept that margin from it")
+        return k, roots, ""
+    return k, roots, ""
+
+
 def _slack(checks) -> float:
     s = []
     for c in checks:
@@ -718,11 +754,12 @@ def _bisect(k_a, k_b, roots_a, feasible, want_feasible_high: bool) -> float:
 
 # --------------------------------------------------------------------------- flying qualities
 def _context(linear_model_or_cl, targets: SasTargets, category: str, aircraft_class: AircraftClass,
-             open_modes: Modes) -> _Context:
+             open_modes: Modes, gain_margin: float = 0.0) -> _Context:
     c = linear_model_or_cl.condition
     dr_wn_min, roll_tau_max = _level1_limits(category, aircraft_class.name)
     return _Context(targets, open_modes, category, aircraft_class, float(c.altitude_m),
-                    float(c.speed_mps), float(c.gravity_mps2), dr_wn_min, roll_tau_max)
+                    float(c.speed_mps), float(c.gravity_mps2), dr_wn_min, roll_tau_max,
+                    float(gain_margin))
 
 
 def closed_loop_inputs(cl: ClosedLoopModel, source: str = "closed loop") -> FlyingQualityInputs:
@@ -816,7 +853,8 @@ def target_checks(cl: ClosedLoopModel, targets: SasTargets, category: str,
 
 def design_sas(linear_model, loops: Sequence[str] = ("yaw", "pitch"), targets: SasTargets | None = None,
                category: str = DEFAULT_CATEGORY, actuator_time_constant_s: float | None = None,
-               frame_delay_s: float = 0.0, delay_pade_order: int = 2) -> SasDesignResult:
+               frame_delay_s: float = 0.0, delay_pade_order: int = 2,
+               gain_margin: float = 0.0) -> SasDesignResult:
     """Design the SAS loops ``loops`` on ``linear_model`` (see the module docstring).
 
     Parameters
@@ -834,6 +872,12 @@ def design_sas(linear_model, loops: Sequence[str] = ("yaw", "pitch"), targets: S
         Delay between the filtered sensor and the SAS command in the design model [s].
     delay_pade_order : int
         Pade order of that delay in the state-space model.
+    gain_margin : float
+        Relative gain margin [-] a loop that cannot reach every design goal keeps from the
+        requirements' boundary (:func:`_off_the_boundary`): the gain chosen for the goals lands on
+        a requirement's boundary, where a closed loop differing by 3e-7 changes level (a generated
+        RQ-4A variant: CAP 3.59999997 against Level 1's 3.6, JSBSim 3.6000010, Level 2). The
+        verification passes its closed-loop agreement tolerance.
     """
     targets = targets or SasTargets()
     category = check_category(category)
@@ -853,7 +897,7 @@ def design_sas(linear_model, loops: Sequence[str] = ("yaw", "pitch"), targets: S
                        delay_pade_order=delay_pade_order, aircraft_name=ac.name,
                        condition_name=linear_model.condition.name, actuator_source=tau_src)
     open_modes = linear_model.modes
-    ctx = _context(linear_model, targets, category, cls, open_modes)
+    ctx = _context(linear_model, targets, category, cls, open_modes, gain_margin)
     results = {}
     for name in (n for n in LOOP_NAMES if n in names):       # design order: roll, yaw, pitch
         kind = LOOP_KINDS[name]

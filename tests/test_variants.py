@@ -161,15 +161,30 @@ def test_run_passes_on_the_747_variant_with_a_noisy_low_line(tmp_path):
     assert "dropped: 2)" in q["note"] and q["value"] < 0.25
 
 
+def test_sas_gain_kept_off_the_requirement_boundary(tmp_path):
+    """rq4a:2's pitch damper reaches no gain with zeta_sp >= 0.5: the gain closest to that goal lies
+    on the Level-1 CAP boundary (CAP 3.59999997 against 3.6 1/(g s^2), where JSBSim's closed loop,
+    3e-7 away, was Level 2). With a 0.5 % gain margin the design moves inside by it: the
+    requirements hold at K (1 +- 0.005), and the goal still falls short (reported, not checked)."""
+    from rq4verify.linear.sas_design import design_sas
+
+    ac = load_aircraft(_variant_file(tmp_path, "rq4a", 2))
+    lm = build_linear_model(ac, FlightCondition.named(ac, "mission"))
+    on_edge = design_sas(lm, ("pitch",))
+    kept = design_sas(lm, ("pitch",), gain_margin=0.005)
+    k0, k1 = (r.loops["pitch"].loop.gain_rad_per_rad_s for r in (on_edge, kept))
+    assert k1 < k0 and k0 / k1 == pytest.approx(1.0 + 0.005, rel=0.01)
+    assert any("moved" in n for n in kept.loops["pitch"].loop.notes)
+    for res in (on_edge, kept):
+        assert res.loops["pitch"].requirements_met
+        assert [g.quantity for g in res.goals_not_reachable] == ["short_period.zeta"]
+
+
 @pytest.mark.slow
 def test_sas_on_the_fast_rolling_rq4a_variant(tmp_path):
     """rq4a:2's SAS job: its loop break at 1/240 s flew a 26.67 Hz record before the fix (exit 2);
-    now it is verified (exit 0 or 1). Known, not fixed: the pitch-damper gain is refined onto
-    the Level-1 CAP bound (analytic CAP 3.59999997 1/(g s^2) vs 3.6), and JSBSim's
-    linearization (3.6000010, 3e-7 away) lands on Level 2: the one failing check."""
+    the pitch-damper gain, refined onto the Level-1 CAP bound before the gain margin, put JSBSim's
+    closed loop (3e-7 away) on Level 2. Now every check passes."""
     p, d = _run(tmp_path, "rq4a", 2, command=("sas",))
-    assert p.returncode in (0, 1), p.stderr[-500:]
     failed = [c["name"] for c in d["checks"] if not c["passed"]]
-    if failed == ["sas.flying_qualities.jsbsim_linearization.short_period.level"]:
-        pytest.xfail("SAS design gain on the Level-1 CAP boundary (no margin for the JSBSim agreement)")
-    assert p.returncode == 0 and not failed, failed
+    assert p.returncode == 0 and not failed, (failed, p.stderr[-500:])

@@ -357,7 +357,10 @@ def run_sas(aircraft: AircraftData, condition: FlightCondition, loops: Sequence[
             if dres is not None and d_s == delay_s:
                 break
             delay_s = d_s
-            dres = design_sas(lm, loops, targets, category, frame_delay_s=delay_s)
+            # a gain kept the closed-loop agreement tolerance off a requirement's boundary: a
+            # design on a Level 1 boundary changes level on a 3e-7 difference in the closed loop
+            dres = design_sas(lm, loops, targets, category, frame_delay_s=delay_s,
+                              gain_margin=st.closed_loop_mode_rtol)
             step = closed_loop_step(dres.closed_loop)
             dt_s = step.value
         design = dres.design
