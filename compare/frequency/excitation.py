@@ -367,13 +367,19 @@ def channel_band(linear_model, surface: str, decade_below: float = 10.0,
 
 
 def scale_to_limits(excitation: Excitation, linear_model, limits: dict | None = None,
-                    max_peak_rad: float = math.radians(2.0)) -> Excitation:
+                    max_peak_rad: float = math.radians(2.0),
+                    sample_rate_hz: float | None = None) -> Excitation:
     """Scale ``excitation`` so the linear model's response stays inside ``limits``.
 
     The linear response of every logged output (in the logged units, see
     :data:`RESPONSE_LIMITS`) to the whole record is computed with
     python-control; the signal is scaled so that the worst output reaches
     its limit, and never beyond ``max_peak_rad`` [rad] of deflection.
+    ``sample_rate_hz``: the rate [Hz] the response is computed at, a divisor of the
+    integration rate — the record's own output rate, at which JSBSim's response is
+    logged (:func:`rq4verify.compare.design.record_output_rate_hz`); default 20 Hz.
+    python-control's forced response steps through every sample in Python: the RQ-4A's
+    2895 s elevator low band at 20 Hz took 0.4 s of the worker's CPU, at its 10 Hz 0.2 s.
     """
     import control as ct
 
@@ -388,8 +394,9 @@ def scale_to_limits(excitation: Excitation, linear_model, limits: dict | None = 
         limits["u_mps"] = v_rel * linear_model.trim.condition.speed_mps
     sys = linear_model.longitudinal if excitation.surface == "elevator" else linear_model.lateral
     t = excitation.t_s
-    # decimate for speed: the response is smooth at 20 Hz
-    step = max(1, int(round(0.05 / excitation.dt_s)))
+    # decimate for speed: the response is smooth at the record's output rate (its top line
+    # and fastest root at a quarter of the Nyquist frequency or less), else 20 Hz
+    step = max(1, int(round(1.0 / ((sample_rate_hz or 20.0) * excitation.dt_s))))
     tt, uu = t[::step], excitation.values_rad[::step]
     u = np.zeros((sys.ninputs, tt.size))
     u[list(sys.input_labels).index(excitation.surface)] = uu

@@ -628,7 +628,7 @@ def prepare_excitation_record(source, spec):
     """Worker side: the record's excitation scaled to the response limits (the linear model at
     the condition, :func:`excitation.scale_to_limits`); returns (inputs, scaled excitation)."""
     lm = build_linear_model(source.aircraft, source.condition)
-    sig = ex.scale_to_limits(spec.params["excitation"], lm)
+    sig = ex.scale_to_limits(spec.params["excitation"], lm, sample_rate_hz=spec.output_rate_hz)
     return (sig.to_input_signal(),), sig
 
 
