@@ -131,7 +131,7 @@ class OutputSet:
         The output folder (created if needed).
     owned : iterable of str
         Glob patterns, relative to ``root``, of the files this kind of report
-        writes (``"figures/*.png"``): on :meth:`commit`, files matching them
+        writes (``"figures/*.svg"``): on :meth:`commit`, files matching them
         that this set did not write are removed, so no stale file of an
         earlier run stays beside the new results.
 

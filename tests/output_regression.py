@@ -9,7 +9,7 @@ The commands are those of :data:`COMMANDS` (the main job, the seed tables, the
 linear model at two conditions, the JSBSim linearization, a 6 x 6 sweep, the
 report's steps at the seed condition, the frequency sweeps, the seed sensitivities
 and a 500-draw uncertainty Monte Carlo with 3 JSBSim draws). ``check``
-compares JSON documents, CSV tables, histories and PNG figures byte for byte;
+compares JSON documents, CSV tables, histories and figures byte for byte;
 only what is measured rather than computed is masked: wall times
 (``timings_s``, ``wall_time_s``, the records' ``wall_s``/``started_at``/``pid``,
 the "Stage timings" table and the "... s)." of the sweep page), where the

@@ -181,3 +181,5 @@ def test_batch_cli(tmp_path):
     assert proc.returncode == 0, proc.stderr
     assert proc.stdout.startswith("PASS: 1 cases: 1 passed")
     assert (tmp_path / "out" / "cases" / "mission" / "report.html").is_file()
+    figures = list((tmp_path / "out" / "cases" / "mission" / "figures").iterdir())
+    assert figures and all(f.suffix == ".svg" for f in figures)

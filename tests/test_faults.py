@@ -179,7 +179,7 @@ def test_output_paths_are_checked_to_stay_inside_the_folder(tmp_path):
     root = tmp_path / "out"
     root.mkdir()
     (root / "link").symlink_to(tmp_path)          # a link inside pointing outside
-    assert inside(root, "figures/a.png") == (root / "figures" / "a.png").resolve()
+    assert inside(root, "figures/a.svg") == (root / "figures" / "a.svg").resolve()
     for rel in ("../x", "/etc/passwd", "a/../../x", "link/x", "a\x00b"):
         with pytest.raises(InputError, match="outside the output folder|NUL"):
             inside(root, rel)
@@ -533,15 +533,15 @@ def _snapshot(d: Path) -> dict:
 def test_disk_full_during_linear_figures_leaves_no_partial_set(tmp_path):
     """``linear --out`` left 4 of 16 figures and an OSError traceback."""
     out = tmp_path / "out"
-    proc = _run_disk_full("bode_theta_elevator.png", "linear", "--out", out)
-    _one_line(proc, "linear", "cannot write", "bode_theta_elevator.png", "No space left on device",
+    proc = _run_disk_full("bode_theta_elevator.svg", "linear", "--out", out)
+    _one_line(proc, "linear", "cannot write", "bode_theta_elevator.svg", "No space left on device",
               "free some space or choose another --out")
     assert not out.exists()                             # no figure; and the folder it made is gone
     assert _run("linear", "--out", out).returncode == 0
     before = _snapshot(out)
-    assert len([k for k in before if k.endswith(".png")]) == 16 and "linear.json" in before
+    assert len([k for k in before if k.endswith(".svg")]) == 16 and "linear.json" in before
     assert len(before) == 17                            # the 16 figures and linear.json (--out)
-    proc = _run_disk_full("response_r_rudder.png", "linear", "--condition", "seed", "--out", out)
+    proc = _run_disk_full("response_r_rudder.svg", "linear", "--condition", "seed", "--out", out)
     _one_line(proc, "linear", "No space left on device")
     assert _snapshot(out) == before                     # the previous set, untouched
 

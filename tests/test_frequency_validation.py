@@ -160,10 +160,11 @@ def test_figures_have_units_legends_and_log_axes():
     assert "deg" in ax.get_xlabel() and "dB" in ax.get_ylabel() and ax.get_legend() is not None
 
 
-def test_reused_figure_templates_give_the_png_bytes_of_new_figures():
-    """render_pngs draws each figure kind into one reused figure per process: the PNG of a
+def test_reused_figure_templates_give_the_bytes_of_new_figures():
+    """render_figures draws each figure kind into one reused figure per process: the SVG of a
     reused figure equals that of a new one, whatever was drawn into it before (other
-    curves, decades, optional lines, legend entries)."""
+    curves, decades, optional lines, legend entries); and the bytes are the same on one worker
+    process or two (the SVG ids are salted with a fixed string, the date left out)."""
     from functools import partial
 
     from rq4verify.compare.frequency.curves import BodeCurves
@@ -180,11 +181,20 @@ def test_reused_figure_templates_give_the_png_bytes_of_new_figures():
                           mag - 3 if cd else None, ph + 4 if cd else None)
 
     cases = [curves(0.1, 10, True), curves(0.003, 40, False), curves(0.1, 10, True)]
-    fresh = [F.figure_png_bytes(fn(c)) for c in cases for fn in (bode_figure, nichols_figure)]
+    from figure_checks import svg_texts
+    from rq4verify.compare.runs.executor import ExecutorSpec
+
+    fresh = [F.figure_bytes(fn(c)) for c in cases for fn in (bode_figure, nichols_figure)]
+    assert "phase [deg]" in svg_texts(fresh[0]) and "phase [deg]" in svg_texts(fresh[1])
     F._TEMPLATES.clear()
     reused = [F._render(partial(fn, c)) for c in cases for fn in (bode_figure, nichols_figure)]
     assert set(F._TEMPLATES) == {"bode", "nichols"}
     assert reused == fresh
+    F._TEMPLATES.clear()
+    draws = {f"{fn.__name__}_{k}": partial(fn, c) for k, c in enumerate(cases)
+             for fn in (bode_figure, nichols_figure)}
+    on_two = F.render_figures(draws, ExecutorSpec(jobs=2))
+    assert list(on_two.values()) == fresh
     F._TEMPLATES.clear()
 
 
@@ -375,8 +385,10 @@ def test_cli_bode_json_and_files(tmp_path, capsys):
         assert {"gain", "zeros", "poles"} <= set(ch["fit"])
         assert all(len(p) == 2 for p in ch["fit"]["poles"])
     assert "meta" in doc and doc["meta"]["condition"]["name"] == "mission"
-    for f in ("bode.json", "beta_rudder.csv", "beta_rudder_bode.png", "r_rudder_nichols.png"):
+    for f in ("bode.json", "beta_rudder.csv", "beta_rudder_bode.svg", "r_rudder_nichols.svg"):
         assert (tmp_path / f).stat().st_size > 0
+    from figure_checks import svg_texts
+    assert "r/rudder: Nichols" in svg_texts(tmp_path / "r_rudder_nichols.svg")
     assert not list(tmp_path.glob(".*.tmp")), "atomic writes leave no temporaries"
 
 

@@ -18,6 +18,20 @@ def mission_result(rq4a, tmp_path_factory):
                           stages=("audit", "linear", "xml", "trim", "linearization"))
 
 
+def test_figures_are_embedded_with_the_mime_type_of_their_bytes():
+    from rq4verify.compare.report.html import figure_html, figure_mime
+
+    svg = b'<?xml version="1.0"?>\n<!DOCTYPE svg PUBLIC "-//W3C//DTD SVG 1.1//EN" "x">\n<svg></svg>'
+    assert figure_mime(svg) == "image/svg+xml"
+    assert figure_mime(b"\x89PNG\r\n\x1a\n....") == "image/png"
+    with pytest.raises(ValueError, match="neither SVG nor PNG"):
+        figure_mime(b"name,value\n")
+    page = figure_html("bode theta/elevator", svg)
+    assert page.startswith("<figure id='fig-")
+    assert "<img alt='bode theta/elevator' src='data:image/svg+xml;base64," in page
+    assert figure_html("a", None, "figures/a.svg").count("src='figures/a.svg'") == 1
+
+
 def test_linearization_checks_pass_at_mission(mission_result):
     names = {c.name for c in mission_result.checks}
     for mode in ("short_period.wn_rad_s", "short_period.zeta", "phugoid.wn_rad_s", "phugoid.zeta",
@@ -34,17 +48,27 @@ def test_audit_flags_the_altitude_confusion(mission_result):
 
 
 def test_report_files_are_complete(mission_result, tmp_path):
+    (tmp_path / "figures").mkdir()
+    (tmp_path / "figures" / "modes.png").write_bytes(b"\x89PNG\r\n\x1a\n")  # a PNG-era report's figure
     written = write_report(mission_result, tmp_path)
+    assert not (tmp_path / "figures" / "modes.png").exists()            # removed as stale
     summary = json.loads((tmp_path / "summary.json").read_text())
     assert summary["passed"] is True and summary["n_failed"] == 0
     assert {"checks", "audit", "analytic", "jsbsim", "versions", "timings_s"} <= set(summary)
     assert summary["versions"]["jsbsim"] == "1.3.3"
     assert all({"name", "value", "tolerance", "unit", "passed"} <= set(c) for c in summary["checks"])
     html = (tmp_path / "report.html").read_text()
-    assert "data:image/png;base64," in html and "PASS" in html    # self-contained
+    assert "src='data:image/svg+xml;base64," in html and "PASS" in html    # self-contained
     assert (tmp_path / "report.md").read_text().startswith("# rq4-verify validation report")
     assert not list(tmp_path.rglob("*.tmp"))                       # nothing half-written
     assert written["figure:modes"].stat().st_size > 10_000
+    from figure_checks import svg_texts
+    figures = [k for k in written if k.startswith("figure:")]
+    assert figures and all(written[k].suffix == ".svg" for k in figures)
+    assert html.count("<img alt=") == len(figures)
+    assert "longitudinal eigenvalues" in svg_texts(written["figure:modes"])
+    md = (tmp_path / "report.md").read_text()
+    assert all(f"](figures/{written[k].name})" in md for k in figures)     # report.md links each
     # flying qualities: the analytic levels (no time-domain stage: no identified modes)
     fq = summary["flying_qualities"]
     assert fq["analytic"]["modes"]["short_period"]["level"] == 3 and fq["jsbsim_identified"] is None

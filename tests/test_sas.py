@@ -414,6 +414,11 @@ def test_sas_command_json(condition, tmp_path):
         assert abs(m["jsbsim"]["phase_margin_deg"] - m["linear_at_lines"]["phase_margin_deg"]) <= 3.0
         assert s["flying_qualities"]["after"] == 1 and s["flying_qualities"]["after_jsbsim"] == 1
     assert (tmp_path / "out" / "report.html").stat().st_size > 10000
+    from figure_checks import svg_texts
+    figures = sorted((tmp_path / "out" / "figures").iterdir())
+    assert figures and all(f.suffix == ".svg" and svg_texts(f) for f in figures)
+    page = (tmp_path / "out" / "report.html").read_text(encoding="utf-8")
+    assert page.count("src='data:image/svg+xml;base64,") == len(figures)
 
 
 # --------------------------------------------------------------------------- batch, sweep, main job

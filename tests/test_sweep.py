@@ -212,10 +212,15 @@ def test_write_sweep_outputs(source, tmp_path):
     assert {"jsbsim_alpha_deg", "analytic_throttle", "jsbsim_dutch_roll_zeta", "analytic_spiral_tau_s",
             "max_mode_discrepancy_pct", "reason"} <= set(df.columns)
     assert "wall_time_s" not in df.columns
+    from figure_checks import svg_texts
     for name in ("mode_maps", "root_locus", "trim_curves", "level_maps"):
-        assert (tmp_path / "figures" / f"{name}.png").stat().st_size > 10_000
+        assert (tmp_path / "figures" / f"{name}.svg").stat().st_size > 10_000
+        assert len(svg_texts(tmp_path / "figures" / f"{name}.svg")) > 10    # labels and ticks as text
+    assert sorted(p.name for p in (tmp_path / "figures").iterdir()) == [
+        "level_maps.svg", "mode_maps.svg", "root_locus.svg", "trim_curves.svg"]
     html = (tmp_path / "sweep.html").read_text()
-    assert html.rstrip().endswith("</html>") and "data:image/png;base64," in html
+    assert html.rstrip().endswith("</html>") and html.count("<img alt=") == 4
+    assert html.count("src='data:image/svg+xml;base64,") == 4
     summary = json.loads((tmp_path / "sweep.json").read_text())
     assert summary["counts"] == {"validated": 3, "mismatch": 0, "no_trim": 3, "error": 0}
     assert not list(tmp_path.glob(".*.tmp"))
@@ -241,7 +246,7 @@ def test_sweep_flying_qualities_columns_and_maps(rq4a, source, tmp_path):
     # the issue's levels: seed short period 2, Dutch roll 1; mission 3 and 2
     assert list(df["analytic_short_period_level"]) == [2, 3]
     assert list(df["analytic_dutch_roll_level"]) == [1, 2]
-    assert (tmp_path / "figures" / "level_maps.png").stat().st_size > 10_000
+    assert (tmp_path / "figures" / "level_maps.svg").stat().st_size > 10_000
     assert json.loads((tmp_path / "sweep.json").read_text())["flying_qualities"]["category"] == "B"
     # the category is not part of the point keys: Category A reuses the points
     res_a = run_sweep(source, (3048.0, 10000.0), (320.0,), tmp_path, category="A")
@@ -323,18 +328,18 @@ def _drawn(log, name):
     return name.encode()
 
 
-def test_render_pngs_hands_out_the_costliest_first_and_keeps_the_report_order():
+def test_render_figures_hands_out_the_costliest_first_and_keeps_the_report_order():
     """``costs`` orders the drawing only (longest first, stable among equals); the result keeps the
     order of the figures, on one process and on two."""
     from functools import partial
 
-    from rq4verify.compare.report.figures import render_pngs
+    from rq4verify.compare.report.figures import render_figures
     from rq4verify.compare.runs.executor import ExecutorSpec
 
     log = []
     figs = {n: partial(_drawn, log, n) for n in ("a", "b", "c", "d")}
-    out = render_pngs(figs, costs={"c": 3.0, "b": 2.0})
+    out = render_figures(figs, costs={"c": 3.0, "b": 2.0})
     assert list(out) == ["a", "b", "c", "d"] and out == {n: n.encode() for n in figs}
     assert log == ["c", "b", "a", "d"]
-    assert render_pngs({n: partial(_drawn, [], n) for n in figs}, ExecutorSpec(jobs=2),
+    assert render_figures({n: partial(_drawn, [], n) for n in figs}, ExecutorSpec(jobs=2),
                        costs={"d": 5.0}) == out

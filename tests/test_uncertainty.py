@@ -203,8 +203,10 @@ def test_output_folder(tmp_path, capsys):
     assert len(draws) == 120 and (draws["status"] == STATUS_OK).all()
     assert {"Cn_beta", "spiral_re_per_s", "short_period_level", "cap_per_g_s2"} <= set(draws.columns)
     assert len(pd.read_csv(out / "jsbsim.csv")) == 2
+    from figure_checks import svg_texts
     for name in ("mode_histograms", "cap_zeta", "dutch_roll"):
-        assert (out / "figures" / f"{name}.png").stat().st_size > 10_000
+        assert (out / "figures" / f"{name}.svg").stat().st_size > 10_000
+        assert svg_texts(out / "figures" / f"{name}.svg")
     assert not list(out.rglob("*.tmp"))
 
 

@@ -13,7 +13,7 @@ JSON (``--json``): one key per channel (``"theta/elevator"``, ...) with
 ``modal_magnitudes``; and ``meta`` with the condition, settings, bands,
 records and (at the seed condition) the report's modal magnitudes.
 ``--out DIR`` writes ``bode.json`` (with the estimates), one CSV of each
-estimate and Bode/Nichols PNGs, atomically.
+estimate and Bode/Nichols figures (SVG), atomically.
 """
 
 from __future__ import annotations
@@ -34,7 +34,7 @@ def add_arguments(parser):
     add_aircraft_argument(parser)
     add_condition_arguments(parser, density=False)
     add_output_arguments(parser, "also write bode.json (the --json document with the estimates), "
-                                 "estimate CSVs and Bode/Nichols PNGs into DIR")
+                                 "estimate CSVs and Bode/Nichols figures (SVG) into DIR")
     parser.add_argument("--dt-s", type=float, default=None,
                         help="one integration step [s] for every record (default: the design's, "
                              "1/(120 k) from the aircraft's fastest mode and the band top)")
@@ -80,11 +80,12 @@ def bode_report(validation) -> dict:
 
 
 def write_outputs(validation, out_dir) -> list:
-    """bode.json, <channel>.csv, <channel>_bode.png, <channel>_nichols.png in ``out_dir``."""
+    """bode.json, <channel>.csv, <channel>_bode.svg, <channel>_nichols.svg in ``out_dir``
+    (:data:`rq4verify.compare.report.figures.FIGURE_FORMAT`)."""
     from rq4verify.compare.frequency.curves import bode_curves
     from rq4verify._io import OutputSet, to_jsonable
     from rq4verify.compare.report.bode_plots import bode_figure, nichols_figure
-    from rq4verify.compare.report.figures import figure_png_bytes
+    from rq4verify.compare.report.figures import FIGURE_FORMAT, figure_bytes
     doc = bode_report(validation)
     for name, ch in validation.channels.items():
         doc[name]["estimate"] = ch.estimate.to_dict()
@@ -96,8 +97,9 @@ def write_outputs(validation, out_dir) -> list:
             alt = ch.reference == "altitude_coupled"
             curves = bode_curves(ch, validation.linear_alt if alt else validation.linear,
                                  constant_density_model=validation.linear if alt else None)
-            written.append(out.write_bytes(f"{stem}_bode.png", figure_png_bytes(bode_figure(curves))))
-            written.append(out.write_bytes(f"{stem}_nichols.png", figure_png_bytes(nichols_figure(curves))))
+            written.append(out.write_bytes(f"{stem}_bode.{FIGURE_FORMAT}", figure_bytes(bode_figure(curves))))
+            written.append(out.write_bytes(f"{stem}_nichols.{FIGURE_FORMAT}",
+                                           figure_bytes(nichols_figure(curves))))
     return written
 
 

@@ -19,7 +19,7 @@ def add_arguments(parser):
                         help="add the altitude state (density gradient) to the longitudinal model")
     add_category_argument(parser)
     add_output_arguments(parser, "also write linear.json (the --json document) and Bode/Nichols and "
-                                 "step/ramp figures (PNG) of the report's eight transfer functions "
+                                 "step/ramp figures (SVG) of the report's eight transfer functions "
                                  "into DIR")
 
 
@@ -69,7 +69,8 @@ def _fmt(x, nd=4):
 
 
 def write_figures(aircraft, condition, out_dir) -> list:
-    """Bode/Nichols and step/ramp PNGs of the report's functions; returns the paths."""
+    """Bode/Nichols and step/ramp figures of the report's functions
+    (:data:`rq4verify.compare.report.figures.FIGURE_FORMAT`); returns the paths."""
     from rq4verify.linear.conventions import PRESENTATION_UNITS
     from rq4verify.linear.frequency import bode_data
     from rq4verify.linear.model import build_linear_model
@@ -77,7 +78,7 @@ def write_figures(aircraft, condition, out_dir) -> list:
     from rq4verify._io import OutputSet
     from rq4verify.linear.transfer import REPORT_PAIRS
 
-    from ..report.figures import bode_nichols_figure, figure_png_bytes, response_figure
+    from ..report.figures import FIGURE_FORMAT, bode_nichols_figure, figure_bytes, response_figure
 
     lm = build_linear_model(aircraft, condition)
     m = lm.modes
@@ -92,12 +93,12 @@ def write_figures(aircraft, condition, out_dir) -> list:
             keep = ("w_P", "w_SP") if lon else ("w_DR", "1/tau_R", "1/|tau_S|")
             fig = bode_nichols_figure(f"{o}/{i} [{lm.factored(o, i).gain_unit}]", bode_data(tf),
                                       {k: v for k, v in marks.items() if k in keep and v})
-            paths.append(out.write_bytes(f"bode_{o}_{i}.png", figure_png_bytes(fig)))
+            paths.append(out.write_bytes(f"bode_{o}_{i}.{FIGURE_FORMAT}", figure_bytes(fig)))
             t_final = None if lon else 120.0   # lateral: the early response (spiral ~1e4 s)
             unit = PRESENTATION_UNITS["u" if o == "u" else o]
             fig = response_figure(f"{o}/{i}", simulate(tf, "step", t_final_s=t_final),
                                   simulate(tf, "ramp", t_final_s=t_final), unit)
-            paths.append(out.write_bytes(f"response_{o}_{i}.png", figure_png_bytes(fig)))
+            paths.append(out.write_bytes(f"response_{o}_{i}.{FIGURE_FORMAT}", figure_bytes(fig)))
     return paths
 
 

@@ -16,15 +16,16 @@ def add_arguments(parser):
     parser.add_argument("--amplitude-deg", type=float, default=None,
                         help="input amplitude [deg] (step height, ramp plateau at 10 s); default: per "
                              "surface from the linear model, as rq4-verify run chooses it")
-    add_output_arguments(parser, "also write steps.json (the --json document), CSV histories and PNG "
+    add_output_arguments(parser, "also write steps.json (the --json document), CSV histories and SVG "
                                  "comparison plots into DIR")
     add_jobs_argument(parser, "independent JSBSim runs")
 
 
 def write_outputs(comparisons, out_dir) -> list:
-    """CSV histories and PNG plots, written atomically; returns the paths."""
+    """CSV histories and comparison figures (:data:`rq4verify.compare.report.figures.FIGURE_FORMAT`),
+    written atomically; returns the paths."""
     from rq4verify._io import OutputSet
-    from rq4verify.compare.report.figures import figure_png_bytes, time_comparison_figure
+    from rq4verify.compare.report.figures import FIGURE_FORMAT, figure_bytes, time_comparison_figure
 
     paths = []
     with OutputSet(out_dir) as files:   # all or none; every path checked to stay inside out_dir
@@ -32,7 +33,8 @@ def write_outputs(comparisons, out_dir) -> list:
             stem = f"{c.condition_name}_{c.label.replace(' ', '_')}_{c.model_label}"
             merged = c.nonlinear.merge(c.linear, on="t_s", suffixes=("", "_linear"))
             paths.append(files.write_text(f"{stem}.csv", merged.to_csv(index=False)))
-            paths.append(files.write_bytes(f"{stem}.png", figure_png_bytes(time_comparison_figure(c))))
+            paths.append(files.write_bytes(f"{stem}.{FIGURE_FORMAT}",
+                                            figure_bytes(time_comparison_figure(c))))
     return paths
 
 

@@ -11,7 +11,7 @@ Drawing cost (the main job draws 16 of these): fixed margins instead of
 ``tight_layout`` (which draws every figure twice to measure it), plain-text
 labels instead of mathtext, and a fixed legend corner instead of ``loc="best"``
 (which searches the data): about half the time, the same content. In the
-report (:func:`rq4verify.compare.report.figures.render_pngs`) each kind is drawn
+report (:func:`rq4verify.compare.report.figures.render_figures`) each kind is drawn
 into one reused figure per process (:func:`~rq4verify.compare.report.figures.reusable_figure`).
 """
 

@@ -11,7 +11,7 @@ from functools import partial
 import matplotlib.pyplot as plt
 import numpy as np
 
-__all__ = ["mode_map_figure", "figure_png_bytes", "bode_nichols_figure", "response_figure",
+__all__ = ["mode_map_figure", "FIGURE_FORMAT", "figure_bytes", "bode_nichols_figure", "response_figure",
            "time_comparison_figure", "validation_figures", "axis_label", "plain_symlog_ticks",
            "light_minor_ticks"]
 
@@ -63,8 +63,9 @@ class reusing_figures:
 
     Building a figure's axes, ticks and labels is about half of drawing it; the report
     renders 6 time comparisons and 8 Bode and 8 Nichols charts of identical layout, so
-    :func:`render_pngs` draws each kind into one figure per process, saved to PNG before
-    the next one reuses it (the PNG bytes are the same as from a new figure: tested).
+    :func:`render_figures` draws each kind into one figure per process, saved
+    (:func:`figure_bytes`) before the next one reuses it (the bytes are the same as from a new
+    figure: tested).
     Outside this context (a script, a notebook) every call returns a new figure.
     """
 
@@ -199,20 +200,37 @@ def mode_map_figure(linear_model, comparison, title: str | None = None):
     return fig
 
 
-#: zlib level of the PNG files (Pillow's default is 6). PNG is lossless: the level changes only
-#: the size and the time. Measured on the main job's 25 figures (17.2 Mpx): encoding 0.58 s of
-#: CPU at level 6, 0.41 s at level 1, the files 1.75 -> 2.0 MB.
-PNG_COMPRESS_LEVEL = 1
+#: The format of every figure the report layer writes or embeds (run, sweep, batch, sas and
+#: uncertainty reports, and the figure folders of ``linear``, ``steps`` and ``bode --out``).
+#: SVG, with the text kept as ``<text>`` (:data:`SVG_RC`) and rendered by the browser: vector
+#: figures stay crisp at any zoom, their text is searchable, and they are cheaper to make than
+#: PNG (no rasterisation, glyph rendering or zlib). Measured on main at 45ba63d, warm, in one
+#: process: the main job's 25 figures 2.34 s of CPU as PNG, 1.64 s as SVG (cold first figures
+#: 3.3 s vs 1.65 s); time histories 115-140 kB -> 44-76 kB, Bode charts 83-98 -> 64-87 kB;
+#: the sweep's mode_maps 0.55 -> 0.43 s, root_locus 0.23 -> 0.15 s, trim_curves 0.30 -> 0.25 s,
+#: level_maps 0.39 -> 0.35 s.
+FIGURE_FORMAT = "svg"
+
+#: rcParams while a figure is saved. ``svg.fonttype = "none"``: text as text, not paths;
+#: ``svg.hashsalt``: the ids matplotlib derives for clip paths and the like are hashes salted
+#: with this string instead of a random one, so the same figure gives the same bytes (with the
+#: date left out of the metadata: :func:`figure_bytes`).
+SVG_RC = {"svg.fonttype": "none", "svg.hashsalt": "rq4verify"}
 
 
-def figure_png_bytes(fig, dpi: int = 110) -> bytes:
-    """PNG bytes of a figure (closes it); bytes pass through unchanged."""
+def figure_bytes(fig) -> bytes:
+    """The bytes of a figure in :data:`FIGURE_FORMAT`, closing it; bytes pass through unchanged.
+
+    Deterministic: the same figure gives the same bytes (no date in the metadata, the SVG ids
+    salted with :data:`SVG_RC`'s fixed string).
+    """
     import io
 
     if isinstance(fig, (bytes, bytearray)):
         return bytes(fig)
     buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=dpi, pil_kwargs={"compress_level": PNG_COMPRESS_LEVEL})
+    with plt.rc_context(SVG_RC):
+        fig.savefig(buf, format=FIGURE_FORMAT, metadata={"Date": None})
     plt.close(fig)
     return buf.getvalue()
 
@@ -309,7 +327,7 @@ def validation_figures(result) -> dict:
     (each checked step and ramp), then ``bode_<channel>`` and ``nichols_<channel>``
     (each frequency-domain channel). Figures are drawn only when called, one at a
     time, so writing a report never holds them all; every ``draw`` pickles (a module-level
-    function and plain data), so :func:`render_pngs` can draw them in worker processes.
+    function and plain data), so :func:`render_figures` can draw them in worker processes.
     """
     from .bode_plots import bode_figure, nichols_figure
     from .fq_plots import cap_zeta_figure, dutch_roll_figure
@@ -340,12 +358,13 @@ def validation_figures(result) -> dict:
 def _render(draw):
     with reusing_figures():
         made = draw()
-    return made if isinstance(made, (bytes, str)) else figure_png_bytes(made)
+    return made if isinstance(made, (bytes, str)) else figure_bytes(made)
 
 
-def render_pngs(figures: dict, executor=None, quiet: bool = True, desc: str = "figures",
-                costs: dict | None = None) -> dict:
-    """``{name: PNG bytes}`` of ``{name: draw}`` (:func:`validation_figures`), drawn on ``executor``.
+def render_figures(figures: dict, executor=None, quiet: bool = True, desc: str = "figures",
+                   costs: dict | None = None) -> dict:
+    """``{name: bytes}`` (:func:`figure_bytes`, :data:`FIGURE_FORMAT`) of ``{name: draw}``
+    (:func:`validation_figures`), drawn on ``executor``.
 
     The figures are independent: on N worker processes (the executor of ``run --jobs``)
     they take 1/N of the time; the bytes do not depend on where they were drawn. A ``draw``
@@ -359,7 +378,7 @@ def render_pngs(figures: dict, executor=None, quiet: bool = True, desc: str = "f
     names = list(figures)
     costs = costs or {}
     order = sorted(names, key=lambda n: -costs.get(n, 1.0))   # stable: equal costs keep their order
-    pngs = run_tasks(_render, [figures[n] for n in order], executor or ExecutorSpec(), quiet=quiet,
-                     desc=desc)
-    made = dict(zip(order, pngs))
+    drawn = run_tasks(_render, [figures[n] for n in order], executor or ExecutorSpec(), quiet=quiet,
+                      desc=desc)
+    made = dict(zip(order, drawn))
     return {n: made[n] for n in names}

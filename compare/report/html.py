@@ -3,7 +3,8 @@
 Every page leads with its verdict (a banner) and a one-screen summary, then a table of contents
 whose entries are the page's ``<h2>`` anchors; long tables collapse into ``<details>``; wide
 tables sit in a scrollable container and sort by a click on a column head (a few lines of
-JavaScript, no library). The pages are self-contained: figures are embedded as base64 PNG.
+JavaScript, no library). The pages are self-contained: figures are embedded as base64 ``data:``
+URLs in ``<img>`` elements (SVG, :data:`rq4verify.compare.report.figures.FIGURE_FORMAT`).
 """
 
 from __future__ import annotations
@@ -13,7 +14,7 @@ import html
 import re
 
 __all__ = ["CSS", "SORT_JS", "LONG_TABLE_ROWS", "figures_html", "markdown_page", "slug", "toc_html",
-           "banner_html", "table_html", "figure_html", "short_text"]
+           "banner_html", "table_html", "figure_html", "figure_mime", "short_text"]
 
 #: The style sheet of every page.
 CSS = """body{font-family:system-ui,sans-serif;max-width:1300px;margin:1em auto;padding:0 1em;color:#222;
@@ -105,20 +106,37 @@ def table_html(header, rows, cell_classes=None, sortable=False, raw_cells=False)
     return "".join(out)
 
 
-def figure_html(name: str, png: bytes | None, src: str | None = None) -> str:
-    """One figure with its anchor ``fig-<name>`` (embedded when ``png`` is given)."""
-    if png is not None:
-        src = "data:image/png;base64," + base64.b64encode(png).decode("ascii")
+def figure_mime(data: bytes) -> str:
+    """The MIME type of figure bytes, read from the bytes: SVG or PNG (ValueError otherwise)."""
+    if data.startswith(b"\x89PNG\r\n\x1a\n"):
+        return "image/png"
+    head = data[:512].lstrip()
+    if head.startswith((b"<?xml", b"<svg", b"<!DOCTYPE svg")) and b"<svg" in data[:4096]:
+        return "image/svg+xml"
+    raise ValueError("figure bytes are neither SVG nor PNG")
+
+
+def figure_html(name: str, data: bytes | None, src: str | None = None) -> str:
+    """One figure with its anchor ``fig-<name>``: embedded when ``data`` (the figure's bytes,
+    :func:`rq4verify.compare.report.figures.figure_bytes`) is given, else linked to ``src``.
+
+    Embedded as ``<img src="data:image/svg+xml;base64,...">`` rather than inline ``<svg>``: each
+    figure keeps its own document (matplotlib names the elements of every figure alike,
+    ``axes_1``, ``line2d_1``, and inline they would repeat in one page), the page keeps one
+    ``<img alt=...>`` per figure, and the browser opens or saves a figure as a file.
+    """
+    if data is not None:
+        src = f"data:{figure_mime(data)};base64," + base64.b64encode(data).decode("ascii")
     return (f"<figure id='fig-{slug(name)}'><img alt='{html.escape(name)}' src='{src}'>"
             f"<figcaption>{html.escape(name)}</figcaption></figure>")
 
 
-def figures_html(pngs: dict) -> list[str]:
-    """``<h2>Figures</h2>`` and one figure per ``{name: PNG bytes}``, embedded as base64
+def figures_html(figures: dict) -> list[str]:
+    """``<h2>Figures</h2>`` and one figure per ``{name: figure bytes}``, embedded as base64
     (self-contained pages); no lines when there is no figure."""
-    if not pngs:
+    if not figures:
         return []
-    return ["<h2 id='figures'>Figures</h2>"] + [figure_html(n, png) for n, png in pngs.items()]
+    return ["<h2 id='figures'>Figures</h2>"] + [figure_html(n, data) for n, data in figures.items()]
 
 
 _IMAGE = re.compile(r"^!\[([^\]]*)\]\(([^)]*)\)$")
@@ -140,15 +158,15 @@ def _md_table(lines: list[str], details: str | None) -> str:
     return text
 
 
-def markdown_page(md: str, title: str, pngs: dict, verdict: str) -> str:
+def markdown_page(md: str, title: str, figures: dict, verdict: str) -> str:
     """An HTML page from the report's Markdown (the subset :mod:`run_report` writes).
 
     The first paragraph after the title becomes the verdict banner; the table of contents
     (every ``## `` heading) follows the first section (the summary); tables longer than
     :data:`LONG_TABLE_ROWS` collapse, under the text of a ``<!-- details: text -->`` line before
     them if there is one;
-    ``![name](path)`` embeds ``pngs[name]``; the images after ``<!-- key-figures -->`` sit side
-    by side.
+    ``![name](path)`` embeds ``figures[name]`` (figure bytes); the images after
+    ``<!-- key-figures -->`` sit side by side.
     """
     lines = md.splitlines()
     body: list[str] = []
@@ -193,7 +211,7 @@ def markdown_page(md: str, title: str, pngs: dict, verdict: str) -> str:
             body.append(f"<li>{_inline(line[2:])}</li>")
         elif _IMAGE.match(line):
             name, src = _IMAGE.match(line).groups()
-            body.append(figure_html(name, pngs.get(name), src))
+            body.append(figure_html(name, figures.get(name), src))
         elif line.strip():
             if not banner_done and body and body[-1].startswith("<h1>"):
                 body.append(banner_html(verdict, _inline(line)))

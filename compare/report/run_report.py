@@ -1,4 +1,4 @@
-"""Writes the main job's output folder: report.html, report.md, summary.json, CSV, PNG.
+"""Writes the main job's output folder: report.html, report.md, summary.json, CSV, SVG figures.
 
 The figures are drawn here, from the data of the
 :class:`~rq4verify.compare.runs.pipeline.ValidationResult`
@@ -19,7 +19,7 @@ from rq4verify._io import OutputSet
 from ..checks import check_margin
 from ..design import FORCED_AMPLITUDE_REASON
 from ..io import to_jsonable
-from .figures import render_pngs, validation_figures
+from .figures import FIGURE_FORMAT, render_figures, validation_figures
 from .html import LONG_TABLE_ROWS, markdown_page  # noqa: F401 - LONG_TABLE_ROWS named in a docstring
 
 __all__ = ["markdown_report", "html_report", "write_report"]
@@ -452,17 +452,19 @@ def markdown_report(result, figure_files: dict) -> str:
     return "\n".join(lines) + "\n"
 
 
-def html_report(result, figures_png: dict) -> str:
-    """Self-contained HTML (figures embedded as base64 PNG), made from :func:`markdown_report`."""
-    names = {name: f"figures/{name}.png" for name in figures_png}
+def html_report(result, figures: dict) -> str:
+    """Self-contained HTML (``{name: figure bytes}`` embedded as base64), from :func:`markdown_report`."""
+    names = {name: f"figures/{name}.{FIGURE_FORMAT}" for name in figures}
     md = markdown_report(result, names)
-    return markdown_page(md, f"rq4-verify: {result.aircraft.title}", figures_png,
+    return markdown_page(md, f"rq4-verify: {result.aircraft.title}", figures,
                          verdict="pass" if result.passed else "fail")
 
 
 #: The files a report folder holds (glob patterns): on a re-run, those this run does not
 #: write again (figures of stages not run this time, ...) are removed.
-REPORT_FILES = ("report.html", "report.md", "summary.json", "figures/*.png", "histories/*.csv")
+#: ``figures/*.png``: the figures of versions that wrote PNG, removed by a re-run over their folder.
+REPORT_FILES = ("report.html", "report.md", "summary.json", f"figures/*.{FIGURE_FORMAT}", "figures/*.png",
+                "histories/*.csv")
 
 
 def _history_csv(df) -> str:
@@ -473,7 +475,7 @@ def write_report(result, out_dir: str | Path, executor=None, quiet: bool = True)
     """Draw the figures of ``result`` and write the output folder; ``{kind: path}`` of what was written.
 
     ``executor``: where the figures are drawn and the history CSVs formatted, side by side
-    (:func:`rq4verify.compare.report.figures.render_pngs`; default this process); the workers
+    (:func:`rq4verify.compare.report.figures.render_figures`; default this process); the workers
     return bytes and text, this process writes every file. ``quiet``: no progress bar (one per
     figure or table otherwise, on a terminal only).
 
@@ -485,12 +487,12 @@ def write_report(result, out_dir: str | Path, executor=None, quiet: bool = True)
     jobs = dict(validation_figures(result))
     csv_names = {f"csv:{name}": name for name in result.histories}
     jobs.update({key: partial(_history_csv, result.histories[name]) for key, name in csv_names.items()})
-    made = render_pngs(jobs, executor, quiet=quiet, desc="rq4-verify report")
-    pngs = {k: v for k, v in made.items() if k not in csv_names}
+    made = render_figures(jobs, executor, quiet=quiet, desc="rq4-verify report")
+    figures = {k: v for k, v in made.items() if k not in csv_names}
     figure_files = {}
     with OutputSet(out_dir, owned=REPORT_FILES) as out:
-        for name, png in pngs.items():
-            p = out.write_bytes(f"figures/{name}.png", png)
+        for name, data in figures.items():
+            p = out.write_bytes(f"figures/{name}.{FIGURE_FORMAT}", data)
             figure_files[name] = f"figures/{p.name}"
             written[f"figure:{name}"] = p
         for key, name in csv_names.items():
@@ -498,5 +500,5 @@ def write_report(result, out_dir: str | Path, executor=None, quiet: bool = True)
         written["summary"] = out.write_text(
             "summary.json", json.dumps(to_jsonable(result.summary()), indent=2, allow_nan=False) + "\n")
         written["markdown"] = out.write_text("report.md", markdown_report(result, figure_files))
-        written["html"] = out.write_text("report.html", html_report(result, pngs))
+        written["html"] = out.write_text("report.html", html_report(result, figures))
     return written

@@ -4,7 +4,7 @@
 vs JSBSim, flying-qualities levels before/after, the checks); :func:`sas_figures` the
 figures (Nichols chart and root locus of every loop, closed-loop roots, the closed-loop
 time comparisons); :func:`write_sas_report` writes ``report.html`` (self-contained),
-``report.md``, ``sas.json`` and ``figures/*.png``, each atomically.
+``report.md``, ``sas.json`` and ``figures/*.svg``, each atomically.
 """
 
 from __future__ import annotations
@@ -18,7 +18,7 @@ from rq4verify.linear.flying_qualities import level_text
 from rq4verify.linear.sas import LOOP_KINDS
 
 from ..io import atomic_write_bytes, atomic_write_text, ensure_dir, to_jsonable
-from .figures import figure_png_bytes, time_comparison_figure
+from .figures import FIGURE_FORMAT, figure_bytes, time_comparison_figure
 from .html import markdown_page
 
 __all__ = ["sas_markdown", "sas_figures", "write_sas_report", "format_sas_text"]
@@ -173,11 +173,11 @@ def write_sas_report(result, out_dir: str | Path) -> dict:
     """Draw the figures and write the SAS folder; ``{kind: path}`` of what was written."""
     out = ensure_dir(out_dir)
     written = {}
-    pngs = {name: figure_png_bytes(draw()) for name, draw in sas_figures(result).items()}
+    drawn = {name: figure_bytes(draw()) for name, draw in sas_figures(result).items()}
     fig_dir = ensure_dir(out / "figures")
     files = {}
-    for name, png in pngs.items():
-        p = atomic_write_bytes(fig_dir / f"{name}.png", png)
+    for name, data in drawn.items():
+        p = atomic_write_bytes(fig_dir / f"{name}.{FIGURE_FORMAT}", data)
         files[name] = f"figures/{p.name}"
         written[f"figure:{name}"] = p
     title = f"rq4-verify sas: {result.aircraft.title}"
@@ -190,9 +190,10 @@ def write_sas_report(result, out_dir: str | Path) -> dict:
     md += ["", "## Timings", "", "| step | wall time [s] |", "|---|---|"]
     md += [f"| {k} | {v:.2f} |" for k, v in result.timings_s.items()]
     text = "\n".join(md) + "\n"
+    verdict_class = "pass" if result.passed else "fail"
     written["json"] = atomic_write_text(out / "sas.json",
                                         json.dumps(to_jsonable(result.to_dict()), indent=2, allow_nan=False) + "\n")
     written["markdown"] = atomic_write_text(out / "report.md", text)
     written["html"] = atomic_write_text(out / "report.html",
-                                        markdown_page(text, title, pngs, "pass" if result.passed else "fail"))
+                                        markdown_page(text, title, drawn, verdict_class))
     return written

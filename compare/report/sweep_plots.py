@@ -189,7 +189,7 @@ def trim_curves_figure(result):
 
 def sweep_figures(result) -> dict:
     """``{name: draw}`` of every sweep figure (none if no point trimmed); ``draw()`` returns the
-    Figure. Each ``draw`` pickles, so :func:`rq4verify.compare.report.figures.render_pngs` can draw
+    Figure. Each ``draw`` pickles, so :func:`rq4verify.compare.report.figures.render_figures` can draw
     them in worker processes."""
     if not any(p.jsbsim_modes is not None or p.analytic_modes is not None for p in result.points):
         return {}

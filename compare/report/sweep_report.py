@@ -12,7 +12,7 @@ from rq4verify._io import OutputSet
 from ..io import to_jsonable
 from ..runs.points import STATUS_ERROR, STATUS_MISMATCH, STATUS_NO_TRIM, STATUS_VALIDATED, package_version
 from ..runs.sweep import SweepResult, sweep_csv
-from .figures import render_pngs
+from .figures import FIGURE_FORMAT, render_figures
 from .html import CSS, SORT_JS, banner_html, figure_html, short_text, slug, table_html, toc_html
 from .sweep_plots import sweep_figures
 
@@ -21,7 +21,8 @@ __all__ = ["write_sweep", "sweep_html"]
 
 #: The files of a sweep folder besides ``points/`` (glob patterns): on a re-run, those this
 #: run does not write again are removed (``points/`` is the resume cache and stays).
-SWEEP_FILES = ("sweep.csv", "sweep.json", "sweep.html", "figures/*.png")
+#: ``figures/*.png``: the figures of versions that wrote PNG.
+SWEEP_FILES = ("sweep.csv", "sweep.json", "sweep.html", f"figures/*.{FIGURE_FORMAT}", "figures/*.png")
 
 
 #: Relative drawing cost of the sweep's figures (CPU seconds of each, 6 x 6 grid, 2 shared vCPUs:
@@ -32,7 +33,7 @@ FIGURE_COSTS = {"mode_maps": 0.84, "level_maps": 0.66, "root_locus": 0.45, "trim
 
 
 def write_sweep(result: SweepResult, out_dir: str | Path, figures: bool = True, executor=None) -> dict:
-    """Write ``sweep.csv``, ``sweep.json``, ``sweep.html`` and ``figures/*.png``, all or none.
+    """Write ``sweep.csv``, ``sweep.json``, ``sweep.html`` and ``figures/*.svg``, all or none.
 
     ``executor``: local processes to draw the figures on (default this process).
 
@@ -41,16 +42,16 @@ def write_sweep(result: SweepResult, out_dir: str | Path, figures: bool = True, 
     dict
         ``{kind: path}`` of what was written.
     """
-    pngs = {}
+    drawn = {}
     if figures:
-        pngs = render_pngs(sweep_figures(result), executor, costs=FIGURE_COSTS)
+        drawn = render_figures(sweep_figures(result), executor, costs=FIGURE_COSTS)
     with OutputSet(out_dir, owned=SWEEP_FILES) as out:   # all or none; stale figures removed
         written = {"csv": out.write_text("sweep.csv", sweep_csv(result)),
                    "json": out.write_text("sweep.json", json.dumps(to_jsonable(result.to_dict()), indent=2,
                                                                    allow_nan=False) + "\n")}
-        for name, png in pngs.items():
-            written[f"figure:{name}"] = out.write_bytes(f"figures/{name}.png", png)
-        written["html"] = out.write_text("sweep.html", sweep_html(result, pngs, CSS))
+        for name, data in drawn.items():
+            written[f"figure:{name}"] = out.write_bytes(f"figures/{name}.{FIGURE_FORMAT}", data)
+        written["html"] = out.write_text("sweep.html", sweep_html(result, drawn, CSS))
     return written
 
 
@@ -80,9 +81,10 @@ def _status_grid(result: SweepResult) -> str:
     return table_html(header, rows, cell_classes=lambda i, j: classes[i][j], raw_cells=True)
 
 
-def sweep_html(result: SweepResult, pngs: dict, css: str = "") -> str:
+def sweep_html(result: SweepResult, figures: dict, css: str = "") -> str:
     """Self-contained HTML page of the sweep: verdict, summary and status map first, then the
-    figures, then the full table (scrollable, sortable by a click on a column head)."""
+    figures (``{name: figure bytes}``, embedded), then the full table (scrollable, sortable by a
+    click on a column head)."""
     c = result.counts()
     src = result.source
     df = result.to_pandas().drop(columns=["key"])
@@ -90,7 +92,7 @@ def sweep_html(result: SweepResult, pngs: dict, css: str = "") -> str:
     worst = [p for p in result.points if p.max_mode_discrepancy_pct is not None]
     worst = max(worst, key=lambda p: p.max_mode_discrepancy_pct) if worst else None
     sections = [("summary", "Summary"), ("contents", "Contents")]
-    sections += [(f"fig-{slug(n)}", n.replace("_", " ")) for n in pngs]
+    sections += [(f"fig-{slug(n)}", n.replace("_", " ")) for n in figures]
     sections += [("points", "Points (table)")]
     out = ["<!doctype html><html><head><meta charset='utf-8'>",
            f"<title>rq4-verify sweep: {_html.escape(src.aircraft.title)}</title><style>{css}"
@@ -120,9 +122,9 @@ def sweep_html(result: SweepResult, pngs: dict, css: str = "") -> str:
                f"{result.n_reused}, on {_html.escape(result.executor.describe())}, "
                f"{result.wall_time_s:.1f} s).</p>")
     out.append(toc_html(sections[2:]))
-    for name, png in pngs.items():
+    for name, data in figures.items():
         out.append(f"<h2 id='fig-{slug(name)}'>{_html.escape(name.replace('_', ' '))}</h2>")
-        out.append(figure_html(name, png).replace(f" id='fig-{slug(name)}'", ""))
+        out.append(figure_html(name, data).replace(f" id='fig-{slug(name)}'", ""))
     cols = list(df.columns)
     rows, classes = [], []
     for row in df.to_dict("records"):

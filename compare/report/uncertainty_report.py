@@ -9,8 +9,8 @@ wn/zeta or tau, level, and the drawn derivatives), ``uncertainty.json`` (the
 summary: per mode nominal, mean, 5th/50th/95th percentiles, probability of
 instability and of each level; the JSBSim agreement), ``jsbsim.csv`` (with
 ``--jsbsim``: per checked draw every mode's relative difference),
-``figures/mode_histograms.png``, ``figures/cap_zeta.png``,
-``figures/dutch_roll.png``.
+``figures/mode_histograms.svg``, ``figures/cap_zeta.svg``,
+``figures/dutch_roll.svg``.
 """
 
 from __future__ import annotations
@@ -27,7 +27,7 @@ from rq4verify.linear.flying_qualities import assess, model_inputs
 from rq4verify.linear.uncertainty import OSCILLATORY, STATUS_OK
 
 from ..io import atomic_write_bytes, atomic_write_text, ensure_dir, to_jsonable
-from .figures import figure_png_bytes
+from .figures import FIGURE_FORMAT, figure_bytes
 from .fq_plots import cap_zeta_figure, dutch_roll_figure
 
 __all__ = ["mode_histograms_figure", "uncertainty_figures", "jsbsim_table", "write_uncertainty"]
@@ -113,8 +113,9 @@ def write_uncertainty(result, out_dir: str | Path) -> dict:
     if result.jsbsim:
         written["jsbsim_csv"] = atomic_write_text(out / "jsbsim.csv", jsbsim_table(result).to_csv(index=False))
     fig_dir = ensure_dir(out / "figures")
-    for name, draw in uncertainty_figures(result).items():     # figure_png_bytes closes each figure
-        written[f"figure:{name}"] = atomic_write_bytes(fig_dir / f"{name}.png", figure_png_bytes(draw()))
+    for name, draw in uncertainty_figures(result).items():     # figure_bytes closes each figure
+        written[f"figure:{name}"] = atomic_write_bytes(fig_dir / f"{name}.{FIGURE_FORMAT}",
+                                                       figure_bytes(draw()))
     written["json"] = atomic_write_text(
         out / "uncertainty.json", json.dumps(to_jsonable(result.to_dict()), indent=2, allow_nan=False) + "\n")
     return written
