@@ -39,7 +39,9 @@ window.addEventListener('load', function () {
     var id = a.getAttribute('href').slice(1); return [id, !!document.getElementById(id)]; });
   var out = {viewport: [innerWidth, innerHeight], verdict: box(document.getElementById('verdict')),
              summary: box(summary), summary_tables: tables, key_figures: figs, links: links,
-             toc: document.querySelectorAll('nav.toc a').length};
+             toc: document.querySelectorAll('nav.toc a').length,
+             images: Array.from(document.images).map(function (i) {
+               return [i.alt, i.naturalWidth, i.naturalHeight]; })};
   var pre = document.createElement('pre'); pre.id = 'layout-probe';
   pre.textContent = JSON.stringify(out); document.body.appendChild(pre);
 });
@@ -75,6 +77,10 @@ def _assert_first_screen(layout, n_tables):
         assert t["bottom"] <= fold, layout
     broken = [i for i, ok in layout["links"] if not ok]
     assert not broken, f"links to no element: {broken}"
+    # every embedded figure (SVG) decoded by the browser, at its size in points (about 8 x 4 in)
+    assert layout["images"], "no figure on the page"
+    bad = [(alt, w, h) for alt, w, h in layout["images"] if not (300 <= w <= 1200 and 150 <= h <= 1200)]
+    assert not bad, f"figures the browser did not draw at their size: {bad}"
 
 
 def test_run_report_leads_with_verdict_and_summary(rq4a, tmp_path):
