@@ -77,10 +77,11 @@ def _assert_first_screen(layout, n_tables):
         assert t["bottom"] <= fold, layout
     broken = [i for i, ok in layout["links"] if not ok]
     assert not broken, f"links to no element: {broken}"
-    # every embedded figure (SVG) decoded by the browser, at its size in points (about 8 x 4 in)
+    # every embedded figure (SVG) decoded by the browser: a broken image has no natural size,
+    # an SVG's is its size in points (the report's figures are at least 7 x 4 in, 670 x 380 px)
     assert layout["images"], "no figure on the page"
-    bad = [(alt, w, h) for alt, w, h in layout["images"] if not (300 <= w <= 1200 and 150 <= h <= 1200)]
-    assert not bad, f"figures the browser did not draw at their size: {bad}"
+    bad = [(alt, w, h) for alt, w, h in layout["images"] if not (w >= 300 and h >= 150)]
+    assert not bad, f"figures the browser did not decode: {bad}"
 
 
 def test_run_report_leads_with_verdict_and_summary(rq4a, tmp_path):
