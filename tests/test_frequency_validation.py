@@ -458,3 +458,24 @@ def test_integration_error_is_the_measured_one_and_limits_the_band(rq4a):
     assert compared_band(est, h, 0.9, keep=ab3["keep"])[1] == [w[0], w[-1]]
     _, band = compared_band(est, h, 0.9, keep=euler["keep"])
     assert band[1] < 4.94 or band[0] > 4.94
+
+
+def test_log_frequency_ticks_are_plain_text_decades():
+    """The Bode figures label their decades 10⁻¹, 10⁰, 10¹ as plain text (no mathtext to parse),
+    at matplotlib's own decade ticks; a value between decades keeps its number."""
+    from rq4verify.compare.report.figures import _decade_tick, figure_bytes
+    from rq4verify.compare.report.bode_plots import bode_figure
+    from rq4verify.compare.frequency.curves import BodeCurves
+    from figure_checks import svg_texts
+
+    assert [_decade_tick(x) for x in (0.001, 0.1, 1.0, 10.0, 100.0)] == ["10⁻³", "10⁻¹", "10⁰", "10¹", "10²"]
+    assert _decade_tick(0.2) == "0.2" and _decade_tick(0.0) == ""
+    w = np.geomspace(0.01, 30, 40)
+    mag, ph = -20 * np.log10(np.sqrt(1 + w ** 2)), -np.degrees(np.arctan(w))
+    c = BodeCurves("q/elevator", "(deg/s)/deg", w, mag, ph, mag, ph, w[::4], mag[::4], ph[::4],
+                   np.ones(10), np.ones(10, bool), [0.02, 20.0], "linear", None, None)
+    fig = bode_figure(c)
+    ticks = [t.get_text() for t in fig.axes[2].get_xticklabels()]
+    assert {"10⁻²", "10⁻¹", "10⁰", "10¹"} <= set(ticks) and not any("$" in t for t in ticks)
+    texts = svg_texts(figure_bytes(fig))
+    assert {"10⁻²", "10⁻¹", "10⁰", "10¹"} <= set(texts)

@@ -21,7 +21,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from ..frequency.curves import BodeCurves
-from .figures import light_minor_ticks, reusable_figure
+from .figures import light_minor_ticks, plain_log_ticks, reusable_figure
 
 
 def bode_figure(c: BodeCurves, title: str | None = None) -> plt.Figure:
@@ -60,6 +60,7 @@ def bode_figure(c: BodeCurves, title: str | None = None) -> plt.Figure:
     ax_c.set_ylabel("coherence \u03b3\u00b2 [-]")
     ax_c.set_xlabel("frequency [rad/s]")
     light_minor_ticks((ax_m, ax_p, ax_c), "x", grid_kw={"lw": 0.3})
+    plain_log_ticks(ax_c)          # the three share the frequency axis
     fig.suptitle(title or f"{c.name}: Bode (shaded: \u03b3\u00b2 \u2265 0.9)")
     fig.subplots_adjust(left=0.13, right=0.97, top=0.94, bottom=0.07, hspace=0.12)
     return fig

@@ -6,6 +6,7 @@ No backend is chosen here: the command line selects Agg
 
 from __future__ import annotations
 
+import math
 from functools import partial
 
 import matplotlib.pyplot as plt
@@ -13,7 +14,7 @@ import numpy as np
 
 __all__ = ["mode_map_figure", "FIGURE_FORMAT", "figure_bytes", "bode_nichols_figure", "response_figure",
            "time_comparison_figure", "validation_figures", "axis_label", "plain_symlog_ticks",
-           "light_minor_ticks"]
+           "plain_log_ticks", "light_minor_ticks"]
 
 #: Symbols of the channel names (the part before the unit suffix).
 _SYMBOLS = {"alpha": "α", "beta": "β", "theta": "θ", "phi": "φ", "psi": "ψ", "gamma": "γ"}
@@ -35,6 +36,30 @@ def _plain_tick(x, _pos=None) -> str:
     if x == 0:
         return "0"
     return f"{x:g}".replace("-", "\u2212")
+
+
+#: Unicode superscripts of an exponent's characters.
+_SUPERSCRIPTS = str.maketrans("-0123456789", "\u207b\u2070\u00b9\u00b2\u00b3\u2074\u2075\u2076\u2077\u2078\u2079")
+
+
+def _decade_tick(x, _pos=None) -> str:
+    if not x > 0:
+        return ""
+    e = round(math.log10(x))
+    if abs(math.log10(x) - e) > 1e-9:     # not a decade (an axis spanning less than one)
+        return _plain_tick(x)
+    return "10" + str(e).translate(_SUPERSCRIPTS)
+
+
+def plain_log_ticks(ax, axis: str = "x") -> None:
+    """Decade tick labels of a log axis as plain text with Unicode superscripts (10⁻¹, 10⁰,
+    10¹) instead of matplotlib's mathtext ``$10^{-1}$``: the same labels, but parsing the
+    mathtext was about 40 % of a Bode figure's CPU (8 Bode figures, min of 8 runs on a loaded
+    machine: 0.94 s with mathtext, 0.53 s without). Call it after the last ``semilogx``
+    (setting the scale resets the formatter); axes sharing the axis share the formatter."""
+    import matplotlib.ticker as mticker
+    target = ax.xaxis if axis == "x" else ax.yaxis
+    target.set_major_formatter(mticker.FuncFormatter(_decade_tick))
 
 
 def plain_symlog_ticks(ax, axis: str = "x", max_ticks: int = 7) -> None:
@@ -268,6 +293,8 @@ def bode_nichols_figure(factored_name: str, bode, modal_marks: dict | None = Non
     ax_n.set_title("Nichols")
     for ax in (ax_m, ax_p, ax_n):
         ax.grid(True, which="both", alpha=0.3)
+    plain_log_ticks(ax_m)
+    plain_log_ticks(ax_p)
     ax_m.set_title(f"Bode: {factored_name}")
     return fig
 
