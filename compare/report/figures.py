@@ -14,7 +14,7 @@ import numpy as np
 
 __all__ = ["mode_map_figure", "FIGURE_FORMAT", "figure_bytes", "bode_nichols_figure", "response_figure",
            "time_comparison_figure", "validation_figures", "axis_label", "plain_symlog_ticks",
-           "plain_log_ticks", "light_minor_ticks"]
+           "plain_log_ticks", "light_minor_ticks", "MESH_KW"]
 
 #: Symbols of the channel names (the part before the unit suffix).
 _SYMBOLS = {"alpha": "α", "beta": "β", "theta": "θ", "phi": "φ", "psi": "ψ", "gamma": "γ"}
@@ -235,6 +235,12 @@ def mode_map_figure(linear_model, comparison, title: str | None = None):
 #: the sweep's mode_maps 0.55 -> 0.43 s, root_locus 0.23 -> 0.15 s, trim_curves 0.30 -> 0.25 s,
 #: level_maps 0.39 -> 0.35 s.
 FIGURE_FORMAT = "svg"
+
+#: ``pcolormesh`` keywords of the cell maps (sweep, flying-qualities and SAS maps): each cell's
+#: edge stroked in its own colour (0.5 pt), which hides the hairline seams a browser's
+#: anti-aliasing leaves between adjacent SVG cells (equal neighbours showed faint grid lines;
+#: ``antialiased=False`` does not remove them).
+MESH_KW = {"edgecolors": "face", "linewidth": 0.5}
 
 #: rcParams while a figure is saved. ``svg.fonttype = "none"``: text as text, not paths;
 #: ``svg.hashsalt``: the ids matplotlib derives for clip paths and the like are hashes salted

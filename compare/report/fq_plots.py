@@ -22,7 +22,7 @@ from matplotlib.patches import Rectangle
 
 from rq4verify.linear.flying_qualities import level_text, required_dutch_roll_zeta
 
-from .figures import light_minor_ticks
+from .figures import MESH_KW, light_minor_ticks
 
 __all__ = ["cap_zeta_figure", "dutch_roll_figure", "level_map_figure", "LEVEL_COLORS"]
 
@@ -206,7 +206,8 @@ def level_map_figure(altitudes_m, speeds_kt, levels: dict, category: str, aircra
     for ax, mode in zip(axes.ravel(), modes):
         z = np.asarray(levels[mode], dtype=float)
         if len(x) >= 2 and len(y) >= 2:
-            art = ax.pcolormesh(x, y, np.ma.masked_invalid(z), shading="nearest", cmap=cmap, norm=norm)
+            art = ax.pcolormesh(x, y, np.ma.masked_invalid(z), shading="nearest", cmap=cmap, norm=norm,
+                                **MESH_KW)
         else:
             xx, yy = np.meshgrid(x, y)
             art = ax.scatter(xx.ravel(), yy.ravel(), c=z.ravel(), marker="s", s=200, cmap=cmap, norm=norm)

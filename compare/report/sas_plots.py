@@ -13,6 +13,8 @@ from __future__ import annotations
 import numpy as np
 import matplotlib.pyplot as plt
 
+from .figures import MESH_KW
+
 __all__ = ["nichols_loop_figure", "root_locus_figure", "closed_loop_modes_figure", "fixed_gain_map_figure"]
 
 
@@ -129,14 +131,15 @@ def fixed_gain_map_figure(fixed, altitudes_m, speeds_kt):
 
     ve, he = edges(v), edges(h)
     ax = axes[0]
-    ax.pcolormesh(ve, he, np.ma.masked_invalid(met), cmap=ListedColormap(["#d9534f", "#5cb85c"]), vmin=0, vmax=1)
+    ax.pcolormesh(ve, he, np.ma.masked_invalid(met), cmap=ListedColormap(["#d9534f", "#5cb85c"]), vmin=0, vmax=1,
+                  **MESH_KW)
     ax.set_title("targets met (green) / not (red); blank: no trim")
     for ax, col, title in ((axes[1], "sas_dutch_roll_zeta_wn_rad_s", "Dutch roll ζωn [rad/s]"),
                            (axes[2], "sas_short_period_zeta", "short-period ζ")):
         if cols[col].isna().all():
             ax.set_title(f"{title}: no loop")
             continue
-        pc = ax.pcolormesh(ve, he, np.ma.masked_invalid(grid(col)), cmap="viridis")
+        pc = ax.pcolormesh(ve, he, np.ma.masked_invalid(grid(col)), cmap="viridis", **MESH_KW)
         fig.colorbar(pc, ax=ax)
         ax.set_title(f"closed loop {title}")
     c = fixed.design_condition

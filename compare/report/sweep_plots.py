@@ -25,7 +25,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from ..tolerances import default_tolerances
-from .figures import light_minor_ticks, plain_symlog_ticks
+from .figures import MESH_KW, light_minor_ticks, plain_symlog_ticks
 
 
 _MAP_PANELS = (("short_period_wn_rad_s", "short period ω_n [rad/s]"),
@@ -53,7 +53,7 @@ def _map(ax, fig, result, z, title, cmap="viridis", norm=None):
     x = np.asarray(result.speeds_kt, dtype=float)
     y = np.asarray(result.altitudes_m, dtype=float) / 1e3
     if len(x) >= 2 and len(y) >= 2:
-        art = ax.pcolormesh(x, y, np.ma.masked_invalid(z), shading="nearest", cmap=cmap, norm=norm)
+        art = ax.pcolormesh(x, y, np.ma.masked_invalid(z), shading="nearest", cmap=cmap, norm=norm, **MESH_KW)
     else:
         xx, yy = np.meshgrid(x, y)
         art = ax.scatter(xx.ravel(), yy.ravel(), c=z.ravel(), marker="s", s=200, cmap=cmap, norm=norm)
