@@ -22,7 +22,7 @@ from matplotlib.patches import Rectangle
 
 from rq4verify.linear.flying_qualities import level_text, required_dutch_roll_zeta
 
-from .figures import MESH_KW, light_minor_ticks
+from .figures import MESH_KW, light_minor_ticks, plain_log_ticks
 
 __all__ = ["cap_zeta_figure", "dutch_roll_figure", "level_map_figure", "LEVEL_COLORS"]
 
@@ -108,6 +108,8 @@ def cap_zeta_figure(fq, identified=None, cloud=None):
     ax.grid(True, alpha=0.3)
     light_minor_ticks(ax, "x", grid_kw={"alpha": 0.3})
     light_minor_ticks(ax, "y", grid_kw={"alpha": 0.3})
+    plain_log_ticks(ax, "x")
+    plain_log_ticks(ax, "y")
     ax.legend(loc="lower right", fontsize=8)
     return fig
 
