@@ -57,8 +57,9 @@ def add_arguments(parser):
                          out_default="sweep")
 
 
-#: The sweep report's module, imported while the points are computed.
-REPORT_MODULE = "rq4verify.compare.report.sweep_report"
+#: The sweep report's modules, imported while the points are computed (pandas: the table;
+#: 0.26 s that the report's first table otherwise spends importing it).
+REPORT_MODULES = ("rq4verify.compare.report.sweep_report", "pandas")
 
 
 def run(args) -> int:
@@ -80,7 +81,7 @@ def run(args) -> int:
     with output_folder(args, args.out) as out:
         # the report's modules (pandas, the figures) are imported while the workers compute
         result = run_sweep(source, altitudes, speeds, out, executor=executor, quiet=args.quiet,
-                           category=args.category, import_meanwhile=(REPORT_MODULE,))
+                           category=args.category, import_meanwhile=REPORT_MODULES)
         if args.sas is not None:          # fixed-gain SAS columns (compare/closed_loop/sweep.py)
             import dataclasses
 
