@@ -397,8 +397,11 @@ def test_seed_margins_linear_vs_jsbsim(seed_job):
 @pytest.mark.parametrize("condition", ["mission", "seed"])
 def test_sas_command_json(condition, tmp_path):
     """``rq4-verify sas --condition ... --json`` passes: per loop the gain, analytic and JSBSim
-    closed-loop modes, linear and JSBSim margins, the FQ level before/after (issue 15's done)."""
+    closed-loop modes, linear and JSBSim margins, the FQ level before/after (issue 15's done).
+    Written over a folder with a PNG-era figure: the folder holds this run's files only."""
     import json
+    (tmp_path / "out" / "figures").mkdir(parents=True)
+    (tmp_path / "out" / "figures" / "yaw_nichols.png").write_bytes(b"old")
     proc = subprocess.run([sys.executable, "-m", "rq4verify.compare.cli", "sas", "--condition", condition,
                            "--json", "--out", str(tmp_path / "out")], capture_output=True, text=True,
                           timeout=1800)

@@ -210,6 +210,24 @@ def test_output_folder(tmp_path, capsys):
     assert not list(out.rglob("*.tmp"))
 
 
+def test_rerun_over_a_folder_writes_its_files_and_removes_what_it_no_longer_writes(tmp_path, capsys):
+    """A run without --jsbsim over a folder that held jsbsim.csv and PNG-era figures: all files or
+    none (rq4verify._io.OutputSet), so the folder holds this run's files only; other files stay."""
+    out = tmp_path / "mc"
+    (out / "figures").mkdir(parents=True)
+    (out / "figures" / "mode_histograms.png").write_bytes(b"old")
+    (out / "jsbsim.csv").write_text("draw\n0\n", encoding="utf-8")
+    (out / "notes.txt").write_text("mine", encoding="utf-8")
+    assert main(["uncertainty", "--condition", "seed", "--samples", "40", "--jobs", "1", "--out", str(out),
+                 "--quiet"]) == 0
+    capsys.readouterr()
+    assert not (out / "jsbsim.csv").exists() and not list(out.rglob("*.png"))
+    assert (out / "notes.txt").read_text(encoding="utf-8") == "mine"
+    assert len(pd.read_csv(out / "draws.csv")) == 40
+    assert sorted(p.name for p in (out / "figures").iterdir()) == ["cap_zeta.svg", "dutch_roll.svg",
+                                                                   "mode_histograms.svg"]
+
+
 def test_text_output(capsys):
     assert main(["uncertainty", "--condition", "seed", "--samples", "50", "--jobs", "1"]) == 0
     out = capsys.readouterr().out

@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+import contextlib
 import sys
 
 from ._common import (add_aircraft_argument, add_category_argument, add_condition_arguments,
-                      add_output_arguments, load_aircraft_arg, print_json, resolve_condition)
+                      add_output_arguments, load_aircraft_arg, output_folder, print_json,
+                      resolve_condition)
 
 NAME = "uncertainty"
 HELP = ("Monte Carlo of the modes and MIL-F-8785C levels over the derivatives' printed precision (or a "
@@ -96,7 +98,6 @@ def uncertainty_lines(doc: dict) -> list[str]:
 def run(args) -> int:
     from rq4verify.linear.uncertainty import SpreadModel
 
-    from ..io import ensure_dir
     from ..runs.uncertainty import check_counts, check_seed, run_uncertainty
 
     aircraft = load_aircraft_arg(args)
@@ -105,13 +106,16 @@ def run(args) -> int:
     check_counts(args.samples, args.jsbsim)
     check_seed(args.seed)
     executor = _executor(args)
-    out = ensure_dir(args.out) if args.out else None
-    result = run_uncertainty(aircraft, condition, args.samples, spread, seed=args.seed, executor=executor,
-                             jsbsim=args.jsbsim, category=args.category, quiet=args.quiet)
     written = {}
-    if out is not None:
-        from ..report.uncertainty_report import write_uncertainty
-        written = write_uncertainty(result, out)
+    # --out: locked, and removed again if the job fails (rq4verify._io.output_folder), as sas and run
+    folder = output_folder(args, args.out) if args.out else contextlib.nullcontext()
+    with folder as out:
+        result = run_uncertainty(aircraft, condition, args.samples, spread, seed=args.seed,
+                                 executor=executor, jsbsim=args.jsbsim, category=args.category,
+                                 quiet=args.quiet)
+        if out is not None:
+            from ..report.uncertainty_report import write_uncertainty
+            written = write_uncertainty(result, out)
     doc = result.to_dict()
     if args.json:
         print_json(doc)

@@ -4,7 +4,7 @@
 vs JSBSim, flying-qualities levels before/after, the checks); :func:`sas_figures` the
 figures (Nichols chart and root locus of every loop, closed-loop roots, the closed-loop
 time comparisons); :func:`write_sas_report` writes ``report.html`` (self-contained),
-``report.md``, ``sas.json`` and ``figures/*.svg``, each atomically.
+``report.md``, ``sas.json`` and ``figures/*.svg``, all files or none.
 """
 
 from __future__ import annotations
@@ -14,10 +14,11 @@ import math
 from functools import partial
 from pathlib import Path
 
+from rq4verify._io import OutputSet
 from rq4verify.linear.flying_qualities import level_text
 from rq4verify.linear.sas import LOOP_KINDS
 
-from ..io import atomic_write_bytes, atomic_write_text, ensure_dir, to_jsonable
+from ..io import to_jsonable
 from .figures import FIGURE_FORMAT, figure_bytes, time_comparison_figure
 from .html import markdown_page
 
@@ -169,17 +170,16 @@ def format_sas_text(result) -> str:
     return "\n".join(lines)
 
 
+#: What a SAS folder holds (:class:`rq4verify._io.OutputSet`); a re-run removes the figures it no longer draws.
+SAS_FILES = ("report.html", "report.md", "sas.json", f"figures/*.{FIGURE_FORMAT}", "figures/*.png")
+
+
 def write_sas_report(result, out_dir: str | Path) -> dict:
-    """Draw the figures and write the SAS folder; ``{kind: path}`` of what was written."""
-    out = ensure_dir(out_dir)
+    """Draw the figures and write the SAS folder, all files or none (:class:`rq4verify._io.OutputSet`);
+    ``{kind: path}`` of what was written."""
     written = {}
     drawn = {name: figure_bytes(draw()) for name, draw in sas_figures(result).items()}
-    fig_dir = ensure_dir(out / "figures")
-    files = {}
-    for name, data in drawn.items():
-        p = atomic_write_bytes(fig_dir / f"{name}.{FIGURE_FORMAT}", data)
-        files[name] = f"figures/{p.name}"
-        written[f"figure:{name}"] = p
+    files = {name: f"figures/{name}.{FIGURE_FORMAT}" for name in drawn}
     title = f"rq4-verify sas: {result.aircraft.title}"
     n_fail = sum(not c.passed for c in result.checks)
     verdict = (f"**Verdict: {'PASS' if result.passed else 'FAIL'}** — {len(result.checks) - n_fail} of "
@@ -191,9 +191,11 @@ def write_sas_report(result, out_dir: str | Path) -> dict:
     md += [f"| {k} | {v:.2f} |" for k, v in result.timings_s.items()]
     text = "\n".join(md) + "\n"
     verdict_class = "pass" if result.passed else "fail"
-    written["json"] = atomic_write_text(out / "sas.json",
-                                        json.dumps(to_jsonable(result.to_dict()), indent=2, allow_nan=False) + "\n")
-    written["markdown"] = atomic_write_text(out / "report.md", text)
-    written["html"] = atomic_write_text(out / "report.html",
-                                        markdown_page(text, title, drawn, verdict_class))
+    with OutputSet(out_dir, owned=SAS_FILES) as out:   # all or none; stale figures removed
+        for name, data in drawn.items():
+            written[f"figure:{name}"] = out.write_bytes(files[name], data)
+        written["json"] = out.write_text("sas.json", json.dumps(to_jsonable(result.to_dict()), indent=2,
+                                                                allow_nan=False) + "\n")
+        written["markdown"] = out.write_text("report.md", text)
+        written["html"] = out.write_text("report.html", markdown_page(text, title, drawn, verdict_class))
     return written

@@ -2,7 +2,8 @@
 
 Compute and draw apart: the data come from
 :func:`rq4verify.compare.runs.uncertainty.run_uncertainty`; the figures are drawn
-here. Every file is written atomically (temporary file + rename).
+here. The folder is written all files or none (:class:`rq4verify._io.OutputSet`: temporary
+files, renamed when every one is written).
 
 Files: ``draws.csv`` (one row per draw: status, trim, every mode's eigenvalue,
 wn/zeta or tau, level, and the drawn derivatives), ``uncertainty.json`` (the
@@ -23,10 +24,11 @@ import numpy as np
 import pandas as pd
 from matplotlib.ticker import MaxNLocator
 
+from rq4verify._io import OutputSet
 from rq4verify.linear.flying_qualities import assess, model_inputs
 from rq4verify.linear.uncertainty import OSCILLATORY, STATUS_OK
 
-from ..io import atomic_write_bytes, atomic_write_text, ensure_dir, to_jsonable
+from ..io import to_jsonable
 from .figures import FIGURE_FORMAT, figure_bytes
 from .fq_plots import cap_zeta_figure, dutch_roll_figure
 
@@ -106,16 +108,21 @@ def jsbsim_table(result) -> pd.DataFrame:
     return pd.DataFrame(recs)
 
 
+#: What an uncertainty folder holds (:class:`rq4verify._io.OutputSet`); a re-run removes what it
+#: no longer writes (jsbsim.csv without --jsbsim, figures of another format).
+UNCERTAINTY_FILES = ("draws.csv", "jsbsim.csv", "uncertainty.json", f"figures/*.{FIGURE_FORMAT}",
+                     "figures/*.png")
+
+
 def write_uncertainty(result, out_dir: str | Path) -> dict:
-    """Write the output folder of ``result``; ``{kind: path}`` of what was written."""
-    out = ensure_dir(out_dir)
-    written = {"csv": atomic_write_text(out / "draws.csv", result.draws.to_csv(index=False))}
-    if result.jsbsim:
-        written["jsbsim_csv"] = atomic_write_text(out / "jsbsim.csv", jsbsim_table(result).to_csv(index=False))
-    fig_dir = ensure_dir(out / "figures")
-    for name, draw in uncertainty_figures(result).items():     # figure_bytes closes each figure
-        written[f"figure:{name}"] = atomic_write_bytes(fig_dir / f"{name}.{FIGURE_FORMAT}",
-                                                       figure_bytes(draw()))
-    written["json"] = atomic_write_text(
-        out / "uncertainty.json", json.dumps(to_jsonable(result.to_dict()), indent=2, allow_nan=False) + "\n")
+    """Write the output folder of ``result``, all files or none; ``{kind: path}`` of what was written."""
+    figures = {name: figure_bytes(draw()) for name, draw in uncertainty_figures(result).items()}
+    with OutputSet(out_dir, owned=UNCERTAINTY_FILES) as out:
+        written = {"csv": out.write_text("draws.csv", result.draws.to_csv(index=False))}
+        if result.jsbsim:
+            written["jsbsim_csv"] = out.write_text("jsbsim.csv", jsbsim_table(result).to_csv(index=False))
+        for name, data in figures.items():     # figure_bytes closed each figure
+            written[f"figure:{name}"] = out.write_bytes(f"figures/{name}.{FIGURE_FORMAT}", data)
+        written["json"] = out.write_text(
+            "uncertainty.json", json.dumps(to_jsonable(result.to_dict()), indent=2, allow_nan=False) + "\n")
     return written
