@@ -102,8 +102,10 @@ _EXPANDABLE = ("aircraft", "condition", "altitude_m", "speed_kt", "input_set", "
 MAX_CASES = 10000
 #: The stages that make checks: a case must run at least one of them.
 CHECKING_STAGES = ("trim", "linearization", "time_domain", "frequency", "sas")
-#: Version of the case-record layout (part of every case key).
-CASE_SCHEMA = 1
+#: Version of the case-record layout (part of every case key). 2: case reports hold SVG figures and
+#: the frequency records fly per-record steps (a case cached by 1 would mix PNG reports and the
+#: former check values into a new batch under the same package version).
+CASE_SCHEMA = 2
 #: The record of a finished case, written last into its folder (``cases/<id>/case.json``).
 CASE_RECORD = "case.json"
 
