@@ -264,14 +264,22 @@ def input_delay(omega_rad_s, dt_s) -> np.ndarray:
     return np.exp(-1j * np.asarray(omega_rad_s) * np.asarray(dt_s))
 
 
-def _point_steps(records, omega_rad_s) -> np.ndarray:
-    """The integration step [s] of the record each merged estimate point came from."""
-    w = np.asarray(omega_rad_s)
-    dt = np.full(w.shape, np.nan)
-    for rec in records:
-        lo, hi = rec.range_rad_s
-        dt[(w >= lo) & (w < hi)] = rec.dt_s
-    return dt
+def _step_ranges(records) -> tuple:
+    """``({"omega_lo_rad_s", "omega_hi_rad_s", "dt_s"}, ...)`` of a channel's records, by band [rad/s, s]."""
+    return tuple({"omega_lo_rad_s": float(r.range_rad_s[0]), "omega_hi_rad_s": float(r.range_rad_s[1]),
+                  "dt_s": float(r.dt_s)} for r in sorted(records, key=lambda r: r.range_rad_s[0]))
+
+
+def steps_at(ranges, omega_rad_s) -> np.ndarray:
+    """The integration step [s] of the record flying each ``omega_rad_s`` [rad/s]: the range whose
+    low end is the last at or below it (:func:`_step_ranges`; a channel's ranges are contiguous
+    from 0 to inf, so every merged estimate point has one; below them all, the lowest)."""
+    w = np.atleast_1d(np.asarray(omega_rad_s, dtype=float))
+    los = np.array([r["omega_lo_rad_s"] for r in ranges])
+    dts = np.array([r["dt_s"] for r in ranges])
+    order = np.argsort(los)
+    i = np.clip(np.searchsorted(los[order], w, side="right") - 1, 0, los.size - 1)
+    return dts[order][i]
 
 
 @dataclass(frozen=True)
@@ -356,14 +364,9 @@ class ChannelValidation:
         """The reference's input delay [s] at each ``omega_rad_s`` [rad/s]: the step of the record
         whose range holds it (the nearest range outside them all; :attr:`input_delay_s` without
         ranges)."""
-        w = np.atleast_1d(np.asarray(omega_rad_s, dtype=float))
         if not self.input_delay_ranges:
-            return np.full(w.shape, self.input_delay_s)
-        los = np.array([r["omega_lo_rad_s"] for r in self.input_delay_ranges])
-        dts = np.array([r["dt_s"] for r in self.input_delay_ranges])
-        order = np.argsort(los)
-        i = np.clip(np.searchsorted(los[order], w, side="right") - 1, 0, los.size - 1)
-        return dts[order][i]
+            return np.full(np.atleast_1d(np.asarray(omega_rad_s, dtype=float)).shape, self.input_delay_s)
+        return steps_at(self.input_delay_ranges, omega_rad_s)
 
     def to_dict(self, with_data: bool = False) -> dict:
         d = {"band_rad_s": self.band_rad_s, "max_mag_error_db": self.max_mag_error_db,
@@ -675,12 +678,14 @@ def _validate_channel(lm, lma, output: str, surface: str, records: list, sine_re
     ``output/surface`` from its flown records."""
     est = estimate_from_records(records, output, surface, settings)
     w = est.omega_rad_s
-    delay = input_delay(w, _point_steps(records, w))
+    ranges = _step_ranges(records)
+    pdt = steps_at(ranges, w)          # the step of the record each point came from [s]
+    delay = input_delay(w, pdt)
     ref_model, ref_name = (lma, "altitude_coupled") if surface == "elevator" else (lm, "constant_density")
-    dm, dp = _errors(est, _response_si(ref_model, output, surface, w) * delay)
     ref_w = _response_si(ref_model, output, surface, w)
+    dm, dp = _errors(est, ref_w * delay)
     integ = ({} if integrators is None else
-             integration_limited(ref_model, integrators, output, surface, w, _point_steps(records, w)))
+             integration_limited(ref_model, integrators, output, surface, w, pdt))
     rnd = estimate_limited(est)
     keep = rnd["keep"] if not integ else (rnd["keep"] & integ["keep"])
     idx, band = compared_band(est, ref_w, settings.coherence_band, keep=keep)
@@ -699,9 +704,8 @@ def _validate_channel(lm, lma, output: str, surface: str, records: list, sine_re
     # records flown at different steps lag by different frames: the fitted pure delay is one
     # number, so the estimate is referred to the finest record's one-frame delay first (each
     # point advanced by omega (dt_record - dt_min); nothing changes when all records share a step)
-    pdt = _point_steps(records, w)
-    fit_est = est if np.all(pdt == np.nanmin(pdt)) else dataclasses.replace(
-        est, response=est.response * np.exp(1j * w * np.nan_to_num(pdt - np.nanmin(pdt))))
+    fit_est = est if np.all(pdt == pdt.min()) else dataclasses.replace(
+        est, response=est.response * np.exp(1j * w * (pdt - pdt.min())))
     fit = fit_transfer_function(fit_est, ref_model.factored(output, surface), band_rad_s=band,
                                 fit_delay=settings.fit_delay)
     steps = {r.dt_s for r in records}
@@ -712,9 +716,7 @@ def _validate_channel(lm, lma, output: str, surface: str, records: list, sine_re
         fit=fit, fitted_modes=fitted_modes(fit, ref_model, surface),
         modal_points=_modal_points(lm, lma, output, surface, est, sine_records, settings),
         input_delay_s=float(steps.pop()) if len(steps) == 1 else float("nan"),
-        input_delay_ranges=tuple({"omega_lo_rad_s": float(r.range_rad_s[0]),
-                                  "omega_hi_rad_s": float(r.range_rad_s[1]), "dt_s": float(r.dt_s)}
-                                 for r in sorted(records, key=lambda r: r.range_rad_s[0])),
+        input_delay_ranges=ranges,
         integration_error=integration, estimate_error=estimate_error)
 
 
