@@ -457,11 +457,16 @@ def integration_limited(model, integrators, output: str, surface: str, omega_rad
     ft = tolerance or default_tolerances().frequency
     w = np.asarray(omega_rad_s, dtype=float)
     db, deg = integration_error(model, integrators, dt_s, output, surface, w)
-    lim_db = ft.integration_error_fraction * ft.magnitude_db
-    lim_deg = ft.integration_error_fraction * ft.phase_deg
-    return {"keep": (np.abs(db) <= lim_db) & (np.abs(deg) <= lim_deg), "mag_db": db, "phase_deg": deg,
-            "limit_db": lim_db, "limit_deg": lim_deg, "integrators": integrators.label,
+    return {**_within_share(db, deg, ft.integration_error_fraction, ft), "integrators": integrators.label,
             "dt_s": sorted({float(x) for x in np.atleast_1d(dt_s)})}
+
+
+def _within_share(db, deg, fraction: float, ft) -> dict:
+    """The lines whose error ``db`` [dB], ``deg`` [deg] stays within ``fraction`` of the magnitude
+    and phase tolerances ``ft``: ``keep``, ``mag_db``, ``phase_deg``, ``limit_db``, ``limit_deg``."""
+    lim_db, lim_deg = fraction * ft.magnitude_db, fraction * ft.phase_deg
+    return {"keep": (np.abs(db) <= lim_db) & (np.abs(deg) <= lim_deg), "mag_db": db, "phase_deg": deg,
+            "limit_db": lim_db, "limit_deg": lim_deg}
 
 
 def estimate_limited(est: FrequencyResponseEstimate, tolerance=None) -> dict:
@@ -485,12 +490,9 @@ def estimate_limited(est: FrequencyResponseEstimate, tolerance=None) -> dict:
 
     ft = tolerance or default_tolerances().frequency
     eps = np.clip(np.asarray(est.random_error, dtype=float), 0.0, None)
-    db = 20.0 * np.log10(1.0 + eps)
+    db = 20.0 * np.log10(1.0 + eps)                  # both >= 0: the share's |.| changes nothing
     deg = np.degrees(np.arcsin(np.minimum(eps, 1.0)))
-    lim_db = ft.estimate_error_fraction * ft.magnitude_db
-    lim_deg = ft.estimate_error_fraction * ft.phase_deg
-    return {"keep": (db <= lim_db) & (deg <= lim_deg), "mag_db": db, "phase_deg": deg,
-            "limit_db": lim_db, "limit_deg": lim_deg}
+    return _within_share(db, deg, ft.estimate_error_fraction, ft)
 
 
 def _estimate_summary(rnd: dict, idx, coherent_idx) -> dict:
