@@ -26,7 +26,7 @@ later in the same frame, so the loop has no frame delay
 JSBSim trims (``FGActuator::Run`` re-initializes when the trim status is set), so FGTrim
 and the linearizations that set the trim status see no actuator state.
 
-Loop-break measurement (:mod:`rq4verify.compare.closed_loop`): with the loop closed, an
+Loop-break measurement (:mod:`rq4verify.compare.runs.sas`): with the loop closed, an
 injection d at ``fcs/sas-<loop>-inject-rad`` gives the break signal u =
 ``fcs/sas-<loop>-command-rad`` and the return y = ``fcs/sas-<loop>-return-rad``; the
 loop transfer function is L = -Y/U.

@@ -785,7 +785,7 @@ def bench_uncertainty(rounds: int, jobs_list=(1, 2)) -> dict:
     (its own wall time: the draws, worker start-up included; interleaved rounds), the CPU time
     per draw of the serial run, and the whole command (``--out``: CSV, JSON and figures) as a
     subprocess at --jobs 2."""
-    from rq4verify.compare.runs.executor import ExecutorSpec
+    from rq4verify.compare.flying.executor import ExecutorSpec
     from rq4verify.compare.runs.uncertainty import run_uncertainty
     from rq4verify.linear import default_aircraft
     from rq4verify.linear.flight_condition import FlightCondition

@@ -145,7 +145,7 @@ def _fast_exit_safe() -> bool:
     tqdm's monitor it abandons either way).
 
     A process pool's manager thread does not count once no child is alive: it only serves the
-    workers. After :func:`rq4verify.compare.runs.executor.stop_workers` has killed them (SIGTERM
+    workers. After :func:`rq4verify.compare.flying.executor.stop_workers` has killed them (SIGTERM
     or Ctrl-C during the records or the figures), it can wait forever on a result pipe a worker
     died writing into; the interpreter's ordinary exit joins it and hung (measured: ``run``
     terminated 4.1 s in, still alive 30 s later)."""

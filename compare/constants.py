@@ -19,7 +19,7 @@ __all__ = ["ALL_STAGES", "OPTIONAL_STAGES", "KNOWN_STAGES", "DEFAULT_AMPLITUDE_D
 #: (:func:`rq4verify.compare.runs.pipeline.run_validation`).
 ALL_STAGES = ("audit", "linear", "xml", "trim", "linearization", "time_domain", "frequency")
 #: Stages run only when asked for (``rq4-verify run --sas``, the batch input set ``sas``):
-#: ``sas``, the stability-augmentation job (:func:`rq4verify.compare.closed_loop.job.run_sas`).
+#: ``sas``, the stability-augmentation job (:func:`rq4verify.compare.runs.sas.run_sas`).
 OPTIONAL_STAGES = ("sas",)
 #: Every stage name a caller may select, in run order.
 KNOWN_STAGES = ALL_STAGES + OPTIONAL_STAGES

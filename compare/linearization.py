@@ -29,7 +29,7 @@ from rq4verify.linear.flight_condition import FlightCondition
 from rq4verify.linear.model import build_linear_model
 from rq4verify.linear.modes import Modes, identify_modes
 
-from .tolerances import default_tolerances
+from .verdicts.tolerances import default_tolerances
 
 @dataclass(frozen=True)
 class ModeDifference:

@@ -1,37 +1,10 @@
-"""The project's exception hierarchy (built-in bases, so callers may catch either).
+"""The exception hierarchy, re-exported from its ground-floor home :mod:`rq4verify.errors`.
 
-Every error a user can cause subclasses :class:`Rq4VerifyError`; the CLI turns
-it into a one-line message and exit code 2. Messages say what was expected and
-how to fix it.
+Kept so that ``rq4verify.linear.errors`` stays importable; new code imports
+:mod:`rq4verify.errors`.
 """
 
+from rq4verify.errors import (ConfigFileError, DataFileError, InputError, Rq4VerifyError,  # noqa: F401
+                              TrimError)
 
-class Rq4VerifyError(Exception):
-    """Base class of the errors a user can cause (bad data, bad input, no trim)."""
-
-
-class _FieldLocated:
-    """Mixin: a message prefixed with the file path and the offending field."""
-
-    def __init__(self, message: str, field_name: str | None = None, path: str | None = None):
-        self.field_name = field_name
-        self.path = path
-        where = f"{path}: " if path else ""
-        what = f"field '{field_name}': " if field_name else ""
-        super().__init__(f"{where}{what}{message}")
-
-
-class DataFileError(_FieldLocated, Rq4VerifyError, ValueError):
-    """An aircraft data file is missing, malformed or physically implausible."""
-
-
-class InputError(Rq4VerifyError, ValueError):
-    """A command-line or API argument is out of range or inconsistent."""
-
-
-class ConfigFileError(_FieldLocated, InputError):
-    """A configuration file (batch cases, tolerances) names a bad field; says which and where."""
-
-
-class TrimError(Rq4VerifyError, RuntimeError):
-    """No level-flight trim exists (or the solver did not converge) at a condition."""
+__all__ = ["Rq4VerifyError", "DataFileError", "InputError", "ConfigFileError", "TrimError"]

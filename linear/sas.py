@@ -40,7 +40,7 @@ functions take it exactly as e^{-j omega T} when evaluated in frequency). JSBSim
 runs its flight-control system after the equations of motion and before the
 aerodynamics in every frame, so a body rate sensed in frame k moves the surface
 that acts on the derivative of frame k: the generated aircraft has no frame delay
-in its loops (measured: :mod:`rq4verify.compare.closed_loop`), and the default is 0.
+in its loops (measured: :mod:`rq4verify.compare.runs.sas`), and the default is 0.
 
 Nothing here imports JSBSim.
 """

@@ -106,7 +106,7 @@ _API = {
     "audit_aircraft": ("rq4verify.linear.audit", "audit_aircraft"),
     "mode_sensitivities": ("rq4verify.linear.sensitivity", "mode_sensitivities"),
     "SpreadModel": ("rq4verify.linear.uncertainty", "SpreadModel"),
-    "Tolerances": ("rq4verify.compare.tolerances", "Tolerances"),
+    "Tolerances": ("rq4verify.compare.verdicts.tolerances", "Tolerances"),
     # JSBSim side
     "write_aircraft": ("rq4verify.aircraft_xml", "write_aircraft"),
     "load_model": ("rq4verify.nonlinear.fdm", "load_model"),
@@ -142,13 +142,13 @@ _API = {
     "bode_figure": ("rq4verify.compare.report.bode_plots", "bode_figure"),
     "nichols_figure": ("rq4verify.compare.report.bode_plots", "nichols_figure"),
     # errors
-    "Rq4VerifyError": ("rq4verify.linear.errors", "Rq4VerifyError"),
-    "DataFileError": ("rq4verify.linear.errors", "DataFileError"),
-    "InputError": ("rq4verify.linear.errors", "InputError"),
-    "ConfigFileError": ("rq4verify.linear.errors", "ConfigFileError"),
-    "TrimError": ("rq4verify.linear.errors", "TrimError"),
+    "Rq4VerifyError": ("rq4verify.errors", "Rq4VerifyError"),
+    "DataFileError": ("rq4verify.errors", "DataFileError"),
+    "InputError": ("rq4verify.errors", "InputError"),
+    "ConfigFileError": ("rq4verify.errors", "ConfigFileError"),
+    "TrimError": ("rq4verify.errors", "TrimError"),
     "StageError": ("rq4verify.compare.runs.pipeline", "StageError"),
-    "ToleranceFileError": ("rq4verify.compare.tolerances", "ToleranceFileError"),
+    "ToleranceFileError": ("rq4verify.compare.verdicts.tolerances", "ToleranceFileError"),
 }
 
 __all__ = list(_API)

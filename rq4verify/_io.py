@@ -18,7 +18,7 @@ JSBSim-free, used by every layer.
 
 Every path is checked to stay inside its folder (:func:`rq4verify._names.inside`);
 an ``OSError`` while writing (``ENOSPC``, ``EROFS``, ...) becomes an
-:class:`~rq4verify.linear.errors.InputError` naming the file.
+:class:`~rq4verify.errors.InputError` naming the file.
 """
 
 from __future__ import annotations
@@ -31,9 +31,9 @@ import tempfile
 from pathlib import Path
 from typing import Callable, Iterable
 
-from rq4verify.linear.errors import InputError
+from rq4verify.errors import InputError
 
-from ._names import inside
+from rq4verify._names import inside
 
 try:   # POSIX; elsewhere output folders are not locked
     import fcntl

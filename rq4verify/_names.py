@@ -21,7 +21,7 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
-from rq4verify.linear.errors import InputError
+from rq4verify.errors import InputError
 
 __all__ = ["SAFE_NAME_PATTERN", "MAX_NAME_LENGTH", "SAFE_NAME_RULE", "name_problem", "inside"]
 

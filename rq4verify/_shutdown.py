@@ -22,7 +22,7 @@ import signal
 import sys
 import threading
 
-from ._tempdirs import remove_all
+from rq4verify._tempdirs import remove_all
 
 __all__ = ["Terminated", "terminating_signals", "init_worker"]
 

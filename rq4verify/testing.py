@@ -52,7 +52,7 @@ def _rtol_table(rtol) -> dict | None:
     """``rtol`` as {(mode, quantity): relative tolerance}: None (the file's), a number, or a dict."""
     if rtol is None or isinstance(rtol, dict):
         return rtol
-    from rq4verify.compare.tolerances import default_tolerances
+    from rq4verify.compare.verdicts.tolerances import default_tolerances
     return {key: float(rtol) for key in default_tolerances().linearization.mode_rtol}
 
 
@@ -213,7 +213,7 @@ def assert_frequency_responses_agree(aircraft, condition, *, magnitude_db: float
         With the table of the worst channels.
     """
     from rq4verify.compare.frequency.validation import validate
-    from rq4verify.compare.tolerances import default_tolerances
+    from rq4verify.compare.verdicts.tolerances import default_tolerances
 
     ft = default_tolerances().frequency
     mag_tol = ft.magnitude_db if magnitude_db is None else magnitude_db

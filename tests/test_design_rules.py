@@ -14,12 +14,12 @@ import sys
 import numpy as np
 import pytest
 
-from rq4verify.compare.design import (DOUBLET_OMEGA_T, MAX_DESIGN_AMPLITUDE_DEG, design_experiments,
+from rq4verify.compare.experiments.design import (DOUBLET_OMEGA_T, MAX_DESIGN_AMPLITUDE_DEG, design_experiments,
                                       input_amplitudes)
 from rq4verify.compare.frequency.validation import compared_band
 from rq4verify.compare.time.modefit import identified_roots, nearest_root
 from rq4verify.compare.time.simulation import linear_response
-from rq4verify.compare.tolerances import default_tolerances
+from rq4verify.compare.verdicts.tolerances import default_tolerances
 from rq4verify.linear import load_aircraft
 from rq4verify.linear.flight_condition import FlightCondition
 from rq4verify.linear.model import build_linear_model

@@ -267,7 +267,7 @@ def test_bad_scheduler_addresses_exit_2_at_once(tmp_path, address, fragment):
 
 def test_port_that_accepts_tcp_but_says_nothing_exits_2_within_the_bound(tmp_path, silent_port):
     """It hung with no output (killed at 450 s); now: connect *and* identify within 10 s."""
-    from rq4verify.compare.runs.executor import SCHEDULER_TIMEOUT_S
+    from rq4verify.compare.flying.executor import SCHEDULER_TIMEOUT_S
 
     t0 = time.monotonic()
     proc = _sweep_on(f"tcp://127.0.0.1:{silent_port}", tmp_path, timeout=120)
@@ -278,7 +278,7 @@ def test_port_that_accepts_tcp_but_says_nothing_exits_2_within_the_bound(tmp_pat
 
 
 def test_probe_of_an_http_server_and_a_silent_port_is_bounded(http_port, silent_port):
-    from rq4verify.compare.runs.executor import probe_scheduler
+    from rq4verify.compare.flying.executor import probe_scheduler
     from rq4verify.linear.errors import InputError
 
     for port in (http_port, silent_port):
@@ -300,7 +300,7 @@ def test_http_server_and_unroutable_address_exit_2_on_the_command_line(tmp_path,
 
 def test_scheduler_without_workers_is_refused():
     distributed = pytest.importorskip("distributed")
-    from rq4verify.compare.runs.executor import probe_scheduler
+    from rq4verify.compare.flying.executor import probe_scheduler
     from rq4verify.linear.errors import InputError
 
     with distributed.LocalCluster(n_workers=0, processes=False, protocol="tcp",

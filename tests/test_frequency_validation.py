@@ -182,7 +182,7 @@ def test_reused_figure_templates_give_the_bytes_of_new_figures():
 
     cases = [curves(0.1, 10, True), curves(0.003, 40, False), curves(0.1, 10, True)]
     from figure_checks import svg_texts
-    from rq4verify.compare.runs.executor import ExecutorSpec
+    from rq4verify.compare.flying.executor import ExecutorSpec
 
     fresh = [F.figure_bytes(fn(c)) for c in cases for fn in (bode_figure, nichols_figure)]
     assert "phase [deg]" in svg_texts(fresh[0]) and "phase [deg]" in svg_texts(fresh[1])
@@ -231,7 +231,7 @@ def _table(validation):
 @pytest.mark.slow
 def test_mission_every_channel_matches_the_linear_model_where_coherent(mission_validation, rq4a):
     from rq4verify.compare.frequency.validation import _response_si
-    from rq4verify.compare.tolerances import default_tolerances
+    from rq4verify.compare.verdicts.tolerances import default_tolerances
     from rq4verify.linear.model import build_linear_model
     v = mission_validation
     assert set(v.channels) == {"u/elevator", "alpha/elevator", "theta/elevator", "q/elevator",
@@ -300,7 +300,7 @@ def test_mission_phugoid_is_the_altitude_coupled_one(mission_validation):
 @pytest.mark.slow
 def test_seed_modal_magnitudes_reproduce_the_report(seed_validation):
     from rq4verify.compare.reference.magnitudes import seed_comparison
-    from rq4verify.compare.tolerances import default_tolerances
+    from rq4verify.compare.verdicts.tolerances import default_tolerances
 
     tol_db = default_tolerances().seed_report.modal_magnitude_db
     rows = seed_comparison(seed_validation)
@@ -401,7 +401,7 @@ def test_elevator_fit_with_the_altitude_coupled_structure_recovers_its_phugoid(r
     cost), and its reference, the 4-state eigenvalue, is 4.8 % slower than the flown phugoid:
     checked against it the phugoid would fail, which is why it was not checked before."""
     from rq4verify.compare.frequency.validation import fitted_modes
-    from rq4verify.compare.tolerances import default_tolerances
+    from rq4verify.compare.verdicts.tolerances import default_tolerances
     from rq4verify.linear.model import build_linear_model
 
     cond = FlightCondition.named(rq4a, "mission")
@@ -467,7 +467,7 @@ def test_records_fly_the_coarsest_step_their_band_top_allows(rq4a):
     sinestreams above the split at JSBSim's 1/120 s (never coarser there, although 1/60 s would meet
     both bounds at the short period: 4.94 x 1/60 = 0.082); each logs at a whole divisor of its own
     integration rate over whole multisine periods."""
-    from rq4verify.compare.design import design_experiments
+    from rq4verify.compare.experiments.design import design_experiments
     from rq4verify.compare.frequency.validation import SweepSettings, frequency_records
     from rq4verify.linear.model import build_linear_model
 

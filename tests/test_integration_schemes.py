@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from rq4verify.compare.design import (BAND_STEP_BOUND, BASE_RATE_HZ, PARASITIC_DECAY, ROOT_STEP_BOUND,
+from rq4verify.compare.experiments.design import (BAND_STEP_BOUND, BASE_RATE_HZ, PARASITIC_DECAY, ROOT_STEP_BOUND,
                                       design_experiments, frequency_record_step, integration_step,
                                       largest_eigenvalue_rad_s, record_output_rate_hz, settle_frames)
 from rq4verify.compare.time.companion import (companion_matrix, parasitic_radius, predicted_modes,

@@ -28,7 +28,7 @@ from rq4verify.aircraft_xml.writer import PLANET_GM_M3_S2, PLANET_RADIUS_M
 from rq4verify.compare.cli import EXIT_BAD_INPUT, main
 from rq4verify.compare.constants import DEFAULT_AMPLITUDE_DEG
 from rq4verify.compare.time.simulation import linear_response, model_at_trim
-from rq4verify.compare.tolerances import Tolerances
+from rq4verify.compare.verdicts.tolerances import Tolerances
 from rq4verify.linear import units
 from rq4verify.linear.errors import InputError
 from rq4verify.linear.flight_condition import FlightCondition

@@ -119,3 +119,39 @@ def test_help_of_every_command_imports_no_numerical_package(tmp_path):
     n, loaded = out.stdout.strip().split(" ", 1)
     assert int(n) >= 11, out.stdout
     assert loaded == "[]", f"building the parser imports {loaded}"
+
+
+#: The rooms of ``compare/`` (docs/architecture.md), and its few root modules. A new module
+#: goes into the room of its job; a new room is added here, to pyproject's packages and to the
+#: architecture page together.
+COMPARE_ROOMS = {"flying", "time", "frequency", "reference", "experiments", "verdicts", "runs",
+                 "report", "commands"}
+COMPARE_ROOT_MODULES = {"__init__.py", "cli.py", "constants.py", "io.py", "linearization.py"}
+
+
+def _repo():
+    import pathlib
+    return pathlib.Path(__file__).resolve().parents[1]
+
+
+def test_compare_holds_its_rooms_and_nothing_else():
+    compare = _repo() / "compare"
+    rooms = {p.name for p in compare.iterdir() if p.is_dir() and (p / "__init__.py").exists()}
+    loose = {p.name for p in compare.glob("*.py")}
+    assert rooms == COMPARE_ROOMS, f"rooms of compare/: {sorted(rooms ^ COMPARE_ROOMS)} differ"
+    assert loose == COMPARE_ROOT_MODULES, f"modules at compare/'s root: {sorted(loose ^ COMPARE_ROOT_MODULES)}"
+
+
+def test_every_package_folder_is_installed():
+    """pyproject's ``packages`` lists every folder with an ``__init__.py`` (a folder it misses is
+    absent from a wheel, though an editable install hides that)."""
+    import tomllib
+    pp = tomllib.loads((_repo() / "pyproject.toml").read_text())
+    listed = set(pp["tool"]["setuptools"]["packages"])
+    found = set()
+    for pkg, folder in pp["tool"]["setuptools"]["package-dir"].items():
+        base = _repo() / folder
+        for init in base.rglob("__init__.py"):
+            rel = init.parent.relative_to(base).parts
+            found.add(".".join((pkg,) + rel))
+    assert found == listed, f"not listed: {sorted(found - listed)}; listed, not found: {sorted(listed - found)}"

@@ -151,7 +151,7 @@ def _check_values(result_or_summary) -> list:
 def test_records_in_parallel_give_the_same_check_values(rq4a, tmp_path):
     """The time-domain stage's records on one process and on two: identical check values (each
     worker loads the written XML and re-trims before every run; the order does not matter)."""
-    from rq4verify.compare.runs.executor import ExecutorSpec
+    from rq4verify.compare.flying.executor import ExecutorSpec
 
     cond = FlightCondition.named(rq4a, "mission")
     stages = ("trim", "time_domain")

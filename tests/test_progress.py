@@ -8,7 +8,7 @@ import sys
 
 import pytest
 
-from rq4verify.compare.runs.executor import ExecutorSpec, progress_bar, run_tasks
+from rq4verify.compare.flying.executor import ExecutorSpec, progress_bar, run_tasks
 
 
 class _Terminal(io.StringIO):

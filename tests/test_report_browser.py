@@ -105,7 +105,7 @@ def test_run_report_leads_with_verdict_and_summary(rq4a, tmp_path):
 
 def test_sweep_page_leads_with_verdict_and_status_map(tmp_path):
     from rq4verify.compare.report.sweep_report import write_sweep
-    from rq4verify.compare.runs.executor import ExecutorSpec
+    from rq4verify.compare.flying.executor import ExecutorSpec
     from rq4verify.compare.runs.source import AircraftSource
     from rq4verify.compare.runs.sweep import run_sweep
 

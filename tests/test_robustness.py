@@ -193,7 +193,7 @@ def test_steps_takes_the_same_amplitude_limit_as_run(tmp_path):
 
 def test_amplitude_limit_is_the_top_of_the_measured_linearity_envelope():
     from rq4verify.compare.constants import MAX_AMPLITUDE_DEG
-    from rq4verify.compare.tolerances import Tolerances
+    from rq4verify.compare.verdicts.tolerances import Tolerances
 
     assert MAX_AMPLITUDE_DEG == max(Tolerances.load().get("envelope", "amplitudes_deg"))
 

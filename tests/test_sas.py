@@ -363,7 +363,7 @@ def test_sas_simulator_runs_are_independent(rq4a, sas_root):
 # --------------------------------------------------------------------------- measured in JSBSim
 @pytest.fixture(scope="module")
 def seed_job(rq4a, tmp_path_factory):
-    from rq4verify.compare.closed_loop.job import run_sas
+    from rq4verify.compare.runs.sas import run_sas
     return run_sas(rq4a, FlightCondition.named(rq4a, "seed"), work_dir=tmp_path_factory.mktemp("seedjob"),
                    stages=("modes", "identified", "frequency"))
 
@@ -440,7 +440,7 @@ def test_fixed_gain_sweep_columns(rq4a):
     """Gains designed at the mission condition, held fixed: at the design condition the closed
     loop meets the targets; at 3000 m, 300 kt (about twice the design dynamic pressure) the same
     yaw gain overdamps the Dutch roll into two real roots and the targets fail."""
-    from rq4verify.compare.closed_loop.sweep import COLUMNS, fixed_gain_sweep
+    from rq4verify.compare.runs.fixed_gain import COLUMNS, fixed_gain_sweep
     fx = fixed_gain_sweep(rq4a, [3000.0, 10000.0], [300.0, 320.0], FlightCondition.named(rq4a, "mission"))
     df = fx.columns()
     assert set(COLUMNS) <= set(df.columns) and len(df) == 4
@@ -453,7 +453,7 @@ def test_fixed_gain_sweep_columns(rq4a):
 
 def test_sweep_table_gets_the_sas_columns(rq4a, tmp_path):
     import dataclasses as dc
-    from rq4verify.compare.closed_loop.sweep import fixed_gain_sweep
+    from rq4verify.compare.runs.fixed_gain import fixed_gain_sweep
     from rq4verify.compare.runs.source import AircraftSource
     from rq4verify.compare.runs.sweep import run_sweep
     res = run_sweep(AircraftSource.load(None), [10000.0], [300.0, 340.0], tmp_path)
@@ -478,7 +478,7 @@ def test_loop_delay_of_an_integrator_set():
 def test_closed_loop_step_from_the_fastest_root(mission_design):
     """|lambda_max| dt <= 0.1 on the closed loop: the 20.2 1/s actuator needs 1/240 s (1/120 s
     gives 0.168); a loop-break band to 40 rad/s needs omega_top dt <= 0.2 as well: 1/240 s."""
-    from rq4verify.compare.closed_loop.modes import closed_loop_lambda_max, closed_loop_step
+    from rq4verify.compare.experiments.closed_loop import closed_loop_lambda_max, closed_loop_step
     cl = mission_design.closed_loop
     lam = abs(closed_loop_lambda_max(cl))
     assert lam == pytest.approx(1.0 / mission_design.design.actuator_time_constant_s, rel=1e-9)
@@ -491,8 +491,8 @@ def test_closed_loop_step_amplitude_bound(rq4a, mission_design):
     """run_amplitude_deg keeps 2 x Delta u/V within a third of the u tolerance: the RQ-4A's mission
     elevator step (Delta u/V 0.35 % at 0.1 deg, 0.17 % allowed at 1 %) is flown at 0.048 deg, the
     bound met; with a 10 % tolerance 0.1 deg is kept."""
-    from rq4verify.compare.closed_loop.job import _closed
-    from rq4verify.compare.closed_loop.time import run_amplitude_deg
+    from rq4verify.compare.runs.sas import _closed
+    from rq4verify.compare.experiments.closed_loop_time import run_amplitude_deg
     from rq4verify.compare.time.simulation import linear_response
     from rq4verify.linear.signals import InputSignal
     cl = _closed(build_linear_model(rq4a, FlightCondition.named(rq4a, "mission"), altitude_coupled=True),
@@ -518,7 +518,7 @@ def test_dutch_roll_goals_out_of_reach_are_reported_not_failed(name, zeta_best, 
     with the requirements met. The design says so (best value on the locus, its gain, the
     bounds with the longest washout the spiral allows and with none), keeps Level 1 and
     the structural conditions, and the job leaves exactly those two goals out of its checks."""
-    from rq4verify.compare.closed_loop.job import _design_checks
+    from rq4verify.compare.runs.sas import _design_checks
     from rq4verify.linear.aircraft_data import load_aircraft
     ac = load_aircraft(name)
     lm = build_linear_model(ac, FlightCondition.named(ac, "mission"))
@@ -557,7 +557,7 @@ def test_dutch_roll_goals_out_of_reach_are_reported_not_failed(name, zeta_best, 
 
 def test_reachable_goals_stay_checks(mission_design):
     """The RQ-4A at mission reaches every goal: nothing is reported out of reach, the goals are checks."""
-    from rq4verify.compare.closed_loop.job import _design_checks
+    from rq4verify.compare.runs.sas import _design_checks
     assert mission_design.goals_not_reachable == ()
     names = [c.name for c in _design_checks(mission_design)]
     assert "sas.design.yaw.dutch_roll.zeta.min" in names and "sas.design.pitch.short_period.zeta.max" in names
@@ -569,8 +569,8 @@ def test_loop_break_settling_from_the_slowest_root_the_return_sees():
     rounded up, 2 periods; the height root (tau ~ 589 s) barely enters the return (|R/lambda|
     ~ 4e-5) and does not count. The RQ-4A at mission keeps one period on both loops (its
     spiral is slower than the record: a drift, removed with the polynomial)."""
-    from rq4verify.compare.closed_loop.frequency import loop_excitation, settle_periods
-    from rq4verify.compare.tolerances import default_tolerances
+    from rq4verify.compare.frequency.broken_loop import loop_excitation, settle_periods
+    from rq4verify.compare.verdicts.tolerances import default_tolerances
     from rq4verify.linear.aircraft_data import load_aircraft
     tol = default_tolerances()
     ac = load_aircraft("b747")

@@ -19,7 +19,7 @@ import time
 import pandas as pd
 import pytest
 
-from rq4verify.compare.runs.executor import ExecutorSpec
+from rq4verify.compare.flying.executor import ExecutorSpec
 from rq4verify.compare.constants import ALTITUDE_RANGE_M, SPEED_RANGE_KT
 from rq4verify.compare.report.sweep_report import write_sweep
 from rq4verify.compare.runs.points import PointResult, PointStore, point_key
@@ -334,7 +334,7 @@ def test_render_figures_hands_out_the_costliest_first_and_keeps_the_report_order
     from functools import partial
 
     from rq4verify.compare.report.figures import render_figures
-    from rq4verify.compare.runs.executor import ExecutorSpec
+    from rq4verify.compare.flying.executor import ExecutorSpec
 
     log = []
     figs = {n: partial(_drawn, log, n) for n in ("a", "b", "c", "d")}
@@ -347,7 +347,7 @@ def test_render_figures_hands_out_the_costliest_first_and_keeps_the_report_order
 
 _MEANWHILE = """
 import sys
-from rq4verify.compare.runs.executor import ExecutorSpec, run_tasks
+from rq4verify.compare.flying.executor import ExecutorSpec, run_tasks
 def probe(_):
     return "tabnanny" in sys.modules
 jobs = int(sys.argv[1])
@@ -375,7 +375,7 @@ def test_the_sweep_reaches_its_workers_without_pandas():
     import sys
 
     code = ("import sys, rq4verify.compare.commands.sweep, rq4verify.compare.runs.sweep, "
-            "rq4verify.compare.runs.points, rq4verify.compare.runs.source, rq4verify.compare.runs.executor\n"
+            "rq4verify.compare.runs.points, rq4verify.compare.runs.source, rq4verify.compare.flying.executor\n"
             "from rq4verify.compare.runs.sweep import POINT_MODULES\n"
             "import importlib\n"
             "[importlib.import_module(m) for m in POINT_MODULES]\n"

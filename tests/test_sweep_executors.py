@@ -12,7 +12,7 @@ from __future__ import annotations
 import pytest
 
 from rq4verify.compare.runs.batch import load_batch_config, run_batch
-from rq4verify.compare.runs.executor import ExecutorSpec, connect_dask, run_tasks
+from rq4verify.compare.flying.executor import ExecutorSpec, connect_dask, run_tasks
 from rq4verify.compare.runs.source import AircraftSource
 from rq4verify.compare.runs.sweep import run_sweep, sweep_csv
 from rq4verify.linear.errors import InputError

@@ -17,11 +17,11 @@ from rq4verify.compare.report.tables import format_table
 from rq4verify.compare.time.envelope import linearity_envelope
 from rq4verify.compare.time.gains import lateral_gains_unreachable, longitudinal_gains
 from rq4verify.compare.time.metrics import compare_run
-from rq4verify.compare.design import design_experiments
+from rq4verify.compare.experiments.design import design_experiments
 from rq4verify.compare.time.companion import predicted_modes
 from rq4verify.compare.time.modefit import euler_root, identify_modes_nonlinear
 from rq4verify.compare.time.simulation import model_at_trim
-from rq4verify.compare.tolerances import Tolerances
+from rq4verify.compare.verdicts.tolerances import Tolerances
 from rq4verify.linear.errors import InputError
 from rq4verify.linear.flight_condition import FlightCondition
 from rq4verify.linear.model import reference_model

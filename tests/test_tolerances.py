@@ -5,7 +5,7 @@ from importlib import resources
 
 import pytest
 
-from rq4verify.compare.tolerances import ToleranceFileError, Tolerances, default_tolerances
+from rq4verify.compare.verdicts.tolerances import ToleranceFileError, Tolerances, default_tolerances
 from rq4verify.linear.errors import Rq4VerifyError
 
 RAW = tomllib.loads(resources.files("rq4verify.compare").joinpath("data/tolerances.toml").read_text())

@@ -11,7 +11,7 @@ import pandas as pd
 import pytest
 
 from rq4verify.compare.cli import main
-from rq4verify.compare.runs.executor import ExecutorSpec
+from rq4verify.compare.flying.executor import ExecutorSpec
 from rq4verify.compare.runs.uncertainty import draw_tasks, run_uncertainty
 from rq4verify.linear.errors import InputError
 from rq4verify.linear.flight_condition import FlightCondition

@@ -115,7 +115,7 @@ def test_estimate_random_error_bounds_the_compared_band():
 def test_loop_break_output_rate_puts_whole_samples_in_the_period():
     """rq4a:2's loop break at 1/240 s: a wanted 25 Hz gave 240/9 = 26.67 Hz (453.3 samples in
     17 s); the rate must also divide the period. At 1/120 s the shipped rates are unchanged."""
-    from rq4verify.compare.closed_loop.frequency import loop_output_rate_hz
+    from rq4verify.compare.frequency.broken_loop import loop_output_rate_hz
 
     for dt, wanted, period in ((1 / 240, 25.0, 17.0), (1 / 240, 25.0, 16.0), (1 / 360, 41.0, 23.0),
                                (1 / 120, 20.0, 17.0), (1 / 120, 20.0, 31.0)):

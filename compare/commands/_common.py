@@ -66,15 +66,15 @@ def add_category_argument(parser: argparse.ArgumentParser) -> None:
 
 def add_jobs_argument(parser: argparse.ArgumentParser, what: str) -> None:
     """``--jobs N`` (default: the usable CPUs, at most 8)."""
-    from ..runs.executor import default_jobs
+    from ..flying.executor import default_jobs
     parser.add_argument("--jobs", type=int, default=None, metavar="N",
                         help=f"local worker processes for the {what} (default {default_jobs()}: "
                              f"the usable CPUs, at most 8; the results do not depend on it)")
 
 
 def jobs_from_args(args) -> int:
-    """``--jobs``, or the default (:func:`rq4verify.compare.runs.executor.default_jobs`)."""
-    from ..runs.executor import default_jobs
+    """``--jobs``, or the default (:func:`rq4verify.compare.flying.executor.default_jobs`)."""
+    from ..flying.executor import default_jobs
     return default_jobs() if args.jobs is None else args.jobs
 
 

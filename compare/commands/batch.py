@@ -23,7 +23,7 @@ def add_arguments(parser):
 def run(args) -> int:
     from ..report.batch_report import write_batch
     from ..runs.batch import load_batch_config, run_batch
-    from ..runs.executor import probe_scheduler
+    from ..flying.executor import probe_scheduler
 
     config = load_batch_config(args.config)
     executor = executor_from_args(args)

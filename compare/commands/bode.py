@@ -39,7 +39,7 @@ def add_arguments(parser):
                         help="one integration step [s] for every record (default: the design's "
                              "per record, the coarsest m/120 s, or 1/(120 k) if finer is needed, "
                              "that the aircraft's fastest mode and the record's band top allow)")
-    from rq4verify.compare.tolerances import default_tolerances   # numpy-free
+    from rq4verify.compare.verdicts.tolerances import default_tolerances   # numpy-free
     coherence_min = default_tolerances().frequency.coherence_min
     parser.add_argument("--coherence-min", type=float, default=coherence_min,
                         help=f"gamma^2 below which points are excluded from fits (default "
@@ -116,7 +116,7 @@ def run(args) -> int:
     bad = [s for s in surfaces if s not in SURFACES]
     if bad or not surfaces:
         raise InputError(f"--surfaces takes a comma-separated subset of {', '.join(SURFACES)}")
-    from rq4verify.compare.runs.executor import ExecutorSpec
+    from rq4verify.compare.flying.executor import ExecutorSpec
     validation = validate(aircraft, condition, _settings(args), surfaces=surfaces,
                           executor=ExecutorSpec(jobs=jobs_from_args(args)), quiet=args.quiet)
     if args.out:

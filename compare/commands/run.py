@@ -40,7 +40,7 @@ REPORT_MODULES = ("rq4verify.compare.report.run_report", "rq4verify.compare.repo
 
 
 def run(args) -> int:
-    from ..runs.executor import ExecutorSpec
+    from ..flying.executor import ExecutorSpec
     from ..runs.pipeline import run_validation
 
     aircraft = load_aircraft_arg(args)
@@ -49,7 +49,7 @@ def run(args) -> int:
         check_amplitude_deg(args.amplitude_deg)
     stages, loops = None, None
     if args.sas is not None:
-        from ..closed_loop.job import parse_loops
+        from ..runs.sas import parse_loops
         from ..constants import ALL_STAGES
         stages, loops = ALL_STAGES + ("sas",), parse_loops(args.sas)
     executor = ExecutorSpec(jobs=jobs_from_args(args))

@@ -31,7 +31,7 @@ def add_arguments(parser):
 
 
 def run(args) -> int:
-    from ..closed_loop.job import parse_loops, run_sas
+    from ..runs.sas import parse_loops, run_sas
     from ..report.sas_report import format_sas_text, write_sas_report
 
     aircraft = load_aircraft_arg(args)

@@ -45,7 +45,7 @@ def run(args) -> int:
     aircraft = load_aircraft_arg(args)
     condition = resolve_condition(args, aircraft)
 
-    from rq4verify.compare.runs.executor import ExecutorSpec
+    from rq4verify.compare.flying.executor import ExecutorSpec
     comparisons = fly_steps(aircraft, condition, args.amplitude_deg,
                             executor=ExecutorSpec(jobs=jobs_from_args(args)), quiet=args.quiet).comparisons
     amps = {c.surface: c.amplitude_deg for c in comparisons}

@@ -15,7 +15,7 @@ HELP = ("trim sweep over an altitude x speed grid: analytic and JSBSim trim, lin
 
 def add_executor_arguments(parser) -> None:
     """--jobs and --scheduler (shared with ``batch`` and ``uncertainty``)."""
-    from ..runs.executor import default_jobs
+    from ..flying.executor import default_jobs
     parser.add_argument("--jobs", type=int, default=None, metavar="N",
                         help=f"local worker processes (default {default_jobs()}: the usable CPUs, at most 8; "
                              f"for sweeps of fewer than {SERIAL_BELOW_POINTS} points 1, as starting "
@@ -32,7 +32,7 @@ SERIAL_BELOW_POINTS = 4
 
 
 def executor_from_args(args, n_tasks: int | None = None):
-    from ..runs.executor import ExecutorSpec, default_jobs
+    from ..flying.executor import ExecutorSpec, default_jobs
     jobs = args.jobs
     if jobs is None:
         jobs = 1 if n_tasks is not None and n_tasks < SERIAL_BELOW_POINTS else default_jobs()
@@ -64,7 +64,7 @@ REPORT_MODULES = ("rq4verify.compare.report.sweep_report", "pandas")
 
 def run(args) -> int:
     from ..constants import ALTITUDE_RANGE_M, SPEED_RANGE_KT
-    from ..runs.executor import ExecutorSpec, default_jobs, probe_scheduler
+    from ..flying.executor import ExecutorSpec, default_jobs, probe_scheduler
     from ..runs.points import STATUS_ERROR, STATUS_MISMATCH
     from ..runs.ranges import parse_range
     from ..runs.source import AircraftSource
@@ -82,13 +82,13 @@ def run(args) -> int:
         # the report's modules (pandas, the figures) are imported while the workers compute
         result = run_sweep(source, altitudes, speeds, out, executor=executor, quiet=args.quiet,
                            category=args.category, import_meanwhile=REPORT_MODULES)
-        if args.sas is not None:          # fixed-gain SAS columns (compare/closed_loop/sweep.py)
+        if args.sas is not None:          # fixed-gain SAS columns (compare/runs/fixed_gain.py)
             import dataclasses
 
             from rq4verify.linear.flight_condition import FlightCondition
 
-            from ..closed_loop.job import jsbsim_loop_delay_s, parse_loops
-            from ..closed_loop.sweep import fixed_gain_sweep
+            from ..runs.sas import jsbsim_loop_delay_s, parse_loops
+            from ..runs.fixed_gain import fixed_gain_sweep
             loops = parse_loops(args.sas)
             design_condition = FlightCondition.named(source.aircraft, args.sas_condition)
             result = dataclasses.replace(result, sas=fixed_gain_sweep(

@@ -45,7 +45,7 @@ def add_arguments(parser):
 
 
 def _executor(args):
-    from ..runs.executor import ExecutorSpec, default_jobs
+    from ..flying.executor import ExecutorSpec, default_jobs
     jobs = args.jobs
     if jobs is None:
         jobs = 1 if args.samples < SERIAL_BELOW_DRAWS else default_jobs()

@@ -377,7 +377,7 @@ def scale_to_limits(excitation: Excitation, linear_model, limits: dict | None = 
     its limit, and never beyond ``max_peak_rad`` [rad] of deflection.
     ``sample_rate_hz``: the rate [Hz] the response is computed at, a divisor of the
     integration rate — the record's own output rate, at which JSBSim's response is
-    logged (:func:`rq4verify.compare.design.record_output_rate_hz`); default 20 Hz.
+    logged (:func:`rq4verify.compare.experiments.design.record_output_rate_hz`); default 20 Hz.
     python-control's forced response steps through every sample in Python: the RQ-4A's
     2895 s elevator low band at 20 Hz took 0.4 s of the worker's CPU, at its 10 Hz 0.2 s.
     """
@@ -389,7 +389,7 @@ def scale_to_limits(excitation: Excitation, linear_model, limits: dict | None = 
         limits = dict(RESPONSE_LIMITS)
         # the speed as a fraction of the trim speed, as the time-domain small class bounds it
         # ([nrmse.small] speed_rel of tolerances.toml: q-bar goes as V^2), not in m/s
-        from ..tolerances import default_tolerances
+        from ..verdicts.tolerances import default_tolerances
         v_rel = default_tolerances().nrmse_classes()[0][1]
         limits["u_mps"] = v_rel * linear_model.trim.condition.speed_mps
     sys = linear_model.longitudinal if excitation.surface == "elevator" else linear_model.lateral

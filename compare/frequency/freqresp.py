@@ -44,7 +44,7 @@ from scipy import signal as sps
 from rq4verify.linear import conventions as cv
 from rq4verify.linear.errors import InputError
 
-from ..tolerances import default_tolerances
+from ..verdicts.tolerances import default_tolerances
 
 #: Default coherence (gamma^2) below which points are marked and left out of fits
 #: (``[frequency] coherence_min`` of ``tolerances.toml``).

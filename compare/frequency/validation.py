@@ -8,8 +8,8 @@ multisine records joined at ``split_rad_s``:
   580 s for the phugoid band at the mission condition);
 * the **high record** (split .. band high end): short periods (13 s).
 
-Each flies the :class:`~rq4verify.compare.design.ExperimentDesign`'s step for its own band
-top (:meth:`~rq4verify.compare.design.ExperimentDesign.frequency_step`: the coarsest m/120 s
+Each flies the :class:`~rq4verify.compare.experiments.design.ExperimentDesign`'s step for its own band
+top (:meth:`~rq4verify.compare.experiments.design.ExperimentDesign.frequency_step`: the coarsest m/120 s
 with |lambda_max| dt <= 0.1 and omega_top dt <= 0.2, e.g. 1/60 s for the RQ-4A's low records
 at the mission condition and 1/120 s for its high records) with its integrators, AB3: at
 JSBSim's default 1/120 s its error over the band is <= 0.02 dB and 0.24 deg (issue 12 study,
@@ -56,7 +56,7 @@ unstable at the mission condition (tau_S = -604 s): bank drifts as
 exp(t/604); the record stays within a few degrees and the slow drift is
 removed by :func:`rq4verify.compare.frequency.freqresp.remove_drift`.
 
-Every record is a :class:`~rq4verify.compare.runs.records.RecordSpec`
+Every record is a :class:`~rq4verify.compare.flying.records.RecordSpec`
 (:func:`frequency_records`): flown independently (in parallel with ``--jobs``), its
 excitation scaled to the response limits and its H1 estimates made in the worker
 that flies it; :func:`validation_from_records` merges them per channel and fits.
@@ -107,7 +107,7 @@ class SweepSettings:
         mode it kicked have not settled.
     output_rate_hz : float or None
         Logging rate [Hz]; must divide both integration rates (None: each record's own,
-        :func:`rq4verify.compare.design.record_output_rate_hz` of its top line).
+        :func:`rq4verify.compare.experiments.design.record_output_rate_hz` of its top line).
     coherence_min : float
         gamma^2 below which points are marked and excluded from fits.
     coherence_band : float
@@ -136,11 +136,11 @@ class SweepSettings:
     subtract_baseline: bool = False
 
     def step(self, omega_top_rad_s: float, design_step):
-        """The :class:`~rq4verify.compare.design.Derived` step [s] of a record exciting up to
+        """The :class:`~rq4verify.compare.experiments.design.Derived` step [s] of a record exciting up to
         ``omega_top_rad_s`` [rad/s]: ``coarse_dt_s`` below the split and ``fine_dt_s`` from it
         when set, else ``design_step(omega_top_rad_s, coarser=...)`` (the design's rule; coarser
         than JSBSim's 1/120 s only for a record at or below the split)."""
-        from ..design import Derived
+        from ..experiments.design import Derived
 
         low = omega_top_rad_s <= self.split_rad_s * (1 + 1e-12)
         fixed = self.coarse_dt_s if low else self.fine_dt_s
@@ -193,7 +193,7 @@ def settle_time_s(linear_model, surface: str, omega_lo_rad_s: float,
 
 def _design_step(linear_model):
     """The design's frequency-record step rule at ``linear_model``'s largest root."""
-    from ..design import frequency_record_step, largest_eigenvalue_rad_s
+    from ..experiments.design import frequency_record_step, largest_eigenvalue_rad_s
 
     lam = abs(largest_eigenvalue_rad_s(linear_model))
     return lambda omega_top_rad_s, coarser=True: frequency_record_step(lam, omega_top_rad_s, coarser=coarser)
@@ -422,7 +422,7 @@ def compared_band(est: FrequencyResponseEstimate, reference, coherence_band: flo
     ``dynamic_range_db`` of its peak over the excited lines (``[frequency] dynamic_range_db``)
     and, if given, ``keep`` true (:func:`integration_limited`: the lines whose estimated
     integration error stays within its share of the tolerance)."""
-    from ..tolerances import default_tolerances
+    from ..verdicts.tolerances import default_tolerances
 
     dr = default_tolerances().frequency.dynamic_range_db if dynamic_range_db is None else dynamic_range_db
     mag = 20.0 * np.log10(np.maximum(np.abs(np.asarray(reference)), 1e-300))
@@ -452,7 +452,7 @@ def integration_limited(model, integrators, output: str, surface: str, omega_rad
         ``limit_deg``, ``integrators`` (label), ``dt_s`` (the record steps, sorted).
     """
     from ..time.companion import integration_error
-    from ..tolerances import default_tolerances
+    from ..verdicts.tolerances import default_tolerances
 
     ft = tolerance or default_tolerances().frequency
     w = np.asarray(omega_rad_s, dtype=float)
@@ -486,7 +486,7 @@ def estimate_limited(est: FrequencyResponseEstimate, tolerance=None) -> dict:
         ``keep`` (bool per line), ``mag_db`` [dB] and ``phase_deg`` [deg] (per line),
         ``limit_db``, ``limit_deg``.
     """
-    from ..tolerances import default_tolerances
+    from ..verdicts.tolerances import default_tolerances
 
     ft = tolerance or default_tolerances().frequency
     eps = np.clip(np.asarray(est.random_error, dtype=float), 0.0, None)
@@ -589,8 +589,8 @@ def frequency_records(linear_model, settings: SweepSettings, design, surfaces=SU
     (:meth:`ExperimentDesign.frequency_step`; ``params["step"]`` holds it with its reason);
     every record flies the design's integrators.
     """
-    from ..design import record_output_rate_hz
-    from ..runs.records import RecordSpec
+    from ..experiments.design import record_output_rate_hz
+    from ..flying.records import RecordSpec
 
     bands, specs = {}, []
     for surface in surfaces:
@@ -763,15 +763,15 @@ def validate(aircraft, condition, settings: SweepSettings | None = None,
         Write the aircraft XML generated from the data file (default); False
         flies the aircraft already in ``root_dir``.
     design : ExperimentDesign, optional
-        :class:`~rq4verify.compare.design.ExperimentDesign` (default: designed from the
+        :class:`~rq4verify.compare.experiments.design.ExperimentDesign` (default: designed from the
         linear model at ``condition``).
     executor : ExecutorSpec, optional
         Where the records fly (default: this process).
     quiet : bool
         No progress bar.
     """
-    from ..design import design_experiments
-    from ..runs.records import fly_in_directory
+    from ..experiments.design import design_experiments
+    from ..flying.records import fly_in_directory
 
     settings = settings or SweepSettings()
     lm = build_linear_model(aircraft, condition)

@@ -13,7 +13,7 @@ import math
 from dataclasses import dataclass
 
 from ..frequency.validation import BodeValidation
-from ..tolerances import default_tolerances
+from ..verdicts.tolerances import default_tolerances
 from .tables import seed_entries
 
 __all__ = ["SeedMagnitude", "seed_comparison"]

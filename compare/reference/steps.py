@@ -24,7 +24,7 @@ from ..constants import REPORT_RAMP_TIME_S
 from ..time.metrics import SETTLING_BAND
 from ..time.simulation import model_at_trim, steady_value
 from ..time.windows import input_window
-from ..tolerances import Tolerances
+from ..verdicts.tolerances import Tolerances
 from .tables import seed_entries
 
 __all__ = ["SeedReproduction", "seed_table_reproduction"]

@@ -20,7 +20,7 @@ from rq4verify.linear.model import build_linear_model, reference_model
 from rq4verify.linear.responses import response_metrics
 
 from ..constants import REPORT_RAMP_TIME_S
-from ..tolerances import default_tolerances
+from ..verdicts.tolerances import default_tolerances
 from .tables import SeedEntry, load_seed_tables
 
 __all__ = ["VERDICTS", "FUNCTIONS", "SeedCheck", "SeedContext", "verdict", "close", "close_printed",

@@ -406,7 +406,7 @@ def render_figures(figures: dict, executor=None, quiet: bool = True, desc: str =
     most expensive first, so that the longest does not start last and leave the other
     workers idle; the result keeps the order of ``figures``.
     """
-    from ..runs.executor import ExecutorSpec, run_tasks
+    from ..flying.executor import ExecutorSpec, run_tasks
 
     names = list(figures)
     costs = costs or {}

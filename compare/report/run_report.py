@@ -16,8 +16,8 @@ from pathlib import Path
 
 from rq4verify._io import OutputSet
 
-from ..checks import check_margin
-from ..design import FORCED_AMPLITUDE_REASON
+from ..verdicts.checks import check_margin
+from ..experiments.design import FORCED_AMPLITUDE_REASON
 from ..io import to_jsonable
 from .figures import FIGURE_FORMAT, render_figures, validation_figures
 from .html import LONG_TABLE_ROWS, markdown_page  # noqa: F401 - LONG_TABLE_ROWS named in a docstring

@@ -27,7 +27,7 @@ def _nichols_xy(L):
 
 
 def nichols_loop_figure(res, title: str = ""):
-    """Nichols chart of a :class:`rq4verify.compare.closed_loop.frequency.BrokenLoopResult`."""
+    """Nichols chart of a :class:`rq4verify.compare.frequency.broken_loop.BrokenLoopResult`."""
     fig, ax = plt.subplots(figsize=(7.5, 5.5), constrained_layout=True)
     ph_l, mag_l = _nichols_xy(res.curve_linear)
     ax.plot(ph_l, mag_l, "-", color="C0", lw=1.4, label="linear loop L(jω)")
@@ -112,7 +112,7 @@ def closed_loop_modes_figure(analytic, jsbsim, title: str = ""):
 
 def fixed_gain_map_figure(fixed, altitudes_m, speeds_kt):
     """Where the fixed-gain SAS meets its targets over the grid, with its closed-loop Dutch-roll
-    zeta wn and short-period zeta (a :class:`rq4verify.compare.closed_loop.sweep.FixedGainSweep`)."""
+    zeta wn and short-period zeta (a :class:`rq4verify.compare.runs.fixed_gain.FixedGainSweep`)."""
     from matplotlib.colors import ListedColormap
 
     h, v = np.asarray(altitudes_m, float), np.asarray(speeds_kt, float)

@@ -44,7 +44,7 @@ def _mode_cells(mode):
 
 
 def sas_markdown(result, heading: str = "##") -> list[str]:
-    """The report section of a :class:`rq4verify.compare.closed_loop.job.SasResult`."""
+    """The report section of a :class:`rq4verify.compare.runs.sas.SasResult`."""
     r = result
     d = r.design.design
     h, hh = heading, heading + "#"

@@ -24,7 +24,7 @@ import matplotlib
 import matplotlib.pyplot as plt
 import numpy as np
 
-from ..tolerances import default_tolerances
+from ..verdicts.tolerances import default_tolerances
 from .figures import MESH_KW, light_minor_ticks, plain_symlog_ticks
 
 

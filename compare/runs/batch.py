@@ -77,10 +77,10 @@ from rq4verify.linear.conventions import DERIVATIVE_FRAMES
 from rq4verify.linear.errors import ConfigFileError, InputError, Rq4VerifyError, TrimError
 from rq4verify.linear.flight_condition import FlightCondition
 
-from ..checks import check_margin
+from ..verdicts.checks import check_margin
 from ..constants import ALL_STAGES, AMPLITUDE_RULE, KNOWN_STAGES, amplitude_ok
 from ..io import to_jsonable
-from .executor import ExecutorSpec, run_tasks
+from ..flying.executor import ExecutorSpec, run_tasks
 from .points import package_version
 from .source import AircraftSource
 
@@ -138,7 +138,7 @@ class BatchCase:
         Pipeline stages run.
     amplitude_deg : float or None
         Surface step/ramp amplitude [deg] (None: per surface from the linear model,
-        :func:`rq4verify.compare.design.input_amplitudes`).
+        :func:`rq4verify.compare.experiments.design.input_amplitudes`).
     derivative_frame : str
         The derivative frame the case runs in (``"stability"`` or
         ``"body_fixed"``; the data file's unless the case sets it).

@@ -6,8 +6,8 @@ checks, the comparisons, histories and Bode curves); the report layer
 writes the files.
 
 The JSBSim runs of the time-domain and frequency stages are one plan of independent
-records (:mod:`rq4verify.compare.runs.records`), designed from the aircraft
-(:mod:`rq4verify.compare.design`: step, integrators, fit starts, lengths) and flown on
+records (:mod:`rq4verify.compare.flying.records`), designed from the aircraft
+(:mod:`rq4verify.compare.experiments.design`: step, integrators, fit starts, lengths) and flown on
 the executor of ``sweep`` and ``batch`` (``run --jobs N``), each record analysed in the
 worker that flew it; the two stages then turn the flown records into checks. Each
 step's wall time is recorded (``ValidationResult.timings_s``: ``design``, ``records``
@@ -32,7 +32,7 @@ from rq4verify.linear.flying_qualities import DEFAULT_CATEGORY, FlyingQualities
 from rq4verify.linear.model import LinearModel, build_linear_model
 
 from ..constants import ALL_STAGES
-from .stages import mode_checks, trim_checks
+from ..verdicts.stages import mode_checks, trim_checks
 
 __all__ = ["StageError", "ValidationResult", "FrameAnalysis", "analyse_frames", "analyse_linear",
            "run_validation", "versions"]
@@ -85,7 +85,7 @@ class ValidationResult:
         ``{mode: ModeMatch}`` of the time-domain stage.
     sas : SasResult or None
         The stability-augmentation job (optional stage ``sas``;
-        :mod:`rq4verify.compare.closed_loop`), its checks among ``checks``.
+        :mod:`rq4verify.compare.runs.sas`), its checks among ``checks``.
     sensitivities : ModeSensitivities or None
         Normalized sensitivities of every analytic mode to every derivative, mass
         property and reference coefficient, ranked (:mod:`rq4verify.linear.sensitivity`).
@@ -250,7 +250,7 @@ class _StageRunner:
         except Rq4VerifyError:
             raise
         except (ArithmeticError, ValueError) as exc:   # numerical breakdown, e.g. a diverged response
-            from .records import RecordFailed
+            from ..flying.records import RecordFailed
             if isinstance(exc, RecordFailed):   # the stage the record belongs to
                 name = _stage_of_record(exc.key)
             c = self.condition
@@ -284,7 +284,7 @@ def _linearization(aircraft: AircraftData, condition: FlightCondition, jsb_dir: 
 
 
 def _record_lengths(specs) -> dict:
-    from ..design import Derived
+    from ..experiments.design import Derived
     return {s.key: Derived(s.duration_s, "s", s.params.get("length_reason", "")) for s in specs}
 
 
@@ -311,7 +311,7 @@ def run_validation(aircraft: AircraftData, condition: FlightCondition, work_dir:
     amplitude_deg : float, optional
         Amplitude of the surface steps, ramps and doublets [deg] on every surface
         (default: per surface from the linear model,
-        :func:`rq4verify.compare.design.input_amplitudes`); the NRMSE class follows the
+        :func:`rq4verify.compare.experiments.design.input_amplitudes`); the NRMSE class follows the
         size of the response (``[nrmse]`` of ``compare/data/tolerances.toml``).
     stages : tuple of str, optional
         Subset of :data:`rq4verify.compare.constants.KNOWN_STAGES` (default: ALL_STAGES; the
@@ -323,7 +323,7 @@ def run_validation(aircraft: AircraftData, condition: FlightCondition, work_dir:
         MIL-F-8785C Flight Phase Category of the flying-qualities levels (A, B, C).
     import_meanwhile : tuple of str
         Modules the caller needs afterwards (the report's), imported while local workers fly
-        the records (:func:`rq4verify.compare.runs.executor.run_tasks`).
+        the records (:func:`rq4verify.compare.flying.executor.run_tasks`).
 
     Returns
     -------
@@ -336,10 +336,10 @@ def run_validation(aircraft: AircraftData, condition: FlightCondition, work_dir:
     from rq4verify.linear.audit import audit_aircraft
     from rq4verify.linear.flying_qualities import check_category
 
-    from ..design import design_experiments
-    from .executor import ExecutorSpec
-    from .records import FlightSource, fly_records
-    from .stages import frequency_records, frequency_stage, time_domain_records, time_domain_stage
+    from ..experiments.design import design_experiments
+    from ..flying.executor import ExecutorSpec
+    from ..flying.records import FlightSource, fly_records
+    from ..verdicts.stages import frequency_records, frequency_stage, time_domain_records, time_domain_stage
 
     category = check_category(category)
     selected = stages or ALL_STAGES
@@ -419,8 +419,8 @@ def run_validation(aircraft: AircraftData, condition: FlightCondition, work_dir:
 
 
 def _sas(aircraft, condition, work: Path, loops, category: str, amplitude_deg: float):
-    """The optional ``sas`` stage: :func:`rq4verify.compare.closed_loop.job.run_sas`."""
-    from ..closed_loop.job import DEFAULT_LOOPS, run_sas
+    """The optional ``sas`` stage: :func:`rq4verify.compare.runs.sas.run_sas`."""
+    from .sas import DEFAULT_LOOPS, run_sas
     return run_sas(aircraft, condition, loops or DEFAULT_LOOPS, category=category, work_dir=work,
                    amplitude_deg=amplitude_deg)
 

@@ -6,7 +6,7 @@ At every grid point (geometric altitude [m], true airspeed [kt], ISA):
 2. the JSBSim trim and our central-difference linearization of it
    (:func:`rq4verify.nonlinear.linearize.linearize`, a fresh FGFDMExec in a fresh
    temporary directory) and its modes;
-3. the agreement: :func:`rq4verify.compare.runs.stages.mode_checks` and the trim checks of
+3. the agreement: :func:`rq4verify.compare.verdicts.stages.mode_checks` and the trim checks of
    the main job (same tolerances as ``rq4-verify run``).
 
 A point that does not trim is a result too (``status="no_trim"``, with the
@@ -37,8 +37,8 @@ from rq4verify.linear.flying_qualities import MODES as FQ_MODES
 from rq4verify.linear.flying_qualities import (DEFAULT_CATEGORY, AircraftClass, assess, check_category,
                                                resolve_class)
 
-from ..checks import check_margin
-from .executor import ExecutorSpec, run_tasks
+from ..verdicts.checks import check_margin
+from ..flying.executor import ExecutorSpec, run_tasks
 from .points import (MODE_QUANTITIES, STATUS_ERROR, STATUS_MISMATCH, STATUS_NO_TRIM, STATUS_VALIDATED,
                      ModeValues, PointResult, PointStore, PointTask, TrimValues, package_version,
                      point_key)
@@ -57,10 +57,10 @@ def _agreement_checks(lm, lin, aircraft, condition) -> tuple[list, list]:
 
     Modes as :func:`rq4verify.compare.linearization.compare_with_jsbsim` compares them (the
     analytic model at JSBSim's trimmed state and atmosphere), trims as
-    :func:`rq4verify.compare.runs.stages.trim_checks`.
+    :func:`rq4verify.compare.verdicts.stages.trim_checks`.
     """
     from ..linearization import compare_with_jsbsim
-    from .stages import mode_checks, trim_checks
+    from ..verdicts.stages import mode_checks, trim_checks
 
     cmp = compare_with_jsbsim(aircraft, condition, lin)
     return mode_checks(cmp.analytic_modes, cmp.jsbsim_modes), trim_checks(lm.trim, lin.trim)
@@ -77,7 +77,7 @@ def _jsbsim_fq_inputs(lin, condition):
 #: What :func:`compute_point` imports when it runs (preloaded before workers fork).
 POINT_MODULES = ("rq4verify.linear.model", "rq4verify.linear.flying_qualities",
                  "rq4verify.nonlinear.linearize", "rq4verify.compare.linearization",
-                 "rq4verify.compare.runs.stages")
+                 "rq4verify.compare.verdicts.stages")
 
 
 def compute_point(task: PointTask) -> PointResult:
@@ -163,7 +163,7 @@ class SweepResult:
         MIL-F-8785C Flight Phase Category of the level columns and maps.
     sas : FixedGainSweep or None
         A SAS designed at one condition, closed with fixed gains at every point
-        (:mod:`rq4verify.compare.closed_loop.sweep`; ``rq4-verify sweep --sas``): its
+        (:mod:`rq4verify.compare.runs.fixed_gain`; ``rq4-verify sweep --sas``): its
         ``sas_*`` columns join the table.
     """
 
@@ -336,7 +336,7 @@ def run_sweep(source: AircraftSource, altitudes_m, speeds_kt, out_dir: str | Pat
         point keys: the points store the criterion inputs, the levels are evaluated here.
     import_meanwhile : tuple of str
         Modules the caller needs afterwards (the report's), imported while local workers
-        compute the points (:func:`rq4verify.compare.runs.executor.run_tasks`).
+        compute the points (:func:`rq4verify.compare.flying.executor.run_tasks`).
 
     Returns
     -------

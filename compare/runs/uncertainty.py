@@ -2,7 +2,7 @@
 
 :func:`run_uncertainty` splits the draws of :mod:`rq4verify.linear.uncertainty`
 into tasks of :data:`CHUNK_DRAWS` and runs them through
-:func:`rq4verify.compare.runs.executor.run_tasks` (this process, local processes
+:func:`rq4verify.compare.flying.executor.run_tasks` (this process, local processes
 or a Dask cluster). Each draw's numbers depend only on (seed, draw index), and
 the tasks come back in task order, so the draws table is the same whichever
 executor and however many workers ran it.
@@ -36,7 +36,7 @@ from rq4verify.linear.model import build_linear_model
 from rq4verify.linear.uncertainty import (MAX_SAMPLES, DrawTask, SpreadModel, UncertaintySummary,
                                           drawn_aircraft, evaluate_draws, summarize)
 
-from .executor import ExecutorSpec, run_tasks
+from ..flying.executor import ExecutorSpec, run_tasks
 
 __all__ = ["CHUNK_DRAWS", "JsbsimDrawTask", "JsbsimDraw", "UncertaintyResult", "compute_jsbsim_draw",
            "run_uncertainty", "draw_tasks"]

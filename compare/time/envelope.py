@@ -12,7 +12,7 @@ from rq4verify.linear.model import LinearModel
 from rq4verify.linear.signals import SUBSYSTEM_OF_SURFACE, InputSignal
 
 from ..constants import REPORT_RAMP_TIME_S
-from ..tolerances import Tolerances
+from ..verdicts.tolerances import Tolerances
 from .metrics import compare_run
 from .windows import input_window
 

@@ -11,7 +11,7 @@ from rq4verify.linear import units
 from rq4verify.linear.model import LinearModel
 from rq4verify.linear.signals import STATE_COLUMNS, InputSignal, divisor_output_rate_hz
 
-from ..tolerances import Tolerances
+from ..verdicts.tolerances import Tolerances
 from .metrics import settle_time_s
 from .simulation import linear_response, steady_value
 

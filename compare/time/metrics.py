@@ -27,7 +27,7 @@ from rq4verify.linear.errors import InputError
 from rq4verify.linear.model import LinearModel
 from rq4verify.linear.signals import STATE_COLUMNS, SUBSYSTEM_OF_SURFACE
 
-from ..tolerances import Tolerances
+from ..verdicts.tolerances import Tolerances
 from .simulation import linear_response, steady_value, subsystem
 from .windows import Window, lateral_window, longitudinal_window
 

@@ -14,7 +14,7 @@ Experiments (each from a fresh trim): short period (elevator doublet; alpha, q),
 (the same doublet; u, theta, h after the short period has decayed), Dutch roll (rudder doublet;
 beta, r, p after the roll subsidence has decayed), roll (aileron doublet; p, r, beta). Their
 doublet widths, fit windows, sample rates and ERA orders come from the aircraft's own modes
-(:func:`rq4verify.compare.design.identification_experiments`); :data:`EXPERIMENTS` holds the
+(:func:`rq4verify.compare.experiments.design.identification_experiments`); :data:`EXPERIMENTS` holds the
 RQ-4A-sized ones of the first version, kept for callers that pass no design.
 
 Integration bias: what a run identifies is the root of JSBSim's *discrete* system
@@ -22,14 +22,14 @@ Integration bias: what a run identifies is the root of JSBSim's *discrete* syste
 Euler on the body rates and attitude: z = 1 + lambda dt, s_eff = ln(1 + lambda dt)/dt ~
 lambda - lambda^2 dt/2 (:func:`euler_root`); at its default 1/120 s this moves the
 mission short-period zeta 0.181 -> 0.161 and roll tau 0.287 -> 0.283 s. The validation
-runs fly AB3 at the design's step (:mod:`rq4verify.compare.design`), which leaves
+runs fly AB3 at the design's step (:mod:`rq4verify.compare.experiments.design`), which leaves
 +0.0001 in zeta and -0.002 % in tau (mostly JSBSim's one-frame alpha-dot lag); the main
 job flies the short-period and roll experiments once more with JSBSim's defaults and checks
 the identified bias against the companion model's prediction.
 
 Fit windows start :attr:`ExperimentDesign.fit_start_s` after the doublet: the later of
 the experiment's physics start and the integrator's start-up
-(:func:`rq4verify.compare.design.settle_frames`).
+(:func:`rq4verify.compare.experiments.design.settle_frames`).
 """
 
 from __future__ import annotations
@@ -181,7 +181,7 @@ class Experiment:
         History columns fitted together.
     physics_start_s : float
         Earliest fit start after the doublet ends [s] set by the aircraft's other modes
-        (0: only the integrator's start-up, :func:`rq4verify.compare.design.settle_frames`,
+        (0: only the integrator's start-up, :func:`rq4verify.compare.experiments.design.settle_frames`,
         bounds it); the design takes the later of the two.
     physics_start_reason : str
     fit_length_s : float
@@ -270,11 +270,11 @@ def identify_from_history(mode: str, history, linear_mode: Mode, dt_s: float,
 
 def mode_record(mode: str, amplitude_deg: float, dt_s: float, integrators, fit_start_s: float | None,
                 key: str | None = None, experiment: Experiment | None = None):
-    """The :class:`~rq4verify.compare.runs.records.RecordSpec` of one experiment (ERA in the worker;
+    """The :class:`~rq4verify.compare.flying.records.RecordSpec` of one experiment (ERA in the worker;
     ``experiment`` default :data:`EXPERIMENTS`)."""
     from rq4verify.linear.signals import divisor_output_rate_hz
 
-    from ..runs.records import RecordSpec
+    from ..flying.records import RecordSpec
 
     e = experiment or EXPERIMENTS[mode]
     inp = InputSignal.from_degrees(e.surface, "doublet", amplitude_deg, width_s=e.width_s)
@@ -315,11 +315,11 @@ def identify_modes_nonlinear(aircraft, condition, linear_model, design=None,
         Supplies the linear roots to compare with (and to select among the
         identified roots).
     design : ExperimentDesign, optional
-        Step, integrators and fit starts (default: :func:`rq4verify.compare.design.design_experiments`
+        Step, integrators and fit starts (default: :func:`rq4verify.compare.experiments.design.design_experiments`
         of ``linear_model``).
     integrators, dt_s : optional
         Fly with these instead of the design's (e.g. JSBSim's defaults at 1/120 s to see
-        their bias); the fit starts then follow :func:`rq4verify.compare.design.settle_frames`
+        their bias); the fit starts then follow :func:`rq4verify.compare.experiments.design.settle_frames`
         of that set.
     modes : sequence of str, optional
         A subset of :data:`EXPERIMENTS`.
@@ -328,8 +328,8 @@ def identify_modes_nonlinear(aircraft, condition, linear_model, design=None,
     -------
     dict of ModeMatch by mode name
     """
-    from ..design import design_experiments
-    from ..runs.records import fly_in_directory
+    from ..experiments.design import design_experiments
+    from ..flying.records import fly_in_directory
 
     if design is None or integrators is not None or dt_s is not None:
         design = design_experiments(linear_model, integrators=integrators or

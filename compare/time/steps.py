@@ -14,7 +14,7 @@ altitude-coupled elevator channel, h, without -> with the baseline; AB3, the des
 residual). What is left is the model's own error at the input. Subtracting the run, rather than
 starting the linear reference from FGTrim's residual accelerations, removes the drift however it
 is made up (u', w', q' residuals and their nonlinear growth) and needs no residual read back from
-JSBSim; the closed-loop steps do the same (compare/closed_loop/time.py). Cost: one no-input run per
+JSBSim; the closed-loop steps do the same (compare/experiments/closed_loop_time.py). Cost: one no-input run per
 record length and worker (two elevator records share one, four lateral records another).
 """
 
@@ -27,7 +27,7 @@ from rq4verify.linear.flight_condition import FlightCondition
 from rq4verify.linear.signals import SURFACES, InputSignal
 
 from ..constants import REPORT_RAMP_TIME_S, check_amplitude_deg
-from ..tolerances import Tolerances, default_tolerances
+from ..verdicts.tolerances import Tolerances, default_tolerances
 from .metrics import compare_run
 from .simulation import model_at_trim
 from .windows import lateral_duration_s, longitudinal_window
@@ -62,16 +62,16 @@ def models_at_trim(aircraft: AircraftData, condition: FlightCondition, trim) -> 
 
 def step_records(aircraft: AircraftData, condition: FlightCondition, amplitude_deg: float | None, trim,
                  design, tol: Tolerances | None = None, output_rate_hz: float = 40.0) -> list:
-    """The :class:`~rq4verify.compare.runs.records.RecordSpec` of every surface x {step, ramp}.
+    """The :class:`~rq4verify.compare.flying.records.RecordSpec` of every surface x {step, ramp}.
 
     ``amplitude_deg`` [deg] on every surface, or None: the design's per-surface amplitude
-    (:attr:`~rq4verify.compare.design.ExperimentDesign.amplitude_deg`).
+    (:attr:`~rq4verify.compare.experiments.design.ExperimentDesign.amplitude_deg`).
 
     Durations: the longitudinal window of both models (``[window] phugoid_periods``) and the
     lateral one (``[window] dutch_roll_periods``, small-angle bound), from the models at
     JSBSim's ``trim``; each record is compared with the models in its worker.
     """
-    from ..runs.records import RecordSpec
+    from ..flying.records import RecordSpec
 
     if amplitude_deg is not None:
         check_amplitude_deg(amplitude_deg)
@@ -143,7 +143,7 @@ def fly_steps(aircraft: AircraftData, condition: FlightCondition, amplitude_deg:
     A run that diverges (large amplitudes at the seed condition spiral down out
     of the altitude range, below -500 m) is kept for the quarter of its duration
     before the divergence. The runs fly the
-    :class:`~rq4verify.compare.design.ExperimentDesign`'s step and integrators
+    :class:`~rq4verify.compare.experiments.design.ExperimentDesign`'s step and integrators
     (default: designed from the linear model at ``condition``), on ``executor``
     (default: this process). ``write=False`` flies the aircraft XML already in
     ``root_dir`` (a user's own JSBSim aircraft) instead of the one generated from
@@ -151,8 +151,8 @@ def fly_steps(aircraft: AircraftData, condition: FlightCondition, amplitude_deg:
     """
     from rq4verify.nonlinear.trim import trim_level   # JSBSim side
 
-    from ..design import design_experiments
-    from ..runs.records import fly_in_directory
+    from ..experiments.design import design_experiments
+    from ..flying.records import fly_in_directory
 
     if amplitude_deg is not None:
         check_amplitude_deg(amplitude_deg)

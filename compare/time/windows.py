@@ -25,7 +25,7 @@ from rq4verify.linear.model import LinearModel
 
 from rq4verify.linear.signals import SUBSYSTEM_OF_SURFACE
 
-from ..tolerances import Tolerances
+from ..verdicts.tolerances import Tolerances
 from .simulation import linear_response
 
 __all__ = ["Window", "longitudinal_window", "lateral_window", "lateral_duration_s", "input_window"]

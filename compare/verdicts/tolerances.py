@@ -262,7 +262,7 @@ def default_tolerances() -> Tolerances:
 
 @dataclass(frozen=True)
 class SasTolerance:
-    """``[sas]``: the stability-augmentation checks (:mod:`rq4verify.compare.closed_loop`).
+    """``[sas]``: the stability-augmentation checks (:mod:`rq4verify.compare.runs.sas`).
 
     closed_loop_mode_rtol [-]: closed-loop modes of JSBSim's linearization (closed with
     the XML's FCS) relative to the analytic closed loop; magnitude_db [dB], phase_deg [deg]: the broken-loop frequency response;

@@ -6,7 +6,7 @@ functions that run in the same worker, ``prepare(source, spec)`` (e.g. scales a 
 to the linear response limits and returns the inputs to fly, with a context for the
 analysis) and ``analyse(source, spec, run, context)`` (the per-record analysis: a
 comparison with the linear model, an ERA fit, the record's H1 estimates). The records are
-independent: :func:`fly_records` hands them to :func:`rq4verify.compare.runs.executor.run_tasks`
+independent: :func:`fly_records` hands them to :func:`rq4verify.compare.flying.executor.run_tasks`
 (the executor of ``sweep`` and ``batch``), longest first, with the progress bar weighted by
 JSBSim steps, and returns them by key.
 
@@ -207,7 +207,7 @@ def fly_records(specs, source: FlightSource, executor: ExecutorSpec | None = Non
     """Fly every record of ``specs``; ``{key: FlownRecord}`` in plan order.
 
     ``import_meanwhile``: modules the caller needs afterwards, imported while local workers fly
-    (:func:`rq4verify.compare.runs.executor.run_tasks`).
+    (:func:`rq4verify.compare.flying.executor.run_tasks`).
 
     Longest first (the longest record bounds the wall time on N workers; handing it out
     first keeps the others filling the remaining workers), progress weighted by JSBSim steps.

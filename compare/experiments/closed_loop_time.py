@@ -16,7 +16,7 @@ channels' small net response); other steps as they are. Step amplitudes are redu
 the linear closed loop's speed excursion would make the left-out nonlinear terms a visible
 part of the NRMSE (:func:`run_amplitude_deg`). The
 doublet's half-width is 2.33 / omega_m of the mode the surface's loop damps (the peak
-of its energy spectrum; :data:`rq4verify.compare.closed_loop.modes.DOUBLET_PEAK`), or of the
+of its energy spectrum; :data:`rq4verify.compare.experiments.closed_loop.DOUBLET_PEAK`), or of the
 surface's own open-loop mode when the surface has no loop.
 """
 
@@ -29,12 +29,12 @@ import numpy as np
 from rq4verify.linear.errors import InputError
 from rq4verify.linear.signals import SURFACES, InputSignal
 
-from ..checks import Check
+from ..verdicts.checks import Check
 from ..time.metrics import compare_run
 from ..time.simulation import linear_response
 from ..time.windows import lateral_duration_s, longitudinal_window
-from ..tolerances import Tolerances
-from .modes import DOUBLET_PEAK
+from ..verdicts.tolerances import Tolerances
+from .closed_loop import DOUBLET_PEAK
 
 __all__ = ["KINDS", "doublet_width_s", "run_amplitude_deg", "excitation_ratios", "fly_closed_loop_runs", "time_checks"]
 

@@ -37,10 +37,10 @@ from rq4verify.linear.margins import LoopMargins, analytic_margins, loop_margins
 from rq4verify.linear.sas import LOOP_KINDS, ClosedLoopModel
 from rq4verify.linear.errors import InputError
 
-from ..checks import Check
-from ..frequency.excitation import BAND_CEILING_RAD_S, BAND_FLOOR_RAD_S, multisine, scale_to_limits
-from ..frequency.freqresp import estimate_h1
-from ..tolerances import Tolerances, sas_tolerance
+from ..verdicts.checks import Check
+from .excitation import BAND_CEILING_RAD_S, BAND_FLOOR_RAD_S, multisine, scale_to_limits
+from .freqresp import estimate_h1
+from ..verdicts.tolerances import Tolerances, sas_tolerance
 
 __all__ = ["LoopExcitation", "BrokenLoopResult", "loop_excitation", "loop_output_rate_hz", "measure_broken_loop",
            "broken_loop_checks", "margin_search_band", "merge_close", "settle_periods"]

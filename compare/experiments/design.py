@@ -177,7 +177,7 @@ def settle_frames(integrators: IntegratorSet, eigenvalues, dt_s: float,
     1 (input delay) + (k - 1) (derivative history) + N_par (parasitic decay), k and N_par the
     largest over the four schemes of ``integrators`` and the ``eigenvalues`` [1/s].
     """
-    from .time.companion import parasitic_radius
+    from ..time.companion import parasitic_radius
 
     schemes = {SCHEMES[c] for c in integrators.codes}
     k = max(s.steps for s in schemes)
@@ -298,7 +298,7 @@ def fit_starts(settle: int, dt_s: float, experiments: dict | None = None) -> dic
     (:data:`rq4verify.compare.time.modefit.EXPERIMENTS`)."""
     from rq4verify.linear.signals import divisor_output_rate_hz
 
-    from .time.modefit import EXPERIMENTS
+    from ..time.modefit import EXPERIMENTS
 
     out = {}
     for mode, e in (EXPERIMENTS if experiments is None else experiments).items():
@@ -336,7 +336,7 @@ def design_experiments(linear_model, integrators: IntegratorSet = VALIDATION_INT
     amplitude_deg : float, optional
         The user's ``--amplitude-deg`` on every surface (default: :func:`input_amplitudes`).
     """
-    from .frequency.excitation import channel_band
+    from ..frequency.excitation import channel_band
 
     lam = largest_eigenvalue_rad_s(linear_model)
     if omega_top_rad_s is None:
@@ -468,7 +468,7 @@ def identification_experiments(linear_model, settle_s: float = 0.0) -> tuple[dic
       it the RQ-4A's order-3 phugoid fit picked a wrong root, 98 % off);
     * fitted samples at :func:`_fit_rate_hz` of the fastest mode present.
     """
-    from .time.modefit import Experiment
+    from ..time.modefit import Experiment
 
     modes = linear_model.modes
     experiments, reasons = {}, {}
@@ -555,16 +555,16 @@ def input_amplitudes(linear_model, tol=None, forced_deg: float | None = None) ->
     The largest 1-2-5 amplitude <= :data:`MAX_DESIGN_AMPLITUDE_DEG` whose linear step and ramp
     responses (the model linear in the input: sizes scale with it) stay inside the small class of
     ``[nrmse]`` over their windows: peak |dV/V| <= speed_rel and peak |alpha|, |beta| <= a_max
-    (:meth:`rq4verify.compare.tolerances.Tolerances.response_class`); the attitude angles are
+    (:meth:`rq4verify.compare.verdicts.tolerances.Tolerances.response_class`); the attitude angles are
     bounded by the windows. ``forced_deg``: the user's ``--amplitude-deg`` on every surface.
     """
     from rq4verify.linear.signals import SURFACES, InputSignal
 
-    from .constants import MIN_AMPLITUDE_DEG, REPORT_RAMP_TIME_S
-    from .time.metrics import response_size
-    from .time.simulation import linear_response
-    from .time.windows import lateral_duration_s, lateral_window, longitudinal_window
-    from .tolerances import default_tolerances
+    from ..constants import MIN_AMPLITUDE_DEG, REPORT_RAMP_TIME_S
+    from ..time.metrics import response_size
+    from ..time.simulation import linear_response
+    from ..time.windows import lateral_duration_s, lateral_window, longitudinal_window
+    from ..verdicts.tolerances import default_tolerances
 
     tol = tol or default_tolerances()
     if forced_deg is not None:

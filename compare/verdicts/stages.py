@@ -1,6 +1,6 @@
 """The main job's stages as checks: trim, linearization, time domain, frequency domain.
 
-Each check function turns a comparison into :class:`~rq4verify.compare.checks.Check`
+Each check function turns a comparison into :class:`~rq4verify.compare.verdicts.checks.Check`
 objects with the tolerances of ``compare/data/tolerances.toml``; the two flying
 stages return a :class:`StageResult` (checks, histories, notes and the data the
 report draws: the checked time comparisons and the Bode curves). The
@@ -16,8 +16,8 @@ from dataclasses import dataclass, field
 
 from rq4verify.nonlinear.integration import JSBSIM_DEFAULTS
 
-from ..checks import Check, absolute_check, relative_check
-from ..tolerances import Tolerances, default_tolerances
+from .checks import Check, absolute_check, relative_check
+from .tolerances import Tolerances, default_tolerances
 
 __all__ = ["StageResult", "mode_checks", "trim_checks", "time_domain_records", "time_domain_stage",
            "frequency_records", "frequency_stage", "BIAS_MODES"]

@@ -35,10 +35,10 @@ import numpy as np
 from rq4verify.linear.modes import Mode, Modes
 from rq4verify.linear.sas import LOOP_KINDS, ClosedLoopModel
 
-from ..checks import Check, relative_check
-from ..design import DOUBLET_OMEGA_T
+from ..verdicts.checks import Check, relative_check
+from .design import DOUBLET_OMEGA_T
 from ..time.modefit import ModeMatch, era_roots, match_mode
-from ..tolerances import Tolerances
+from ..verdicts.tolerances import Tolerances
 
 __all__ = ["MODE_QUANTITIES", "closed_loop_mode_checks", "Experiment", "experiment_for",
            "identify_closed_loop_mode", "closed_loop_lambda_max", "closed_loop_step", "DOUBLET_PEAK"]
@@ -47,7 +47,7 @@ __all__ = ["MODE_QUANTITIES", "closed_loop_mode_checks", "Experiment", "experime
 MODE_QUANTITIES = {"short_period": ("wn_rad_s", "zeta"), "phugoid": ("wn_rad_s", "zeta"),
                    "dutch_roll": ("wn_rad_s", "zeta"), "roll": ("tau_s",), "spiral": ("tau_s",)}
 #: omega T at the peak of a doublet's energy spectrum 4 sin^2(omega T / 2) / omega: the
-#: open-loop design's constant (rq4verify.compare.design.DOUBLET_OMEGA_T), one value for both.
+#: open-loop design's constant (rq4verify.compare.experiments.design.DOUBLET_OMEGA_T), one value for both.
 DOUBLET_PEAK = DOUBLET_OMEGA_T
 #: Channels of each identified mode.
 _CHANNELS = {"dutch_roll": ("beta_deg", "r_dps", "p_dps"), "short_period": ("alpha_deg", "q_dps"),
@@ -165,12 +165,12 @@ def closed_loop_lambda_max(cl: ClosedLoopModel) -> complex:
 
 
 def closed_loop_step(cl: ClosedLoopModel, omega_top_rad_s: float | None = None):
-    """Integration step of the closed-loop JSBSim runs, a :class:`rq4verify.compare.design.Derived`
-    [s]: :func:`rq4verify.compare.design.integration_step` on the closed loop's largest root
+    """Integration step of the closed-loop JSBSim runs, a :class:`rq4verify.compare.experiments.design.Derived`
+    [s]: :func:`rq4verify.compare.experiments.design.integration_step` on the closed loop's largest root
     (the actuators' 1/tau among them), and for a loop-break record also on the top of its band
     ``omega_top_rad_s`` -- the open-loop rule of the experiment design applied to the aircraft
     JSBSim flies, the SAS aircraft."""
-    from ..design import BAND_STEP_BOUND, BASE_RATE_HZ, ROOT_STEP_BOUND, Derived, integration_step
+    from .design import BAND_STEP_BOUND, BASE_RATE_HZ, ROOT_STEP_BOUND, Derived, integration_step
 
     lam = abs(closed_loop_lambda_max(cl))
     dt, k = integration_step(lam, omega_top_rad_s)

@@ -33,14 +33,14 @@ from rq4verify.linear.sas import LOOP_KINDS, SasDesign, closed_loop_model
 from rq4verify.linear.sas_design import (SasDesignResult, SasTargets, closed_loop_flying_qualities,
                                          design_sas)
 
-from ..checks import Check
+from ..verdicts.checks import Check
 from ..constants import DEFAULT_AMPLITUDE_DEG, check_amplitude_deg
-from ..tolerances import Tolerances, default_tolerances, sas_tolerance
-from .frequency import broken_loop_checks, measure_broken_loop
-from .frequency import loop_excitation
-from .modes import (closed_loop_mode_checks, closed_loop_step, experiment_for, identified_checks,
+from ..verdicts.tolerances import Tolerances, default_tolerances, sas_tolerance
+from ..frequency.broken_loop import broken_loop_checks, measure_broken_loop
+from ..frequency.broken_loop import loop_excitation
+from ..experiments.closed_loop import (closed_loop_mode_checks, closed_loop_step, experiment_for, identified_checks,
                     identify_closed_loop_mode)
-from .time import fly_closed_loop_runs, time_checks
+from ..experiments.closed_loop_time import fly_closed_loop_runs, time_checks
 
 __all__ = ["SasResult", "run_sas", "parse_loops", "DEFAULT_LOOPS", "analytic_at_trim", "jsbsim_loop_delay_s"]
 
@@ -101,7 +101,7 @@ class SasResult:
         The loop delay of the JSBSim runs at ``dt_s`` [s]; ``loop_delay_note`` why.
     dt_s : float
         Integration step of the closed-loop time-domain and identification runs [s]
-        (:func:`rq4verify.compare.closed_loop.modes.closed_loop_step`).
+        (:func:`rq4verify.compare.experiments.closed_loop.closed_loop_step`).
     written : SasDesign
         The SAS read back from the generated XML.
     jsbsim_trim : TrimResult
@@ -197,7 +197,7 @@ class SasResult:
         model, the loop delay of the runs) over the search band of the runs' step."""
         from rq4verify.linear.margins import analytic_margins
 
-        from .frequency import margin_search_band
+        from ..frequency.broken_loop import margin_search_band
         cl = self.design.closed_loop
         lo, hi = margin_search_band(self.dt_s)
         return analytic_margins(lambda w: cl.loop_frequency_response(name, w), lo, hi)
