@@ -35,6 +35,7 @@ class _Parser(argparse.ArgumentParser):
 
 
 def build_parser() -> argparse.ArgumentParser:
+    # imported when the command runs, not at the top: keeps --help fast
     import rq4verify
     parser = _Parser(prog="rq4-verify",
                      description="JSBSim-backed verification of aircraft linear models.")

@@ -11,9 +11,10 @@ thrust) so both are taken at the same point. Both sets of matrices are classifie
 :func:`rq4verify.linear.modes.identify_modes`, so the modes are keyed identically,
 and compared mode by mode (relative differences) and element by element.
 
-Tolerances: ``[linearization] mode_rtol`` of ``compare/data/tolerances.toml``
-(0.5 % for short period, phugoid and Dutch roll (omega, zeta) and the roll
-time constant; 5 % for the near-cancellation spiral root, with the reasons).
+Measurements only: the relative difference of each modal quantity. Its verdict (``[linearization]
+mode_rtol`` of ``compare/data/tolerances.toml``: 0.5 % for short period, phugoid and Dutch
+roll (omega, zeta) and the roll time constant; 5 % for the near-cancellation spiral root) is
+:func:`rq4verify.compare.verdicts.modes.linearization_checks`.
 """
 
 from __future__ import annotations
@@ -26,10 +27,16 @@ import numpy as np
 
 from rq4verify.linear.aircraft_data import AircraftData
 from rq4verify.linear.flight_condition import FlightCondition
-from rq4verify.linear.model import build_linear_model
+from rq4verify.linear.model import build_linear_model, trim_analytic, trim_point_at
 from rq4verify.linear.modes import Modes, identify_modes
+from rq4verify.vocabulary import MODE_QUANTITIES
 
-from .verdicts.tolerances import default_tolerances
+__all__ = ["ModeDifference", "ElementDifference", "LinearizationComparison", "compare_modes",
+           "compare_elements", "compare_linearization", "compare_with_jsbsim", "MODE_QUANTITY_PAIRS"]
+
+#: Every (mode, quantity) compared, in report order.
+MODE_QUANTITY_PAIRS = tuple((m, q) for m, qs in MODE_QUANTITIES.items() for q in qs)
+
 
 @dataclass(frozen=True)
 class ModeDifference:
@@ -40,8 +47,6 @@ class ModeDifference:
     analytic: float | None
     jsbsim: float | None
     rel_diff: float | None
-    rtol: float
-    ok: bool
 
     def to_dict(self) -> dict:
         return dataclasses.asdict(self)
@@ -85,10 +90,6 @@ class LinearizationComparison:
     elements: tuple[ElementDifference, ...]
     method: str
 
-    @property
-    def ok(self) -> bool:
-        return all(m.ok for m in self.modes)
-
     def worst_elements(self, n: int = 8) -> list[ElementDifference]:
         """Elements with the largest |ratio - 1| (among elements above 1e-9 in size)."""
         sized = [e for e in self.elements if e.ratio is not None and abs(e.analytic) > 1e-9]
@@ -103,7 +104,7 @@ class LinearizationComparison:
                          "modes_altitude_coupled": self.analytic_modes_altitude.to_dict()},
             "jsbsim": {"modes": self.jsbsim_modes.to_dict(),
                        "modes_altitude_coupled": self.jsbsim_modes_altitude.to_dict()},
-            "comparison": {"ok": self.ok, "modes": [m.to_dict() for m in self.modes],
+            "comparison": {"modes": [m.to_dict() for m in self.modes],
                            "modes_altitude_coupled": [m.to_dict() for m in self.modes_altitude],
                            "elements": [e.to_dict() for e in self.elements]},
         }
@@ -114,21 +115,20 @@ def _quantity(modes: Modes, mode: str, quantity: str) -> float | None:
     return None if m is None else getattr(m, quantity)
 
 
-def compare_modes(analytic: Modes, jsbsim: Modes, rtol: dict | None = None) -> tuple[ModeDifference, ...]:
-    """Mode-by-mode relative differences (jsbsim / analytic - 1).
+def compare_modes(analytic: Modes, jsbsim: Modes, quantities=MODE_QUANTITY_PAIRS) -> tuple[ModeDifference, ...]:
+    """Mode-by-mode relative differences (jsbsim / analytic - 1) of ``quantities``
+    (``(mode, quantity)`` pairs, the order of the result; default every one).
 
-    ``rtol``: {(mode, quantity): relative tolerance}; default ``[linearization]
-    mode_rtol`` of ``tolerances.toml`` (its order is the order of the result).
+    ``rel_diff`` is None where a side lacks the mode, a value is not finite or the analytic
+    one is zero.
     """
-    rtol = rtol or default_tolerances().linearization.mode_rtol
     out = []
-    for (mode, q), tol in rtol.items():
+    for mode, q in quantities:
         a, j = _quantity(analytic, mode, q), _quantity(jsbsim, mode, q)
         if a is None or j is None or not (math.isfinite(a) and math.isfinite(j)) or a == 0.0:
-            out.append(ModeDifference(mode, q, a, j, None, tol, a is None and j is None))
+            out.append(ModeDifference(mode, q, a, j, None))
             continue
-        rel = j / a - 1.0
-        out.append(ModeDifference(mode, q, a, j, rel, tol, abs(rel) <= tol))
+        out.append(ModeDifference(mode, q, a, j, j / a - 1.0))
     return tuple(out)
 
 
@@ -189,8 +189,7 @@ def compare_with_jsbsim(aircraft: AircraftData, condition: FlightCondition, lin,
     # linearize the analytic model at JSBSim's trimmed state itself: FGTrim stops at
     # |w'| < 1e-3 ft/s^2, i.e. alpha up to ~1e-6 rad from the exact equilibrium, which
     # moves a near-neutral spiral root by ~5e-8 1/s (7 % of tau at 7000 m, 360 kt)
-    from rq4verify.linear.model import trim_point_at, trim_level
-    analytic_trim = trim_level(aircraft, cond)
+    analytic_trim = trim_analytic(aircraft, cond)
     at = trim_point_at(aircraft, cond, trim.alpha_rad, trim.theta_rad, trim.elevator_rad, trim.thrust_N)
     lm = build_linear_model(aircraft, cond, trim=at)
     lm_h = build_linear_model(aircraft, cond, altitude_coupled=True, trim=at)

@@ -57,6 +57,8 @@ from typing import Mapping
 import numpy as np
 
 from . import units
+from rq4verify.vocabulary import MODES as VOCABULARY_MODES
+
 from .aircraft_data import FLYING_QUALITIES_CLASSES, AircraftData
 from .errors import ConfigFileError, InputError
 from .flight_phase import CATEGORIES, DEFAULT_CATEGORY
@@ -73,8 +75,8 @@ __all__ = ["CATEGORIES", "CLASSES", "DEFAULT_CATEGORY", "WORSE_THAN_LEVEL_3", "M
 CLASSES = ("I", "II-L", "II-C", "III", "IV")
 #: The outcome of a criterion that fails even its Level 3 boundary.
 WORSE_THAN_LEVEL_3 = 4
-#: Modes assessed, in report order.
-MODES = ("short_period", "phugoid", "dutch_roll", "roll", "spiral")
+#: Modes assessed, in report order (the vocabulary's, :data:`rq4verify.vocabulary.MODES`).
+MODES = VOCABULARY_MODES
 
 _LEVELS = (1, 2, 3)
 _CRITERIA_KEYS = ("phugoid", "short_period_damping", "short_period_frequency", "dutch_roll", "roll",

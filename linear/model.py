@@ -30,7 +30,7 @@ the stability frame of the trim alpha when ``aircraft.derivative_frame`` is
 
 Two ways to pick the linearization point:
 
-* :func:`build_linear_model` trims the force model (:func:`trim_level`) and
+* :func:`build_linear_model` trims the force model (:func:`trim_analytic`) and
   linearizes there: the model a 6-DOF simulation of the same data must match.
 * :func:`reference_model` linearizes at the data's reference point with the
   printed C_L and C_D, the way the report does (weight = q S C_Ls): the model
@@ -115,7 +115,7 @@ def _coefficients(ac: AircraftData, k: AeroConstants, alpha, speed, de):
     return CL, CD, Cm
 
 
-def trim_level(aircraft: AircraftData, condition: FlightCondition) -> TrimPoint:
+def trim_analytic(aircraft: AircraftData, condition: FlightCondition) -> TrimPoint:
     """Level, wings-level, unaccelerated trim of the :mod:`rq4verify.linear.aero` model.
 
     Solves lift + thrust lift = weight, thrust = drag and zero pitching moment
@@ -427,7 +427,7 @@ def build_linear_model(aircraft: AircraftData, condition: FlightCondition,
         Use this trim instead of the analytic one (e.g. one carried over from
         JSBSim); it must be a level trim of the same model.
     """
-    trim = trim or trim_level(aircraft, condition)
+    trim = trim or trim_analytic(aircraft, condition)
     return LinearModel(aircraft=aircraft, trim=trim,
                        longitudinal=longitudinal_statespace(aircraft, trim, altitude_coupled),
                        lateral=lateral_statespace(aircraft, trim), altitude_coupled=altitude_coupled)
@@ -442,7 +442,7 @@ def reference_trim(aircraft: AircraftData, condition: FlightCondition) -> TrimPo
     q S C_Ls: the condition's gravity is replaced by the implied
     g = q S C_Ls / m. This is not an equilibrium of the force model unless the
     density is the one at which W = q S C_Ls; use it to reproduce the report,
-    and :func:`trim_level` for anything that must agree with a simulation.
+    and :func:`trim_analytic` for anything that must agree with a simulation.
     """
     ref = aircraft.reference
     k = aero_constants(aircraft)

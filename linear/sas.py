@@ -56,6 +56,8 @@ import control as ct
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
+from rq4verify.vocabulary import SUBSYSTEM_MODES
+
 from . import conventions as cv
 from .errors import InputError
 from .modes import Mode, Modes, identify_modes
@@ -524,8 +526,7 @@ def label_open_loop_roots(aug: AugmentedSubsystem, airframe_modes: Modes) -> tup
     return tuple(labels), roots
 
 
-_SUBSYSTEM_MODES = {"longitudinal": ("short_period", "phugoid", "height"),
-                    "lateral": ("dutch_roll", "roll", "spiral")}
+_SUBSYSTEM_MODES = SUBSYSTEM_MODES   # rq4verify.vocabulary
 
 
 def _fcs_poles(aug: AugmentedSubsystem):

@@ -22,26 +22,19 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import units
+from rq4verify.vocabulary import COLUMN_OF_STATE, HISTORY_COLUMNS, OUTPUT_STATE, SUBSYSTEM_OF_SURFACE, SURFACES
+
 from .errors import InputError
 
 __all__ = ["SURFACES", "SUBSYSTEM_OF_SURFACE", "STATE_COLUMNS", "HISTORY_COLUMNS", "InputSignal",
            "column_of", "si_factor", "divisor_output_rate_hz"]
 
-#: The control surfaces an input can drive.
-SURFACES = ("elevator", "aileron", "rudder")
-#: Which linear subsystem each surface drives.
-SUBSYSTEM_OF_SURFACE = {"elevator": "longitudinal", "aileron": "lateral", "rudder": "lateral"}
+# SURFACES, SUBSYSTEM_OF_SURFACE and HISTORY_COLUMNS: the vocabulary's (rq4verify.vocabulary).
 #: History column of each linear-model state (SI) and the factor SI -> column unit.
-STATE_COLUMNS = {"V": ("u_mps", 1.0), "alpha": ("alpha_deg", units.DEG_PER_RAD),
-                 "theta": ("theta_deg", units.DEG_PER_RAD), "q": ("q_dps", units.DEG_PER_RAD),
-                 "h": ("h_m", 1.0), "beta": ("beta_deg", units.DEG_PER_RAD),
-                 "p": ("p_dps", units.DEG_PER_RAD), "r": ("r_dps", units.DEG_PER_RAD),
-                 "phi": ("phi_deg", units.DEG_PER_RAD), "psi": ("psi_deg", units.DEG_PER_RAD)}
-#: Every column of a time history, in the runner's order.
-HISTORY_COLUMNS = ("t_s", "u_mps", "alpha_deg", "theta_deg", "q_dps", "beta_deg", "p_dps", "r_dps",
-                   "phi_deg", "psi_deg", "h_m", "elevator_deg", "aileron_deg", "rudder_deg")
+STATE_COLUMNS = {s: (c, units.DEG_PER_RAD if c.endswith(("_deg", "_dps")) else 1.0)
+                 for s, c in COLUMN_OF_STATE.items()}
 #: Transfer-function output names that differ from the state names (u is the speed state V).
-_OUTPUT_STATE = {"u": "V"}
+_OUTPUT_STATE = OUTPUT_STATE
 INPUT_KINDS = ("step", "ramp", "doublet", "sampled")
 
 

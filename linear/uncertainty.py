@@ -52,6 +52,9 @@ from .errors import InputError, Rq4VerifyError, TrimError
 from .flight_condition import FlightCondition
 from .flying_qualities import (DEFAULT_CATEGORY, WORSE_THAN_LEVEL_3, AircraftClass, assess,
                                check_category, model_inputs, resolve_class)
+from rq4verify.vocabulary import MODES as VOCABULARY_MODES
+from rq4verify.vocabulary import OSCILLATORY_MODES
+
 from .model import LinearModel, build_linear_model
 from .modes import Modes
 
@@ -60,9 +63,9 @@ __all__ = ["SpreadModel", "DrawTask", "draw_generator", "draw_values", "drawn_ai
            "STATUS_OK", "STATUS_NO_TRIM", "STATUS_ERROR", "MAX_SAMPLES"]
 
 #: Modes of a draw, in report order (the 4-state longitudinal model: no height mode).
-MODES = ("short_period", "phugoid", "dutch_roll", "roll", "spiral")
+MODES = VOCABULARY_MODES
 #: The oscillatory ones (wn, zeta); the others are real roots (tau).
-OSCILLATORY = ("short_period", "phugoid", "dutch_roll")
+OSCILLATORY = OSCILLATORY_MODES
 STATUS_OK, STATUS_NO_TRIM, STATUS_ERROR = "ok", "no_trim", "error"
 #: Largest accepted number of draws (a draw is ~1 ms and ~60 numbers).
 MAX_SAMPLES = 1_000_000

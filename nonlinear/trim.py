@@ -1,6 +1,6 @@
 """Level-flight trim of the generated aircraft with JSBSim's FGTrim.
 
-:func:`trim_level` writes and loads the aircraft, sets a level, wings-level
+:func:`trim_jsbsim` writes and loads the aircraft, sets a level, wings-level
 initial condition at a geometric altitude and true airspeed, and runs
 ``do_trim(1)`` (full trim: w-dot <-> alpha, u-dot <-> throttle, q-dot <->
 pitch trim, v-dot <-> phi, p-dot <-> aileron, r-dot <-> rudder). The result is
@@ -261,7 +261,7 @@ def ground_contact(fdm: jsbsim.FGFDMExec) -> str | None:
 
 def trim_fdm(model: LoadedModel, condition: FlightCondition,
              terrain_elevation_m: float = TERRAIN_ELEVATION_M) -> TrimResult:
-    """Trim an already loaded model at ``condition`` (see :func:`trim_level`).
+    """Trim an already loaded model at ``condition`` (see :func:`trim_jsbsim`).
 
     ``terrain_elevation_m`` [m]: where JSBSim's ground is (default out of reach,
     :data:`TERRAIN_ELEVATION_M`); a trim that fails with the gear on the ground says so.
@@ -308,7 +308,7 @@ def _max_compression_m(fdm: jsbsim.FGFDMExec) -> float:
                 for i in range(int(fdm["gear/num-units"]))), default=0.0)
 
 
-def trim_level(aircraft: AircraftData, condition: FlightCondition, root_dir=None,
+def trim_jsbsim(aircraft: AircraftData, condition: FlightCondition, root_dir=None,
                write: bool = True) -> TrimResult:
     """Level-flight trim in JSBSim at a geometric altitude and true airspeed.
 

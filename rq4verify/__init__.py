@@ -10,7 +10,7 @@ load_aircraft, default_aircraft, AircraftData
     Read and validate a data file (TOML; the embedded RQ-4A by default).
 FlightCondition
     Altitude [m], true airspeed [kt], ISA density; ``FlightCondition.named(aircraft, "mission")``.
-build_linear_model, reference_model, LinearModel
+build_linear_model, reference_model, trim_analytic, LinearModel
     The analytic trim, modes and python-control ``StateSpace`` / ``TransferFunction``
     models (longitudinal, lateral; optionally altitude-coupled).
 InputSignal
@@ -22,41 +22,61 @@ mode_sensitivities
     property and reference coefficient, ranked per mode.
 SpreadModel
     How a Monte Carlo draws the derivatives (``printed`` precision or ``relative:P``).
+flying_qualities, FlyingQualities
+    MIL-F-8785C levels of a linear model's modes.
+design_sas, SasTargets, SasDesignResult
+    Rate dampers designed on the linear model (root locus, targets, Level 1).
+
+Tolerances and verdicts
+-----------------------
 Tolerances
-    Every acceptance number (``compare/data/tolerances.toml``), typed.
+    Every acceptance number (``compare/data/tolerances.toml``), typed;
+    ``Tolerances.load_overrides(path)`` merges a partial file of yours over it. Every job
+    takes ``tolerances=``.
+Check, linearization_checks, run_checks, size_classes, window_rules
+    One verified quantity; the rules that judge a linearization comparison and a time
+    comparison (and the size classes and windows a time comparison is measured with).
 
 JSBSim side (imports JSBSim when used)
 --------------------------------------
 write_aircraft
     The JSBSim aircraft definition generated from the data file.
-load_model, trim, linearize
+load_model, trim_jsbsim, linearize
     A JSBSim model in a directory, its level trim (FGTrim), its linearization.
 Simulator, NonlinearRun, run_nonlinear
     A trimmed JSBSim model flying inputs into a pandas DataFrame of deviations.
 
-Comparisons
------------
-compare_linearization, compare_modes
+Comparisons (measurements)
+--------------------------
+compare_linearization, compare_modes, LinearizationComparison
     JSBSim's linearization against the analytic model at JSBSim's trim.
-model_at_trim, linear_response, compare_run, fly_steps
-    The linear model flown like JSBSim; a run compared channel by channel; the
-    report's steps and ramps on every surface.
-validate_frequency_response
-    Multisine sweeps, H1 estimates and Bode fits against the linear model.
+model_at_trim, linear_response, compare_run, RunComparison
+    The linear model flown like JSBSim; a run compared channel by channel.
 seed_checks
     The seed report's Tables 4.1-5.16 recomputed, with verdicts.
 
-Runs and reports
-----------------
-run_validation, write_report
-    The main job (data only) and its report folder (figures drawn there).
-run_sweep, write_sweep, AircraftSource
-    Trim sweeps over an altitude x speed grid, resumable.
-load_batch_config, run_batch, write_batch
-    A list of validation cases from a TOML file.
-run_uncertainty, write_uncertainty
+Jobs and their results
+----------------------
+run_validation, ValidationResult
+    The main job (data only; :func:`write_report` writes its folder).
+run_sas, SasResult
+    A SAS designed, written into the JSBSim FCS and verified (``write_sas_report``).
+fly_steps, StepsFlight
+    The report's steps and ramps on every surface, judged.
+validate_frequency_response, BodeValidation
+    Multisine sweeps, H1 estimates and Bode fits against the linear model, judged.
+run_sweep, SweepResult, AircraftSource
+    Trim sweeps over an altitude x speed grid, resumable (``write_sweep``).
+load_batch_config, run_batch, BatchResult
+    A list of validation cases from a TOML file (``write_batch``).
+run_uncertainty, UncertaintyResult
     Monte Carlo of the modes and levels over the derivatives' uncertainty (optionally
-    confirmed in JSBSim on some draws), and its folder (CSV, JSON, figures).
+    confirmed in JSBSim on some draws; ``write_uncertainty``).
+
+Reports and figures
+-------------------
+write_report, write_sas_report, write_sweep, write_batch, write_uncertainty
+    The folders of the jobs (figures drawn there).
 time_comparison_figure, mode_map_figure, bode_curves, bode_figure, nichols_figure
     Figures drawn from results (matplotlib; the backend is the caller's).
 
@@ -92,7 +112,7 @@ try:
 except _metadata.PackageNotFoundError:   # pragma: no cover - a source tree that is not installed
     __version__ = "0+unknown"
 
-#: Public name -> (module, attribute).
+#: Public name -> (module, attribute). One name per object, no aliases.
 _API = {
     # aircraft and linear model
     "load_aircraft": ("rq4verify.linear.aircraft_data", "load_aircraft"),
@@ -101,41 +121,65 @@ _API = {
     "FlightCondition": ("rq4verify.linear.flight_condition", "FlightCondition"),
     "build_linear_model": ("rq4verify.linear.model", "build_linear_model"),
     "reference_model": ("rq4verify.linear.model", "reference_model"),
+    "trim_analytic": ("rq4verify.linear.model", "trim_analytic"),
     "LinearModel": ("rq4verify.linear.model", "LinearModel"),
     "InputSignal": ("rq4verify.linear.signals", "InputSignal"),
     "audit_aircraft": ("rq4verify.linear.audit", "audit_aircraft"),
     "mode_sensitivities": ("rq4verify.linear.sensitivity", "mode_sensitivities"),
     "SpreadModel": ("rq4verify.linear.uncertainty", "SpreadModel"),
+    # flying qualities and stability augmentation (linear)
+    "flying_qualities": ("rq4verify.linear.flying_qualities", "flying_qualities"),
+    "FlyingQualities": ("rq4verify.linear.flying_qualities", "FlyingQualities"),
+    "design_sas": ("rq4verify.linear.sas_design", "design_sas"),
+    "SasTargets": ("rq4verify.linear.sas_design", "SasTargets"),
+    "SasDesignResult": ("rq4verify.linear.sas_design", "SasDesignResult"),
+    # tolerances and verdicts
     "Tolerances": ("rq4verify.compare.verdicts.tolerances", "Tolerances"),
+    "Check": ("rq4verify.compare.verdicts.checks", "Check"),
+    "linearization_checks": ("rq4verify.compare.verdicts.modes", "linearization_checks"),
+    "run_checks": ("rq4verify.compare.verdicts.time", "run_checks"),
+    "size_classes": ("rq4verify.compare.verdicts.time", "size_classes"),
+    "window_rules": ("rq4verify.compare.verdicts.time", "window_rules"),
     # JSBSim side
     "write_aircraft": ("rq4verify.aircraft_xml", "write_aircraft"),
     "load_model": ("rq4verify.nonlinear.fdm", "load_model"),
-    "trim": ("rq4verify.nonlinear.trim", "trim_level"),
+    "trim_jsbsim": ("rq4verify.nonlinear.trim", "trim_jsbsim"),
     "linearize": ("rq4verify.nonlinear.linearize", "linearize"),
     "Simulator": ("rq4verify.nonlinear.runner", "Simulator"),
     "NonlinearRun": ("rq4verify.nonlinear.runner", "NonlinearRun"),
     "run_nonlinear": ("rq4verify.nonlinear.runner", "run_nonlinear"),
-    # comparisons
+    # comparisons (measurements)
     "compare_linearization": ("rq4verify.compare.linearization", "compare_linearization"),
     "compare_modes": ("rq4verify.compare.linearization", "compare_modes"),
+    "LinearizationComparison": ("rq4verify.compare.linearization", "LinearizationComparison"),
     "model_at_trim": ("rq4verify.compare.time.simulation", "model_at_trim"),
     "linear_response": ("rq4verify.compare.time.simulation", "linear_response"),
     "compare_run": ("rq4verify.compare.time.metrics", "compare_run"),
-    "fly_steps": ("rq4verify.compare.time.steps", "fly_steps"),
-    "validate_frequency_response": ("rq4verify.compare.frequency.validation", "validate"),
+    "RunComparison": ("rq4verify.compare.time.metrics", "RunComparison"),
     "seed_checks": ("rq4verify.compare.reference.seed", "seed_checks"),
-    # runs and reports
+    # jobs (plan -> fly -> analyse -> judge -> result) and their results
     "run_validation": ("rq4verify.compare.runs.pipeline", "run_validation"),
-    "write_report": ("rq4verify.compare.report.run_report", "write_report"),
+    "ValidationResult": ("rq4verify.compare.runs.pipeline", "ValidationResult"),
+    "run_sas": ("rq4verify.compare.runs.sas", "run_sas"),
+    "SasResult": ("rq4verify.compare.runs.sas", "SasResult"),
+    "fly_steps": ("rq4verify.compare.runs.flights", "fly_steps"),
+    "StepsFlight": ("rq4verify.compare.time.steps", "StepsFlight"),
+    "validate_frequency_response": ("rq4verify.compare.runs.bode", "validate"),
+    "BodeValidation": ("rq4verify.compare.frequency.validation", "BodeValidation"),
     "run_sweep": ("rq4verify.compare.runs.sweep", "run_sweep"),
-    "write_sweep": ("rq4verify.compare.report.sweep_report", "write_sweep"),
+    "SweepResult": ("rq4verify.compare.runs.sweep", "SweepResult"),
     "AircraftSource": ("rq4verify.compare.runs.source", "AircraftSource"),
     "load_batch_config": ("rq4verify.compare.runs.batch", "load_batch_config"),
     "run_batch": ("rq4verify.compare.runs.batch", "run_batch"),
-    "write_batch": ("rq4verify.compare.report.batch_report", "write_batch"),
+    "BatchResult": ("rq4verify.compare.runs.batch", "BatchResult"),
     "run_uncertainty": ("rq4verify.compare.runs.uncertainty", "run_uncertainty"),
+    "UncertaintyResult": ("rq4verify.compare.runs.uncertainty", "UncertaintyResult"),
+    # reports and figures (matplotlib, drawn from results; the backend is the caller's)
+    "write_report": ("rq4verify.compare.report.run_report", "write_report"),
+    "write_sas_report": ("rq4verify.compare.report.sas_report", "write_sas_report"),
+    "write_sweep": ("rq4verify.compare.report.sweep_report", "write_sweep"),
+    "write_batch": ("rq4verify.compare.report.batch_report", "write_batch"),
     "write_uncertainty": ("rq4verify.compare.report.uncertainty_report", "write_uncertainty"),
-    # figures (matplotlib, drawn from results)
     "time_comparison_figure": ("rq4verify.compare.report.figures", "time_comparison_figure"),
     "mode_map_figure": ("rq4verify.compare.report.figures", "mode_map_figure"),
     "bode_curves": ("rq4verify.compare.frequency.curves", "bode_curves"),

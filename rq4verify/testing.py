@@ -19,7 +19,9 @@ checks the linearization, the generator and the data's consistency. Give
 to check **your own** JSBSim model against your linear data instead. The pytest
 plugin (:mod:`rq4verify.pytest_plugin`, installed with the package) provides the
 fixtures ``rq4_aircraft``, ``rq4_condition``, ``rq4_jsbsim_root`` and
-``rq4_simulator``.
+``rq4_simulator``, and ``rq4_tolerances`` (your tolerances file, ``--rq4-tolerances FILE`` or the
+ini option ``rq4_tolerances``, merged over the packaged one), which every helper takes as
+``tolerances=``.
 """
 
 from __future__ import annotations
@@ -28,6 +30,17 @@ import math
 import tempfile
 from contextlib import contextmanager
 from pathlib import Path
+
+from rq4verify.errors import InputError
+from rq4verify.vocabulary import SURFACES
+from rq4verify.compare.linearization import compare_linearization
+from rq4verify.compare.report.tables import format_table
+from rq4verify.compare.runs.bode import validate
+from rq4verify.compare.runs.flights import fly_steps
+from rq4verify.compare.time.steps import UNCHECKED_MODELS
+from rq4verify.compare.verdicts.modes import mode_checks
+from rq4verify.compare.verdicts.time import channel_failures
+from rq4verify.compare.verdicts.tolerances import Tolerances, default_tolerances
 
 __all__ = ["assert_modes_agree", "assert_time_responses_agree", "assert_frequency_responses_agree",
            "mode_failures", "time_response_failures"]
@@ -39,7 +52,6 @@ def _jsbsim_dir(jsbsim_root):
     if jsbsim_root is not None:
         root = Path(jsbsim_root)
         if not root.is_dir():
-            from rq4verify.linear.errors import InputError
             raise InputError(f"jsbsim_root '{root}' is not a directory; give a JSBSim root "
                              f"holding aircraft/<name>/<name>.xml")
         yield root, False
@@ -48,35 +60,39 @@ def _jsbsim_dir(jsbsim_root):
         yield Path(tmp), True
 
 
-def _rtol_table(rtol) -> dict | None:
-    """``rtol`` as {(mode, quantity): relative tolerance}: None (the file's), a number, or a dict."""
-    if rtol is None or isinstance(rtol, dict):
-        return rtol
-    from rq4verify.compare.verdicts.tolerances import default_tolerances
-    return {key: float(rtol) for key in default_tolerances().linearization.mode_rtol}
+def _tolerances(tolerances, rtol=None):
+    """``tolerances`` (default: the packaged ones) with ``[linearization] mode_rtol`` replaced by
+    ``rtol``: None (the file's), a number for every quantity, or ``{(mode, quantity): rtol}``."""
+    tol = tolerances or default_tolerances()
+    if rtol is None:
+        return tol
+    table = (rtol if isinstance(rtol, dict) else {key: float(rtol) for key in tol.linearization.mode_rtol})
+    nested: dict = {}
+    for (mode, q), v in table.items():
+        nested.setdefault(mode, {})[q] = float(v)
+    data = {**tol.data, "linearization": {**tol.data["linearization"], "mode_rtol": nested}}
+    return Tolerances(data, source=f"{tol.source}, mode_rtol given by the caller", file_sha256=tol.file_sha256,
+                      overrides=tuple(tol.overrides) + ("linearization.mode_rtol",))
 
 
-def mode_failures(comparison, rtol=None, worst: int = 8) -> str | None:
+def mode_failures(comparison, tolerances=None, rtol=None, worst: int = 8) -> str | None:
     """The worst-mode table of a :class:`~rq4verify.compare.linearization.LinearizationComparison`,
     or None when every modal quantity is within its tolerance.
 
-    ``rtol`` re-judges the comparison: a number for every quantity, or a
-    ``{(mode, quantity): rtol}`` dict (default: the comparison's own, from the file).
+    ``tolerances`` (default: the packaged ones) judge the comparison
+    (:func:`rq4verify.compare.verdicts.modes.linearization_checks`); ``rtol`` replaces their
+    ``[linearization] mode_rtol``: a number for every quantity, or a ``{(mode, quantity): rtol}`` dict.
     """
-    from rq4verify.compare.linearization import compare_modes
-
-    table = _rtol_table(rtol)
-    sets = (("4-state", comparison.modes), ("altitude-coupled", comparison.modes_altitude))
-    if table is not None:
-        sets = (("4-state", compare_modes(comparison.analytic_modes, comparison.jsbsim_modes, table)),
-                ("altitude-coupled", compare_modes(comparison.analytic_modes_altitude,
-                                                   comparison.jsbsim_modes_altitude, table)))
-    rows = [(label, d) for label, diffs in sets for d in diffs]
-    if all(d.ok for _, d in rows):
+    tol = _tolerances(tolerances, rtol)
+    sets = (("4-state", mode_checks(comparison.analytic_modes, comparison.jsbsim_modes, tol)),
+            ("altitude-coupled", mode_checks(comparison.analytic_modes_altitude, comparison.jsbsim_modes_altitude,
+                                             tol)))
+    rows = [(label, k) for label, checks in sets for k in checks]
+    if all(k.passed for _, k in rows):
         return None
 
-    def ratio(d):
-        return math.inf if d.rel_diff is None else abs(d.rel_diff) / d.rtol
+    def ratio(k):
+        return math.inf if k.value is None else k.value / k.tolerance
 
     rows.sort(key=lambda r: ratio(r[1]), reverse=True)
     c = comparison.condition
@@ -84,17 +100,17 @@ def mode_failures(comparison, rtol=None, worst: int = 8) -> str | None:
              f"(worst first):",
              f"{'model':<17} {'mode':<13} {'quantity':<9} {'analytic':>12} {'JSBSim':>12} "
              f"{'diff %':>9} {'tol %':>6}"]
-    for label, d in rows[:worst]:
-        a = "-" if d.analytic is None else f"{d.analytic:.6g}"
-        j = "-" if d.jsbsim is None else f"{d.jsbsim:.6g}"
-        r = "-" if d.rel_diff is None else f"{100 * d.rel_diff:+.3f}"
-        flag = "" if d.ok else "  FAIL"
-        lines.append(f"{label:<17} {d.mode:<13} {d.quantity:<9} {a:>12} {j:>12} {r:>9} "
-                     f"{100 * d.rtol:>6.2f}{flag}")
+    for label, k in rows[:worst]:
+        mode, q = k.name.split(".")[1:3]
+        a = "-" if k.reference is None else f"{k.reference:.6g}"
+        j = "-" if k.measured is None else f"{k.measured:.6g}"
+        r = "-" if k.value is None else f"{100 * (k.measured / k.reference - 1.0):+.3f}"
+        flag = "" if k.passed else "  FAIL"
+        lines.append(f"{label:<17} {mode:<13} {q:<9} {a:>12} {j:>12} {r:>9} {k.tolerance:>6.2f}{flag}")
     return "\n".join(lines)
 
 
-def assert_modes_agree(aircraft, condition, rtol=None, *, jsbsim_root=None,
+def assert_modes_agree(aircraft, condition, rtol=None, *, tolerances=None, jsbsim_root=None,
                        method: str = "central_difference"):
     """JSBSim's linearization has the analytic model's modes, within ``rtol``.
 
@@ -106,6 +122,9 @@ def assert_modes_agree(aircraft, condition, rtol=None, *, jsbsim_root=None,
         Relative tolerance of every modal quantity, or ``{(mode, quantity): rtol}``
         (default ``[linearization] mode_rtol`` of ``tolerances.toml``: 0.5 %,
         spiral 5 %). Both the 4-state and the altitude-coupled models are checked.
+    tolerances : Tolerances, optional
+        Default: the packaged file; ``Tolerances.load_overrides(path)`` (or the ``rq4_tolerances``
+        fixture) for yours; ``rtol`` replaces their mode tolerances.
     jsbsim_root : path, optional
         A JSBSim root directory with your aircraft XML, used as it is (default:
         generated from ``aircraft`` in a temporary directory).
@@ -122,25 +141,22 @@ def assert_modes_agree(aircraft, condition, rtol=None, *, jsbsim_root=None,
     AssertionError
         With the table of the worst modal quantities.
     """
-    from rq4verify.compare.linearization import compare_linearization
-
     with _jsbsim_dir(jsbsim_root) as (root, write):
         comparison = compare_linearization(aircraft, condition, method=method, root_dir=root, write=write)
-    table = mode_failures(comparison, rtol)
+    table = mode_failures(comparison, tolerances, rtol)
     if table is not None:
         raise AssertionError("modes differ beyond tolerance\n" + table)
     return comparison
 
 
-def time_response_failures(comparisons, worst: int = 10, skip=()) -> str | None:
+def time_response_failures(comparisons, tolerances=None, worst: int = 10, skip=()) -> str | None:
     """The worst-channel table of :class:`~rq4verify.compare.time.metrics.RunComparison` objects
-    (channels in ``skip`` ignored), or None when every checked channel is within its NRMSE tolerance."""
-    from rq4verify.compare.report.tables import format_table
-
-    bad = [c for cmp in comparisons for c in cmp.channels if c.channel not in skip and c.ok is False]
-    if not bad:
+    (channels in ``skip`` ignored), or None when every checked channel is within its NRMSE
+    tolerance in ``tolerances`` (default: the packaged ones)."""
+    tol = _tolerances(tolerances)
+    if not channel_failures(comparisons, tol, skip):
         return None
-    return format_table(comparisons, worst_only=worst)
+    return format_table(comparisons, tol, worst_only=worst)
 
 
 def assert_time_responses_agree(aircraft, condition, amplitude_deg: float = 0.1, *, tolerances=None,
@@ -159,7 +175,8 @@ def assert_time_responses_agree(aircraft, condition, amplitude_deg: float = 0.1,
     amplitude_deg : float
         Input amplitude [deg] (0.1: the small-perturbation class, 1 %).
     tolerances : Tolerances, optional
-        Default: the packaged file; ``Tolerances.load(path)`` for yours.
+        Default: the packaged file; ``Tolerances.load_overrides(path)`` (or the
+        ``rq4_tolerances`` fixture) for yours.
     jsbsim_root : path, optional
         A JSBSim root directory with your aircraft XML, used as it is.
 
@@ -173,31 +190,31 @@ def assert_time_responses_agree(aircraft, condition, amplitude_deg: float = 0.1,
     AssertionError
         With the table of the worst channels (NRMSE, tolerance, peaks, window).
     """
-    from rq4verify.compare.time.steps import fly_steps
-
+    tol = _tolerances(tolerances)
     with _jsbsim_dir(jsbsim_root) as (root, write):
-        flight = fly_steps(aircraft, condition, amplitude_deg, tolerances, root_dir=root, write=write)
-    checked = tuple(c for c in flight.comparisons if c.model_label != "4-state")
-    table = time_response_failures(checked)
+        flight = fly_steps(aircraft, condition, amplitude_deg, tolerances=tol, root_dir=root, write=write)
+    checked = tuple(c for c in flight.comparisons if c.model_label not in UNCHECKED_MODELS)
+    table = time_response_failures(checked, tol)
     if table is not None:
         raise AssertionError(f"time responses differ beyond tolerance ({amplitude_deg:g} deg inputs)\n"
                              + table)
     return checked
 
 
-def assert_frequency_responses_agree(aircraft, condition, *, magnitude_db: float | None = None,
-                                     phase_deg: float | None = None,
-                                     surfaces=("elevator", "aileron", "rudder"), jsbsim_root=None):
+def assert_frequency_responses_agree(aircraft, condition, *, tolerances=None, magnitude_db: float | None = None,
+                                     phase_deg: float | None = None, surfaces=SURFACES, jsbsim_root=None):
     """JSBSim's frequency responses (multisine sweeps, H1) follow the linear model over the coherent band.
 
     Parameters
     ----------
     aircraft : AircraftData
     condition : FlightCondition
+    tolerances : Tolerances, optional
+        Default: the packaged file (or the ``rq4_tolerances`` fixture's).
     magnitude_db, phase_deg : float, optional
         Largest |magnitude| [dB] and |phase| [deg] error over the band where
         gamma^2 >= ``[frequency] coherence_band`` (default ``[frequency]`` of
-        ``tolerances.toml``: 0.5 dB, 3 deg).
+        ``tolerances``: 0.5 dB, 3 deg).
     surfaces : sequence of str
         Surfaces swept.
     jsbsim_root : path, optional
@@ -212,14 +229,12 @@ def assert_frequency_responses_agree(aircraft, condition, *, magnitude_db: float
     AssertionError
         With the table of the worst channels.
     """
-    from rq4verify.compare.frequency.validation import validate
-    from rq4verify.compare.verdicts.tolerances import default_tolerances
-
-    ft = default_tolerances().frequency
+    tol = _tolerances(tolerances)
+    ft = tol.frequency
     mag_tol = ft.magnitude_db if magnitude_db is None else magnitude_db
     ph_tol = ft.phase_deg if phase_deg is None else phase_deg
     with _jsbsim_dir(jsbsim_root) as (root, write):
-        v = validate(aircraft, condition, surfaces=tuple(surfaces), root_dir=root, write=write)
+        v = validate(aircraft, condition, tolerances=tol, surfaces=tuple(surfaces), root_dir=root, write=write)
     rows = []
     for name, ch in v.channels.items():
         m, p = ch.max_mag_error_db, ch.max_phase_error_deg

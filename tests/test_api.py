@@ -27,10 +27,12 @@ def test_every_public_name_resolves():
 def test_the_api_names_the_project_objects():
     from rq4verify.compare.runs.pipeline import run_validation
     from rq4verify.nonlinear.runner import Simulator
-    from rq4verify.nonlinear.trim import trim_level
+    from rq4verify.linear.model import trim_analytic
+    from rq4verify.nonlinear.trim import trim_jsbsim
 
     assert rq4verify.run_validation is run_validation
-    assert rq4verify.Simulator is Simulator and rq4verify.trim is trim_level
+    assert rq4verify.Simulator is Simulator and rq4verify.trim_jsbsim is trim_jsbsim
+    assert rq4verify.trim_analytic is trim_analytic and not hasattr(rq4verify, "trim")
     assert issubclass(rq4verify.DataFileError, (rq4verify.Rq4VerifyError, ValueError))
 
 

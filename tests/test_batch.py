@@ -12,6 +12,7 @@ import pandas as pd
 import pytest
 
 from rq4verify.compare.report.batch_report import write_batch
+from rq4verify.compare.report.run_report import write_report
 from rq4verify.compare.runs.batch import INPUT_SETS, BatchConfigError, load_batch_config, run_batch
 
 EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "batch.toml"
@@ -151,7 +152,7 @@ def test_run_batch_rows_and_reports(tmp_path):
                                            '[[case]]\nid = "seed"\ncondition = "seed"\n'
                                            '[[case]]\nid = "stall"\naltitude_m = 15000\nspeed_kt = 150\n'))
     out = tmp_path / "out"
-    res = run_batch(cfg, out)
+    res = run_batch(cfg, out, report=write_report)
     written = write_batch(res, out)
     df = pd.read_csv(written["csv"])
     assert list(df["case_id"]) == ["seed", "stall"]
@@ -169,7 +170,7 @@ def test_run_batch_rows_and_reports(tmp_path):
     assert not res.passed and res.counts() == {"passed": 1, "failed": 0, "no_trim": 1, "error": 0}
     assert res.n_reused == 0
 
-    again = run_batch(cfg, out)            # same configuration, data file and version: nothing runs
+    again = run_batch(cfg, out, report=write_report)   # same configuration, data file and version: nothing runs
     assert again.n_reused == 2 and all(r.reused for r in again.results)
     assert again.to_pandas().to_csv(index=False) == res.to_pandas().to_csv(index=False)
 

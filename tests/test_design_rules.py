@@ -14,10 +14,11 @@ import sys
 import numpy as np
 import pytest
 
-from rq4verify.compare.experiments.design import (DOUBLET_OMEGA_T, MAX_DESIGN_AMPLITUDE_DEG, design_experiments,
-                                      input_amplitudes)
+from rq4verify.compare.experiments.amplitudes import MAX_DESIGN_AMPLITUDE_DEG, input_amplitudes
+from rq4verify.compare.experiments.design import design_experiments
+from rq4verify.compare.experiments.experiment import DOUBLET_OMEGA_T
 from rq4verify.compare.frequency.validation import compared_band
-from rq4verify.compare.time.modefit import identified_roots, nearest_root
+from rq4verify.compare.time.modefit import fit_roots, nearest_root
 from rq4verify.compare.time.simulation import linear_response
 from rq4verify.compare.verdicts.tolerances import default_tolerances
 from rq4verify.linear import load_aircraft
@@ -62,7 +63,7 @@ def test_elevator_amplitude_keeps_the_speed_inside_the_small_class(navion, b747,
     assert v_max == 0.005
     got = {}
     for name, m, up in (("navion", navion, 0.05), ("b747", b747, 0.1), ("rq4a", rq4a, None)):
-        a = input_amplitudes(m)["elevator"].value
+        a = input_amplitudes(m, TOL)["elevator"].value
         got[name] = a
         assert _elevator_speed_rel(m, a) <= v_max
         if up is not None:
@@ -72,7 +73,7 @@ def test_elevator_amplitude_keeps_the_speed_inside_the_small_class(navion, b747,
 
 
 def test_forced_amplitude_wins(navion):
-    amps = input_amplitudes(navion, forced_deg=0.3)
+    amps = input_amplitudes(navion, TOL, forced_deg=0.3)
     assert {s: a.value for s, a in amps.items()} == {"elevator": 0.3, "aileron": 0.3, "rudder": 0.3}
     assert "forced" in amps["elevator"].reason
 
@@ -89,14 +90,14 @@ def test_response_classes_are_keyed_to_response_size():
 def test_doublets_and_windows_follow_the_modes(navion, b747):
     """Doublet half-width 2.331/omega, Dutch-roll fit after the roll subsidence has decayed 1e-3."""
     for m in (navion, b747):
-        d = design_experiments(m)
+        d = design_experiments(m, TOL)
         e = d.experiments
         assert e["short_period"].width_s == pytest.approx(DOUBLET_OMEGA_T / m.modes.short_period.wn_rad_s)
         assert e["roll"].width_s == pytest.approx(DOUBLET_OMEGA_T * m.modes.roll.tau_s)
         assert e["dutch_roll"].physics_start_s == pytest.approx(math.log(1e3) * m.modes.roll.tau_s)
         assert e["roll"].order == 5          # roll, spiral, Dutch-roll pair, and s = 0
-    assert design_experiments(navion).experiments["roll"].width_s == pytest.approx(0.2765, abs=1e-3)
-    assert design_experiments(b747).experiments["roll"].width_s == pytest.approx(4.176, abs=1e-3)
+    assert design_experiments(navion, TOL).experiments["roll"].width_s == pytest.approx(0.2765, abs=1e-3)
+    assert design_experiments(b747, TOL).experiments["roll"].width_s == pytest.approx(4.176, abs=1e-3)
 
 
 @pytest.mark.parametrize("name", ["navion", "b747", "nt33a", "b747_fc3", "rq4a"])
@@ -105,13 +106,14 @@ def test_identification_recovers_the_linear_roots_from_the_linear_response(name)
     (the former order-3 roll fit, without the spiral, missed the published aircraft's roll tau
     by 0.6-0.7 %)."""
     m = _model(name)
-    d = design_experiments(m)
+    d = design_experiments(m, TOL)
     for mode, e in d.experiments.items():
         inp = InputSignal.from_degrees(e.surface, "doublet", 0.1, width_s=e.width_s)
         t = np.arange(0.0, e.duration_s + 1e-9, 1.0 / e.output_rate_hz)
         lin = linear_response(m, [inp], t, 1 / 120)
         lam = getattr(m.modes, mode).eigenvalue
-        s = nearest_root(identified_roots(mode, lin, d.fit_start_s[mode].value, e), lam)
+        t0, t1 = e.fit_window_s(d.fit_start_s[mode].value)
+        s = nearest_root(fit_roots(lin, e.channels, t0, t1, e.fit_rate_hz, e.order), lam)
         assert abs(s - lam) / abs(lam) < 1e-4, (mode, s, lam)
 
 
@@ -125,7 +127,7 @@ def test_compared_band_ends_at_the_dynamic_range(navion):
         coherence = np.ones(200)
     tf = navion.transfer_function("u", "elevator")
     ref = np.asarray(ct.frequency_response(tf, Est.omega_rad_s).complex).reshape(-1)
-    idx, band = compared_band(Est, ref, 0.9)
+    idx, band = compared_band(Est, ref, 0.9, TOL.frequency.dynamic_range_db)
     mag = 20 * np.log10(np.abs(ref))
     assert mag[idx].min() >= mag.max() - 60.0
     assert 2.0 < band[1] < 4.0 and band[0] == pytest.approx(0.02)

@@ -113,7 +113,7 @@ def test_scale_to_limits_keeps_the_linear_response_small(mission_model):
     import control as ct
     sig = ex.multisine("aileron", 0.06, 17.0, math.radians(1.0), n_lines=20, n_periods=2,
                        settle_periods=1)
-    scaled = ex.scale_to_limits(sig, mission_model)
+    scaled = ex.scale_to_limits(sig, mission_model, 0.005)   # [nrmse.small] speed_rel
     assert scaled.peak_rad < sig.peak_rad
     t = scaled.t_s[::6]
     u = np.vstack([scaled.values_rad[::6], 0 * t])

@@ -651,7 +651,7 @@ def test_library_objects_remove_their_temporary_folders(rq4a):
     from rq4verify.nonlinear.fdm import load_model
     from rq4verify.nonlinear.linearize import linearize
     from rq4verify.nonlinear.runner import Simulator
-    from rq4verify.nonlinear.trim import trim_level
+    from rq4verify.nonlinear.trim import trim_jsbsim
 
     cond = FlightCondition.named(rq4a, "mission")
     model = load_model(rq4a)
@@ -668,7 +668,7 @@ def test_library_objects_remove_their_temporary_folders(rq4a):
     assert not dropped.exists()
     before = set(Path(os.environ.get("TMPDIR", "/tmp")).glob("rq4verify-*"))
     linearize(rq4a, cond)
-    trim_level(rq4a, cond)
+    trim_jsbsim(rq4a, cond)
     assert set(Path(os.environ.get("TMPDIR", "/tmp")).glob("rq4verify-*")) == before
 
 

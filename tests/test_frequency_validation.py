@@ -13,9 +13,21 @@ import pytest
 
 from rq4verify.compare.frequency import excitation as ex
 from rq4verify.compare.frequency import freqresp as fr
-from rq4verify.compare.frequency.bodefit import coherence_weight, fit_transfer_function
+from rq4verify.compare.frequency.bodefit import coherence_weight
+from rq4verify.compare.frequency.bodefit import fit_transfer_function as _fit
+from rq4verify.compare.verdicts.frequency import band_rules
+from rq4verify.compare.verdicts.tolerances import default_tolerances
 from rq4verify.linear.flight_condition import FlightCondition
 from rq4verify.linear.transfer import factor
+
+TOL = default_tolerances()
+#: Lines below this coherence are marked (``[frequency] coherence_min``).
+CM = TOL.frequency.coherence_min
+
+
+def fit_transfer_function(*args, **kw):
+    """The fit with the packaged cancellation rule (``[frequency] fit_cancellation_rel``)."""
+    return _fit(*args, cancellation_rel=TOL.frequency.fit_cancellation_rel, **kw)
 
 # Acceptance tolerances (issue #5); never loosened silently.
 MAG_TOL_DB = 0.5
@@ -38,7 +50,7 @@ def test_h1_first_order_lag_is_minus_3_db_and_minus_45_deg_at_its_corner():
     sig = ex.multisine("elevator", 0.2, 20.0, 0.01, n_lines=30, n_periods=3, settle_periods=1,
                        extra_omega_rad_s=[corner], dt_s=1 / 240)
     t, u, y = _simulate(lag, sig, decimate=1)   # 240 Hz: forced_response's interpolation negligible
-    est = fr.estimate_h1(t, u, y, sig, "theta", "elevator")
+    est = fr.estimate_h1(t, u, y, sig, "theta", "elevator", coherence_min=CM)
     i = np.argmin(np.abs(est.omega_rad_s - corner))
     assert est.omega_rad_s[i] == pytest.approx(corner, rel=0.02)
     g = np.asarray(ct.frequency_response(lag, est.omega_rad_s).complex).ravel()
@@ -76,7 +88,7 @@ def test_sinestream_estimate_with_a_drifting_output():
     sig = ex.sinestream("rudder", w, 0.01, settle_s=20.0, n_cycles=4, dt_s=1 / 240)
     t, u, y = _simulate(sys, sig)
     y = y + 1e-3 * t + 1e-5 * t ** 2            # slow drift as from the spiral
-    est = fr.estimate_h1(t, u, y, sig, "beta", "rudder")
+    est = fr.estimate_h1(t, u, y, sig, "beta", "rudder", coherence_min=CM)
     g = complex(sys(1j * w))
     assert abs(est.response[0] / g - 1.0) < 2e-3
     assert est.method == "sinestream"
@@ -87,7 +99,7 @@ def test_chirp_estimate_matches_where_coherent():
     sig = ex.chirp("aileron", 0.5, 15.0, 0.01, sweep_s=200.0, tail_s=20.0, segment_s=60.0,
                    dt_s=1 / 240)
     t, u, y = _simulate(sys, sig)
-    est = fr.estimate_h1(t, u, y, sig, "p", "aileron")
+    est = fr.estimate_h1(t, u, y, sig, "p", "aileron", coherence_min=CM)
     good = est.coherence >= 0.9
     assert good.sum() > 20
     g = np.asarray(ct.frequency_response(sys, est.omega_rad_s[good]).complex).ravel()
@@ -101,7 +113,7 @@ def test_bode_fit_recovers_a_known_function_from_another_start():
     w = np.geomspace(0.1, 20, 60)
     h = np.asarray(ct.frequency_response(true, w).complex).ravel() * np.exp(-1j * w * 0.02)
     est = fr.FrequencyResponseEstimate("theta", "elevator", w, h / fr.report_factor("theta"),
-                                       np.ones_like(w), np.zeros_like(w), 10, "synthetic")
+                                       np.ones_like(w), np.zeros_like(w), 10, "synthetic", CM)
     lin = factor(true, "theta", "elevator")
     fit = fit_transfer_function(est, lin, initial_scale=1.2)
     pair = next(f for f in fit.factors if f.kind == "complex")
@@ -125,7 +137,7 @@ def test_low_coherence_points_are_marked_and_not_fitted():
     coh = np.ones_like(w)
     coh[::5] = 0.5                          # ... flagged by low coherence
     est = fr.FrequencyResponseEstimate("theta", "elevator", w, h_bad / fr.report_factor("theta"),
-                                       coh, fr.random_error(coh, 3), 3, "synthetic")
+                                       coh, fr.random_error(coh, 3), 3, "synthetic", CM)
     assert (~est.usable).sum() == 6
     fit = fit_transfer_function(est, factor(true, "theta", "elevator"), fit_delay=False,
                                 initial_scale=1.3)
@@ -168,7 +180,7 @@ def test_reused_figure_templates_give_the_bytes_of_new_figures():
     from functools import partial
 
     from rq4verify.compare.frequency.curves import BodeCurves
-    from rq4verify.compare.report import figures as F
+    from rq4verify.compare.report import style as F
     from rq4verify.compare.report.bode_plots import bode_figure, nichols_figure
 
     def curves(lo, hi, cd):
@@ -209,13 +221,13 @@ def test_cli_rejects_bad_arguments(capsys):
 # --------------------------------------------------------------------------- JSBSim sweeps
 @pytest.fixture(scope="module")
 def mission_validation(rq4a):
-    from rq4verify.compare.frequency.validation import validate
+    from rq4verify.compare.runs.bode import validate
     return validate(rq4a, FlightCondition.named(rq4a, "mission"))
 
 
 @pytest.fixture(scope="module")
 def seed_validation(rq4a):
-    from rq4verify.compare.frequency.validation import validate
+    from rq4verify.compare.runs.bode import validate
     return validate(rq4a, FlightCondition.named(rq4a, "seed"))
 
 
@@ -303,7 +315,7 @@ def test_seed_modal_magnitudes_reproduce_the_report(seed_validation):
     from rq4verify.compare.verdicts.tolerances import default_tolerances
 
     tol_db = default_tolerances().seed_report.modal_magnitude_db
-    rows = seed_comparison(seed_validation)
+    rows = seed_comparison(seed_validation, default_tolerances())
     expected_exceptions = {
         # ERRATUM: printed column is |G(s)| at the real point s = tau_R, not a frequency response
         ("p/aileron", "mag_at_inv_tau_R_dB"): "erratum", ("r/aileron", "mag_at_inv_tau_R_dB"): "erratum",
@@ -360,7 +372,7 @@ def test_default_integrators_err_at_the_default_step_and_ab3_does_not(rq4a):
         h = sim.run([sig.to_input_signal()], sig.duration_s, output_rate_hz=60.0).history
         t = h["t_s"].to_numpy()
         est = fr.estimate_h1(t, np.interp(t, sig.t_s, sig.values_rad),
-                             np.radians(h["theta_deg"].to_numpy()), sig, "theta", "elevator")
+                             np.radians(h["theta_deg"].to_numpy()), sig, "theta", "elevator", coherence_min=CM)
         g = np.asarray(ct.frequency_response(lm.transfer_function("theta", "elevator"),
                                              est.omega_rad_s).complex).ravel()
         ratio = est.response / (g * input_delay(est.omega_rad_s, 1.0 / hz))
@@ -412,7 +424,7 @@ def test_elevator_fit_with_the_altitude_coupled_structure_recovers_its_phugoid(r
     h = np.asarray(ct.frequency_response(lma.transfer_function(output, "elevator"), w).complex).ravel()
     est = fr.FrequencyResponseEstimate(output, "elevator", w, h * np.exp(-1j * w / 120.0)
                                        / fr.report_factor(output), np.ones_like(w),
-                                       np.zeros_like(w), 10, "synthetic")
+                                       np.zeros_like(w), 10, "synthetic", CM)
     alt = lma.modes.phugoid
     fit = fit_transfer_function(est, lma.factored(output, "elevator"), initial_scale=1.05)
     ph = fitted_modes(fit, lma, "elevator")["phugoid"]
@@ -447,16 +459,18 @@ def test_integration_error_is_the_measured_one_and_limits_the_band(rq4a):
     db, _ = integration_error(lma, JSBSIM_DEFAULTS, 1 / 120, "q", "elevator", [4.94])
     assert db[0] == pytest.approx(1.032, abs=5e-3)
     w = np.geomspace(0.0109, 20.3, 200)
-    ab3 = integration_limited(lma, VALIDATION_INTEGRATORS, "alpha", "elevator", w, 1 / 120)
+    lim = TOL.frequency.integration_limits()
+    ab3 = integration_limited(lma, VALIDATION_INTEGRATORS, "alpha", "elevator", w, 1 / 120, *lim)
     assert ab3["limit_db"] == pytest.approx(0.125) and ab3["limit_deg"] == pytest.approx(0.75)
     assert ab3["keep"].all() and 0.2 < np.max(np.abs(ab3["phase_deg"])) < 0.25
-    euler = integration_limited(lma, JSBSIM_DEFAULTS, "alpha", "elevator", w, 1 / 120)
+    euler = integration_limited(lma, JSBSIM_DEFAULTS, "alpha", "elevator", w, 1 / 120, *lim)
     assert not euler["keep"][np.argmin(np.abs(w - 4.94))]
     h = np.asarray(ct.frequency_response(lma.transfer_function("alpha", "elevator"), w).complex).ravel()
     est = fr.FrequencyResponseEstimate("alpha", "elevator", w, h / fr.report_factor("alpha"),
-                                       np.ones_like(w), np.zeros_like(w), 10, "synthetic")
-    assert compared_band(est, h, 0.9, keep=ab3["keep"])[1] == [w[0], w[-1]]
-    _, band = compared_band(est, h, 0.9, keep=euler["keep"])
+                                       np.ones_like(w), np.zeros_like(w), 10, "synthetic", CM)
+    dr = TOL.frequency.dynamic_range_db
+    assert compared_band(est, h, 0.9, dr, keep=ab3["keep"])[1] == [w[0], w[-1]]
+    _, band = compared_band(est, h, 0.9, dr, keep=euler["keep"])
     assert band[1] < 4.94 or band[0] > 4.94
 
 
@@ -468,13 +482,14 @@ def test_records_fly_the_coarsest_step_their_band_top_allows(rq4a):
     both bounds at the short period: 4.94 x 1/60 = 0.082); each logs at a whole divisor of its own
     integration rate over whole multisine periods."""
     from rq4verify.compare.experiments.design import design_experiments
-    from rq4verify.compare.frequency.validation import SweepSettings, frequency_records
+    from rq4verify.compare.experiments.plans import frequency_records
+    from rq4verify.compare.frequency.validation import SweepSettings
     from rq4verify.linear.model import build_linear_model
 
     cond = FlightCondition.named(rq4a, "mission")
     lm = build_linear_model(rq4a, cond)
-    design = design_experiments(build_linear_model(rq4a, cond, altitude_coupled=True))
-    _, specs = frequency_records(lm, SweepSettings(), design)
+    design = design_experiments(build_linear_model(rq4a, cond, altitude_coupled=True), TOL)
+    _, specs = frequency_records(lm, SweepSettings(), design, TOL)
     steps = {s.key: s.dt_s for s in specs}
     for surface in ("elevator", "aileron", "rudder"):
         assert steps[f"frequency/{surface}/0"] == pytest.approx(1 / 60)
@@ -491,7 +506,7 @@ def test_records_fly_the_coarsest_step_their_band_top_allows(rq4a):
             assert sig.segment_s * s.output_rate_hz == pytest.approx(round(sig.segment_s * s.output_rate_hz))
         assert f"flown at dt = 1/{rate}" in s.params["length_reason"]
     # the bode command's --dt-s still flies every record at one step
-    _, fixed = frequency_records(lm, SweepSettings(coarse_dt_s=1 / 240, fine_dt_s=1 / 240), design)
+    _, fixed = frequency_records(lm, SweepSettings(coarse_dt_s=1 / 240, fine_dt_s=1 / 240), design, TOL)
     assert {s.dt_s for s in fixed} == {1 / 240}
 
 
@@ -512,9 +527,10 @@ def test_records_at_two_steps_carry_their_own_delay_in_the_reference_and_the_fit
                             ((0.5, np.inf), 1 / 120, np.geomspace(0.5, 20.0, 40))):
         h = np.asarray(ct.frequency_response(lma.transfer_function("theta", "elevator"), w).complex).ravel()
         est = fr.FrequencyResponseEstimate("theta", "elevator", w, h * input_delay(w, dt),
-                                           np.ones_like(w), np.zeros_like(w), 3, "synthetic")
+                                           np.ones_like(w), np.zeros_like(w), 3, "synthetic", CM)
         records.append(SweepRecord(None, None, dt, (lo, hi), estimates={"theta": est}))
-    ch = _validate_channel(lm, lma, "theta", "elevator", records, {}, SweepSettings(), VALIDATION_INTEGRATORS)
+    ch = _validate_channel(lm, lma, "theta", "elevator", records, {}, SweepSettings(), band_rules(TOL),
+                           VALIDATION_INTEGRATORS)
     assert ch.max_mag_error_db < 1e-9 and ch.max_phase_error_deg < 1e-7
     assert np.isnan(ch.input_delay_s)
     assert ch.input_delay_at([0.1, 0.5, 10.0]) == pytest.approx([1 / 60, 1 / 120, 1 / 120])
@@ -528,7 +544,7 @@ def test_records_at_two_steps_carry_their_own_delay_in_the_reference_and_the_fit
 def test_log_frequency_ticks_are_plain_text_decades():
     """The Bode figures label their decades 10⁻¹, 10⁰, 10¹ as plain text (no mathtext to parse),
     at matplotlib's own decade ticks; a value between decades keeps its number."""
-    from rq4verify.compare.report.figures import _decade_tick, figure_bytes
+    from rq4verify.compare.report.style import _decade_tick, figure_bytes
     from rq4verify.compare.report.bode_plots import bode_figure
     from rq4verify.compare.frequency.curves import BodeCurves
     from figure_checks import svg_texts

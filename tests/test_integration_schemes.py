@@ -7,9 +7,11 @@ import math
 import numpy as np
 import pytest
 
-from rq4verify.compare.experiments.design import (BAND_STEP_BOUND, BASE_RATE_HZ, PARASITIC_DECAY, ROOT_STEP_BOUND,
-                                      design_experiments, frequency_record_step, integration_step,
-                                      largest_eigenvalue_rad_s, record_output_rate_hz, settle_frames)
+from rq4verify.compare.experiments.design import design_experiments
+from rq4verify.compare.experiments.rules import (BAND_STEP_BOUND, BASE_RATE_HZ, PARASITIC_DECAY, ROOT_STEP_BOUND,
+                                                 frequency_record_step, integration_step, largest_eigenvalue_rad_s,
+                                                 record_output_rate_hz, settle_frames)
+from rq4verify.compare.verdicts.tolerances import default_tolerances
 from rq4verify.compare.time.companion import (companion_matrix, parasitic_radius, predicted_modes,
                                               principal_root)
 from rq4verify.compare.time.modefit import euler_root
@@ -152,12 +154,12 @@ def test_settle_frames_counts_delay_history_and_parasitic_decay():
 @pytest.mark.parametrize("name", ["mission", "seed"])
 def test_design_of_the_rq4a(rq4a, name):
     lm = build_linear_model(rq4a, FlightCondition.named(rq4a, name), altitude_coupled=True)
-    d = design_experiments(lm)
+    d = design_experiments(lm, default_tolerances())
     assert d.integrators == VALIDATION_INTEGRATORS
     assert d.dt_s == d.frequency_dt_s == 1 / 120             # |lambda_max| dt 0.041 / 0.064
     # a low record (up to the 0.5 rad/s split) at the coarsest step the short period allows
     assert d.frequency_step(0.5).value == pytest.approx({"mission": 1 / 60, "seed": 1 / 120}[name])
-    assert design_experiments(lm, fixed_dt_s=1 / 240).frequency_step(0.5).value == 1 / 240
+    assert design_experiments(lm, default_tolerances(), fixed_dt_s=1 / 240).frequency_step(0.5).value == 1 / 240
     assert abs(d.lambda_max_rad_s) * d.dt_s <= ROOT_STEP_BOUND
     for mode in ("short_period", "roll"):                  # the former fixed 0.02/0.05 s, derived
         rate = d.experiments[mode].output_rate_hz          # on the fitted samples' grid

@@ -155,3 +155,83 @@ def test_every_package_folder_is_installed():
             rel = init.parent.relative_to(base).parts
             found.add(".".join((pkg,) + rel))
     assert found == listed, f"not listed: {sorted(found - listed)}; listed, not found: {sorted(listed - found)}"
+
+
+# --------------------------------------------------------------------------- the floors of the house
+# (tests/import_graph.py: an ast walk over the modules pyproject's package-dir maps)
+
+def _graph():
+    import import_graph as g   # tests/ is on sys.path (rootdir conftest)
+    mods = g.modules()
+    return g, mods, g.edges(mods)
+
+
+def test_imports_run_only_downward():
+    """Every module imports its own room and the floors below it, never a floor above
+    (import_graph.FLOORS: compare/'s rooms from io/constants up to the command line)."""
+    g, mods, es = _graph()
+    bad = g.upward(es)
+    assert not bad, "\n".join(f"{e.source}:{e.line} imports {e.target} (floor {g.room_of(e.target)[0]} >= "
+                              f"{g.room_of(e.source)[0]})" for e in bad)
+    assert all(g.room_of(m) is not None for m in mods), [m for m in mods if g.room_of(m) is None]
+
+
+def test_no_circle_of_imports():
+    g, mods, es = _graph()
+    found = [tuple(c) for c in g.cycles(es)]
+    assert set(found) <= set(g.KNOWN_CIRCLES), f"circles of imports: {found}"
+    assert not [c for c in found if any(m.startswith("rq4verify.compare") for m in c)]
+
+
+def test_a_deliberate_violation_fails(tmp_path):
+    """An analysis module importing a job (upward), and two modules importing each other, are
+    found: the rules above are not vacuous."""
+    g, mods, _ = _graph()
+    up = tmp_path / "bad_time.py"
+    up.write_text("from ..runs.pipeline import run_validation\n")
+    a, b = tmp_path / "a.py", tmp_path / "b.py"
+    a.write_text("def f():\n    from . import b_mod\n")
+    b.write_text("from .a_mod import f\n")
+    extra = {"rq4verify.compare.time.bad": up, "rq4verify.compare.report.a_mod": a,
+             "rq4verify.compare.report.b_mod": b}
+    es = g.edges({**mods, **extra})
+    bad = g.upward(es)
+    assert [(e.source, e.target) for e in bad] == [("rq4verify.compare.time.bad", "rq4verify.compare.runs.pipeline")]
+    assert ["rq4verify.compare.report.a_mod", "rq4verify.compare.report.b_mod"] in g.cycles(es)
+    lazy = g.lazy_problems(es)
+    assert any(e.source == "rq4verify.compare.report.a_mod" for e in lazy)   # and its lazy import says nothing
+
+
+def test_imports_inside_functions_say_why():
+    """Inside compare/ and the root package an import sits in a function only in the command line's
+    modules (keeps --help fast), the pytest plugin (every pytest session) or for the JSBSim side
+    (compare/ imports without JSBSim), each with a comment saying so."""
+    g, mods, es = _graph()
+    bad = [e for e in g.lazy_problems(es)
+           if e.source.startswith("rq4verify.compare") or (e.source.count(".") == 1
+                                                           and e.source.split(".")[1] in ("testing", "pytest_plugin",
+                                                                                          "_io", "_names", "errors",
+                                                                                          "vocabulary"))]
+    assert not bad, "\n".join(f"{e.source}:{e.line} -> {e.target}" for e in bad)
+
+
+def test_analysis_rooms_measure_only():
+    """time/, frequency/ and linearization import no tolerance, plan or verdict (the floors above
+    them) and their results carry no verdict: no ``ok``/``passed`` field or property."""
+    import ast
+
+    g, mods, es = _graph()
+    for e in es:
+        if any(e.source.startswith(r) for r in g.ANALYSIS):
+            assert not e.target.startswith(("rq4verify.compare.verdicts", "rq4verify.compare.experiments",
+                                            "rq4verify.compare.flying", "rq4verify.compare.runs")), e
+    for name, path in mods.items():
+        if not any(name.startswith(r) for r in g.ANALYSIS):
+            continue
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if isinstance(node, ast.ClassDef):
+                for item in node.body:
+                    fname = (item.name if isinstance(item, ast.FunctionDef) else
+                             item.target.id if isinstance(item, ast.AnnAssign) and isinstance(item.target, ast.Name)
+                             else None)
+                    assert fname not in ("ok", "passed"), f"{name}.{node.name}.{fname}: a verdict in an analysis room"

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from rq4verify.linear.flight_condition import FlightCondition
-from rq4verify.linear.model import build_linear_model, reference_model, trim_level
+from rq4verify.linear.model import build_linear_model, reference_model, trim_analytic
 from rq4verify.linear.errors import TrimError
 from rq4verify.linear.transfer import ALL_PAIRS
 from rq4verify.linear.units import isa_density_kg_m3
@@ -135,7 +135,7 @@ def test_frames_differ_away_from_the_reference_alpha(rq4a):
 
 
 def test_seed_condition_trims_exactly_at_reference(rq4a):
-    t = trim_level(rq4a, FlightCondition.named(rq4a, "seed"))
+    t = trim_analytic(rq4a, FlightCondition.named(rq4a, "seed"))
     assert abs(t.alpha_rad - rq4a.reference.alpha_rad) < 1e-12
     assert abs(t.elevator_rad) < 1e-12
     assert t.CL == pytest.approx(0.154, abs=1e-3)
@@ -143,7 +143,7 @@ def test_seed_condition_trims_exactly_at_reference(rq4a):
 
 
 def test_mission_condition_needs_twice_the_lift_coefficient(rq4a):
-    t = trim_level(rq4a, FlightCondition.named(rq4a, "mission"))
+    t = trim_analytic(rq4a, FlightCondition.named(rq4a, "mission"))
     assert t.CL == pytest.approx(0.336, abs=2e-3)
     # the trim elevator (nose-up, negative) costs lift that alpha must make up:
     # alpha - alpha_ref = (C_L - C_L,ref - C_Lde de) / C_Lalpha at V = V_ref
@@ -158,7 +158,7 @@ def test_mission_condition_needs_twice_the_lift_coefficient(rq4a):
     (10000.0, 60.0, "C_L"), (10000.0, 600.0, "thrust")])
 def test_impossible_trims_fail_with_a_reason(rq4a, altitude_m, speed_kt, reason):
     with pytest.raises(TrimError, match=reason):
-        trim_level(rq4a, FlightCondition.from_isa(altitude_m, speed_kt))
+        trim_analytic(rq4a, FlightCondition.from_isa(altitude_m, speed_kt))
 
 
 def test_reference_model_equals_trimmed_model_where_weight_balances(rq4a):

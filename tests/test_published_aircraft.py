@@ -569,13 +569,15 @@ def test_jsbsim_flies_the_published_aircraft(name, condition, tmp_path):
     assert not any(fdm[f"gear/unit[{i}]/WOW"] for i in range(int(fdm["gear/num-units"])))
     assert all(fdm[f"gear/unit[{i}]/compression-ft"] == 0.0 for i in range(int(fdm["gear/num-units"])))
     cmp = compare_with_jsbsim(ac, cond, central_difference(model, trim))
-    assert cmp.ok, cmp.modes
+    from rq4verify.compare.verdicts.modes import mode_checks
+    from rq4verify.compare.verdicts.tolerances import default_tolerances
+    checks = mode_checks(cmp.analytic_modes, cmp.jsbsim_modes, default_tolerances())
+    assert all(k.passed for k in checks), [k for k in checks if not k.passed]
     c = FlightCondition.from_isa(cond.altitude_m, cond.speed_kt, density_kg_m3=trim.density_kg_m3,
                                  gravity_mps2=trim.gravity_mps2)
     at = trim_point_at(ac, c, trim.alpha_rad, trim.theta_rad, trim.elevator_rad, trim.thrust_N)
     corrected, a_n = _residual_corrected_modes(build_linear_model(ac, c, trim=at), trim)
-    diffs = compare_modes(corrected, cmp.jsbsim_modes, rtol={k: JSBSIM_MODE_RTOL for k in
-                                                             [(d.mode, d.quantity) for d in cmp.modes]})
+    diffs = compare_modes(corrected, cmp.jsbsim_modes)
     worst = max(diffs, key=lambda d: abs(d.rel_diff))
-    assert all(d.ok for d in diffs), (f"residual a_n = {a_n:.3g} m/s^2; worst {worst.mode} {worst.quantity} "
-                                      f"{worst.rel_diff:.3g}")
+    assert all(abs(d.rel_diff) <= JSBSIM_MODE_RTOL for d in diffs), (
+        f"residual a_n = {a_n:.3g} m/s^2; worst {worst.mode} {worst.quantity} {worst.rel_diff:.3g}")

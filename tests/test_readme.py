@@ -32,9 +32,10 @@ def test_python_api_script_runs_and_prints_the_mode_comparison(tmp_path):
     out = _run([sys.executable, str(script)], tmp_path)
     assert out.returncode == 0, out.stderr
     modes = [ln for ln in out.stdout.splitlines() if " analytic " in ln and " JSBSim " in ln]
-    assert len(modes) == 8 and all(ln.endswith("ok True") for ln in modes), out.stdout
+    assert len(modes) == 16 and all(ln.endswith("passed True") for ln in modes), out.stdout   # 4-state, 5-state
     nrmse = [ln for ln in out.stdout.splitlines() if "NRMSE" in ln]
-    assert [ln.split()[0] for ln in nrmse] == ["u_mps", "alpha_deg", "theta_deg", "q_dps", "h_m"]
+    assert [ln.split()[0] for ln in nrmse] == [f"time.elevator_step.{c}.nrmse"
+                                               for c in ("u_mps", "alpha_deg", "theta_deg", "q_dps", "h_m")]
     assert all(float(ln.split()[2]) < 1.0 for ln in nrmse), out.stdout      # [%], the 1 % class
     assert (tmp_path / "elevator_step.png").stat().st_size > 10_000
 

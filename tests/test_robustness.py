@@ -192,10 +192,13 @@ def test_steps_takes_the_same_amplitude_limit_as_run(tmp_path):
 
 
 def test_amplitude_limit_is_the_top_of_the_measured_linearity_envelope():
-    from rq4verify.compare.constants import MAX_AMPLITUDE_DEG
+    from rq4verify.compare.experiments.amplitudes import amplitude_ok
     from rq4verify.compare.verdicts.tolerances import Tolerances
 
-    assert MAX_AMPLITUDE_DEG == max(Tolerances.load().get("envelope", "amplitudes_deg"))
+    tol = Tolerances.load()
+    top = max(tol.get("envelope", "amplitudes_deg"))
+    assert tol.envelope.max_amplitude_deg == top == 10.0
+    assert amplitude_ok(top, tol) and not amplitude_ok(top * 1.001, tol)
 
 
 def test_run_that_diverges_at_large_amplitude_exits_2(tmp_path):

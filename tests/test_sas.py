@@ -492,8 +492,13 @@ def test_closed_loop_step_amplitude_bound(rq4a, mission_design):
     elevator step (Delta u/V 0.35 % at 0.1 deg, 0.17 % allowed at 1 %) is flown at 0.048 deg, the
     bound met; with a 10 % tolerance 0.1 deg is kept."""
     from rq4verify.compare.runs.sas import _closed
-    from rq4verify.compare.experiments.closed_loop_time import run_amplitude_deg
+    from rq4verify.compare.experiments.amplitudes import closed_loop_amplitude_deg
     from rq4verify.compare.time.simulation import linear_response
+    from rq4verify.compare.verdicts.tolerances import default_tolerances
+    tol = default_tolerances()
+
+    def run_amplitude_deg(*args):
+        return closed_loop_amplitude_deg(*args, tol)
     from rq4verify.linear.signals import InputSignal
     cl = _closed(build_linear_model(rq4a, FlightCondition.named(rq4a, "mission"), altitude_coupled=True),
                  mission_design.design)
@@ -518,7 +523,7 @@ def test_dutch_roll_goals_out_of_reach_are_reported_not_failed(name, zeta_best, 
     with the requirements met. The design says so (best value on the locus, its gain, the
     bounds with the longest washout the spiral allows and with none), keeps Level 1 and
     the structural conditions, and the job leaves exactly those two goals out of its checks."""
-    from rq4verify.compare.runs.sas import _design_checks
+    from rq4verify.compare.verdicts.sas import design_checks as _design_checks
     from rq4verify.linear.aircraft_data import load_aircraft
     ac = load_aircraft(name)
     lm = build_linear_model(ac, FlightCondition.named(ac, "mission"))
@@ -557,7 +562,7 @@ def test_dutch_roll_goals_out_of_reach_are_reported_not_failed(name, zeta_best, 
 
 def test_reachable_goals_stay_checks(mission_design):
     """The RQ-4A at mission reaches every goal: nothing is reported out of reach, the goals are checks."""
-    from rq4verify.compare.runs.sas import _design_checks
+    from rq4verify.compare.verdicts.sas import design_checks as _design_checks
     assert mission_design.goals_not_reachable == ()
     names = [c.name for c in _design_checks(mission_design)]
     assert "sas.design.yaw.dutch_roll.zeta.min" in names and "sas.design.pitch.short_period.zeta.max" in names
@@ -569,7 +574,7 @@ def test_loop_break_settling_from_the_slowest_root_the_return_sees():
     rounded up, 2 periods; the height root (tau ~ 589 s) barely enters the return (|R/lambda|
     ~ 4e-5) and does not count. The RQ-4A at mission keeps one period on both loops (its
     spiral is slower than the record: a drift, removed with the polynomial)."""
-    from rq4verify.compare.frequency.broken_loop import loop_excitation, settle_periods
+    from rq4verify.compare.experiments.closed_loop import loop_excitation, settle_periods
     from rq4verify.compare.verdicts.tolerances import default_tolerances
     from rq4verify.linear.aircraft_data import load_aircraft
     tol = default_tolerances()

@@ -26,6 +26,7 @@ from rq4verify.compare.runs.points import PointResult, PointStore, point_key
 from rq4verify.compare.runs.ranges import parse_range
 from rq4verify.compare.runs.source import AircraftSource
 from rq4verify.compare.runs.sweep import compute_point, run_sweep, sweep_tasks
+from rq4verify.compare.verdicts.tolerances import default_tolerances
 from rq4verify.linear.errors import InputError
 
 CLI = [sys.executable, "-m", "rq4verify.compare.cli"]
@@ -83,7 +84,8 @@ def test_point_key_depends_on_every_input(source):
                 point_key(source.sha256, 10000.0, 321.0, "1.0"),
                 point_key(source.sha256, 10000.0, 320.0, "1.1"),
                 point_key("0" * 64, 10000.0, 320.0, "1.0"),
-                point_key(source.sha256, 10000.0, 320.0, "1.0", derivative_frame="body_fixed")}) == 6
+                point_key(source.sha256, 10000.0, 320.0, "1.0", derivative_frame="body_fixed"),
+                point_key(source.sha256, 10000.0, 320.0, "1.0", tolerances_sha256="0" * 64)}) == 7
 
 
 def test_the_derivative_frame_is_part_of_the_point_key(source):
@@ -109,7 +111,7 @@ def test_aircraft_hash_is_of_the_file_bytes(tmp_path, source):
 # --- one point ----------------------------------------------------------------
 
 def _task(source, h, v):
-    return sweep_tasks(source, (h,), (v,))[0]
+    return sweep_tasks(source, (h,), (v,), default_tolerances())[0]
 
 
 @pytest.mark.parametrize("frame, zeta_dr, tau_spiral_s", [("stability", 0.1121, 2.00e4),
@@ -143,7 +145,7 @@ def test_thrust_limited_point_names_the_thrust(source):
     assert "needs thrust 37.8 kN, available 0..27.7 kN" in p.reason
 
 
-# found by the sweep: trim_level's fsolve used to stop ('not making good progress') at
+# found by the sweep: trim_analytic's fsolve used to stop ('not making good progress') at
 # 12000 m, 350 kt (also 4000/325, 5500/325, 7500/330, 9000/335, 11000/345); it now
 # accepts a solution by its residual
 def test_analytic_trim_converges_where_jsbsim_trims(source):
@@ -333,7 +335,7 @@ def test_render_figures_hands_out_the_costliest_first_and_keeps_the_report_order
     order of the figures, on one process and on two."""
     from functools import partial
 
-    from rq4verify.compare.report.figures import render_figures
+    from rq4verify.compare.report.style import render_figures
     from rq4verify.compare.flying.executor import ExecutorSpec
 
     log = []

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import pytest
 
+from rq4verify.compare.report.run_report import write_report
 from rq4verify.compare.runs.batch import load_batch_config, run_batch
 from rq4verify.compare.flying.executor import ExecutorSpec, connect_dask, run_tasks
 from rq4verify.compare.runs.source import AircraftSource
@@ -74,7 +75,7 @@ def test_batch_tables_identical_on_every_executor(tmp_path, cluster):
     tables = {}
     for name, spec in (("serial", ExecutorSpec()), ("processes", ExecutorSpec(jobs=2)),
                        ("dask", ExecutorSpec(scheduler=cluster.scheduler_address))):
-        res = run_batch(config, tmp_path / name, executor=spec)
+        res = run_batch(config, tmp_path / name, report=write_report, executor=spec)
         tables[name] = res.to_pandas(timing=False).to_csv(index=False)
         assert (tmp_path / name / "cases" / "mission" / "report.html").is_file()
     assert tables["processes"] == tables["serial"]

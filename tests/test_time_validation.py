@@ -19,8 +19,10 @@ from rq4verify.compare.time.gains import lateral_gains_unreachable, longitudinal
 from rq4verify.compare.time.metrics import compare_run
 from rq4verify.compare.experiments.design import design_experiments
 from rq4verify.compare.time.companion import predicted_modes
-from rq4verify.compare.time.modefit import euler_root, identify_modes_nonlinear
+from rq4verify.compare.runs.flights import identify_modes_nonlinear
+from rq4verify.compare.time.modefit import euler_root
 from rq4verify.compare.time.simulation import model_at_trim
+from rq4verify.compare.verdicts.time import channel_tolerance, size_classes, window_rules
 from rq4verify.compare.verdicts.tolerances import Tolerances
 from rq4verify.linear.errors import InputError
 from rq4verify.linear.flight_condition import FlightCondition
@@ -33,6 +35,8 @@ from rq4verify.testing import time_response_failures
 
 pytestmark = pytest.mark.jsbsim
 TOL = Tolerances.load()
+#: The comparisons' size classes and windows, from TOL.
+RULES = (size_classes(TOL), window_rules(TOL))
 SURFACES = ("elevator", "aileron", "rudder")
 
 
@@ -61,8 +65,8 @@ class Flight:
         inp, run = self.run(surface, kind, amp_deg)
         m = model or self.models[coupled]
         return compare_run(run.history, self.sim.dt_s, [inp], m,
-                           label or ("altitude-coupled" if coupled else "4-state"), TOL,
-                           self.condition.name)
+                           label or ("altitude-coupled" if coupled else "4-state"), *RULES,
+                           condition_name=self.condition.name)
 
 
 @pytest.fixture(scope="module")
@@ -109,9 +113,10 @@ def test_altitude_error_is_second_order(request, flight):
     the signature of a quadratic term, not of a wrong derivative.
     """
     f = request.getfixturevalue(flight)
-    small = f.compare("elevator", "step", 0.1).channel("h_m")
+    cmp_ = f.compare("elevator", "step", 0.1)
+    small = cmp_.channel("h_m")
     big = f.compare("elevator", "step", 1.0).channel("h_m")
-    assert small.ok, format_table([f.compare("elevator", "step", 0.1)])
+    assert small.nrmse <= channel_tolerance(TOL, cmp_.size_class, "h_m"), format_table([cmp_], TOL)
     ratio = big.nrmse / small.nrmse
     assert 7.0 < ratio < 13.0, f"h NRMSE 0.1 deg {small.nrmse:.4f}, 1 deg {big.nrmse:.4f}"
 
@@ -133,7 +138,7 @@ def test_one_frame_input_delay_improves_fast_channels(mission):
     """JSBSim's input acts one frame late: the shifted linear response fits p and q better."""
     for surface, col in (("aileron", "p_dps"), ("elevator", "q_dps")):
         inp, run = mission.run(surface, "step", 0.1)
-        e = [compare_run(run.history, mission.sim.dt_s, [inp], mission.models[True], "x", TOL,
+        e = [compare_run(run.history, mission.sim.dt_s, [inp], mission.models[True], "x", *RULES,
                          input_delay_steps=k).channel(col).nrmse for k in (0, 1)]
         assert e[1] < e[0], f"{col}: delay 0 -> {e[0]:.5f}, delay 1 -> {e[1]:.5f}"
 
@@ -146,7 +151,8 @@ def test_report_model_at_mission_disagrees(rq4a, mission):
     lon = mission.compare("elevator", "step", 0.1, model=ref, label="report")
     lat = mission.compare("aileron", "step", 0.1, model=ref, label="report")
     # measured: u 33 %, theta 24 %, alpha 11 %, q 5 %; beta 32 %, r 13 %, p 9 %, phi 2 %
-    assert all(not c.ok for c in lon.channels + lat.channels), format_table([lon, lat])
+    assert all(c.nrmse > channel_tolerance(TOL, cmp_.size_class, c.channel)
+               for cmp_ in (lon, lat) for c in cmp_.channels), format_table([lon, lat], TOL)
     assert lon.channel("u_mps").nrmse > 0.2 and lat.channel("beta_deg").nrmse > 0.2
 
 
@@ -165,7 +171,7 @@ def test_lateral_window_bounded_by_small_angles(mission):
 
 # ---------------------------------------------------------------- gains
 def test_longitudinal_gains_reach_the_altitude_coupled_steady_state(seed):
-    gains = longitudinal_gains(seed.sim, seed.models[False], seed.models[True], TOL)
+    gains = longitudinal_gains(seed.sim, seed.models[False], seed.models[True], TOL.gains.height_time_constants)
     rel = TOL.get("gains", "value_rel")
     for g in gains:
         assert abs(g.error_rel_altitude_coupled) <= rel, g
@@ -222,7 +228,7 @@ def test_validation_integrators_bias_is_small_and_predicted(rq4a, mission):
     """AB3 at the design's step: the fast modes within 1/25 of the acceptance (the design's
     reason for |lambda_max| dt <= 0.1), and where the companion model puts them."""
     lm = mission.models[True]
-    design = design_experiments(lm)
+    design = design_experiments(lm, TOL)
     assert design.integrators == VALIDATION_INTEGRATORS
     res = identify_modes_nonlinear(rq4a, mission.condition, lm, design=design,
                                    modes=("short_period", "roll"))
@@ -244,7 +250,8 @@ def test_four_state_phugoid_is_not_the_nonlinear_one(rq4a, mission):
 
 # ---------------------------------------------------------------- envelope
 def test_linearity_envelope(mission):
-    points, limits = linearity_envelope(mission.sim, mission.models[True], TOL)
+    points, limits = linearity_envelope(mission.sim, mission.models[True], TOL.envelope.amplitudes_deg,
+                                        TOL.envelope.nrmse, size_classes(TOL)[-1], *RULES)
     by = {}
     for p in points:
         by.setdefault((p.surface, p.channel), []).append(p)
@@ -373,6 +380,6 @@ def test_first_order_hold_fits_ab3_better_than_zero_order(mission):
     assert mission.sim.integrators.input_hold == "foh"
     for surface, col in (("aileron", "p_dps"), ("aileron", "r_dps"), ("elevator", "q_dps")):
         inp, run = mission.run(surface, "step", 0.1)
-        e = {h: compare_run(run.history, mission.sim.dt_s, [inp], mission.models[True], "x", TOL,
+        e = {h: compare_run(run.history, mission.sim.dt_s, [inp], mission.models[True], "x", *RULES,
                             input_hold=h).channel(col).nrmse for h in ("zoh", "foh")}
         assert e["foh"] < e["zoh"], f"{col}: {e}"

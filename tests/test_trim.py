@@ -9,12 +9,12 @@ from rq4verify.compare.cli import main
 from rq4verify.linear import units
 from rq4verify.linear.errors import TrimError
 from rq4verify.linear.flight_condition import FlightCondition
-from rq4verify.nonlinear.trim import TRIM_TOL_FT_S2, TRIM_TOL_RAD_S2, trim_level
+from rq4verify.nonlinear.trim import TRIM_TOL_FT_S2, TRIM_TOL_RAD_S2, trim_jsbsim
 
 
 @pytest.fixture(scope="module")
 def trims(rq4a, tmp_path_factory):
-    return {name: trim_level(rq4a, FlightCondition.named(rq4a, name), tmp_path_factory.mktemp(name))
+    return {name: trim_jsbsim(rq4a, FlightCondition.named(rq4a, name), tmp_path_factory.mktemp(name))
             for name in ("seed", "mission")}
 
 
@@ -44,7 +44,7 @@ def test_seed_trim_is_the_reference_point(trims, rq4a):
 
 
 def test_mission_trim_matches_analytic(trims, rq4a):
-    from rq4verify.linear.model import trim_level as analytic_trim
+    from rq4verify.linear.model import trim_analytic as analytic_trim
     t = trims["mission"]
     c = FlightCondition.from_isa(10000.0, 320.0, density_kg_m3=t.density_kg_m3,
                                  gravity_mps2=t.gravity_mps2)
@@ -59,7 +59,7 @@ def test_mission_trim_matches_analytic(trims, rq4a):
 @pytest.mark.parametrize("speed_kt, why", [(60.0, "alpha"), (600.0, "thrust")])
 def test_impossible_trims_fail_cleanly(rq4a, tmp_path, speed_kt, why):
     with pytest.raises(TrimError) as exc:
-        trim_level(rq4a, FlightCondition.from_isa(10000.0, speed_kt), tmp_path)
+        trim_jsbsim(rq4a, FlightCondition.from_isa(10000.0, speed_kt), tmp_path)
     msg = str(exc.value)
     assert "10000 m" in msg and f"{speed_kt:.1f} kt" in msg and why in msg
 
@@ -67,7 +67,7 @@ def test_impossible_trims_fail_cleanly(rq4a, tmp_path, speed_kt, why):
 def test_fgtrim_failure_is_trimerror(rq4a, tmp_path):
     """A case the pre-check lets through but FGTrim cannot trim (slightly negative drag needed)."""
     with pytest.raises(TrimError, match="FGTrim failed at .*180.0 kt.*not converged"):
-        trim_level(rq4a, FlightCondition.from_isa(3048.0, 180.0), tmp_path)
+        trim_jsbsim(rq4a, FlightCondition.from_isa(3048.0, 180.0), tmp_path)
 
 
 def test_cli_trim_json(capsys):

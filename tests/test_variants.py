@@ -97,19 +97,21 @@ def test_estimate_random_error_bounds_the_compared_band():
     0.9577 over 3 periods (eps 0.086: 0.72 dB, 4.9 deg) out; 0.9989 (eps 0.014) in."""
     from rq4verify.compare.frequency import freqresp as fr
     from rq4verify.compare.frequency.validation import compared_band, estimate_limited
+    from rq4verify.compare.verdicts.tolerances import default_tolerances
 
     w = np.array([0.00999, 0.0200, 0.0300, 0.0400, 0.0499])
     coh = np.array([0.9577, 0.99568, 0.9989, 0.9995, 0.9997])
     eps = fr.random_error(coh, 3)
     assert eps[0] == pytest.approx(0.0859, abs=5e-4) and eps[2] == pytest.approx(0.0137, abs=5e-4)
-    est = fr.FrequencyResponseEstimate("q", "elevator", w, np.ones(5, complex), coh, eps, 3, "synthetic")
-    r = estimate_limited(est)
+    est = fr.FrequencyResponseEstimate("q", "elevator", w, np.ones(5, complex), coh, eps, 3, "synthetic", 0.8)
+    r = estimate_limited(est, *default_tolerances().frequency.estimate_limits())
     assert r["limit_db"] == pytest.approx(0.25) and r["limit_deg"] == pytest.approx(1.5)
     assert r["mag_db"][0] == pytest.approx(0.716, abs=5e-3) and r["phase_deg"][0] == pytest.approx(4.93, abs=0.02)
     assert list(r["keep"]) == [False, False, True, True, True]
     # the coherence rule alone (gamma^2 >= 0.9) kept all five
-    assert compared_band(est, np.ones(5), 0.9)[1] == [w[0], w[-1]]
-    assert compared_band(est, np.ones(5), 0.9, keep=r["keep"])[1] == [w[2], w[-1]]
+    dr = default_tolerances().frequency.dynamic_range_db
+    assert compared_band(est, np.ones(5), 0.9, dr)[1] == [w[0], w[-1]]
+    assert compared_band(est, np.ones(5), 0.9, dr, keep=r["keep"])[1] == [w[2], w[-1]]
 
 
 def test_loop_break_output_rate_puts_whole_samples_in_the_period():

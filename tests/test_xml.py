@@ -245,5 +245,8 @@ def test_negative_speed_exponent_trims_and_linearizes(rq4a, tmp_path, n):
                                                                   derived=()))
     c = FlightCondition.from_isa(3048.0, 280.0)       # off V_ref: the speed factor is not 1
     cmp = compare_linearization(ac, c, root_dir=tmp_path)
-    assert cmp.ok, [m for m in cmp.modes if not m.ok]
+    from rq4verify.compare.verdicts.modes import mode_checks
+    from rq4verify.compare.verdicts.tolerances import default_tolerances
+    checks = mode_checks(cmp.analytic_modes, cmp.jsbsim_modes, default_tolerances())
+    assert all(k.passed for k in checks), [k for k in checks if not k.passed]
     assert cmp.jsbsim_trim.throttle == pytest.approx(cmp.analytic_trim.throttle, rel=1e-4)

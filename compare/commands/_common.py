@@ -57,6 +57,7 @@ def add_condition_arguments(parser: argparse.ArgumentParser, density: bool = Tru
 
 def add_category_argument(parser: argparse.ArgumentParser) -> None:
     """``--category A|B|C``: the MIL-F-8785C Flight Phase Category of the flying-qualities levels."""
+    # imported when the command runs, not at the top: keeps --help fast
     from rq4verify.linear.flight_phase import CATEGORIES, DEFAULT_CATEGORY   # numpy-free
     parser.add_argument("--category", type=str.upper, choices=CATEGORIES, default=DEFAULT_CATEGORY,
                         help=f"MIL-F-8785C Flight Phase Category of the flying-qualities levels (1.4): A "
@@ -66,6 +67,7 @@ def add_category_argument(parser: argparse.ArgumentParser) -> None:
 
 def add_jobs_argument(parser: argparse.ArgumentParser, what: str) -> None:
     """``--jobs N`` (default: the usable CPUs, at most 8)."""
+    # imported when the command runs, not at the top: keeps --help fast
     from ..flying.executor import default_jobs
     parser.add_argument("--jobs", type=int, default=None, metavar="N",
                         help=f"local worker processes for the {what} (default {default_jobs()}: "
@@ -74,18 +76,37 @@ def add_jobs_argument(parser: argparse.ArgumentParser, what: str) -> None:
 
 def jobs_from_args(args) -> int:
     """``--jobs``, or the default (:func:`rq4verify.compare.flying.executor.default_jobs`)."""
+    # imported when the command runs, not at the top: keeps --help fast
     from ..flying.executor import default_jobs
     return default_jobs() if args.jobs is None else args.jobs
 
 
+def add_tolerances_argument(parser: argparse.ArgumentParser) -> None:
+    """``--tolerances FILE``: a partial tolerances file merged over the packaged one."""
+    parser.add_argument("--tolerances", metavar="FILE", default=None,
+                        help="a TOML file of tolerances to use instead of the packaged ones "
+                             "(compare/data/tolerances.toml): only the keys to change, in its tables, "
+                             "e.g. '[frequency]' 'magnitude_db = 0.3'; an unknown key or a bad value is "
+                             "an error naming it (exit 2). The report and the JSON say which were used")
+
+
+def tolerances_from_args(args):
+    """The tolerances ``--tolerances`` asks for (the packaged ones without it); numpy-free."""
+    from ..verdicts.tolerances import Tolerances, default_tolerances   # numpy-free: keeps --help fast
+    path = getattr(args, "tolerances", None)
+    return default_tolerances() if path is None else Tolerances.load_overrides(path)
+
+
 def load_aircraft_arg(args) -> "AircraftData":
     """The ``--aircraft`` data file with ``--derivative-frame`` applied (the one place it is)."""
+    # imported when the command runs, not at the top: keeps --help fast
     from rq4verify.linear import load_aircraft
     return load_aircraft(args.aircraft).with_derivative_frame(getattr(args, "derivative_frame", None))
 
 
 def resolve_condition(args, aircraft: "AircraftData") -> "FlightCondition":
     """The FlightCondition the arguments ask for; InputError if they conflict."""
+    # imported when the command runs, not at the top: keeps --help fast
     from rq4verify.linear.errors import InputError
     from rq4verify.linear.flight_condition import FlightCondition
 
@@ -106,6 +127,7 @@ def resolve_condition(args, aircraft: "AircraftData") -> "FlightCondition":
 
 def output_folder(args, path):
     """``rq4verify._io.output_folder(path)`` saying on stderr when it waits for another command."""
+    # imported when the command runs, not at the top: keeps --help fast
     from rq4verify._io import output_folder as _folder
 
     def waiting(p):
@@ -141,8 +163,10 @@ def add_output_arguments(parser: argparse.ArgumentParser, out_help: str | None =
 def write_json_document(args, doc, out_dir=None) -> "object":
     """``<out>/<command>.json`` holding ``doc`` (atomically, in the locked folder ``out_dir`` or
     ``args.out``); the path written."""
+    # imported when the command runs, not at the top: keeps --help fast
     from rq4verify._io import OutputSet
 
+    # imported when the command runs, not at the top: keeps --help fast
     from ..io import to_jsonable
     text = json.dumps(to_jsonable(doc), indent=2, allow_nan=False) + "\n"
     if out_dir is not None:
@@ -155,6 +179,7 @@ def write_json_document(args, doc, out_dir=None) -> "object":
 
 def print_json(obj) -> None:
     """Print ``obj`` as JSON: complex numbers as [re, im], non-finite floats as null."""
+    # imported when the command runs, not at the top: keeps --help fast
     from ..io import to_jsonable
     json.dump(to_jsonable(obj), sys.stdout, indent=2, allow_nan=False)
     sys.stdout.write("\n")

@@ -29,6 +29,7 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> int:
+    # imported when the command runs, not at the top: keeps --help fast
     from rq4verify.linear.audit import SEVERITIES, audit_aircraft, summarize
 
     aircraft = load_aircraft_arg(args)

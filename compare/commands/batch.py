@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import sys
 
-from ._common import add_output_arguments, output_folder, print_json
+from ._common import add_output_arguments, add_tolerances_argument, output_folder, print_json, tolerances_from_args
 from .sweep import add_executor_arguments, executor_from_args
 
 NAME = "batch"
@@ -16,21 +16,27 @@ HELP = ("run the validation cases of a TOML file (aircraft x condition x input s
 def add_arguments(parser):
     parser.add_argument("config", metavar="CONFIG.toml", help="batch configuration (format: compare/batch.py)")
     add_executor_arguments(parser)
+    add_tolerances_argument(parser)
     add_output_arguments(parser, "output folder: batch.csv, batch.json (the --json document), batch.html "
                                  "and cases/<case>/ (default ./batch)", out_default="batch")
 
 
 def run(args) -> int:
+    # imported when the command runs, not at the top: keeps --help fast
     from ..report.batch_report import write_batch
     from ..runs.batch import load_batch_config, run_batch
     from ..flying.executor import probe_scheduler
 
-    config = load_batch_config(args.config)
+    # imported when the command runs, not at the top: keeps --help fast
+    from ..report.run_report import write_report
+
+    tol = tolerances_from_args(args)
+    config = load_batch_config(args.config, tol)
     executor = executor_from_args(args)
     if executor.kind == "dask":
         probe_scheduler(executor.scheduler)   # before anything is written
     with output_folder(args, args.out) as out:
-        result = run_batch(config, out, executor=executor, quiet=args.quiet)
+        result = run_batch(config, out, tolerances=tol, report=write_report, executor=executor, quiet=args.quiet)
         written = write_batch(result, out)
     if args.json:
         print_json({**result.to_dict(), "files": {k: str(v) for k, v in written.items()}})

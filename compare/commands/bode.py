@@ -20,11 +20,11 @@ from __future__ import annotations
 
 import json
 
-from rq4verify.linear.errors import InputError
+from rq4verify.errors import InputError
 
 from ._common import (add_aircraft_argument, add_condition_arguments, add_jobs_argument,
-                      add_output_arguments, jobs_from_args, load_aircraft_arg, output_folder,
-                      print_json, resolve_condition)
+                      add_output_arguments, add_tolerances_argument, jobs_from_args, load_aircraft_arg,
+                      output_folder, print_json, resolve_condition, tolerances_from_args)
 
 NAME = "bode"
 HELP = "frequency sweeps in JSBSim vs the linear model: Bode/Nichols, coherence, TF fits"
@@ -39,11 +39,12 @@ def add_arguments(parser):
                         help="one integration step [s] for every record (default: the design's "
                              "per record, the coarsest m/120 s, or 1/(120 k) if finer is needed, "
                              "that the aircraft's fastest mode and the record's band top allow)")
-    from rq4verify.compare.verdicts.tolerances import default_tolerances   # numpy-free
+    from rq4verify.compare.verdicts.tolerances import default_tolerances   # numpy-free: keeps --help fast
     coherence_min = default_tolerances().frequency.coherence_min
-    parser.add_argument("--coherence-min", type=float, default=coherence_min,
+    parser.add_argument("--coherence-min", type=float, default=None,
                         help=f"gamma^2 below which points are excluded from fits (default "
-                             f"{coherence_min:g}, [frequency] of tolerances.toml)")
+                             f"{coherence_min:g}, [frequency] coherence_min of the tolerances)")
+    add_tolerances_argument(parser)
     parser.add_argument("--surfaces", default="elevator,aileron,rudder",
                         help="comma-separated surfaces to sweep (default: all three)")
     parser.add_argument("--no-sinestreams", action="store_true",
@@ -53,7 +54,8 @@ def add_arguments(parser):
 
 
 def _settings(args):
-    from rq4verify.compare.frequency.validation import SweepSettings
+    # imported when the command runs, not at the top: keeps --help fast
+    from rq4verify.compare.frequency.validation import SweepSettings   # numpy: imported when the command runs
     kw = {"coherence_min": args.coherence_min, "sinestreams": not args.no_sinestreams}
     if args.dt_s is not None:
         if not 0 < args.dt_s <= 0.05:
@@ -63,31 +65,33 @@ def _settings(args):
             raise InputError("--dt-s must be 1/N s with N a whole number (each record logs at a whole "
                              "divisor of the integration rate)")
         kw.update(coarse_dt_s=args.dt_s, fine_dt_s=args.dt_s)
-    if not 0 < args.coherence_min < 1:
+    if args.coherence_min is not None and not 0 < args.coherence_min < 1:
         raise InputError("--coherence-min must be between 0 and 1")
     return SweepSettings(**kw)
 
 
-def bode_report(validation) -> dict:
+def bode_report(validation, tol) -> dict:
     """The ``bode --json`` document."""
-    from rq4verify.compare.reference.magnitudes import seed_comparison
+    # imported when the command runs, not at the top: keeps --help fast
+    from rq4verify.compare.reference.magnitudes import seed_comparison   # numpy: when the command runs
     doc = {name: ch.to_dict() for name, ch in validation.channels.items()}
     meta = validation.to_dict()
     meta.pop("channels")
     if validation.condition.name == "seed":
-        meta["seed_modal_magnitudes"] = [r.to_dict() for r in seed_comparison(validation)]
+        meta["seed_modal_magnitudes"] = [r.to_dict() for r in seed_comparison(validation, tol)]
     doc["meta"] = meta
     return doc
 
 
-def write_outputs(validation, out_dir) -> list:
+def write_outputs(validation, out_dir, tol) -> list:
     """bode.json, <channel>.csv, <channel>_bode.svg, <channel>_nichols.svg in ``out_dir``
-    (:data:`rq4verify.compare.report.figures.FIGURE_FORMAT`)."""
+    (:data:`rq4verify.compare.report.style.FIGURE_FORMAT`)."""
+    # imported when the command runs, not at the top: keeps --help fast
     from rq4verify.compare.frequency.curves import bode_curves
     from rq4verify._io import OutputSet, to_jsonable
     from rq4verify.compare.report.bode_plots import bode_figure, nichols_figure
-    from rq4verify.compare.report.figures import FIGURE_FORMAT, figure_bytes
-    doc = bode_report(validation)
+    from rq4verify.compare.report.style import FIGURE_FORMAT, figure_bytes
+    doc = bode_report(validation, tol)
     for name, ch in validation.channels.items():
         doc[name]["estimate"] = ch.estimate.to_dict()
     with OutputSet(out_dir) as out:   # all or none; every path checked to stay inside out_dir
@@ -109,20 +113,23 @@ def _f(x, fmt):
 
 
 def run(args) -> int:
-    from rq4verify.compare.frequency.validation import SURFACES, validate
+    # imported when the command runs, not at the top: keeps --help fast
+    from rq4verify.compare.runs.bode import SURFACES, validate   # numpy: imported when the command runs
+    tol = tolerances_from_args(args)
     aircraft = load_aircraft_arg(args)
     condition = resolve_condition(args, aircraft)
     surfaces = tuple(s.strip() for s in args.surfaces.split(",") if s.strip())
     bad = [s for s in surfaces if s not in SURFACES]
     if bad or not surfaces:
         raise InputError(f"--surfaces takes a comma-separated subset of {', '.join(SURFACES)}")
+    # imported when the command runs, not at the top: keeps --help fast
     from rq4verify.compare.flying.executor import ExecutorSpec
-    validation = validate(aircraft, condition, _settings(args), surfaces=surfaces,
+    validation = validate(aircraft, condition, _settings(args), tolerances=tol, surfaces=surfaces,
                           executor=ExecutorSpec(jobs=jobs_from_args(args)), quiet=args.quiet)
     if args.out:
         with output_folder(args, args.out) as out:
-            write_outputs(validation, out)
-    doc = bode_report(validation)
+            write_outputs(validation, out, tol)
+    doc = bode_report(validation, tol)
     if args.json:
         print_json(doc)
         return 0

@@ -39,6 +39,7 @@ def _row(a) -> str:
 
 
 def run(args) -> int:
+    # imported when the command runs, not at the top: keeps --help fast
     from rq4verify.linear.export import build_export, write_export
 
     fmt = format_from_path(args.out, args.format)     # before any work: a bad name fails fast

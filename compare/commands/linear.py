@@ -33,6 +33,7 @@ def linear_report(aircraft, condition, altitude_coupled: bool = False,
     has the details (range of 1/tau over the precision box, leading derivatives);
     ``flying_qualities`` the MIL-F-8785C levels for ``category``.
     """
+    # imported when the command runs, not at the top: keeps --help fast
     from rq4verify.linear.determinacy import mode_determinacy
     from rq4verify.linear.flying_qualities import flying_qualities
     from rq4verify.linear.model import build_linear_model
@@ -70,7 +71,8 @@ def _fmt(x, nd=4):
 
 def write_figures(aircraft, condition, out_dir) -> list:
     """Bode/Nichols and step/ramp figures of the report's functions
-    (:data:`rq4verify.compare.report.figures.FIGURE_FORMAT`); returns the paths."""
+    (:data:`rq4verify.compare.report.style.FIGURE_FORMAT`); returns the paths."""
+    # imported when the command runs, not at the top: keeps --help fast
     from rq4verify.linear.conventions import PRESENTATION_UNITS
     from rq4verify.linear.frequency import bode_data
     from rq4verify.linear.model import build_linear_model
@@ -78,7 +80,11 @@ def write_figures(aircraft, condition, out_dir) -> list:
     from rq4verify._io import OutputSet
     from rq4verify.linear.transfer import REPORT_PAIRS
 
-    from ..report.figures import FIGURE_FORMAT, bode_nichols_figure, figure_bytes, response_figure
+    # imported when the command runs, not at the top: keeps --help fast
+    from ..report.figures import bode_nichols_figure, response_figure
+
+    # imported when the command runs, not at the top: keeps --help fast
+    from ..report.style import FIGURE_FORMAT, figure_bytes
 
     lm = build_linear_model(aircraft, condition)
     m = lm.modes

@@ -5,7 +5,8 @@ from __future__ import annotations
 from rq4verify._tempdirs import TempDir
 
 from ._common import (add_aircraft_argument, add_condition_arguments, add_output_arguments,
-                      load_aircraft_arg, print_json, resolve_condition, write_json_document)
+                      add_tolerances_argument, load_aircraft_arg, print_json, resolve_condition,
+                      tolerances_from_args, write_json_document)
 
 NAME = "linearize"
 HELP = ("trim and linearize the JSBSim model and compare its modes with the analytic model "
@@ -19,21 +20,28 @@ def add_arguments(parser):
                         choices=("central_difference", "fglinearization", "fglinearization_raw"),
                         help="JSBSim linearization: our central differences (default), "
                              "FGLinearization with the alpha-dot loop restored, or raw")
+    add_tolerances_argument(parser)
     add_output_arguments(parser)
 
 
 def run(args) -> int:
+    # imported here, not at the top: the parser stays numpy-free (--help fast)
     from rq4verify.compare.linearization import compare_linearization
     from rq4verify.compare.report.tables import format_comparison
-
+    from rq4verify.compare.verdicts.modes import linearization_checks
+    tol = tolerances_from_args(args)
     aircraft = load_aircraft_arg(args)
     condition = resolve_condition(args, aircraft)
     with TempDir("lin") as tmp:
         cmp = compare_linearization(aircraft, condition, method=args.method, root_dir=tmp)
+    checks = linearization_checks(cmp, tol)
+    passed = all(c.passed for c in checks)
+    doc = {**cmp.to_dict(), "passed": passed, "checks": [c.to_dict() for c in checks],
+           "tolerances": tol.provenance()}
     if args.out:
-        write_json_document(args, cmp.to_dict())
+        write_json_document(args, doc)
     if args.json:
-        print_json(cmp.to_dict())
+        print_json(doc)
     else:
-        print(format_comparison(cmp))
-    return 0 if cmp.ok else 1
+        print(format_comparison(cmp, tol))
+    return 0 if passed else 1

@@ -6,10 +6,11 @@ import sys
 
 from rq4verify._tempdirs import TempDir
 
-from ..constants import MAX_AMPLITUDE_DEG, check_amplitude_deg
+from ..constants import ALL_STAGES
+from ..verdicts.tolerances import default_tolerances
 from ._common import (add_aircraft_argument, add_category_argument, add_condition_arguments,
-                      add_jobs_argument, add_output_arguments, jobs_from_args, load_aircraft_arg,
-                      output_folder, print_json, resolve_condition)
+                      add_jobs_argument, add_output_arguments, add_tolerances_argument, jobs_from_args,
+                      load_aircraft_arg, output_folder, print_json, resolve_condition, tolerances_from_args)
 
 NAME = "run"
 HELP = ("audit -> linear -> XML -> trim -> JSBSim linearization -> steps/ramps -> sweeps -> report "
@@ -22,11 +23,14 @@ def add_arguments(parser):
     parser.add_argument("--amplitude-deg", type=float, default=None,
                         help=f"surface step/ramp/doublet amplitude [deg] on every surface (default: "
                              f"per surface from the linear model, the largest whose response stays "
-                             f"small, see the report's experiment design; at most {MAX_AMPLITUDE_DEG:g})")
+                             f"small, see the report's experiment design; at most "
+                             f"{default_tolerances().envelope.max_amplitude_deg:g}, the top of the "
+                             f"measured linearity envelope)")
     add_category_argument(parser)
     parser.add_argument("--sas", metavar="LOOPS", nargs="?", const="yaw,pitch", default=None,
                         help="also design, write and verify a SAS (loops, default yaw,pitch; the "
                              "rq4-verify sas job) and add its section to the report")
+    add_tolerances_argument(parser)
     add_jobs_argument(parser, "independent JSBSim records (and report figures) in parallel")
     add_output_arguments(parser, "output folder: report.html, report.md, summary.json (the --json "
                                  "document), figures/, histories/ (default ./results)",
@@ -40,26 +44,29 @@ REPORT_MODULES = ("rq4verify.compare.report.run_report", "rq4verify.compare.repo
 
 
 def run(args) -> int:
+    # the job's modules imported here, not at the top: the parser stays numpy-free (--help fast)
+    from ..experiments.amplitudes import check_amplitude_deg
     from ..flying.executor import ExecutorSpec
     from ..runs.pipeline import run_validation
+    from ..runs.sas import parse_loops
 
+    tol = tolerances_from_args(args)
     aircraft = load_aircraft_arg(args)
     condition = resolve_condition(args, aircraft)
     if args.amplitude_deg is not None:
-        check_amplitude_deg(args.amplitude_deg)
+        check_amplitude_deg(args.amplitude_deg, tol)
     stages, loops = None, None
     if args.sas is not None:
-        from ..runs.sas import parse_loops
-        from ..constants import ALL_STAGES
         stages, loops = ALL_STAGES + ("sas",), parse_loops(args.sas)
     executor = ExecutorSpec(jobs=jobs_from_args(args))
     with output_folder(args, args.out) as out:   # locked; removed again if the run fails
         with TempDir("run") as work:
-            result = run_validation(aircraft, condition, work, quiet=args.quiet,
+            result = run_validation(aircraft, condition, work, tolerances=tol, quiet=args.quiet,
                                     amplitude_deg=args.amplitude_deg, executor=executor,
                                     category=args.category, stages=stages, sas_loops=loops,
                                     import_meanwhile=REPORT_MODULES)
-        from ..report.run_report import write_report
+        # imported when the command runs, not at the top: keeps --help fast
+        from ..report.run_report import write_report   # the report layer: imported once the job is done
         written = write_report(result, out, executor=executor, quiet=args.quiet)
     n_fail = sum(not c.passed for c in result.checks)
     if args.json:

@@ -8,8 +8,8 @@ from rq4verify._tempdirs import TempDir
 
 from ..constants import DEFAULT_AMPLITUDE_DEG
 from ._common import (add_aircraft_argument, add_category_argument, add_condition_arguments,
-                      load_aircraft_arg, output_folder, print_json, resolve_condition,
-                      add_output_arguments)
+                      add_output_arguments, add_tolerances_argument, load_aircraft_arg, output_folder,
+                      print_json, resolve_condition, tolerances_from_args)
 
 NAME = "sas"
 HELP = ("design yaw/pitch/roll dampers on the linear model, write them into the JSBSim FCS and verify "
@@ -26,14 +26,17 @@ def add_arguments(parser):
     add_category_argument(parser)
     parser.add_argument("--amplitude-deg", type=float, default=DEFAULT_AMPLITUDE_DEG,
                         help=f"closed-loop step/doublet amplitude [deg] (default {DEFAULT_AMPLITUDE_DEG:g})")
+    add_tolerances_argument(parser)
     add_output_arguments(parser, "write report.html, report.md, sas.json (the --json document) and "
                                  "figures into DIR")
 
 
 def run(args) -> int:
-    from ..runs.sas import parse_loops, run_sas
+    # imported here, not at the top: the parser stays numpy-free (--help fast)
     from ..report.sas_report import format_sas_text, write_sas_report
+    from ..runs.sas import parse_loops, run_sas
 
+    tol = tolerances_from_args(args)
     aircraft = load_aircraft_arg(args)
     condition = resolve_condition(args, aircraft)
     loops = parse_loops(args.loops)
@@ -42,7 +45,7 @@ def run(args) -> int:
     folder = output_folder(args, args.out) if args.out else contextlib.nullcontext()
     with folder as out:
         with TempDir("sas") as work:
-            result = run_sas(aircraft, condition, loops, category=args.category, work_dir=work,
+            result = run_sas(aircraft, condition, loops, tolerances=tol, category=args.category, work_dir=work,
                              amplitude_deg=args.amplitude_deg)
         if out is not None:
             written = write_sas_report(result, out)

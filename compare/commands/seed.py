@@ -33,6 +33,7 @@ def _value(v) -> str:
 
 
 def run(args) -> int:
+    # imported when the command runs, not at the top: keeps --help fast
     from rq4verify.compare.reference.seed import seed_checks, verdict_counts
 
     checks = seed_checks(model=args.model)

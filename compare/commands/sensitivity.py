@@ -11,6 +11,7 @@ HELP = ("normalized sensitivity (C/lambda) d lambda/dC of every mode to every de
 
 
 def add_arguments(parser):
+    # imported when the command runs, not at the top: keeps --help fast
     from rq4verify.linear.sensitivity import DEFAULT_TOP
     add_aircraft_argument(parser)
     add_condition_arguments(parser)
@@ -21,6 +22,7 @@ def add_arguments(parser):
 
 def sensitivity_document(aircraft, condition, top: int | None) -> dict:
     """The ``sensitivity --json`` document."""
+    # imported when the command runs, not at the top: keeps --help fast
     from rq4verify.linear.sensitivity import mode_sensitivities
     sens = mode_sensitivities(aircraft, condition)
     return {"aircraft": aircraft.name, **sens.to_dict(top or None)}
@@ -62,6 +64,7 @@ def sensitivity_lines(doc: dict) -> list[str]:
 
 
 def run(args) -> int:
+    # imported when the command runs, not at the top: keeps --help fast
     from rq4verify.linear.errors import InputError
     aircraft = load_aircraft_arg(args)
     condition = resolve_condition(args, aircraft)

@@ -3,8 +3,9 @@
 from __future__ import annotations
 
 from ._common import (add_aircraft_argument, add_condition_arguments, add_jobs_argument,
-                      add_output_arguments, jobs_from_args, load_aircraft_arg, output_folder,
-                      print_json, resolve_condition, write_json_document)
+                      add_output_arguments, add_tolerances_argument, jobs_from_args, load_aircraft_arg,
+                      output_folder, print_json, resolve_condition, tolerances_from_args,
+                      write_json_document)
 
 NAME = "steps"
 HELP = ("JSBSim step/ramp responses vs the linear models: NRMSE, peak, steady value per channel "
@@ -18,14 +19,17 @@ def add_arguments(parser):
                              "surface from the linear model, as rq4-verify run chooses it")
     add_output_arguments(parser, "also write steps.json (the --json document), CSV histories and SVG "
                                  "comparison plots into DIR")
+    add_tolerances_argument(parser)
     add_jobs_argument(parser, "independent JSBSim runs")
 
 
 def write_outputs(comparisons, out_dir) -> list:
-    """CSV histories and comparison figures (:data:`rq4verify.compare.report.figures.FIGURE_FORMAT`),
+    """CSV histories and comparison figures (:data:`rq4verify.compare.report.style.FIGURE_FORMAT`),
     written atomically; returns the paths."""
+    # imported when the command runs, not at the top: keeps --help fast
     from rq4verify._io import OutputSet
-    from rq4verify.compare.report.figures import FIGURE_FORMAT, figure_bytes, time_comparison_figure
+    from rq4verify.compare.report.figures import time_comparison_figure
+    from rq4verify.compare.report.style import FIGURE_FORMAT, figure_bytes
 
     paths = []
     with OutputSet(out_dir) as files:   # all or none; every path checked to stay inside out_dir
@@ -39,20 +43,23 @@ def write_outputs(comparisons, out_dir) -> list:
 
 
 def run(args) -> int:
+    # imported here, not at the top: the parser stays numpy-free (--help fast)
+    from rq4verify.compare.flying.executor import ExecutorSpec
     from rq4verify.compare.report.tables import format_table
-    from rq4verify.compare.time.steps import UNCHECKED_MODELS, fly_steps
+    from rq4verify.compare.runs.flights import fly_steps
+    from rq4verify.compare.time.steps import UNCHECKED_MODELS
 
+    tol = tolerances_from_args(args)
     aircraft = load_aircraft_arg(args)
     condition = resolve_condition(args, aircraft)
-
-    from rq4verify.compare.flying.executor import ExecutorSpec
-    comparisons = fly_steps(aircraft, condition, args.amplitude_deg,
-                            executor=ExecutorSpec(jobs=jobs_from_args(args)), quiet=args.quiet).comparisons
+    flight = fly_steps(aircraft, condition, args.amplitude_deg, tolerances=tol,
+                       executor=ExecutorSpec(jobs=jobs_from_args(args)), quiet=args.quiet)
+    comparisons = flight.comparisons
     amps = {c.surface: c.amplitude_deg for c in comparisons}
-    failed = [ch for c in comparisons if c.model_label not in UNCHECKED_MODELS
-              for ch in c.channels if ch.ok is False]
+    failed = [c for c in flight.checks if not c.passed]
     doc = {"condition": condition.to_dict(), "amplitude_deg": amps,
-           "passed": not failed, "n_failed": len(failed),
+           "passed": not failed, "n_failed": len(failed), "tolerances": tol.provenance(),
+           "checks": [c.to_dict() for c in flight.checks],
            "comparisons": [c.to_dict() for c in comparisons]}
     if args.out:
         with output_folder(args, args.out) as out:
@@ -64,7 +71,7 @@ def run(args) -> int:
         print(f"{aircraft.title}: {condition.altitude_m:.0f} m, {condition.speed_kt:.1f} kt TAS, "
               "inputs " + ", ".join(f"{s} {a:g} deg" for s, a in amps.items()) + " (ramps reach it at 10 s)")
         print("NRMSE = RMS(nonlinear - linear) / peak-to-peak(linear) over the window\n")
-        print(format_table(comparisons, unchecked_models=UNCHECKED_MODELS))
+        print(format_table(comparisons, tol, unchecked_models=UNCHECKED_MODELS))
         print(f"\n{', '.join(UNCHECKED_MODELS)} rows: shown for comparison, not checked (the constant-"
               f"density model misses the phugoid of a run through the density gradient; the "
               f"elevator channels are checked against the altitude-coupled model, as in run)")

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import sys
 
-from ._common import (add_aircraft_argument, add_category_argument, add_output_arguments, output_folder,
-                      print_json)
+from ._common import (add_aircraft_argument, add_category_argument, add_output_arguments,
+                      add_tolerances_argument, output_folder, print_json, tolerances_from_args)
 
 NAME = "sweep"
 HELP = ("trim sweep over an altitude x speed grid: analytic and JSBSim trim, linearization and "
@@ -15,6 +15,7 @@ HELP = ("trim sweep over an altitude x speed grid: analytic and JSBSim trim, lin
 
 def add_executor_arguments(parser) -> None:
     """--jobs and --scheduler (shared with ``batch`` and ``uncertainty``)."""
+    # imported when the command runs, not at the top: keeps --help fast
     from ..flying.executor import default_jobs
     parser.add_argument("--jobs", type=int, default=None, metavar="N",
                         help=f"local worker processes (default {default_jobs()}: the usable CPUs, at most 8; "
@@ -32,6 +33,7 @@ SERIAL_BELOW_POINTS = 4
 
 
 def executor_from_args(args, n_tasks: int | None = None):
+    # imported when the command runs, not at the top: keeps --help fast
     from ..flying.executor import ExecutorSpec, default_jobs
     jobs = args.jobs
     if jobs is None:
@@ -51,6 +53,7 @@ def add_arguments(parser):
                              "--sas-condition and held fixed over the grid: where it stops meeting its targets")
     parser.add_argument("--sas-condition", metavar="NAME", default="mission",
                         help="named condition of the data file the --sas gains are designed at (default mission)")
+    add_tolerances_argument(parser)
     add_executor_arguments(parser)
     add_output_arguments(parser, "output folder: sweep.csv, sweep.json (the --json document), sweep.html, "
                                  "figures/ and the resume cache points/ (default ./sweep)",
@@ -63,6 +66,7 @@ REPORT_MODULES = ("rq4verify.compare.report.sweep_report", "pandas")
 
 
 def run(args) -> int:
+    # imported when the command runs, not at the top: keeps --help fast
     from ..constants import ALTITUDE_RANGE_M, SPEED_RANGE_KT
     from ..flying.executor import ExecutorSpec, default_jobs, probe_scheduler
     from ..runs.points import STATUS_ERROR, STATUS_MISMATCH
@@ -70,6 +74,7 @@ def run(args) -> int:
     from ..runs.source import AircraftSource
     from ..runs.sweep import run_sweep
 
+    tol = tolerances_from_args(args)
     source = AircraftSource.load(args.aircraft, args.derivative_frame)
     altitudes = parse_range(args.altitude_m, "--altitude-m", ALTITUDE_RANGE_M, "m")
     speeds = parse_range(args.speed_kt, "--speed-kt", SPEED_RANGE_KT, "kt", open_interval=True)
@@ -80,13 +85,15 @@ def run(args) -> int:
     figures_on = ExecutorSpec(jobs=executor.jobs if executor.kind != "dask" else default_jobs())
     with output_folder(args, args.out) as out:
         # the report's modules (pandas, the figures) are imported while the workers compute
-        result = run_sweep(source, altitudes, speeds, out, executor=executor, quiet=args.quiet,
+        result = run_sweep(source, altitudes, speeds, out, tolerances=tol, executor=executor, quiet=args.quiet,
                            category=args.category, import_meanwhile=REPORT_MODULES)
         if args.sas is not None:          # fixed-gain SAS columns (compare/runs/fixed_gain.py)
             import dataclasses
 
+            # imported when the command runs, not at the top: keeps --help fast
             from rq4verify.linear.flight_condition import FlightCondition
 
+            # imported when the command runs, not at the top: keeps --help fast
             from ..runs.sas import jsbsim_loop_delay_s, parse_loops
             from ..runs.fixed_gain import fixed_gain_sweep
             loops = parse_loops(args.sas)
@@ -94,6 +101,7 @@ def run(args) -> int:
             result = dataclasses.replace(result, sas=fixed_gain_sweep(
                 source.aircraft, altitudes, speeds, design_condition, loops, result.category,
                 frame_delay_s=jsbsim_loop_delay_s(source.aircraft)[0]))
+        # imported when the command runs, not at the top: keeps --help fast
         from ..report.sweep_report import write_sweep
         written = write_sweep(result, out, executor=figures_on)
     if args.json:

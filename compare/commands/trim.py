@@ -18,12 +18,13 @@ def add_arguments(parser):
 
 
 def run(args) -> int:
-    from rq4verify.nonlinear.trim import trim_level
+    # imported when the command runs, not at the top: keeps --help fast
+    from rq4verify.nonlinear.trim import trim_jsbsim
 
     aircraft = load_aircraft_arg(args)
     condition = resolve_condition(args, aircraft)
     with TempDir("trim") as tmp:
-        t = trim_level(aircraft, condition, root_dir=tmp)
+        t = trim_jsbsim(aircraft, condition, root_dir=tmp)
     d = t.to_dict()
     d["condition"] = condition.to_dict()
     if args.out:

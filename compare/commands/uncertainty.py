@@ -6,8 +6,8 @@ import contextlib
 import sys
 
 from ._common import (add_aircraft_argument, add_category_argument, add_condition_arguments,
-                      add_output_arguments, load_aircraft_arg, output_folder, print_json,
-                      resolve_condition)
+                      add_output_arguments, add_tolerances_argument, load_aircraft_arg, output_folder,
+                      print_json, resolve_condition, tolerances_from_args)
 
 NAME = "uncertainty"
 HELP = ("Monte Carlo of the modes and MIL-F-8785C levels over the derivatives' printed precision (or a "
@@ -23,6 +23,7 @@ SERIAL_BELOW_DRAWS = 200
 
 
 def add_arguments(parser):
+    # imported when the command runs, not at the top: keeps --help fast
     from .sweep import add_executor_arguments
     add_aircraft_argument(parser)
     add_condition_arguments(parser, density=False)
@@ -38,6 +39,7 @@ def add_arguments(parser):
                         help="also write, trim and linearize the first K drawn aircraft in JSBSim and "
                              "compare their modes with the analytic model (default 0)")
     add_category_argument(parser)
+    add_tolerances_argument(parser)
     add_executor_arguments(parser)
     add_output_arguments(parser, "also write draws.csv, uncertainty.json (the --json document), "
                                  "jsbsim.csv and figures/ (mode histograms, CAP-zeta and Dutch-roll "
@@ -45,6 +47,7 @@ def add_arguments(parser):
 
 
 def _executor(args):
+    # imported when the command runs, not at the top: keeps --help fast
     from ..flying.executor import ExecutorSpec, default_jobs
     jobs = args.jobs
     if jobs is None:
@@ -96,8 +99,10 @@ def uncertainty_lines(doc: dict) -> list[str]:
 
 
 def run(args) -> int:
+    # imported when the command runs, not at the top: keeps --help fast
     from rq4verify.linear.uncertainty import SpreadModel
 
+    # imported when the command runs, not at the top: keeps --help fast
     from ..runs.uncertainty import check_counts, check_seed, run_uncertainty
 
     aircraft = load_aircraft_arg(args)
@@ -111,9 +116,10 @@ def run(args) -> int:
     folder = output_folder(args, args.out) if args.out else contextlib.nullcontext()
     with folder as out:
         result = run_uncertainty(aircraft, condition, args.samples, spread, seed=args.seed,
-                                 executor=executor, jsbsim=args.jsbsim, category=args.category,
-                                 quiet=args.quiet)
+                                 tolerances=tolerances_from_args(args), executor=executor, jsbsim=args.jsbsim,
+                                 category=args.category, quiet=args.quiet)
         if out is not None:
+            # imported when the command runs, not at the top: keeps --help fast
             from ..report.uncertainty_report import write_uncertainty
             written = write_uncertainty(result, out)
     doc = result.to_dict()

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from rq4verify.aircraft_xml.planets import PLANETS
-from rq4verify.compare.constants import DEFAULT_AMPLITUDE_DEG, check_amplitude_deg
+from rq4verify.compare.constants import DEFAULT_AMPLITUDE_DEG
 
 from ._common import (add_aircraft_argument, add_condition_arguments, add_output_arguments,
                       load_aircraft_arg, output_folder, print_json, resolve_condition)
@@ -34,11 +34,14 @@ def add_arguments(parser):
 
 
 def run(args) -> int:
+    # imported here, not at the top: the parser stays numpy-free (--help fast)
     from rq4verify.aircraft_xml import write_jsbsim_directory
+    from rq4verify.compare.experiments.amplitudes import check_amplitude_deg
+    from rq4verify.compare.verdicts.tolerances import default_tolerances
 
     aircraft = load_aircraft_arg(args)
     condition = resolve_condition(args, aircraft)
-    amplitude = check_amplitude_deg(args.amplitude_deg)
+    amplitude = check_amplitude_deg(args.amplitude_deg, default_tolerances())
     with output_folder(args, args.out) as out:
         paths = write_jsbsim_directory(aircraft, out, condition, amplitude, planet=args.planet,
                                        actuator_lag_s=args.actuator_lag_s)

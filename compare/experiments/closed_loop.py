@@ -1,160 +1,47 @@
-"""Closed-loop modes: analytic, from JSBSim's linearization with the XML's FCS, and identified.
+"""The closed-loop (SAS) runs' experiments: their integration step, doublets and loop-break excitation.
 
-Three closed loops of the same design at JSBSim's trim:
+* :func:`closed_loop_step` -- the open-loop step rule (:mod:`.rules`) applied to the aircraft
+  JSBSim flies, the SAS aircraft: its closed loop's largest root (the actuators' 1/tau among
+  them) and, for a loop-break record, the top of its band;
+* :func:`doublet_width_s` -- the closed-loop doublets' half-width: 2.33 / omega_m of the mode
+  the surface's loop damps (the peak of its energy spectrum, :data:`.experiment.DOUBLET_OMEGA_T`),
+  or of the surface's own open-loop mode when the surface has no loop;
+* :func:`loop_excitation` -- the broken-loop multisine: from the linear loop's exact
+  crossovers (:func:`rq4verify.linear.margins.analytic_margins`), the band (``[sas]
+  band_factor`` below the lowest and above the highest) and the period (line spacing ``[sas]
+  line_spacing_fraction`` of the lowest crossover); lines at each crossover and one spacing
+  either side of it; the amplitude keeps the closed loop's predicted response inside the
+  small-perturbation limits; the settling periods from ``[sas] settle_decay_db``.
 
-* **analytic**: the analytic airframe (:func:`rq4verify.compare.time.simulation.model_at_trim`)
-  with the design's loops, actuators and the loop delay;
-* **JSBSim linearization**: the airframe JSBSim flies, linearized by central differences
-  with the loops open (:func:`rq4verify.nonlinear.sas.airframe_linearization`), closed
-  with the SAS *read back from the XML* (:func:`rq4verify.aircraft_xml.fcs.read_sas`):
-  checks the airframe and every number the XML carries;
-* **identified**: ERA (:func:`rq4verify.compare.time.modefit.era_roots`) on the free
-  response after a closed-loop doublet flown in JSBSim, which executes the FCS itself
-  (wiring, gains and signs, switches, Tustin filters and actuators, the loop's place in
-  the frame): the independent check.
-
-Experiment of the identified mode of each loop (:func:`experiment_for`), all from the
-analytic closed loop, nothing fixed per aircraft: a doublet of half-width
-T = 2.33 / omega_m on the loop's surface (the doublet's energy spectrum
-4 sin^2(omega T/2)/omega peaks at omega T = 2.33), omega_m the mode's frequency (1/tau for
-the roll subsidence); the fit starts when every root more than three times faster than
-the mode has decayed by e^-5 after the doublet, and lasts until the mode's envelope has
-decayed to 1 % (at most six periods); the ERA order is the number of closed-loop roots
-still above 1e-3 of their start at the fit's start, and the record is decimated to about
-40 samples per period of the fastest of them.
+The closed-loop identification experiments are :func:`.experiment.closed_loop_experiment`,
+the step amplitudes :func:`.amplitudes.closed_loop_amplitude_deg`.
 """
 
 from __future__ import annotations
 
-import dataclasses
 import math
-from dataclasses import dataclass
 
 import numpy as np
 
-from rq4verify.linear.modes import Mode, Modes
+from rq4verify.linear.margins import analytic_margins
 from rq4verify.linear.sas import LOOP_KINDS, ClosedLoopModel
 
-from ..verdicts.checks import Check, relative_check
-from .design import DOUBLET_OMEGA_T
-from ..time.modefit import ModeMatch, era_roots, match_mode
+from ..frequency.broken_loop import LoopExcitation, margin_search_band
+from ..frequency.excitation import BAND_CEILING_RAD_S, BAND_FLOOR_RAD_S, multisine, scale_to_limits
+from ..verdicts.time import size_classes
 from ..verdicts.tolerances import Tolerances
+from .experiment import DOUBLET_OMEGA_T
+from .rules import BAND_STEP_BOUND, BASE_RATE_HZ, ROOT_STEP_BOUND, Derived, integration_step
 
-__all__ = ["MODE_QUANTITIES", "closed_loop_mode_checks", "Experiment", "experiment_for",
-           "identify_closed_loop_mode", "closed_loop_lambda_max", "closed_loop_step", "DOUBLET_PEAK"]
+__all__ = ["KINDS", "N_PERIODS", "closed_loop_lambda_max", "closed_loop_step", "doublet_width_s",
+           "loop_excitation", "settle_periods"]
 
-#: Quantities compared per mode.
-MODE_QUANTITIES = {"short_period": ("wn_rad_s", "zeta"), "phugoid": ("wn_rad_s", "zeta"),
-                   "dutch_roll": ("wn_rad_s", "zeta"), "roll": ("tau_s",), "spiral": ("tau_s",)}
-#: omega T at the peak of a doublet's energy spectrum 4 sin^2(omega T / 2) / omega: the
-#: open-loop design's constant (rq4verify.compare.experiments.design.DOUBLET_OMEGA_T), one value for both.
-DOUBLET_PEAK = DOUBLET_OMEGA_T
-#: Channels of each identified mode.
-_CHANNELS = {"dutch_roll": ("beta_deg", "r_dps", "p_dps"), "short_period": ("alpha_deg", "q_dps"),
-             "roll": ("p_dps", "r_dps", "beta_deg")}
-
-
-def _value(mode: Mode | None, q: str):
-    if mode is None:
-        return None
-    v = getattr(mode, q)
-    return None if v is None or not math.isfinite(v) else float(v)
-
-
-def closed_loop_mode_checks(reference: Modes, other: Modes, tol: Tolerances, stage: str, label: str,
-                            rtol: float) -> list[Check]:
-    """Every mode quantity of ``other`` against ``reference`` (relative, ``rtol``; the spiral at
-    the open-loop linearization's spiral tolerance, a near-cancellation root)."""
-    out = []
-    spiral_rtol = tol.linearization.mode_rtol.get(("spiral", "tau_s"), rtol)
-    for mode, qs in MODE_QUANTITIES.items():
-        r, o = getattr(reference, mode), getattr(other, mode)
-        for q in qs:
-            name = f"sas.{label}.{mode}.{q}"
-            vr, vo = _value(r, q), _value(o, q)
-            t = spiral_rtol if mode == "spiral" else rtol
-            if vr is None and vo is None:
-                continue
-            if vr is None or vo is None:
-                out.append(Check(name, stage, None, 100 * t, "%", False, reference=vr, measured=vo,
-                                 note=f"{mode} is {'oscillatory' if q != 'tau_s' else 'real'} on one side only"))
-                continue
-            out.append(relative_check(name, stage, vo, vr, 100 * t,
-                                      note=f"{label} vs the analytic closed loop"
-                                           + (" (spiral: the open-loop spiral tolerance)" if mode == "spiral"
-                                              else "")))
-    return out
-
-
-@dataclass(frozen=True)
-class Experiment:
-    """A closed-loop doublet and the ERA fit of one mode (module docstring).
-
-    Attributes
-    ----------
-    mode, surface : str
-    width_s : float
-        Doublet half-width [s].
-    fit_start_s, fit_end_s : float
-        ERA window [s] from the doublet's start.
-    order : int
-        ERA model order.
-    sample_hz : float
-        Sampling of the fitted record [Hz].
-    channels : tuple of str
-    """
-
-    mode: str
-    surface: str
-    width_s: float
-    fit_start_s: float
-    fit_end_s: float
-    order: int
-    sample_hz: float
-    channels: tuple
-
-    def describe(self, amplitude_deg: float) -> str:
-        return (f"{self.surface} doublet 2 x {self.width_s:.3g} s, {amplitude_deg:g} deg, loops closed; ERA "
-                f"order {self.order} on {', '.join(self.channels)}, {self.fit_start_s:.3g}-"
-                f"{self.fit_end_s:.3g} s at {self.sample_hz:.3g} Hz")
-
-    def to_dict(self) -> dict:
-        return dataclasses.asdict(self)
-
-
-def experiment_for(cl: ClosedLoopModel, loop: str) -> Experiment:
-    """The identification experiment of loop ``loop``'s mode on closed loop ``cl``."""
-    kind = LOOP_KINDS[loop]
-    mode = getattr(cl.modes, kind.mode)
-    lam = mode.eigenvalue
-    w_m = mode.wn_rad_s if mode.wn_rad_s is not None else abs(lam.real)
-    width = DOUBLET_PEAK / w_m
-    roots = _subsystem_roots(cl, kind.subsystem)
-    fast = roots[np.abs(roots) > 3.0 * abs(lam)]
-    settle = 5.0 / min(abs(fast.real)) if fast.size else 0.0
-    start = 2.0 * width + settle
-    sigma = abs(lam.real)
-    length = math.log(100.0) / sigma
-    if mode.wn_rad_s is not None:
-        length = min(length, 6.0 * 2.0 * math.pi / abs(lam.imag))
-    alive = roots[np.exp(roots.real * (start - 2.0 * width)) > 1e-3]
-    alive = alive[np.abs(alive) > 0.0]
-    order = int(alive.size)
-    fastest = max(abs(alive)) if alive.size else abs(lam)
-    sample_hz = 40.0 * fastest / (2.0 * math.pi)
-    return Experiment(mode=kind.mode, surface=kind.surface, width_s=width, fit_start_s=start,
-                      fit_end_s=start + length, order=max(order, 2 if mode.wn_rad_s is not None else 1),
-                      sample_hz=sample_hz, channels=_CHANNELS[kind.mode])
-
-
-def _subsystem_roots(cl: ClosedLoopModel, sub: str) -> np.ndarray:
-    """Closed-loop roots of subsystem ``sub``: its airframe modes and its FCS states' branches."""
-    own = {"longitudinal": ("short_period", "phugoid", "height"),
-           "lateral": ("dutch_roll", "roll", "spiral")}[sub]
-    aug = cl.augmented[sub]
-    fcs = set(aug.states[len(aug.airframe_states):])
-    return np.array([z for k, z in cl.closed_loop_modes.roots.items()
-                     if k.rstrip("+-") in own or k in fcs])
+#: Input kinds of the closed-loop time-domain runs, flown on every surface.
+KINDS = ("step", "doublet")
+#: Multisine periods of a loop-break record flown after the settling period(s) (the H1 averages).
+N_PERIODS = 2
+#: The mode each surface's doublet is sized on.
+_SURFACE_MODE = {"elevator": "short_period", "aileron": "roll", "rudder": "dutch_roll"}
 
 
 def closed_loop_lambda_max(cl: ClosedLoopModel) -> complex:
@@ -165,13 +52,11 @@ def closed_loop_lambda_max(cl: ClosedLoopModel) -> complex:
 
 
 def closed_loop_step(cl: ClosedLoopModel, omega_top_rad_s: float | None = None):
-    """Integration step of the closed-loop JSBSim runs, a :class:`rq4verify.compare.experiments.design.Derived`
-    [s]: :func:`rq4verify.compare.experiments.design.integration_step` on the closed loop's largest root
+    """Integration step of the closed-loop JSBSim runs, a :class:`rq4verify.compare.experiments.rules.Derived`
+    [s]: :func:`rq4verify.compare.experiments.rules.integration_step` on the closed loop's largest root
     (the actuators' 1/tau among them), and for a loop-break record also on the top of its band
     ``omega_top_rad_s`` -- the open-loop rule of the experiment design applied to the aircraft
     JSBSim flies, the SAS aircraft."""
-    from .design import BAND_STEP_BOUND, BASE_RATE_HZ, ROOT_STEP_BOUND, Derived, integration_step
-
     lam = abs(closed_loop_lambda_max(cl))
     dt, k = integration_step(lam, omega_top_rad_s)
     top = ("" if omega_top_rad_s is None else
@@ -181,30 +66,85 @@ def closed_loop_step(cl: ClosedLoopModel, omega_top_rad_s: float | None = None):
                             f"<= {ROOT_STEP_BOUND:g} (abs(lambda_max) = {lam:.4g} 1/s){top}")
 
 
-def identify_closed_loop_mode(history, experiment: Experiment, reference: Mode, dt_s: float,
-                              amplitude_deg: float) -> ModeMatch:
-    """ERA on the free response of ``history`` (a closed-loop doublet run) for ``experiment``'s mode."""
-    t = history["t_s"].to_numpy()
-    step = max(1, int(round(1.0 / (experiment.sample_hz * (t[1] - t[0])))))
-    sel = np.nonzero((t >= experiment.fit_start_s - 1e-9) & (t <= experiment.fit_end_s + 1e-9))[0][::step]
-    Y = np.vstack([history[c].to_numpy()[sel] for c in experiment.channels])
-    roots = era_roots(t[sel], Y, experiment.order)
-    return match_mode(experiment.mode, roots, reference, dt_s, experiment.describe(amplitude_deg))
+def doublet_width_s(cl, surface: str) -> float:
+    """Doublet half-width [s] for ``surface`` (module docstring)."""
+    mode = getattr(cl.modes, _SURFACE_MODE[surface])
+    w = mode.wn_rad_s if mode.wn_rad_s is not None else abs(mode.eigenvalue.real)
+    return DOUBLET_OMEGA_T / w
 
 
-def identified_checks(match: ModeMatch, tol: Tolerances, loop: str) -> list[Check]:
-    """The identified mode against the analytic closed loop, with the open-loop identification
-    classes (``[modes]`` omega_rel, zeta_abs, roll_tau_rel of ``tolerances.toml``)."""
-    ident = tol.identification
-    stage = "sas_identified"
-    pre = f"sas.{loop}.identified.{match.name}"
-    if match.omega_error_rel is not None:
-        return [Check(f"{pre}.wn_rad_s", stage, 100 * abs(match.omega_error_rel), 100 * ident.omega_rel, "%",
-                      abs(match.omega_error_rel) <= ident.omega_rel, reference=match.linear.wn_rad_s,
-                      measured=match.identified.wn_rad_s, note=match.experiment),
-                Check(f"{pre}.zeta", stage, abs(match.zeta_error), ident.zeta_abs, "",
-                      abs(match.zeta_error) <= ident.zeta_abs, reference=match.linear.zeta,
-                      measured=match.identified.zeta, note=match.experiment)]
-    e = match.tau_error_rel
-    return [Check(f"{pre}.tau_s", stage, 100 * abs(e), 100 * ident.roll_tau_rel, "%", abs(e) <= ident.roll_tau_rel,
-                  reference=match.linear.tau_s, measured=match.identified.tau_s, note=match.experiment)]
+def loop_excitation(cl: ClosedLoopModel, loop: str, dt_s: float, tol: Tolerances) -> LoopExcitation:
+    """The loop-break multisine for loop ``loop`` of ``cl`` at step ``dt_s`` [s] (module docstring)."""
+    st = tol.sas
+    kind = LOOP_KINDS[loop]
+    lo_s, hi_s = margin_search_band(dt_s)
+    m = analytic_margins(lambda w: cl.loop_frequency_response(loop, w), lo_s, hi_s)
+    cross = tuple(sorted(c.omega_rad_s for c in m.crossovers))
+    notes = []
+    if cross:
+        w_lo_c, w_hi_c = cross[0], cross[-1]
+        notes.append(f"linear crossovers at {', '.join(f'{w:.4g}' for w in cross)} rad/s")
+    else:
+        mode = getattr(cl.modes, kind.mode)
+        w_m = mode.wn_rad_s if mode.wn_rad_s is not None else abs(1.0 / mode.tau_s)
+        w_lo_c = w_hi_c = w_m
+        notes.append(f"no crossover in {lo_s:g}-{hi_s:.4g} rad/s: band around the {kind.mode} "
+                     f"({w_m:.4g} rad/s)")
+    lo = max(BAND_FLOOR_RAD_S, w_lo_c / st.band_factor)
+    # band_factor above the highest crossover, within the ceiling unless the crossover needs more
+    hi = min(hi_s, max(min(w_hi_c * st.band_factor, BAND_CEILING_RAD_S), 1.5 * w_hi_c))
+    spacing = st.line_spacing_fraction * w_lo_c
+    period = max(2.0 * math.pi / spacing, 2.0 * math.pi / lo)
+    extra = []
+    for w in cross:
+        extra += [w - spacing, w, w + spacing]
+    ex = multisine(kind.surface, lo, hi, math.radians(0.1), n_lines=60, n_periods=N_PERIODS,
+                   settle_periods=1, period_s=period, dt_s=dt_s, extra_omega_rad_s=extra)
+    n_settle, settle_note = settle_periods(cl, loop, ex.segment_s, ex.omega_rad_s, st.settle_decay_db)
+    if n_settle > 1:
+        ex = multisine(kind.surface, lo, hi, math.radians(0.1), n_lines=60, n_periods=N_PERIODS,
+                       settle_periods=n_settle, period_s=period, dt_s=dt_s, extra_omega_rad_s=extra)
+    ex = scale_to_limits(ex, cl, size_classes(tol)[0].speed_rel)
+    notes.append(f"band {lo:.4g}-{hi:.4g} rad/s ({st.band_factor:g} x beyond the crossovers, within "
+                 f"{BAND_FLOOR_RAD_S:g}-{BAND_CEILING_RAD_S:g} rad/s); period {ex.segment_s:.0f} s "
+                 f"(line spacing {2 * math.pi / ex.segment_s:.4g} rad/s, {st.line_spacing_fraction:g} of "
+                 f"the lowest crossover); lines at and beside every crossover; peak "
+                 f"{math.degrees(ex.peak_rad):.3g} deg (closed-loop response within the small-"
+                 f"perturbation limits); {n_settle} settling + {N_PERIODS} analysed periods ({settle_note})")
+    return LoopExcitation(loop=loop, excitation=ex, crossovers_rad_s=cross, notes=tuple(notes))
+
+
+def settle_periods(cl: ClosedLoopModel, loop: str, period_s: float, omega_rad_s, decay_db: float) -> tuple:
+    """Multisine periods flown before the analysed ones, and why (``[sas] settle_decay_db``).
+
+    The transient of the record's start decays with the closed-loop roots lambda_i of the
+    loop's subsystem (every loop closed); in the return y = K f it enters with the residue
+    R_i of y/d (d the injection). A root counts if its transient's weight |R_i / lambda_i|
+    (its share of y/d at s = 0) lies within ``decay_db`` of the largest |y/d| at the lines,
+    and if it is faster than the analysed record (a slower one is a drift over the record,
+    which :func:`rq4verify.compare.frequency.freqresp.remove_drift` takes out). The settling
+    lasts until the slowest counted root has decayed by ``decay_db``:
+    t >= tau ln(10^(decay_db/20)), in whole periods, at least one.
+    """
+    kind = LOOP_KINDS[loop]
+    aug = cl.augmented[kind.subsystem]
+    A = aug.a_matrix()
+    b = np.asarray(aug.b[loop], dtype=float)
+    c = aug.gains[loop] * np.asarray(aug.g[loop], dtype=float)
+    lam, V = np.linalg.eig(A)
+    res = (c @ V) * np.linalg.solve(V, b)
+    w = np.asarray(omega_rad_s, dtype=float)
+    eye = np.eye(A.shape[0])
+    peak = max(abs(c @ np.linalg.solve(1j * wi * eye - A, b)) for wi in w)
+    floor = peak * 10.0 ** (-decay_db / 20.0)
+    record_s = N_PERIODS * period_s
+    counted = [(-1.0 / z.real, z) for z, r in zip(lam, res)
+               if z.real < 0.0 and abs(r / z) >= floor and -1.0 / z.real <= record_s]
+    if not counted:
+        return 1, "no closed-loop root slower than a period within the settling rule"
+    tau, z = max(counted, key=lambda p: p[0])
+    need_s = tau * math.log(10.0 ** (decay_db / 20.0))
+    n = max(1, math.ceil(need_s / period_s - 1e-9))
+    root = f"{z.real:.3g}{'' if z.imag == 0 else f'{z.imag:+.3g}j'}"
+    return n, (f"slowest closed-loop root the return sees {root} 1/s, tau {tau:.4g} s: {decay_db:g} dB "
+               f"decay takes {need_s:.4g} s")

@@ -27,6 +27,8 @@ from typing import Callable
 
 import numpy as np
 
+from rq4verify._tempdirs import TempDir
+from rq4verify.aircraft_xml import write_aircraft
 from rq4verify.linear.aircraft_data import AircraftData
 from rq4verify.linear.errors import InputError, Rq4VerifyError
 from rq4verify.linear.flight_condition import FlightCondition
@@ -242,9 +244,6 @@ def fly_in_directory(specs, aircraft: AircraftData, condition: FlightCondition, 
     """:func:`fly_records` after writing the aircraft into ``root_dir`` (default: a temporary
     directory, removed afterwards); for the commands that fly records outside the main job.
     ``write=False`` flies the aircraft XML already in ``root_dir`` (required then)."""
-    from rq4verify._tempdirs import TempDir
-    from rq4verify.aircraft_xml import write_aircraft
-
     if not write:
         if root_dir is None:
             raise ValueError("fly_in_directory(write=False) needs the root_dir of the aircraft XML")

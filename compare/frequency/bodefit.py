@@ -27,8 +27,9 @@ Roots the band cannot see are held at the linear model's values and marked
 ``fixed``: breaks more than :data:`OUTSIDE_FACTOR_LO` below or
 :data:`OUTSIDE_FACTOR_HI` above the fitted band (the spiral, the alpha/de
 zero at 1/0.0049 s), and real pole/zero pairs closer than
-:data:`CANCEL_TOL` (relative) that cancel each other (the roll pole against
-the r/dr and beta/dr zeros).
+``cancellation_rel`` (relative; ``[frequency] fit_cancellation_rel`` of
+``tolerances.toml`` in the jobs) that cancel each other (the roll pole against the r/dr and
+beta/dr zeros).
 """
 
 from __future__ import annotations
@@ -41,15 +42,13 @@ import control as ct
 import numpy as np
 from scipy.optimize import least_squares
 
-from rq4verify.linear.errors import InputError
+from rq4verify.errors import InputError
 from rq4verify.linear.transfer import FactoredTF
 
 from .freqresp import FrequencyResponseEstimate
 
 #: A break below band_lo / OUTSIDE_FACTOR_LO or above band_hi * OUTSIDE_FACTOR_HI is not fitted.
 OUTSIDE_FACTOR_LO, OUTSIDE_FACTOR_HI = 2.0, 3.0
-#: Real pole and zero whose roots differ by less than this fraction cancel: both fixed.
-CANCEL_TOL = 0.05
 #: Phase weight of the cost [dB^2/deg^2] (CIFER).
 PHASE_WEIGHT = 0.01745
 #: Upper bound of the fitted time delay [s].
@@ -216,7 +215,7 @@ def fit_cost(model, measured, coherence) -> float:
 
 def fit_transfer_function(estimate: FrequencyResponseEstimate, linear: FactoredTF,
                           band_rad_s=None, fit_delay: bool = True,
-                          initial_scale: float = 1.0) -> BodeFit:
+                          initial_scale: float = 1.0, *, cancellation_rel: float) -> BodeFit:
     """Fit the structure of ``linear`` to ``estimate`` (see the module docstring).
 
     Parameters
@@ -233,6 +232,9 @@ def fit_transfer_function(estimate: FrequencyResponseEstimate, linear: FactoredT
         Start the free break frequencies at ``initial_scale`` times the linear
         values (1: start from the linear model). Tests use a different start to
         show the solution does not depend on it.
+    cancellation_rel : float
+        A real zero and pole whose roots differ by less than this fraction cancel: both are
+        held at the linear values.
     """
     sel = estimate.usable.copy()
     if band_rad_s is not None:
@@ -259,9 +261,9 @@ def fit_transfer_function(estimate: FrequencyResponseEstimate, linear: FactoredT
     reals = [b for b in base if b[1] == "real"]
     for zb in (b for b in reals if b[0] == "zero"):
         for pb in (b for b in reals if b[0] == "pole"):
-            if abs(zb[2] - pb[2]) < CANCEL_TOL * abs(pb[2]):
+            if abs(zb[2] - pb[2]) < cancellation_rel * abs(pb[2]):
                 why = (f"cancels: zero {zb[2].real:.4g} and pole {pb[2].real:.4g} 1/s within "
-                       f"{CANCEL_TOL:.0%}")
+                       f"{cancellation_rel:.0%}")
                 for b in (zb, pb):
                     b[3], b[4] = True, b[4] or why
     free = [i for i, b in enumerate(base) if not b[3]]

@@ -11,7 +11,7 @@ estimated by H1 (:func:`rq4verify.compare.frequency.freqresp.estimate_h1`) of -y
 at the multisine's lines. The loop is never opened, so an unstable open loop (the
 mission spiral) does not matter.
 
-Excitation (:func:`loop_excitation`), from the linear loop: the exact crossovers
+Excitation (:func:`rq4verify.compare.experiments.closed_loop.loop_excitation`), from the linear loop: the exact crossovers
 (:func:`rq4verify.linear.margins.analytic_margins`) set the band (``[sas] band_factor``
 below the lowest and above the highest) and the period (line spacing ``[sas]
 line_spacing_fraction`` of the lowest crossover); lines are added at each crossover
@@ -27,26 +27,19 @@ beside them.
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from rq4verify.errors import InputError
 from rq4verify.linear.margins import LoopMargins, analytic_margins, loop_margins, wrap_deg
-from rq4verify.linear.sas import LOOP_KINDS, ClosedLoopModel
-from rq4verify.linear.errors import InputError
+from rq4verify.linear.sas import LOOP_KINDS
 
-from ..verdicts.checks import Check
-from .excitation import BAND_CEILING_RAD_S, BAND_FLOOR_RAD_S, multisine, scale_to_limits
 from .freqresp import estimate_h1
-from ..verdicts.tolerances import Tolerances, sas_tolerance
 
-__all__ = ["LoopExcitation", "BrokenLoopResult", "loop_excitation", "loop_output_rate_hz", "measure_broken_loop",
-           "broken_loop_checks", "margin_search_band", "merge_close", "settle_periods"]
-
-#: Multisine periods flown after the settling period(s) (the H1 averages).
-N_PERIODS = 2
+__all__ = ["LoopExcitation", "BrokenLoopResult", "loop_output_rate_hz", "measure_broken_loop",
+           "margin_search_band", "merge_close", "crossover_pairs"]
 
 
 def margin_search_band(dt_s: float) -> tuple:
@@ -69,83 +62,6 @@ class LoopExcitation:
                 "crossovers_rad_s": list(self.crossovers_rad_s), "notes": list(self.notes)}
 
 
-def loop_excitation(cl: ClosedLoopModel, loop: str, dt_s: float, tol: Tolerances) -> LoopExcitation:
-    """The multisine for loop ``loop`` of ``cl`` (module docstring)."""
-    st = sas_tolerance(tol)
-    kind = LOOP_KINDS[loop]
-    lo_s, hi_s = margin_search_band(dt_s)
-    m = analytic_margins(lambda w: cl.loop_frequency_response(loop, w), lo_s, hi_s)
-    cross = tuple(sorted(c.omega_rad_s for c in m.crossovers))
-    notes = []
-    if cross:
-        w_lo_c, w_hi_c = cross[0], cross[-1]
-        notes.append(f"linear crossovers at {', '.join(f'{w:.4g}' for w in cross)} rad/s")
-    else:
-        mode = getattr(cl.modes, kind.mode)
-        w_m = mode.wn_rad_s if mode.wn_rad_s is not None else abs(1.0 / mode.tau_s)
-        w_lo_c = w_hi_c = w_m
-        notes.append(f"no crossover in {lo_s:g}-{hi_s:.4g} rad/s: band around the {kind.mode} "
-                     f"({w_m:.4g} rad/s)")
-    lo = max(BAND_FLOOR_RAD_S, w_lo_c / st.band_factor)
-    # band_factor above the highest crossover, within the ceiling unless the crossover needs more
-    hi = min(hi_s, max(min(w_hi_c * st.band_factor, BAND_CEILING_RAD_S), 1.5 * w_hi_c))
-    spacing = st.line_spacing_fraction * w_lo_c
-    period = max(2.0 * math.pi / spacing, 2.0 * math.pi / lo)
-    extra = []
-    for w in cross:
-        extra += [w - spacing, w, w + spacing]
-    ex = multisine(kind.surface, lo, hi, math.radians(0.1), n_lines=60, n_periods=N_PERIODS,
-                   settle_periods=1, period_s=period, dt_s=dt_s, extra_omega_rad_s=extra)
-    n_settle, settle_note = settle_periods(cl, loop, ex.segment_s, ex.omega_rad_s, st.settle_decay_db)
-    if n_settle > 1:
-        ex = multisine(kind.surface, lo, hi, math.radians(0.1), n_lines=60, n_periods=N_PERIODS,
-                       settle_periods=n_settle, period_s=period, dt_s=dt_s, extra_omega_rad_s=extra)
-    ex = scale_to_limits(ex, cl)
-    notes.append(f"band {lo:.4g}-{hi:.4g} rad/s ({st.band_factor:g} x beyond the crossovers, within "
-                 f"{BAND_FLOOR_RAD_S:g}-{BAND_CEILING_RAD_S:g} rad/s); period {ex.segment_s:.0f} s "
-                 f"(line spacing {2 * math.pi / ex.segment_s:.4g} rad/s, {st.line_spacing_fraction:g} of "
-                 f"the lowest crossover); lines at and beside every crossover; peak "
-                 f"{math.degrees(ex.peak_rad):.3g} deg (closed-loop response within the small-"
-                 f"perturbation limits); {n_settle} settling + {N_PERIODS} analysed periods ({settle_note})")
-    return LoopExcitation(loop=loop, excitation=ex, crossovers_rad_s=cross, notes=tuple(notes))
-
-
-def settle_periods(cl: ClosedLoopModel, loop: str, period_s: float, omega_rad_s, decay_db: float) -> tuple:
-    """Multisine periods flown before the analysed ones, and why (``[sas] settle_decay_db``).
-
-    The transient of the record's start decays with the closed-loop roots lambda_i of the
-    loop's subsystem (every loop closed); in the return y = K f it enters with the residue
-    R_i of y/d (d the injection). A root counts if its transient's weight |R_i / lambda_i|
-    (its share of y/d at s = 0) lies within ``decay_db`` of the largest |y/d| at the lines,
-    and if it is faster than the analysed record (a slower one is a drift over the record,
-    which :func:`rq4verify.compare.frequency.freqresp.remove_drift` takes out). The settling
-    lasts until the slowest counted root has decayed by ``decay_db``:
-    t >= tau ln(10^(decay_db/20)), in whole periods, at least one.
-    """
-    kind = LOOP_KINDS[loop]
-    aug = cl.augmented[kind.subsystem]
-    A = aug.a_matrix()
-    b = np.asarray(aug.b[loop], dtype=float)
-    c = aug.gains[loop] * np.asarray(aug.g[loop], dtype=float)
-    lam, V = np.linalg.eig(A)
-    res = (c @ V) * np.linalg.solve(V, b)
-    w = np.asarray(omega_rad_s, dtype=float)
-    eye = np.eye(A.shape[0])
-    peak = max(abs(c @ np.linalg.solve(1j * wi * eye - A, b)) for wi in w)
-    floor = peak * 10.0 ** (-decay_db / 20.0)
-    record_s = N_PERIODS * period_s
-    counted = [(-1.0 / z.real, z) for z, r in zip(lam, res)
-               if z.real < 0.0 and abs(r / z) >= floor and -1.0 / z.real <= record_s]
-    if not counted:
-        return 1, "no closed-loop root slower than a period within the settling rule"
-    tau, z = max(counted, key=lambda p: p[0])
-    need_s = tau * math.log(10.0 ** (decay_db / 20.0))
-    n = max(1, math.ceil(need_s / period_s - 1e-9))
-    root = f"{z.real:.3g}{'' if z.imag == 0 else f'{z.imag:+.3g}j'}"
-    return n, (f"slowest closed-loop root the return sees {root} 1/s, tau {tau:.4g} s: {decay_db:g} dB "
-               f"decay takes {need_s:.4g} s")
-
-
 @dataclass(frozen=True, eq=False)
 class BrokenLoopResult:
     """L(j omega) of one loop measured in JSBSim and from the linear closed loop.
@@ -161,6 +77,8 @@ class BrokenLoopResult:
         gamma^2 of the estimate.
     band_rad_s : tuple or None
         The coherent band (gamma^2 >= [frequency] coherence_band) the checks use.
+    coherence_band : float
+        That gamma^2 [-].
     magnitude_error_db, phase_error_deg : ndarray
         measured/linear at the lines [dB], [deg].
     margins_measured, margins_linear_lines : LoopMargins
@@ -187,6 +105,7 @@ class BrokenLoopResult:
     curve_linear: np.ndarray = field(repr=False)
     excitation: LoopExcitation
     loop_delay_s: float = 0.0
+    coherence_band: float = 0.0
 
     @property
     def in_band(self) -> np.ndarray:
@@ -239,19 +158,20 @@ def loop_output_rate_hz(dt_s: float, wanted_hz: float, period_s: float) -> float
     return 1.0 / (n * dt_s)
 
 
-def measure_broken_loop(model, condition, reference, loop: str, closed, tol: Tolerances,
-                        excitation: LoopExcitation | None = None) -> BrokenLoopResult:
-    """Fly the loop-break multisine of ``loop`` in the freshly loaded SAS aircraft ``model``; estimate L.
+def measure_broken_loop(model, condition, reference, loop: str, closed, excitation: LoopExcitation, *,
+                        coherence_band: float, coherence_min: float) -> BrokenLoopResult:
+    """Fly the loop-break multisine ``excitation`` of ``loop`` in the freshly loaded SAS aircraft
+    ``model``; estimate L.
 
-    ``reference(trim)`` gives the linear closed loop at a JSBSim trim (with the loop delay
-    of ``model``): called with ``None`` to design the excitation before the run (the
-    condition's analytic trim), then with the run's trim for the comparison. ``closed``:
-    the loops closed during the run.
+    ``reference(trim)`` gives the linear closed loop at the run's JSBSim trim (with the loop
+    delay of ``model``), for the comparison. ``closed``: the loops closed during the run. The
+    margins are read over the coherent band (gamma^2 >= ``coherence_band``); lines below
+    ``coherence_min`` are marked in the estimate.
     """
-    from rq4verify.nonlinear.sas import fly_loop_injection   # JSBSim side
+    from rq4verify.nonlinear.sas import fly_loop_injection   # JSBSim side: compare/ imports without JSBSim
 
     dt = float(model.fdm.get_delta_t())
-    exc = excitation or loop_excitation(reference(None), loop, dt, tol)
+    exc = excitation
     ex = exc.excitation
     rate = loop_output_rate_hz(dt, max(20.0, 8.0 * float(np.max(ex.omega_rad_s)) / (2.0 * math.pi)),
                                ex.segment_s)
@@ -261,10 +181,10 @@ def measure_broken_loop(model, condition, reference, loop: str, closed, tol: Tol
     h = run.history
     kind = LOOP_KINDS[loop]
     est = estimate_h1(h["t_s"].to_numpy(), h["command_rad"].to_numpy(), -h["return_rad"].to_numpy(), ex,
-                      output=f"sas_{loop}_return", input=kind.surface)
+                      output=f"sas_{loop}_return", input=kind.surface, coherence_min=coherence_min)
     w = est.omega_rad_s
     lin = cl_at_trim.loop_frequency_response(loop, w)
-    band = est.band_rad_s(tol.frequency.coherence_band)
+    band = est.band_rad_s(coherence_band)
     sel = np.ones(w.size, dtype=bool) if band is None else (w >= band[0]) & (w <= band[1])
     ws, ms, ls = w[sel], est.response[sel], lin[sel]
     if ws.size >= 2:
@@ -280,7 +200,8 @@ def measure_broken_loop(model, condition, reference, loop: str, closed, tol: Tol
                             coherence=est.coherence, band_rad_s=None if band is None else tuple(band),
                             margins_measured=m_meas, margins_linear_lines=m_lin_lines, margins_linear=m_lin,
                             curve_omega_rad_s=cw, curve_linear=cl_at_trim.loop_frequency_response(loop, cw),
-                            excitation=exc, loop_delay_s=cl_at_trim.design.frame_delay_s)
+                            excitation=exc, loop_delay_s=cl_at_trim.design.frame_delay_s,
+                            coherence_band=coherence_band)
 
 
 def merge_close(crossovers, rel: float) -> list:
@@ -298,57 +219,8 @@ def merge_close(crossovers, rel: float) -> list:
     return [min(group, key=lambda c: abs(c.margin)) for group in out]
 
 
-def _pairs(a, b):
+def crossover_pairs(a, b):
     """Crossovers of ``a`` and ``b`` of one kind matched in frequency order (None if counts differ)."""
     if len(a) != len(b):
         return None
     return list(zip(sorted(a, key=lambda c: c.omega_rad_s), sorted(b, key=lambda c: c.omega_rad_s)))
-
-
-def broken_loop_checks(res: BrokenLoopResult, tol: Tolerances, condition_name: str = "") -> list[Check]:
-    """Frequency-response and margin checks of one loop (``[sas]`` tolerances)."""
-    st = sas_tolerance(tol)
-    stage = "sas_frequency"
-    pre = f"sas.{res.loop}.loop"
-    out = []
-    sel = res.in_band
-    if not sel.any():
-        out.append(Check(f"{pre}.coherent_band", stage, None, None, "", False,
-                         note=f"no line with gamma^2 >= {tol.frequency.coherence_band:g}"))
-        return out
-    dm = float(np.max(np.abs(res.magnitude_error_db[sel])))
-    dp = float(np.max(np.abs(res.phase_error_deg[sel])))
-    band = f"{res.band_rad_s[0]:.3g}-{res.band_rad_s[1]:.3g} rad/s"
-    out.append(Check(f"{pre}.magnitude_db", stage, dm, st.magnitude_db, "dB", dm <= st.magnitude_db,
-                     note=f"max |measured/linear| over {int(sel.sum())} lines, {band} (gamma^2 >= "
-                          f"{tol.frequency.coherence_band:g}); loop delay {res.loop_delay_s * 1e3:.3g} ms"))
-    out.append(Check(f"{pre}.phase_deg", stage, dp, st.phase_deg, "deg", dp <= st.phase_deg,
-                     note=f"max |phase(measured/linear)| over the same lines"))
-    mm, ml = res.margins_measured, res.margins_linear_lines
-    for kind, unit, tol_v, what in (("gain", "deg", st.phase_margin_deg, "phase margin"),
-                                    ("phase", "dB", st.gain_margin_db, "gain margin")):
-        a = merge_close([c for c in mm.crossovers if c.kind == kind], st.crossover_rel)
-        b = merge_close([c for c in ml.crossovers if c.kind == kind], st.crossover_rel)
-        pairs = _pairs(a, b)
-        name = f"{pre}.{'phase_margin' if kind == 'gain' else 'gain_margin'}"
-        if pairs is None:
-            out.append(Check(f"{name}.count", stage, float(len(a)), float(len(b)), "", False,
-                             note=f"{len(a)} {kind} crossovers measured, {len(b)} in the linear loop "
-                                  f"over {band}"))
-            continue
-        if not pairs:
-            out.append(Check(f"{name}", stage, 0.0, tol_v, unit, True,
-                             note=f"no {kind} crossover in {band} on either side ({what} not defined "
-                                  f"there)"))
-            continue
-        for i, (cm, cl) in enumerate(pairs, start=1):
-            d = cm.margin - cl.margin
-            out.append(Check(f"{name}.{i}", stage, abs(d), tol_v, unit, abs(d) <= tol_v,
-                             reference=cl.margin, measured=cm.margin,
-                             note=f"{what} at crossover {i} ({cl.omega_rad_s:.4g} rad/s linear, "
-                                  f"{cm.omega_rad_s:.4g} measured), both from the lines"))
-            dw = abs(cm.omega_rad_s / cl.omega_rad_s - 1.0)
-            out.append(Check(f"{pre}.{kind}_crossover.{i}.omega", stage, 100 * dw, 100 * st.crossover_rel,
-                             "%", dw <= st.crossover_rel, reference=cl.omega_rad_s,
-                             measured=cm.omega_rad_s, note=f"{kind} crossover frequency [rad/s]"))
-    return out

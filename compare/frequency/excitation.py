@@ -53,8 +53,11 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy import signal as sps
 
-from rq4verify.linear.errors import InputError
-from rq4verify.linear.signals import SURFACES, column_of
+import control as ct
+
+from rq4verify.errors import InputError
+from rq4verify.linear import conventions as cv
+from rq4verify.linear.signals import SURFACES, InputSignal, column_of
 
 #: JSBSim's default integration step [s]; signals are sampled on this grid.
 DEFAULT_DT_S = 1.0 / 120.0
@@ -121,8 +124,7 @@ class Excitation:
         return dataclasses.replace(self, values_rad=self.values_rad * factor)
 
     def to_input_signal(self):
-        """A :class:`rq4verify.nonlinear.runner.InputSignal` (``kind="sampled"``) flying this signal."""
-        from rq4verify.linear.signals import InputSignal
+        """A :class:`rq4verify.linear.signals.InputSignal` (``kind="sampled"``) flying this signal."""
         return InputSignal(surface=self.surface, kind="sampled", amplitude_rad=self.peak_rad,
                            times_s=tuple(self.t_s.tolist()), values_rad=tuple(self.values_rad.tolist()))
 
@@ -366,10 +368,14 @@ def channel_band(linear_model, surface: str, decade_below: float = 10.0,
     return ChannelBand(surface, float(lo), float(hi), slow.name, fast.name, excluded)
 
 
-def scale_to_limits(excitation: Excitation, linear_model, limits: dict | None = None,
+def scale_to_limits(excitation: Excitation, linear_model, speed_rel: float, limits: dict | None = None,
                     max_peak_rad: float = math.radians(2.0),
                     sample_rate_hz: float | None = None) -> Excitation:
     """Scale ``excitation`` so the linear model's response stays inside ``limits``.
+
+    ``speed_rel`` [-]: the largest peak |dV/V| (the time-domain small class's bound,
+    ``[nrmse.small] speed_rel`` of ``tolerances.toml``: q-bar goes as V^2), the limit of u
+    unless ``limits`` gives one in m/s.
 
     The linear response of every logged output (in the logged units, see
     :data:`RESPONSE_LIMITS`) to the whole record is computed with
@@ -381,17 +387,10 @@ def scale_to_limits(excitation: Excitation, linear_model, limits: dict | None = 
     python-control's forced response steps through every sample in Python: the RQ-4A's
     2895 s elevator low band at 20 Hz took 0.4 s of the worker's CPU, at its 10 Hz 0.2 s.
     """
-    import control as ct
-
-    from rq4verify.linear import conventions as cv
-
     if limits is None:
         limits = dict(RESPONSE_LIMITS)
         # the speed as a fraction of the trim speed, as the time-domain small class bounds it
-        # ([nrmse.small] speed_rel of tolerances.toml: q-bar goes as V^2), not in m/s
-        from ..verdicts.tolerances import default_tolerances
-        v_rel = default_tolerances().nrmse_classes()[0][1]
-        limits["u_mps"] = v_rel * linear_model.trim.condition.speed_mps
+        limits["u_mps"] = speed_rel * linear_model.trim.condition.speed_mps
     sys = linear_model.longitudinal if excitation.surface == "elevator" else linear_model.lateral
     t = excitation.t_s
     # decimate for speed: the response is smooth at the record's output rate (its top line

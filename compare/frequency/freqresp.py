@@ -41,17 +41,8 @@ import numpy as np
 import pandas as pd
 from scipy import signal as sps
 
+from rq4verify.errors import InputError
 from rq4verify.linear import conventions as cv
-from rq4verify.linear.errors import InputError
-
-from ..verdicts.tolerances import default_tolerances
-
-#: Default coherence (gamma^2) below which points are marked and left out of fits
-#: (``[frequency] coherence_min`` of ``tolerances.toml``).
-COHERENCE_MIN = default_tolerances().frequency.coherence_min
-#: Coherence (gamma^2) defining the band where the comparison is made
-#: (``[frequency] coherence_band``).
-COHERENCE_BAND = default_tolerances().frequency.coherence_band
 
 _RAD_PER_DEG = math.pi / 180.0
 
@@ -83,7 +74,8 @@ class FrequencyResponseEstimate:
     method : str
         ``multisine``, ``chirp``, ``sinestream`` (``+`` joined when merged).
     coherence_min : float
-        Points with gamma^2 below this are marked (:attr:`usable` False).
+        Points with gamma^2 below this are marked (:attr:`usable` False): the caller's,
+        ``[frequency] coherence_min`` of ``tolerances.toml`` in the jobs.
     """
 
     output: str
@@ -94,7 +86,7 @@ class FrequencyResponseEstimate:
     random_error: np.ndarray = field(repr=False)
     n_averages: int
     method: str
-    coherence_min: float = COHERENCE_MIN
+    coherence_min: float
 
     @property
     def name(self) -> str:
@@ -117,7 +109,7 @@ class FrequencyResponseEstimate:
         """Phase [deg], unwrapped along frequency."""
         return np.degrees(np.unwrap(np.angle(self.response)))
 
-    def band_rad_s(self, coherence_threshold: float = COHERENCE_BAND):
+    def band_rad_s(self, coherence_threshold: float):
         """[lo, hi] [rad/s] of the longest contiguous run of points with gamma^2 >= threshold, or None."""
         idx = coherent_run(self.coherence, coherence_threshold)
         if idx is None:
@@ -202,8 +194,8 @@ def remove_drift(y, n_per: int, order: int = 2) -> np.ndarray:
 
 
 def estimate_h1(t_s, u, y, excitation, output: str, input: str | None = None,
-                detrend: str | bool = "constant", drift_order: int = 4,
-                coherence_min: float = COHERENCE_MIN) -> FrequencyResponseEstimate:
+                detrend: str | bool = "constant", drift_order: int = 4, *,
+                coherence_min: float) -> FrequencyResponseEstimate:
     """H1 estimate of ``y/u`` for a record flown with ``excitation``.
 
     Parameters

@@ -57,9 +57,13 @@ exp(t/604); the record stays within a few degrees and the slow drift is
 removed by :func:`rq4verify.compare.frequency.freqresp.remove_drift`.
 
 Every record is a :class:`~rq4verify.compare.flying.records.RecordSpec`
-(:func:`frequency_records`): flown independently (in parallel with ``--jobs``), its
-excitation scaled to the response limits and its H1 estimates made in the worker
-that flies it; :func:`validation_from_records` merges them per channel and fits.
+(:func:`rq4verify.compare.experiments.plans.frequency_records`): flown independently (in
+parallel with ``--jobs``), its excitation scaled to the response limits and its H1 estimates
+made in the worker that flies it (:func:`estimate_record`); :func:`validation_from_records`
+merges them per channel and fits. Which lines are compared and fitted is a
+:class:`BandRules` (the verdicts room builds it from ``[frequency]`` of ``tolerances.toml``,
+:func:`rq4verify.compare.verdicts.frequency.band_rules`): this module measures, the checks
+are :func:`rq4verify.compare.verdicts.frequency.bode_checks`.
 """
 
 from __future__ import annotations
@@ -70,18 +74,25 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from rq4verify.linear.errors import InputError
-from rq4verify.linear.model import build_linear_model
-from rq4verify.linear.signals import SURFACES, column_of, si_factor
+import control as ct
 
+from rq4verify.errors import InputError
+from rq4verify.linear.model import build_linear_model
+from rq4verify.linear.signals import column_of, si_factor
+from rq4verify.vocabulary import FREQUENCY_CHANNELS
+
+from ..time.companion import integration_error
 from . import excitation as ex
 from .bodefit import BodeFit, fit_transfer_function, pole_near
-from .freqresp import (COHERENCE_BAND, COHERENCE_MIN, FrequencyResponseEstimate, coherent_run,
-                       estimate_h1, merge)
+from .freqresp import FrequencyResponseEstimate, coherent_run, estimate_h1, merge
+
+__all__ = ["CHANNELS", "SweepSettings", "BandRules", "SweepRecord", "ModalPoint", "ChannelValidation",
+           "BodeValidation", "input_delay", "steps_at", "compared_band", "integration_limited",
+           "estimate_limited", "fitted_modes", "modal_targets", "record_estimate", "estimate_from_records", "estimate_record",
+           "validation_from_records"]
 
 #: The validated channels (output, input).
-CHANNELS = (("u", "elevator"), ("alpha", "elevator"), ("theta", "elevator"), ("q", "elevator"),
-            ("p", "aileron"), ("r", "aileron"), ("beta", "rudder"), ("r", "rudder"))
+CHANNELS = FREQUENCY_CHANNELS
 
 
 @dataclass(frozen=True)
@@ -107,11 +118,12 @@ class SweepSettings:
         mode it kicked have not settled.
     output_rate_hz : float or None
         Logging rate [Hz]; must divide both integration rates (None: each record's own,
-        :func:`rq4verify.compare.experiments.design.record_output_rate_hz` of its top line).
-    coherence_min : float
-        gamma^2 below which points are marked and excluded from fits.
-    coherence_band : float
-        gamma^2 defining the compared band.
+        :func:`rq4verify.compare.experiments.rules.record_output_rate_hz` of its top line).
+    coherence_min : float or None
+        gamma^2 below which points are marked and excluded from fits (None: ``[frequency]
+        coherence_min`` of the tolerances in force, :func:`rq4verify.compare.verdicts.frequency.band_rules`).
+    coherence_band : float or None
+        gamma^2 defining the compared band (None: ``[frequency] coherence_band``).
     fit_delay : bool
         Fit an input time delay.
     sinestreams : bool
@@ -129,24 +141,44 @@ class SweepSettings:
     n_periods: int = 3
     settle_periods: int = 2
     output_rate_hz: float | None = None
-    coherence_min: float = COHERENCE_MIN
-    coherence_band: float = COHERENCE_BAND
+    coherence_min: float | None = None
+    coherence_band: float | None = None
     fit_delay: bool = True
     sinestreams: bool = True
     subtract_baseline: bool = False
 
-    def step(self, omega_top_rad_s: float, design_step):
-        """The :class:`~rq4verify.compare.experiments.design.Derived` step [s] of a record exciting up to
-        ``omega_top_rad_s`` [rad/s]: ``coarse_dt_s`` below the split and ``fine_dt_s`` from it
-        when set, else ``design_step(omega_top_rad_s, coarser=...)`` (the design's rule; coarser
-        than JSBSim's 1/120 s only for a record at or below the split)."""
-        from ..experiments.design import Derived
+    def to_dict(self) -> dict:
+        return dataclasses.asdict(self)
 
-        low = omega_top_rad_s <= self.split_rad_s * (1 + 1e-12)
-        fixed = self.coarse_dt_s if low else self.fine_dt_s
-        if fixed is not None:
-            return Derived(float(fixed), "s", "fixed by the sweep settings")
-        return design_step(omega_top_rad_s, coarser=low)
+
+@dataclass(frozen=True)
+class BandRules:
+    """Which lines of a channel's estimate are compared and fitted.
+
+    Attributes
+    ----------
+    coherence_min : float
+        Lines with gamma^2 below this are marked and left out of the fits [-].
+    coherence_band : float
+        The compared band is the longest run of lines with gamma^2 at least this [-] ...
+    dynamic_range_db : float
+        ... and the linear magnitude within this of its peak over the excited lines [dB] ...
+    integration_limit_db, integration_limit_deg : float
+        ... and the estimated integration error of the line within these [dB], [deg] ...
+    estimate_limit_db, estimate_limit_deg : float
+        ... and the estimate's own random error within these [dB], [deg].
+    cancellation_rel : float
+        A fitted real zero and pole this close (relative) cancel [-].
+    """
+
+    coherence_min: float
+    coherence_band: float
+    dynamic_range_db: float
+    integration_limit_db: float
+    integration_limit_deg: float
+    estimate_limit_db: float
+    estimate_limit_deg: float
+    cancellation_rel: float
 
     def to_dict(self) -> dict:
         return dataclasses.asdict(self)
@@ -173,68 +205,6 @@ class SweepRecord:
                             for c in ("u_mps", "alpha_deg", "theta_deg", "beta_deg", "phi_deg")}}
 
 
-def settle_time_s(linear_model, surface: str, omega_lo_rad_s: float,
-                  time_constants: float = 5.0) -> float:
-    """Settling time [s] of a record starting at ``omega_lo_rad_s``.
-
-    ``time_constants`` times the slowest decay time 1/(zeta wn) or tau of the
-    modes at or above the record's low end that the surface drives (the
-    spiral excluded: it does not decay): e.g. the Dutch roll's 13.3 s at the
-    mission condition sets 67 s for the lateral high record; with only two
-    13 s periods its ringing leaves gamma^2 ~ 0.93 and 1-2 dB of scatter.
-    """
-    m = linear_model.modes
-    modes = ([m.phugoid, m.short_period] if surface == "elevator"
-             else [m.dutch_roll, m.roll])
-    taus = [abs(x.tau_s) for x in modes
-            if x is not None and (x.wn_rad_s or abs(1.0 / x.tau_s)) >= omega_lo_rad_s]
-    return time_constants * max(taus) if taus else 0.0
-
-
-def _design_step(linear_model):
-    """The design's frequency-record step rule at ``linear_model``'s largest root."""
-    from ..experiments.design import frequency_record_step, largest_eigenvalue_rad_s
-
-    lam = abs(largest_eigenvalue_rad_s(linear_model))
-    return lambda omega_top_rad_s, coarser=True: frequency_record_step(lam, omega_top_rad_s, coarser=coarser)
-
-
-def plan_records(linear_model, surface: str, settings: SweepSettings, scale: bool = True,
-                 design_step=None):
-    """The multisine records for ``surface``: list of (Excitation, (lo, hi) range [rad/s],
-    Derived integration step [s]).
-
-    ``scale``: scale each to the response limits (:func:`excitation.scale_to_limits`);
-    :func:`frequency_records` leaves that to the worker that flies it. ``design_step``:
-    omega_top [rad/s] -> Derived step (:meth:`ExperimentDesign.frequency_step`; default the
-    rule at ``linear_model``'s largest root) for the steps ``settings`` leave unset.
-    """
-    design_step = design_step or _design_step(linear_model)
-    band = ex.channel_band(linear_model, surface)
-    lo, hi, split = band.omega_lo_rad_s, band.omega_hi_rad_s, settings.split_rad_s
-    parts = [(lo, hi)] if split <= lo or split >= hi else [(lo, split), (split, hi)]
-    out = []
-    for a, b in parts:
-        step = settings.step(b, design_step)
-        dt = step.value
-        period = 2.0 * math.pi / a
-        # fade-in, then settling at full amplitude. A record above the channel's
-        # lowest band has slow modes below it that a quick fade-in would ring
-        # (phugoid under the elevator high record): fade over three periods.
-        fade = 3 if a > lo else 1
-        settle = fade + max(settings.settle_periods - 1,
-                            math.ceil(settle_time_s(linear_model, surface, a) / period - 1e-9))
-        sig = ex.multisine(surface, a, b, math.radians(0.1), n_lines=settings.n_lines,
-                           n_periods=settings.n_periods, settle_periods=settle,
-                           fade_periods=fade, dt_s=dt)
-        if scale:
-            sig = ex.scale_to_limits(sig, linear_model)
-        # the period is rounded up to whole seconds, so the fundamental may sit a
-        # hair below the band: the lowest record keeps everything below its top
-        out.append((sig, (0.0 if a == lo else a, np.inf if b == hi else b), step))
-    return band, out
-
-
 def record_estimate(rec, output: str, surface: str, coherence_min: float) -> FrequencyResponseEstimate:
     """H1 estimate of ``output/surface`` from one record (its history and its excitation)."""
     col = column_of(output)
@@ -245,10 +215,9 @@ def record_estimate(rec, output: str, surface: str, coherence_min: float) -> Fre
                        coherence_min=coherence_min)
 
 
-def estimate_from_records(records, output: str, surface: str,
-                          settings: SweepSettings) -> FrequencyResponseEstimate:
+def estimate_from_records(records, output: str, surface: str, coherence_min: float) -> FrequencyResponseEstimate:
     """Merged H1 estimate of ``output/surface`` from its records (their own estimates if made)."""
-    ests = [rec.estimates.get(output) or record_estimate(rec, output, surface, settings.coherence_min)
+    ests = [rec.estimates.get(output) or record_estimate(rec, output, surface, coherence_min)
             for rec in records]
     return merge(ests, [rec.range_rad_s for rec in records])
 
@@ -387,7 +356,8 @@ class ChannelValidation:
 
 @dataclass(frozen=True, eq=False)
 class BodeValidation:
-    """All channels at one flight condition."""
+    """All channels at one flight condition; ``checks`` and ``tolerances`` (the provenance of the
+    tolerances they used) are filled in by the job (:func:`rq4verify.compare.runs.bode.validate`)."""
 
     condition: object
     settings: SweepSettings
@@ -396,16 +366,20 @@ class BodeValidation:
     channels: dict = field(repr=False)
     linear: object = field(repr=False)
     linear_alt: object = field(repr=False)
+    rules: BandRules | None = None
+    checks: tuple = ()
+    tolerances: object = None   # the Tolerances used (to_dict: their provenance)
 
     def to_dict(self, with_data: bool = False) -> dict:
         return {"condition": self.condition.to_dict(), "settings": self.settings.to_dict(),
+                "band_rules": None if self.rules is None else self.rules.to_dict(),
+                "checks": [c.to_dict() for c in self.checks], "tolerances": None if self.tolerances is None else self.tolerances.provenance(),
                 "bands": {s: b.to_dict() for s, b in self.bands.items()},
                 "records": {s: [r.to_dict() for r in recs] for s, recs in self.records.items()},
                 "channels": {n: c.to_dict(with_data) for n, c in self.channels.items()}}
 
 
 def _response_si(model, output, surface, w):
-    import control as ct
     tf = model.transfer_function(output, surface)
     return np.asarray(ct.frequency_response(tf, w).complex).reshape(-1)
 
@@ -416,15 +390,13 @@ def _errors(est: FrequencyResponseEstimate, ref):
 
 
 def compared_band(est: FrequencyResponseEstimate, reference, coherence_band: float,
-                  dynamic_range_db: float | None = None, keep=None):
+                  dynamic_range_db: float, keep=None):
     """(indices, [lo, hi] rad/s) of the compared band: the longest contiguous run of lines with
     gamma^2 >= ``coherence_band`` and the linear ``reference`` magnitude within
     ``dynamic_range_db`` of its peak over the excited lines (``[frequency] dynamic_range_db``)
     and, if given, ``keep`` true (:func:`integration_limited`: the lines whose estimated
     integration error stays within its share of the tolerance)."""
-    from ..verdicts.tolerances import default_tolerances
-
-    dr = default_tolerances().frequency.dynamic_range_db if dynamic_range_db is None else dynamic_range_db
+    dr = dynamic_range_db
     mag = 20.0 * np.log10(np.maximum(np.abs(np.asarray(reference)), 1e-300))
     ok = (np.asarray(est.coherence) >= coherence_band) & (mag >= mag.max() - dr)
     if keep is not None:
@@ -436,14 +408,15 @@ def compared_band(est: FrequencyResponseEstimate, reference, coherence_band: flo
 
 
 def integration_limited(model, integrators, output: str, surface: str, omega_rad_s, dt_s,
-                        tolerance=None) -> dict:
+                        limit_db: float, limit_deg: float) -> dict:
     """The estimated integration error of every line and the lines it leaves in the band.
 
     The error is what JSBSim's stepping adds beyond the one-frame input delay the reference
     carries: the companion model's H_d / (H e^{-j omega dt}) at each line's record step
     (:func:`rq4verify.compare.time.companion.integration_error`; measured against JSBSim to
     <= 0.01 dB / 0.02 deg, issue 12 study, section 2). A line is kept while both stay within
-    ``[frequency] integration_error_fraction`` of the magnitude and phase tolerances.
+    ``limit_db`` and ``limit_deg`` (``[frequency] integration_error_fraction`` of the magnitude
+    and phase tolerances).
 
     Returns
     -------
@@ -451,33 +424,28 @@ def integration_limited(model, integrators, output: str, surface: str, omega_rad
         ``keep`` (bool per line), ``mag_db`` and ``phase_deg`` (per line), ``limit_db``,
         ``limit_deg``, ``integrators`` (label), ``dt_s`` (the record steps, sorted).
     """
-    from ..time.companion import integration_error
-    from ..verdicts.tolerances import default_tolerances
-
-    ft = tolerance or default_tolerances().frequency
     w = np.asarray(omega_rad_s, dtype=float)
     db, deg = integration_error(model, integrators, dt_s, output, surface, w)
-    return {**_within_share(db, deg, ft.integration_error_fraction, ft), "integrators": integrators.label,
+    return {**_within_limits(db, deg, limit_db, limit_deg), "integrators": integrators.label,
             "dt_s": sorted({float(x) for x in np.atleast_1d(dt_s)})}
 
 
-def _within_share(db, deg, fraction: float, ft) -> dict:
-    """The lines whose error ``db`` [dB], ``deg`` [deg] stays within ``fraction`` of the magnitude
-    and phase tolerances ``ft``: ``keep``, ``mag_db``, ``phase_deg``, ``limit_db``, ``limit_deg``."""
-    lim_db, lim_deg = fraction * ft.magnitude_db, fraction * ft.phase_deg
+def _within_limits(db, deg, lim_db: float, lim_deg: float) -> dict:
+    """The lines whose error ``db`` [dB], ``deg`` [deg] stays within ``lim_db``, ``lim_deg``:
+    ``keep``, ``mag_db``, ``phase_deg``, ``limit_db``, ``limit_deg``."""
     return {"keep": (np.abs(db) <= lim_db) & (np.abs(deg) <= lim_deg), "mag_db": db, "phase_deg": deg,
             "limit_db": lim_db, "limit_deg": lim_deg}
 
 
-def estimate_limited(est: FrequencyResponseEstimate, tolerance=None) -> dict:
+def estimate_limited(est: FrequencyResponseEstimate, limit_db: float, limit_deg: float) -> dict:
     """The lines whose estimate is precise enough to be compared, by its own random error.
 
     The normalized random error eps of each line (Bendat & Piersol, *Random Data*, 4th ed.
     2010, Table 9.6: eps = sqrt(1 - gamma^2)/(|gamma| sqrt(2 n_d)) for |H1|, and the standard
     deviation of its phase, eps in radians) is the estimate's own scatter: 20 log10(1 + eps)
-    [dB] and arcsin(eps) [deg] must stay within ``[frequency] estimate_error_fraction`` of the
-    magnitude and phase tolerances, the half of a line's budget its residual may take
-    (``compare/data/tolerances.toml``). A line outside it cannot tell a model error of the
+    [dB] and arcsin(eps) [deg] must stay within ``limit_db`` and ``limit_deg`` (``[frequency]
+    estimate_error_fraction`` of the magnitude and phase tolerances, the half of a line's budget
+    its residual may take, ``compare/data/tolerances.toml``). A line outside it cannot tell a model error of the
     tolerance's size from its own noise.
 
     Returns
@@ -486,13 +454,10 @@ def estimate_limited(est: FrequencyResponseEstimate, tolerance=None) -> dict:
         ``keep`` (bool per line), ``mag_db`` [dB] and ``phase_deg`` [deg] (per line),
         ``limit_db``, ``limit_deg``.
     """
-    from ..verdicts.tolerances import default_tolerances
-
-    ft = tolerance or default_tolerances().frequency
     eps = np.clip(np.asarray(est.random_error, dtype=float), 0.0, None)
     db = 20.0 * np.log10(1.0 + eps)                  # both >= 0: the share's |.| changes nothing
     deg = np.degrees(np.arcsin(np.minimum(eps, 1.0)))
-    return _within_share(db, deg, ft.estimate_error_fraction, ft)
+    return _within_limits(db, deg, limit_db, limit_deg)
 
 
 def _estimate_summary(rnd: dict, idx, coherent_idx) -> dict:
@@ -553,7 +518,9 @@ def fitted_modes(fit: BodeFit, linear_model, surface: str) -> dict:
     return out
 
 
-def _modal_targets(linear_model, surface):
+def modal_targets(linear_model, surface):
+    """``[(name, omega [rad/s], mode)]``: the modal frequencies of ``surface``'s channels (where
+    the modal magnitudes are read; the sinestreams fly them)."""
     m = linear_model.modes
     if surface == "elevator":
         return [("phugoid", m.phugoid.wn_rad_s, m.phugoid), ("short_period", m.short_period.wn_rad_s,
@@ -566,75 +533,6 @@ def _interp_db(est: FrequencyResponseEstimate, w):
     lw = np.log(est.omega_rad_s)
     return (float(np.interp(math.log(w), lw, est.magnitude_db())),
             float(np.interp(math.log(w), lw, est.coherence)))
-
-
-def _sinestream_excitation(linear_model, surface, w, mode, step):
-    """A sinestream at omega = w (unscaled) at step ``step`` [s]: settle 5 time constants of the
-    slowest mode it may ring."""
-    tau = abs(mode.tau_s)
-    if surface != "elevator":   # the Dutch roll rings whichever lateral line is driven
-        tau = max(tau, abs(linear_model.modes.dutch_roll.tau_s))
-    return ex.sinestream(surface, w, math.radians(0.1), settle_s=5.0 * tau, n_cycles=4, dt_s=step)
-
-
-def _outputs_of(surface, channels):
-    return tuple(o for o, s in channels if s == surface)
-
-
-def frequency_records(linear_model, settings: SweepSettings, design, surfaces=SURFACES,
-                      channels=CHANNELS) -> tuple[dict, list]:
-    """(bands by surface, RecordSpecs): the multisine (and sinestream) records of ``surfaces``.
-
-    ``settings`` with unset steps fly each record at the design's step for its band top
-    (:meth:`ExperimentDesign.frequency_step`; ``params["step"]`` holds it with its reason);
-    every record flies the design's integrators.
-    """
-    from ..experiments.design import record_output_rate_hz
-    from ..flying.records import RecordSpec
-
-    bands, specs = {}, []
-    for surface in surfaces:
-        band, plan = plan_records(linear_model, surface, settings, scale=False,
-                                  design_step=design.frequency_step)
-        bands[surface] = band
-        outputs = _outputs_of(surface, channels)
-        records = [(f"frequency/{surface}/{i}", sig, rng, step) for i, (sig, rng, step) in enumerate(plan)]
-        if settings.sinestreams:
-            for name, w, mode in _modal_targets(linear_model, surface):
-                step = settings.step(w, design.frequency_step)
-                records.append((f"sinestream/{surface}/{name}",
-                                _sinestream_excitation(linear_model, surface, w, mode, step.value),
-                                (0.0, np.inf), step))
-        for key, sig, rng, step in records:
-            rate = settings.output_rate_hz or record_output_rate_hz(
-                sig.dt_s, float(np.max(sig.omega_rad_s)), design.lambda_max_rad_s)
-            periods = round(sig.duration_s / sig.segment_s)
-            why = (f"{sig.n_segments} averaged + {periods - sig.n_segments} settling "
-                   f"{'periods of the lowest line' if sig.kind == 'multisine' else 'cycles'}: "
-                   f"2 pi / {2 * math.pi / sig.segment_s:.4g} rad/s = {sig.segment_s:.4g} s each"
-                   + (f" (band {band.omega_lo_rad_s:.3g}-{band.omega_hi_rad_s:.3g} rad/s from the "
-                      f"{band.slowest_mode} and {band.fastest_mode}; settling: fade-in, then 5 time "
-                      f"constants of the slowest mode the record rings)"
-                      if sig.kind == "multisine" else "")
-                   + f"; flown at dt = 1/{1.0 / sig.dt_s:.4g} s (design.frequency_record_dt) and logged "
-                     f"at {rate:g} Hz (design.record_output_rate_hz)")
-            specs.append(RecordSpec(
-                key=key, duration_s=sig.duration_s, dt_s=sig.dt_s,
-                output_rate_hz=rate, integrators=design.integrators,
-                prepare=prepare_excitation_record, analyse=estimate_record,
-                params={"excitation": sig, "range": rng, "outputs": outputs,
-                        "coherence_min": settings.coherence_min, "length_reason": why,
-                        "step": step},
-                subtract_baseline=settings.subtract_baseline and surface == "elevator"))
-    return bands, specs
-
-
-def prepare_excitation_record(source, spec):
-    """Worker side: the record's excitation scaled to the response limits (the linear model at
-    the condition, :func:`excitation.scale_to_limits`); returns (inputs, scaled excitation)."""
-    lm = build_linear_model(source.aircraft, source.condition)
-    sig = ex.scale_to_limits(spec.params["excitation"], lm, sample_rate_hz=spec.output_rate_hz)
-    return (sig.to_input_signal(),), sig
 
 
 def estimate_record(source, spec, run, excitation) -> dict:
@@ -650,12 +548,10 @@ def _sweep_record(flown) -> SweepRecord:
 
 
 def _modal_points(lm, lma, output: str, surface: str, est: FrequencyResponseEstimate,
-                  sine_records: dict, settings: SweepSettings) -> tuple:
+                  sine_records: dict, coherence_min: float) -> tuple:
     """|G| at the modal frequencies: the linear models and the estimate (sinestream, else interpolated)."""
-    import control as ct
-
     points = []
-    for name, wm, _mode in _modal_targets(lm, surface):
+    for name, wm, _mode in modal_targets(lm, surface):
         tf = lm.transfer_function(output, surface, units="report")
         lin_db = float(20 * np.log10(abs(np.asarray(ct.frequency_response(tf, [wm]).complex).ravel()[0])))
         alt_db = None
@@ -664,8 +560,7 @@ def _modal_points(lm, lma, output: str, surface: str, est: FrequencyResponseEsti
             alt_db = float(20 * np.log10(abs(np.asarray(ct.frequency_response(tfa, [wm]).complex).ravel()[0])))
         sine = sine_records.get(surface, {}).get(name)
         if sine is not None:
-            s_est = sine.estimates.get(output) or record_estimate(sine, output, surface,
-                                                                  settings.coherence_min)
+            s_est = sine.estimates.get(output) or record_estimate(sine, output, surface, coherence_min)
             est_db, coh, how = float(s_est.magnitude_db()[0]), float(s_est.coherence[0]), "sinestream"
         else:
             est_db, coh = _interp_db(est, wm)
@@ -675,10 +570,10 @@ def _modal_points(lm, lma, output: str, surface: str, est: FrequencyResponseEsti
 
 
 def _validate_channel(lm, lma, output: str, surface: str, records: list, sine_records: dict,
-                      settings: SweepSettings, integrators=None) -> ChannelValidation:
+                      settings: SweepSettings, rules: BandRules, integrators=None) -> ChannelValidation:
     """Estimate, compare (reference one frame late, :func:`input_delay`) and fit one channel
     ``output/surface`` from its flown records."""
-    est = estimate_from_records(records, output, surface, settings)
+    est = estimate_from_records(records, output, surface, rules.coherence_min)
     w = est.omega_rad_s
     ranges = _step_ranges(records)
     pdt = steps_at(ranges, w)          # the step of the record each point came from [s]
@@ -687,11 +582,12 @@ def _validate_channel(lm, lma, output: str, surface: str, records: list, sine_re
     ref_w = _response_si(ref_model, output, surface, w)
     dm, dp = _errors(est, ref_w * delay)
     integ = ({} if integrators is None else
-             integration_limited(ref_model, integrators, output, surface, w, pdt))
-    rnd = estimate_limited(est)
+             integration_limited(ref_model, integrators, output, surface, w, pdt, rules.integration_limit_db,
+                                 rules.integration_limit_deg))
+    rnd = estimate_limited(est, rules.estimate_limit_db, rules.estimate_limit_deg)
     keep = rnd["keep"] if not integ else (rnd["keep"] & integ["keep"])
-    idx, band = compared_band(est, ref_w, settings.coherence_band, keep=keep)
-    idx_any, _ = compared_band(est, ref_w, settings.coherence_band)
+    idx, band = compared_band(est, ref_w, rules.coherence_band, rules.dynamic_range_db, keep=keep)
+    idx_any, _ = compared_band(est, ref_w, rules.coherence_band, rules.dynamic_range_db)
     integration = _integration_summary(integ, idx, idx_any, w)
     estimate_error = _estimate_summary(rnd, idx, idx_any)
     vs_cd = {}
@@ -709,22 +605,24 @@ def _validate_channel(lm, lma, output: str, surface: str, records: list, sine_re
     fit_est = est if np.all(pdt == pdt.min()) else dataclasses.replace(
         est, response=est.response * np.exp(1j * w * (pdt - pdt.min())))
     fit = fit_transfer_function(fit_est, ref_model.factored(output, surface), band_rad_s=band,
-                                fit_delay=settings.fit_delay)
+                                fit_delay=settings.fit_delay, cancellation_rel=rules.cancellation_rel)
     steps = {r.dt_s for r in records}
     return ChannelValidation(
         name=f"{output}/{surface}", reference=ref_name, band_rad_s=band,
         max_mag_error_db=_max_over(idx, dm), max_phase_error_deg=_max_over(idx, dp),
         vs_constant_density=vs_cd, estimate=est, magnitude_error_db=dm, phase_error_deg=dp,
         fit=fit, fitted_modes=fitted_modes(fit, ref_model, surface),
-        modal_points=_modal_points(lm, lma, output, surface, est, sine_records, settings),
+        modal_points=_modal_points(lm, lma, output, surface, est, sine_records, rules.coherence_min),
         input_delay_s=float(steps.pop()) if len(steps) == 1 else float("nan"),
         input_delay_ranges=ranges,
         integration_error=integration, estimate_error=estimate_error)
 
 
-def validation_from_records(aircraft, condition, settings: SweepSettings, design, flown: dict,
-                            bands: dict, channels=CHANNELS) -> BodeValidation:
-    """Merge the flown :func:`frequency_records` per channel, compare with the linear models, fit."""
+def validation_from_records(aircraft, condition, settings: SweepSettings, rules: BandRules, integrators,
+                            flown: dict, bands: dict, channels=CHANNELS) -> BodeValidation:
+    """Merge the flown frequency records (:func:`rq4verify.compare.experiments.plans.frequency_records`)
+    per channel, compare with the linear models (``integrators``: those the records flew, for
+    the integration-error limit), fit."""
     lm = build_linear_model(aircraft, condition)
     lma = build_linear_model(aircraft, condition, altitude_coupled=True)
     records, sine_records = {}, {}
@@ -735,48 +633,9 @@ def validation_from_records(aircraft, condition, settings: SweepSettings, design
         elif kind == "sinestream":
             sine_records.setdefault(surface, {})[name] = _sweep_record(f)
     out = {f"{output}/{surface}": _validate_channel(lm, lma, output, surface, records[surface],
-                                                    sine_records, settings, design.integrators)
+                                                    sine_records, settings, rules, integrators)
            for output, surface in channels if surface in records}
     if not out:
         raise InputError("no channel to validate: check the surfaces and channels asked for")
     return BodeValidation(condition=condition, settings=settings, bands=bands, records=records,
-                          channels=out, linear=lm, linear_alt=lma)
-
-
-def validate(aircraft, condition, settings: SweepSettings | None = None,
-             surfaces=SURFACES, channels=CHANNELS, root_dir=None, write: bool = True,
-             design=None, executor=None, quiet: bool = True) -> BodeValidation:
-    """Fly the sweeps at ``condition`` and compare every channel with the linear model.
-
-    Parameters
-    ----------
-    aircraft : AircraftData
-    condition : FlightCondition
-    settings : SweepSettings, optional
-    surfaces : sequence of str
-        Surfaces swept (default all three).
-    channels : sequence of (output, surface)
-        Channels compared (default :data:`CHANNELS`).
-    root_dir : path, optional
-        JSBSim root directory (a new temporary one, removed afterwards, if None).
-    write : bool
-        Write the aircraft XML generated from the data file (default); False
-        flies the aircraft already in ``root_dir``.
-    design : ExperimentDesign, optional
-        :class:`~rq4verify.compare.experiments.design.ExperimentDesign` (default: designed from the
-        linear model at ``condition``).
-    executor : ExecutorSpec, optional
-        Where the records fly (default: this process).
-    quiet : bool
-        No progress bar.
-    """
-    from ..experiments.design import design_experiments
-    from ..flying.records import fly_in_directory
-
-    settings = settings or SweepSettings()
-    lm = build_linear_model(aircraft, condition)
-    design = design or design_experiments(build_linear_model(aircraft, condition, altitude_coupled=True))
-    bands, specs = frequency_records(lm, settings, design, surfaces, channels)
-    flown = fly_in_directory(specs, aircraft, condition, root_dir, executor, quiet=quiet,
-                             desc="rq4-verify bode", write=write)
-    return validation_from_records(aircraft, condition, settings, design, flown, bands, channels)
+                          channels=out, linear=lm, linear_alt=lma, rules=rules)

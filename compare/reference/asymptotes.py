@@ -14,6 +14,7 @@ import math
 import numpy as np
 
 from rq4verify.linear.frequency import asymptote_table
+from rq4verify.linear.transfer import Factor, FactoredTF
 
 from .tables import SeedEntry, load_seed_findings
 from .verdicts import SeedCheck, SeedContext, printed_cell, verdict
@@ -23,8 +24,6 @@ __all__ = ["check_asymptote"]
 
 def _report_factored(entries, function):
     """The report's own factored TF, from its printed Table 4.x factors (for error diagnosis)."""
-    from rq4verify.linear.transfer import Factor, FactoredTF
-
     modes = {e.quantity: e.value for e in entries if e.table == "4.1" and e.kind == "mode"}
     fac = []
     if function in ("theta/elevator", "q/elevator"):
@@ -81,13 +80,13 @@ def check_asymptote(ctx: SeedContext, e: SeedEntry, entries) -> SeedCheck:
     k_phase = 90.0 * f.origin_order + (-180.0 if f.gain < 0 else 0.0)
     if key in ("K", "origin_zero"):
         if what == "break_rad_s":
-            return verdict(e, 0.0, "origin root")
+            return verdict(ctx, e, 0.0, "origin root")
         if what == "gain_dB" and key == "K":
-            return verdict(e, gain_db, "20 log10 |K|")
+            return verdict(ctx, e, gain_db, "20 log10 |K|")
         if what == "gain_dB":  # "~ -37 dB": the level of the K s branch on the plot's first decade
             w0 = load_seed_findings()["asymptote_origin_zero"]["omega_rad_s"]
             ours = gain_db + 20.0 * math.log10(w0)
-            return verdict(e, ours, f"low-frequency asymptote 20 log10(|K| omega) at omega = {w0:g} rad/s "
+            return verdict(ctx, e, ours, f"low-frequency asymptote 20 log10(|K| omega) at omega = {w0:g} rad/s "
                                      f"(the report gives no frequency; ours crosses {e.value:g} dB at "
                                      f"{10 ** ((e.value - gain_db) / 20):.4f} rad/s)")
         if what == "slope_dB_per_dec":   # origin zero, above its break 0: the initial slope

@@ -13,7 +13,7 @@ import math
 from dataclasses import dataclass
 
 from ..frequency.validation import BodeValidation
-from ..verdicts.tolerances import default_tolerances
+from ..verdicts.tolerances import Tolerances
 from .tables import seed_entries
 
 __all__ = ["SeedMagnitude", "seed_comparison"]
@@ -57,13 +57,14 @@ class SeedMagnitude:
         return d
 
 
-def seed_comparison(validation: BodeValidation) -> list[SeedMagnitude]:
-    """The report's modal magnitudes (Tables 4.2-5.14) against the nonlinear estimates.
+def seed_comparison(validation: BodeValidation, tol: Tolerances) -> list[SeedMagnitude]:
+    """The report's modal magnitudes (Tables 4.2-5.14) against the nonlinear estimates, within
+    ``[seed_report] modal_magnitude_db`` of ``tol``.
 
     Meant for the seed condition (3048 m, 320 kt TAS), where the report's
     numbers hold for the linear model.
     """
-    tol_db = default_tolerances().seed_report.modal_magnitude_db
+    tol_db = tol.seed_report.modal_magnitude_db
     rows = []
     fine_dt_s = min(r.dt_s for recs in validation.records.values() for r in recs)
     for e in seed_entries("bode_magnitude"):

@@ -89,13 +89,13 @@ def check_response(ctx: SeedContext, e: SeedEntry, entries) -> SeedCheck:
     q = e.quantity
     kind = e.kind
     if q == "steady":
-        return verdict(e, m.steady, "static gain x final input")
+        return verdict(ctx, e, m.steady, "static gain x final input")
     if q == "t_settle_s":
         return _check_settling(ctx, e, m)
     peak, t_peak, what = _report_peak(m)
     if q == "Mp_pct":
         ours = m.overshoot_pct if m.overshoot_pct is not None else 0.0
-        res = verdict(e, ours, "(y_p - y_st)/y_st x 100 (eq. 4.2) with the extreme of the response")
+        res = verdict(ctx, e, ours, "(y_p - y_st)/y_st x 100 (eq. 4.2) with the extreme of the response")
         if res.verdict == "match":
             return res
         ep, et = tab["peak"], tab["t_peak_s"]
@@ -112,7 +112,7 @@ def check_response(ctx: SeedContext, e: SeedEntry, entries) -> SeedCheck:
     if q in ("peak", "t_peak_s"):
         ours = peak if q == "peak" else t_peak
         note = f"{what}: {fmt(peak, 5)} at {fmt(t_peak, 4)} s"
-        res = verdict(e, ours, note)
+        res = verdict(ctx, e, ours, note)
         ep, et = tab["peak"], tab["t_peak_s"]
         t_found = _on_curve(ctx, ep, et, kind)
         y_at = float(response_at(tf, [et.value], kind)[0])
@@ -164,7 +164,7 @@ def _check_settling(ctx: SeedContext, e: SeedEntry, m) -> SeedCheck:
     tf = ctx.tf(e.function)
     ours = m.settling_time_s
     if m.steady != 0.0:
-        res = verdict(e, ours, "last exit from the 2 % |y_st| band (the criterion that reproduces "
+        res = verdict(ctx, e, ours, "last exit from the 2 % |y_st| band (the criterion that reproduces "
                                 "Tables 4.4, 4.5, 4.9, 4.10, 4.14, 4.15)")
         if res.verdict == "match":
             return res

@@ -46,6 +46,7 @@ from rq4verify.linear import default_aircraft
 from rq4verify.linear.flight_condition import FlightCondition
 from rq4verify.linear.frequency import magnitude_db
 
+from ..verdicts.tolerances import Tolerances, default_tolerances
 from .asymptotes import check_asymptote
 from .responses import check_response
 from .tables import SeedEntry, load_seed_findings, load_seed_tables
@@ -92,7 +93,7 @@ def _check_factor(ctx: SeedContext, e: SeedEntry) -> SeedCheck:
                          f"rad/s, xi_u = {pair[0].zeta:.3f}, not {w_u} / {z_u}; Table 4.2 was computed with "
                          f"the correct pair (our |G(j omega_SP)| = {other:.2f} dB, printed {g_sp} dB; "
                          f"a pair at {w_u} rad/s, xi {z_u} would put a notch near {w_u} rad/s instead).")
-    res = verdict(e, ours, note)
+    res = verdict(ctx, e, ours, note)
     if res.verdict == "mismatch" and q == "tau_alpha":
         found = load_seed_findings()["tau_alpha"]
         res = dataclasses.replace(res, note=res.note + (
@@ -121,7 +122,7 @@ def _check_mode(ctx: SeedContext, e: SeedEntry) -> SeedCheck:
         note = (f"spiral: lambda ~ Cl_beta Cn_r - Cn_beta Cl_r = {sci(a, 3)} - {sci(b, 3)}, a "
                 f"{100 * abs(a - b) / abs(a):.0f} % difference, so tau_S is very sensitive to the "
                 f"model's details")
-    return verdict(e, ours, note)
+    return verdict(ctx, e, ours, note)
 
 
 def _check_magnitude(ctx: SeedContext, e: SeedEntry) -> SeedCheck:
@@ -132,7 +133,7 @@ def _check_magnitude(ctx: SeedContext, e: SeedEntry) -> SeedCheck:
         w = {"mag_at_omega_P_dB": m.phugoid.wn_rad_s, "mag_at_omega_SP_dB": m.short_period.wn_rad_s,
              "mag_at_omega_DR_dB": m.dutch_roll.wn_rad_s}[q]
         ours = magnitude_db(tf, w)
-        return verdict(e, ours, f"|G(j omega)| at omega = {w:.4g} rad/s")
+        return verdict(ctx, e, ours, f"|G(j omega)| at omega = {w:.4g} rad/s")
     tau_R, tau_S = ctx.lateral_tau_R_s, ctx.lateral_tau_S_s
     if q == "mag_at_inv_tau_S_dB":
         ours = magnitude_db(tf, 1.0 / tau_S)
@@ -176,8 +177,8 @@ def _check_magnitude(ctx: SeedContext, e: SeedEntry) -> SeedCheck:
     raise KeyError(q)
 
 
-def seed_checks(aircraft=None, condition: FlightCondition | None = None,
-                model: str = "reference") -> list[SeedCheck]:
+def seed_checks(aircraft=None, condition: FlightCondition | None = None, model: str = "reference", *,
+                tolerances: Tolerances | None = None) -> list[SeedCheck]:
     """Every value of Tables 4.1-5.16 recomputed at the seed condition, with a verdict.
 
     Parameters
@@ -189,6 +190,8 @@ def seed_checks(aircraft=None, condition: FlightCondition | None = None,
     model : {"reference", "trim"}
         ``reference``: :func:`rq4verify.linear.model.reference_model` (the report's
         construction); ``trim``: :func:`rq4verify.linear.model.build_linear_model`.
+    tolerances : Tolerances, optional
+        ``[seed_report] value_rel`` of the match rule (default: the packaged tolerances).
 
     Returns
     -------
@@ -199,7 +202,7 @@ def seed_checks(aircraft=None, condition: FlightCondition | None = None,
         raise ValueError("model must be 'reference' or 'trim'")
     aircraft = aircraft or default_aircraft()
     condition = condition or FlightCondition.named(aircraft, "seed")
-    ctx = SeedContext(aircraft, condition, model)
+    ctx = SeedContext(aircraft, condition, model, tolerances or default_tolerances())
     entries = load_seed_tables()
     out = []
     for e in entries:

@@ -24,6 +24,7 @@ from ..constants import REPORT_RAMP_TIME_S
 from ..time.metrics import SETTLING_BAND
 from ..time.simulation import model_at_trim, steady_value
 from ..time.windows import input_window
+from ..verdicts.time import size_classes, window_rules
 from ..verdicts.tolerances import Tolerances
 from .tables import seed_entries
 
@@ -62,6 +63,13 @@ def seed_table_reproduction(sim, model: LinearModel, tol: Tolerances) -> tuple[S
     """
     entries = seed_entries("step", "ramp")
     st = tol.seed_steps
+    rules = window_rules(tol)
+    # the lateral windows of the report's 1 deg inputs: the angle bound of the one_degree class's phi tolerance
+    t_phi = tol.nrmse("one_degree", "phi_deg")
+    one_degree = next(c for c in size_classes(tol) if c.name == "one_degree")
+    one_degree = dataclasses.replace(one_degree, angle_rad=tol.small_angle_bound_rad(t_phi),
+                                     angle_reason=f"sqrt(2 x {tol.window.small_angle_fraction:g} x {t_phi:g}) rad "
+                                                  f"(1 - cos a = a^2/2 stays below that fraction of the tolerance)")
     tv, tr, ta = st.value_rel, st.time_rel, st.time_abs_s
     model4 = model_at_trim(sim.aircraft, sim.condition, sim.trim.density_kg_m3, sim.trim.gravity_mps2)
     h_drop_m = abs(steady_value(model.longitudinal, "h", "elevator", math.radians(1.0)) or math.nan)
@@ -69,7 +77,7 @@ def seed_table_reproduction(sim, model: LinearModel, tol: Tolerances) -> tuple[S
     for surf in SURFACES:
         for kind in ("step", "ramp"):
             inp = InputSignal.from_degrees(surf, kind, 1.0, ramp_time_s=REPORT_RAMP_TIME_S)
-            w = input_window(model, inp, tol.nrmse("one_degree", "phi_deg"), tol, sim.dt_s, 120.0,
+            w = input_window(model, inp, one_degree, rules, sim.dt_s, 120.0,
                              hold=sim.integrators.input_hold)
             runs[(surf, kind)] = sim.run([inp], max(w.end_s, 1.0), 120.0).history
             windows[(surf, kind)] = w

@@ -20,7 +20,7 @@ from rq4verify.linear.model import build_linear_model, reference_model
 from rq4verify.linear.responses import response_metrics
 
 from ..constants import REPORT_RAMP_TIME_S
-from ..verdicts.tolerances import default_tolerances
+from ..verdicts.tolerances import Tolerances
 from .tables import SeedEntry, load_seed_tables
 
 __all__ = ["VERDICTS", "FUNCTIONS", "SeedCheck", "SeedContext", "verdict", "close", "close_printed",
@@ -77,13 +77,14 @@ def sci(x: float, sig: int) -> str:
     return f"{x:.{sig - 1}e}".replace("e-0", "e-").replace("e+0", "e").replace("e+", "e")
 
 
-def close(ours: float, e: SeedEntry) -> bool:
-    """Within half a unit of the last printed digit, or within ``[seed_report] value_rel`` (0.5 %).
+def close(ctx: "SeedContext", ours: float, e: SeedEntry) -> bool:
+    """Within half a unit of the last printed digit, or within ``[seed_report] value_rel`` (0.5 %)
+    of the context's tolerances.
 
     The relative margin exists because the report's own numerics differ from
     ours in the fourth or fifth digit (see ``tolerances.toml``).
     """
-    rel = default_tolerances().seed_report.value_rel
+    rel = ctx.tol.seed_report.value_rel
     return close_printed(ours, e) or abs(ours - e.value) <= rel * abs(e.value)
 
 
@@ -102,11 +103,13 @@ def evalfr_db(tf: ct.TransferFunction, s: complex) -> float:
 
 
 class SeedContext:
-    """Our model at the seed condition and everything derived from it (cached)."""
+    """Our model at the seed condition and everything derived from it (cached), and the
+    tolerances its verdicts use."""
 
-    def __init__(self, aircraft, condition, model: str):
+    def __init__(self, aircraft, condition, model: str, tol: Tolerances):
         self.aircraft = aircraft
         self.condition = condition
+        self.tol = tol
         builder = reference_model if model == "reference" else build_linear_model
         self.lm = builder(aircraft, condition)
         self.modes = self.lm.modes
@@ -137,13 +140,14 @@ class SeedContext:
         return self.modes.spiral.tau_s
 
 
-def verdict(e: SeedEntry, ours: float, note: str = "", explain_fail: str | None = None) -> SeedCheck:
+def verdict(ctx: SeedContext, e: SeedEntry, ours: float, note: str = "", explain_fail: str | None = None) -> SeedCheck:
+    """The verdict of one printed cell against ``ours`` (module docstring)."""
     if close_printed(ours, e):
         return SeedCheck(e.table, e.quantity, e.printed, ours, e.unit, "match", note)
-    if close(ours, e):
+    if close(ctx, ours, e):
         rel = 100 * abs(ours - e.value) / abs(e.value)
         return SeedCheck(e.table, e.quantity, e.printed, ours, e.unit, "match",
-                         f"within {100 * default_tolerances().seed_report.value_rel:g} % ({rel:.2f} %), "
+                         f"within {100 * ctx.tol.seed_report.value_rel:g} % ({rel:.2f} %), "
                          f"not to the last printed digit (ours "
                          f"{fmt(ours, 5)}){'; ' + note if note else ''}")
     text = f"ours {fmt(ours, 5)} vs printed {e.printed} (tolerance +-{fmt(e.tolerance, 2)})"

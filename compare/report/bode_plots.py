@@ -11,8 +11,8 @@ Drawing cost (the main job draws 16 of these): fixed margins instead of
 ``tight_layout`` (which draws every figure twice to measure it), plain-text
 labels instead of mathtext, and a fixed legend corner instead of ``loc="best"``
 (which searches the data): about half the time, the same content. In the
-report (:func:`rq4verify.compare.report.figures.render_figures`) each kind is drawn
-into one reused figure per process (:func:`~rq4verify.compare.report.figures.reusable_figure`).
+report (:func:`rq4verify.compare.report.style.render_figures`) each kind is drawn
+into one reused figure per process (:func:`~rq4verify.compare.report.style.reusable_figure`).
 """
 
 from __future__ import annotations
@@ -21,7 +21,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from ..frequency.curves import BodeCurves
-from .figures import light_minor_ticks, plain_log_ticks, reusable_figure
+from .style import light_minor_ticks, plain_log_ticks, reusable_figure
 
 
 def bode_figure(c: BodeCurves, title: str | None = None) -> plt.Figure:

@@ -22,7 +22,7 @@ from matplotlib.patches import Rectangle
 
 from rq4verify.linear.flying_qualities import level_text, required_dutch_roll_zeta
 
-from .figures import MESH_KW, light_minor_ticks, plain_log_ticks
+from .style import MESH_KW, light_minor_ticks, plain_log_ticks
 
 __all__ = ["cap_zeta_figure", "dutch_roll_figure", "level_map_figure", "LEVEL_COLORS"]
 

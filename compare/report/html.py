@@ -4,7 +4,7 @@ Every page leads with its verdict (a banner) and a one-screen summary, then a ta
 whose entries are the page's ``<h2>`` anchors; long tables collapse into ``<details>``; wide
 tables sit in a scrollable container and sort by a click on a column head (a few lines of
 JavaScript, no library). The pages are self-contained: figures are embedded as base64 ``data:``
-URLs in ``<img>`` elements (SVG, :data:`rq4verify.compare.report.figures.FIGURE_FORMAT`).
+URLs in ``<img>`` elements (SVG, :data:`rq4verify.compare.report.style.FIGURE_FORMAT`).
 """
 
 from __future__ import annotations
@@ -118,7 +118,7 @@ def figure_mime(data: bytes) -> str:
 
 def figure_html(name: str, data: bytes | None, src: str | None = None) -> str:
     """One figure with its anchor ``fig-<name>``: embedded when ``data`` (the figure's bytes,
-    :func:`rq4verify.compare.report.figures.figure_bytes`) is given, else linked to ``src``.
+    :func:`rq4verify.compare.report.style.figure_bytes`) is given, else linked to ``src``.
 
     Embedded as ``<img src="data:image/svg+xml;base64,...">`` rather than inline ``<svg>``: each
     figure keeps its own document (matplotlib names the elements of every figure alike,

@@ -2,7 +2,7 @@
 
 The figures are drawn here, from the data of the
 :class:`~rq4verify.compare.runs.pipeline.ValidationResult`
-(:func:`rq4verify.compare.report.figures.validation_figures`). Every file is
+(:func:`rq4verify.compare.report.run_report.validation_figures`). Every file is
 written atomically (temporary file + rename), so an interrupted run never
 leaves a half-written report.
 """
@@ -17,10 +17,15 @@ from pathlib import Path
 from rq4verify._io import OutputSet
 
 from ..verdicts.checks import check_margin
-from ..experiments.design import FORCED_AMPLITUDE_REASON
+from ..experiments.amplitudes import FORCED_AMPLITUDE_REASON
 from ..io import to_jsonable
-from .figures import FIGURE_FORMAT, render_figures, validation_figures
+from .bode_plots import bode_figure, nichols_figure
+from .figures import mode_map_figure, time_comparison_figure
+from .fq_plots import cap_zeta_figure, dutch_roll_figure
+from .sas_report import sas_figures, sas_markdown
+from .style import FIGURE_FORMAT, render_figures
 from .html import LONG_TABLE_ROWS, markdown_page  # noqa: F401 - LONG_TABLE_ROWS named in a docstring
+from .tables import tolerances_text
 
 __all__ = ["markdown_report", "html_report", "write_report"]
 
@@ -390,6 +395,38 @@ def audit_lines(result) -> list[str]:
     return lines
 
 
+def validation_figures(result) -> dict:
+    """``{name: draw}`` of every figure of a main-job result, in report order; ``draw()`` returns it.
+
+    ``modes`` (the eigenvalue map, when the linearization ran), the flying-qualities charts
+    ``flying_qualities_cap_zeta`` and ``flying_qualities_dutch_roll``, ``time_<surface>_<kind>``
+    (each checked step and ramp), then ``bode_<channel>`` and ``nichols_<channel>``
+    (each frequency-domain channel). Figures are drawn only when called, one at a
+    time, so writing a report never holds them all; every ``draw`` pickles (a module-level
+    function and plain data), so :func:`render_figures` can draw them in worker processes.
+    """
+    out = {}
+    if result.linearization is not None:
+        c = result.condition
+        out["modes"] = partial(mode_map_figure, None, result.linearization,
+                               title=f"{result.aircraft.title}: {c.altitude_m:.0f} m, {c.speed_kt:.0f} kt TAS")
+    fq = result.flying_qualities
+    if fq is not None:
+        ident = result.identified_flying_qualities
+        if fq.mode("short_period").level is not None and fq.inputs.cap_per_g_s2 is not None:
+            out["flying_qualities_cap_zeta"] = partial(cap_zeta_figure, fq, ident)
+        if fq.mode("dutch_roll").level is not None:
+            out["flying_qualities_dutch_roll"] = partial(dutch_roll_figure, fq, ident)
+    for cmp in result.time_comparisons:
+        out[f"time_{cmp.surface}_{cmp.kind}"] = partial(time_comparison_figure, cmp)
+    for key, curves in result.bode_curves.items():
+        out[f"bode_{key}"] = partial(bode_figure, curves)
+        out[f"nichols_{key}"] = partial(nichols_figure, curves)
+    if getattr(result, "sas", None) is not None:      # the optional sas stage
+        out.update(sas_figures(result.sas))
+    return out
+
+
 def markdown_report(result, figure_files: dict) -> str:
     """The report as Markdown: verdict banner and summary first, then the sections in detail.
 
@@ -409,7 +446,8 @@ def markdown_report(result, figure_files: dict) -> str:
               f"{_FRAME_TEXT[result.aircraft.derivative_frame]}.", "",
               f"**Verdict: {'PASS' if result.passed else 'FAIL'}** — "
               f"{sum(k.passed for k in result.checks)} of {len(result.checks)} checks passed.", "",
-              "Versions: " + ", ".join(f"{k} {v}" for k, v in result.versions.items())]
+              "Versions: " + ", ".join(f"{k} {v}" for k, v in result.versions.items()), "",
+              tolerances_text(result.tolerances)]
     lines += checks_lines(result)
     t = result.linear_model.trim
     jt = result.jsbsim_trim
@@ -430,7 +468,6 @@ def markdown_report(result, figure_files: dict) -> str:
     lines += _frame_lines(result)
     lines += flying_qualities_markdown(result)
     if getattr(result, "sas", None) is not None:      # the optional sas stage
-        from .sas_report import sas_markdown
         lines += [""] + sas_markdown(result.sas)
     lines += sensitivity_markdown(result)
     # the experiment design (how the records were flown) and, from other stages, their sections
@@ -475,7 +512,7 @@ def write_report(result, out_dir: str | Path, executor=None, quiet: bool = True)
     """Draw the figures of ``result`` and write the output folder; ``{kind: path}`` of what was written.
 
     ``executor``: where the figures are drawn and the history CSVs formatted, side by side
-    (:func:`rq4verify.compare.report.figures.render_figures`; default this process); the workers
+    (:func:`rq4verify.compare.report.style.render_figures`; default this process); the workers
     return bytes and text, this process writes every file. ``quiet``: no progress bar (one per
     figure or table otherwise, on a terminal only).
 

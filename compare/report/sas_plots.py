@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 import matplotlib.pyplot as plt
 
-from .figures import MESH_KW
+from .style import MESH_KW
 
 __all__ = ["nichols_loop_figure", "root_locus_figure", "closed_loop_modes_figure", "fixed_gain_map_figure"]
 

@@ -17,9 +17,13 @@ from pathlib import Path
 from rq4verify._io import OutputSet
 from rq4verify.linear.flying_qualities import level_text
 from rq4verify.linear.sas import LOOP_KINDS
+from rq4verify.vocabulary import MODES
 
+from .tables import tolerances_text
 from ..io import to_jsonable
-from .figures import FIGURE_FORMAT, figure_bytes, time_comparison_figure
+from .figures import time_comparison_figure
+from .sas_plots import closed_loop_modes_figure, nichols_loop_figure, root_locus_figure
+from .style import FIGURE_FORMAT, figure_bytes
 from .html import markdown_page
 
 __all__ = ["sas_markdown", "sas_figures", "write_sas_report", "format_sas_text"]
@@ -51,7 +55,7 @@ def sas_markdown(result, heading: str = "##") -> list[str]:
     n_fail = sum(not c.passed for c in r.checks)
     lines = [f"{h} Stability augmentation: {', '.join(d.loop_names) or 'no loop'}", "",
              f"**Verdict: {'PASS' if r.passed else 'FAIL'}**: {len(r.checks) - n_fail} of {len(r.checks)} "
-             f"SAS checks passed.", "",
+             f"SAS checks passed. {tolerances_text(r.tolerances)}", "",
              f"Designed on the analytic model at {r.condition.name} ({r.condition.altitude_m:.0f} m, "
              f"{r.condition.speed_kt:.0f} kt TAS), written into the JSBSim FCS (switches fcs/sas-<loop>-on, "
              f"injection fcs/sas-<loop>-inject-rad), verified in JSBSim. Actuators: first-order, "
@@ -88,7 +92,7 @@ def sas_markdown(result, heading: str = "##") -> list[str]:
     lines += ["", f"{hh} Closed-loop modes (at JSBSim's trim)", "",
               "| mode | open loop | closed loop, analytic | closed loop, JSBSim linearization + XML FCS | "
               "identified in JSBSim (ERA) |", "|---|---|---|---|---|"]
-    for mode in ("short_period", "phugoid", "dutch_roll", "roll", "spiral"):
+    for mode in MODES:
         ident = next((m.identified for m in r.identified.values() if m.name == mode), None)
         lines.append(f"| {mode} | {_mode_cells(getattr(r.analytic_closed_loop.open_loop_modes, mode))} | "
                      f"{_mode_cells(getattr(r.analytic_closed_loop.modes, mode))} | "
@@ -123,7 +127,6 @@ def sas_markdown(result, heading: str = "##") -> list[str]:
 
 def sas_figures(result) -> dict:
     """``{name: draw}`` of the SAS figures; ``draw()`` returns the Figure."""
-    from .sas_plots import closed_loop_modes_figure, nichols_loop_figure, root_locus_figure
 
     out = {}
     for name, bl in result.broken_loops.items():

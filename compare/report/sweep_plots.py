@@ -25,7 +25,9 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from ..verdicts.tolerances import default_tolerances
-from .figures import MESH_KW, light_minor_ticks, plain_symlog_ticks
+from .fq_plots import level_map_figure
+from .sas_plots import fixed_gain_map_figure
+from .style import MESH_KW, light_minor_ticks, plain_symlog_ticks
 
 
 _MAP_PANELS = (("short_period_wn_rad_s", "short period ω_n [rad/s]"),
@@ -85,7 +87,7 @@ def mode_map_figure(result):
     z = _grid(result, lambda p: p.max_mode_discrepancy_pct)
     with np.errstate(divide="ignore", invalid="ignore"):
         zl = np.log10(np.where(z > 0, z, np.nan))
-    rtol = default_tolerances().linearization.mode_rtol
+    rtol = (result.tolerances or default_tolerances()).linearization.mode_rtol   # the sweep's own
     _map(ax, fig, result, zl, f"log10 max mode discrepancy [%] (tolerance "
          f"{100 * rtol['short_period', 'wn_rad_s']:g} %, spiral {100 * rtol['spiral', 'tau_s']:g} %)", "magma")
     for k, p in enumerate(result.points):
@@ -189,14 +191,13 @@ def trim_curves_figure(result):
 
 def sweep_figures(result) -> dict:
     """``{name: draw}`` of every sweep figure (none if no point trimmed); ``draw()`` returns the
-    Figure. Each ``draw`` pickles, so :func:`rq4verify.compare.report.figures.render_figures` can draw
+    Figure. Each ``draw`` pickles, so :func:`rq4verify.compare.report.style.render_figures` can draw
     them in worker processes."""
     if not any(p.jsbsim_modes is not None or p.analytic_modes is not None for p in result.points):
         return {}
     out = {"mode_maps": partial(mode_map_figure, result), "root_locus": partial(root_locus_figure, result),
            "trim_curves": partial(trim_curves_figure, result), "level_maps": partial(level_maps_figure, result)}
     if getattr(result, "sas", None) is not None:      # rq4-verify sweep --sas
-        from .sas_plots import fixed_gain_map_figure
         out["sas_fixed_gain_map"] = partial(fixed_gain_map_figure, result.sas, result.altitudes_m,
                                             result.speeds_kt)
     return out
@@ -204,7 +205,6 @@ def sweep_figures(result) -> dict:
 
 def level_maps_figure(result):
     """MIL-F-8785C level of every mode over the grid (analytic model), JSBSim disagreements marked."""
-    from .fq_plots import level_map_figure
 
     analytic, jsbsim = result.levels("analytic"), result.levels("jsbsim")
     differs = {m: np.isfinite(analytic[m]) & np.isfinite(jsbsim[m]) & (analytic[m] != jsbsim[m])

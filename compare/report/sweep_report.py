@@ -12,7 +12,7 @@ from rq4verify._io import OutputSet
 from ..io import to_jsonable
 from ..runs.points import STATUS_ERROR, STATUS_MISMATCH, STATUS_NO_TRIM, STATUS_VALIDATED, package_version
 from ..runs.sweep import SweepResult, sweep_csv
-from .figures import FIGURE_FORMAT, render_figures
+from .style import FIGURE_FORMAT, render_figures
 from .html import CSS, SORT_JS, banner_html, figure_html, short_text, slug, table_html, toc_html
 from .sweep_plots import sweep_figures
 

@@ -5,13 +5,18 @@ from __future__ import annotations
 import math
 from typing import Sequence
 
-__all__ = ["format_table", "format_comparison"]
+from ..verdicts.modes import mode_checks
+from ..verdicts.time import channel_tolerance
+from ..verdicts.tolerances import Tolerances
+
+__all__ = ["format_table", "format_comparison", "tolerances_text"]
 
 
-def format_table(comparisons: Sequence, worst_only: int | None = None,
+def format_table(comparisons: Sequence, tol: Tolerances, worst_only: int | None = None,
                  unchecked_models: Sequence[str] = ()) -> str:
     """Plain-text table of per-channel metrics of :class:`~rq4verify.compare.time.metrics.RunComparison`
-    objects (the ``worst_only`` worst channels, worst first, if given).
+    objects (the ``worst_only`` worst channels, worst first by NRMSE / tolerance, if given), with
+    each channel's NRMSE tolerance in ``tol``.
 
     Rows beyond their tolerance end in ``FAIL``; those of a comparison whose ``model_label`` is
     in ``unchecked_models`` (shown for comparison, not checked) in ``over tol (not checked)``.
@@ -19,29 +24,27 @@ def format_table(comparisons: Sequence, worst_only: int | None = None,
     lines = [f"{'case':<26} {'model':<17} {'channel':<10} {'NRMSE %':>8} {'tol %':>6} "
              f"{'peak lin':>10} {'peak nl':>10} {'dt_pk s':>8} {'steady err %':>12} "
              f"{'window s':>9} limited by"]
-    rows = []
-    for cmp_ in comparisons:
-        chans = cmp_.worst(worst_only) if worst_only else cmp_.channels
-        for c in chans:
-            rows.append((cmp_, c))
+    rows = [(cmp_, c, channel_tolerance(tol, cmp_.size_class, c.channel))
+            for cmp_ in comparisons for c in cmp_.channels]
     if worst_only:
-        rows.sort(key=lambda rc: rc[1].nrmse / (rc[1].tolerance or 1.0), reverse=True)
+        rows.sort(key=lambda r: r[1].nrmse / (r[2] or 1.0), reverse=True)
         rows = rows[:worst_only]
-    for cmp_, c in rows:
-        tol = "-" if c.tolerance is None else f"{100 * c.tolerance:.1f}"
+    for cmp_, c, t in rows:
+        shown = "-" if t is None else f"{100 * t:.1f}"
         ss = "-" if c.steady_error_rel is None else f"{100 * c.steady_error_rel:+.2f}"
-        flag = "" if c.ok is not False else (
+        flag = "" if t is None or c.nrmse <= t else (
             "  over tol (not checked)" if cmp_.model_label in unchecked_models else "  FAIL")
         lines.append(f"{cmp_.label:<26} {cmp_.model_label:<17} {c.channel:<10} "
-                     f"{100 * c.nrmse:>8.3f} {tol:>6} {c.peak_linear:>10.4g} "
+                     f"{100 * c.nrmse:>8.3f} {shown:>6} {c.peak_linear:>10.4g} "
                      f"{c.peak_nonlinear:>10.4g} {c.t_peak_error_s:>8.2f} {ss:>12} "
                      f"{c.window.end_s:>9.1f} {c.window.limited_by}{flag}")
     return "\n".join(lines)
 
 
-def format_comparison(cmp) -> str:
+def format_comparison(cmp, tol: Tolerances) -> str:
     """A side-by-side text table of both eigen-sets of a
-    :class:`~rq4verify.compare.linearization.LinearizationComparison`."""
+    :class:`~rq4verify.compare.linearization.LinearizationComparison`, judged with ``tol``
+    (:func:`rq4verify.compare.verdicts.modes.mode_checks`)."""
     c, t = cmp.condition, cmp.jsbsim_trim
     lines = [f"condition {c.name}: {c.altitude_m:.0f} m (geometric), {c.speed_kt:.1f} kt TAS; "
              f"JSBSim rho {t.density_kg_m3:.6f} kg/m^3, g {t.gravity_mps2:.6f} m/s^2",
@@ -51,18 +54,33 @@ def format_comparison(cmp) -> str:
              f"JSBSim linearization: {cmp.method}",
              "",
              f"{'mode':<14}{'quantity':<10}{'analytic':>14}{'JSBSim':>14}{'diff %':>10}{'tol %':>8}  verdict"]
-    for label, diffs in (("4-state (constant density)", cmp.modes),
-                         ("5-state (altitude-coupled)", cmp.modes_altitude)):
+    for label, analytic, jsbsim in (("4-state (constant density)", cmp.analytic_modes, cmp.jsbsim_modes),
+                                    ("5-state (altitude-coupled)", cmp.analytic_modes_altitude,
+                                     cmp.jsbsim_modes_altitude)):
         lines.append(f"-- {label}")
-        for m in diffs:
-            a = "-" if m.analytic is None else f"{m.analytic:.6g}"
-            j = "-" if m.jsbsim is None else f"{m.jsbsim:.6g}"
-            r = "-" if m.rel_diff is None else f"{100 * m.rel_diff:+.4f}"
-            lines.append(f"{m.mode:<14}{m.quantity:<10}{a:>14}{j:>14}{r:>10}{100 * m.rtol:>8.1f}  "
-                         f"{'PASS' if m.ok else 'FAIL'}")
+        for k in mode_checks(analytic, jsbsim, tol):
+            mode, q = k.name.split(".")[1:3]
+            a = "-" if k.reference is None else f"{k.reference:.6g}"
+            j = "-" if k.measured is None else f"{k.measured:.6g}"
+            r = "-" if k.value is None else f"{100 * (k.measured / k.reference - 1.0):+.4f}"
+            lines.append(f"{mode:<14}{q:<10}{a:>14}{j:>14}{r:>10}{k.tolerance:>8.1f}  "
+                         f"{'PASS' if k.passed else 'FAIL'}")
     lines.append("")
     lines.append("largest element ratios (JSBSim/analytic):")
     for e in cmp.worst_elements(6):
         lines.append(f"  {e.system}.{e.matrix}[{e.row},{e.column}]: analytic {e.analytic:.6g}, "
                      f"JSBSim {e.jsbsim:.6g}, ratio {e.ratio:.6f}")
     return "\n".join(lines)
+
+
+def tolerances_text(tol) -> str:
+    """Which tolerances a result used and where they came from, in one sentence (the reports)."""
+    if tol is None:
+        return "Tolerances: not recorded."
+    p = tol.provenance()
+    over = p["overrides"]
+    text = (f"Tolerances: {p['source']} (file SHA-256 {p['file_sha256'][:12]}, in force "
+            f"{p['sha256'][:12]})")
+    if over:
+        text += "; set by the file: " + ", ".join(f"{k} = {v}" for k, v in over.items())
+    return text + "."

@@ -29,7 +29,7 @@ from rq4verify.linear.flying_qualities import assess, model_inputs
 from rq4verify.linear.uncertainty import OSCILLATORY, STATUS_OK
 
 from ..io import to_jsonable
-from .figures import FIGURE_FORMAT, figure_bytes
+from .style import FIGURE_FORMAT, figure_bytes
 from .fq_plots import cap_zeta_figure, dutch_roll_figure
 
 __all__ = ["mode_histograms_figure", "uncertainty_figures", "jsbsim_table", "write_uncertainty"]
@@ -100,10 +100,10 @@ def jsbsim_table(result) -> pd.DataFrame:
     recs = []
     for j in result.jsbsim:
         rec = {"draw": j.draw, "status": j.status, "reason": j.reason}
-        for m in j.modes:
+        for m, rtol, _ in j.rows():
             k = f"{m.mode}_{m.quantity}"
             rec.update({f"{k}_analytic": m.analytic, f"{k}_jsbsim": m.jsbsim, f"{k}_rel_diff": m.rel_diff,
-                        f"{k}_rtol": m.rtol})
+                        f"{k}_rtol": rtol})
         recs.append(rec)
     return pd.DataFrame(recs)
 

@@ -48,7 +48,7 @@ expanded.
 Resuming: each finished case is saved as its folder ``cases/<id>/`` (written
 beside, then swapped in, so the folder holds the files of one run only) with
 a record ``case.json`` under a key that hashes the case (data file bytes,
-condition, stages, amplitude) and the package version. A re-run reuses every
+condition, stages, amplitude), the tolerances in force and the package version. A re-run reuses every
 case whose key is unchanged, so a killed batch finishes by running it again;
 case folders the configuration no longer lists are removed.
 """
@@ -66,6 +66,7 @@ import time
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Callable
 
 import pandas as pd
 
@@ -78,7 +79,10 @@ from rq4verify.linear.errors import ConfigFileError, InputError, Rq4VerifyError,
 from rq4verify.linear.flight_condition import FlightCondition
 
 from ..verdicts.checks import check_margin
-from ..constants import ALL_STAGES, AMPLITUDE_RULE, KNOWN_STAGES, amplitude_ok
+from ..constants import ALL_STAGES, KNOWN_STAGES
+from ..experiments.amplitudes import amplitude_ok, amplitude_rule
+from ..verdicts.tolerances import Tolerances, default_tolerances
+from .pipeline import run_validation
 from ..io import to_jsonable
 from ..flying.executor import ExecutorSpec, run_tasks
 from .points import package_version
@@ -183,8 +187,9 @@ def _fmt_value(v) -> str:
     return str(v).replace("/", "_").replace(" ", "_")
 
 
-def load_batch_config(path: str | Path) -> BatchConfig:
-    """Read, validate and expand a batch configuration file.
+def load_batch_config(path: str | Path, tolerances: Tolerances | None = None) -> BatchConfig:
+    """Read, validate and expand a batch configuration file (the amplitudes against the range of
+    ``tolerances``, default the packaged ones: :func:`rq4verify.compare.experiments.amplitudes.amplitude_ok`).
 
     Raises
     ------
@@ -195,6 +200,7 @@ def load_batch_config(path: str | Path) -> BatchConfig:
     """
     p = Path(path)
     shown = str(p)
+    tol = tolerances or default_tolerances()
 
     def fail(msg, fld=None):
         raise BatchConfigError(msg, field_name=fld, path=shown)
@@ -274,7 +280,7 @@ def load_batch_config(path: str | Path) -> BatchConfig:
             if problem:
                 fail(f"the expanded id {problem} (from {', '.join(lists)}): ids name the case folders "
                      f"and must be {SAFE_NAME_RULE}; shorten the id or the values", f"{where}.id")
-            cases.append(_make_case(cid, values, where, p.parent, sources, fail))
+            cases.append(_make_case(cid, values, where, p.parent, sources, fail, tol))
     seen = {}
     for c in cases:
         if c.case_id in seen:
@@ -290,7 +296,7 @@ def _number(values, key, where, fail) -> float:
     return float(v)
 
 
-def _make_case(cid, values, where, base_dir: Path, sources, fail) -> BatchCase:
+def _make_case(cid, values, where, base_dir: Path, sources, fail, tol: Tolerances) -> BatchCase:
     ac = values.get("aircraft", EMBEDDED_AIRCRAFT)
     if not isinstance(ac, str) or not ac.strip():
         fail(f"must be \"{EMBEDDED_AIRCRAFT}\" or the path of a data file, got {ac!r}", f"{where}.aircraft")
@@ -352,8 +358,8 @@ def _make_case(cid, values, where, base_dir: Path, sources, fail) -> BatchCase:
 
     amplitude = (_number(values, "amplitude_deg", where, fail) if "amplitude_deg" in values
                  else None)   # None: the design's per-surface amplitudes, as rq4-verify run
-    if amplitude is not None and not amplitude_ok(amplitude):
-        fail(f"{amplitude:g} deg {AMPLITUDE_RULE}",
+    if amplitude is not None and not amplitude_ok(amplitude, tol):
+        fail(f"{amplitude:g} deg {amplitude_rule(tol)}",
              f"{where}.amplitude_deg")
     frame = values.get("derivative_frame", aircraft.derivative_frame)
     if frame not in DERIVATIVE_FRAMES:
@@ -368,12 +374,13 @@ def _make_case(cid, values, where, base_dir: Path, sources, fail) -> BatchCase:
 # ---------------------------------------------------------------------------
 # running
 
-def case_key(case: BatchCase, version: str | None = None) -> str:
+def case_key(case: BatchCase, version: str | None = None, tolerances_sha256: str | None = None) -> str:
     """Key of a case's result: a hash of everything it depends on (the data file's bytes through
-    ``aircraft_sha256``, the condition, stages, amplitude) and the package version."""
+    ``aircraft_sha256``, the condition, stages, amplitude), the tolerances its checks used
+    (:attr:`~rq4verify.compare.verdicts.tolerances.Tolerances.sha256`) and the package version."""
     version = package_version() if version is None else version
-    text = json.dumps({"schema": CASE_SCHEMA, "case": case.to_dict(), "version": version},
-                      sort_keys=True)
+    text = json.dumps({"schema": CASE_SCHEMA, "case": case.to_dict(), "version": version,
+                       "tolerances_sha256": tolerances_sha256}, sort_keys=True)
     return hashlib.sha256(text.encode("utf-8")).hexdigest()[:20]
 
 
@@ -383,6 +390,8 @@ class CaseTask:
 
     case: BatchCase
     aircraft: AircraftData
+    tolerances: Tolerances | None = None
+    report: Callable | None = None
 
 
 #: The statuses of a case.
@@ -452,19 +461,19 @@ class CaseResult:
 
 def run_case(task: CaseTask) -> CaseResult:
     """Run one case (module level: it runs in worker processes); never raises."""
-    from ..report.run_report import write_report
-    from .pipeline import run_validation
-
     case = task.case
     t0 = time.perf_counter()
     try:
         with TempDir("batch") as tmp:
             result = run_validation(task.aircraft, case.condition(), Path(tmp) / "work", quiet=True,
-                                    amplitude_deg=case.amplitude_deg, stages=case.stages)
-            report_dir = Path(tmp) / "report"
-            write_report(result, report_dir)
-            files = {f.relative_to(report_dir).as_posix(): f.read_bytes()
-                     for f in sorted(report_dir.rglob("*")) if f.is_file()}
+                                    tolerances=task.tolerances, amplitude_deg=case.amplitude_deg,
+                                    stages=case.stages)
+            files = {}
+            if task.report is not None:   # the report layer's writer, passed down by the caller
+                report_dir = Path(tmp) / "report"
+                task.report(result, report_dir)
+                files = {f.relative_to(report_dir).as_posix(): f.read_bytes()
+                         for f in sorted(report_dir.rglob("*")) if f.is_file()}
         checks = list(result.checks)
         failed = [c for c in checks if not c.passed]
         worst = max(checks, key=check_margin) if checks else None
@@ -498,9 +507,10 @@ _RECORD_TYPES = {"status": str, "reason": str, "n_checks": int, "n_failed": int,
 class CaseStore:
     """``<out>/cases/``: one folder per finished case, with its record written last."""
 
-    def __init__(self, out_dir: str | Path):
+    def __init__(self, out_dir: str | Path, tolerances_sha256: str | None = None):
         self.out = Path(out_dir)
         self.dir = self.out / "cases"
+        self.tolerances_sha256 = tolerances_sha256
 
     def folder(self, case_id: str) -> Path:
         """``cases/<id>``, checked to stay inside the batch folder."""
@@ -515,7 +525,7 @@ class CaseStore:
         d = self.folder(case.case_id)
         try:
             rec = json.loads((d / CASE_RECORD).read_text(encoding="utf-8"))
-            if not isinstance(rec, dict) or rec.get("key") != case_key(case):
+            if not isinstance(rec, dict) or rec.get("key") != case_key(case, tolerances_sha256=self.tolerances_sha256):
                 return None
             kw = {}
             for name, types in _RECORD_TYPES.items():
@@ -547,7 +557,8 @@ class CaseStore:
         self.dir.mkdir(parents=True, exist_ok=True)
         staging = self.dir / f".{res.case.case_id}.new-{os.getpid()}"
         shutil.rmtree(staging, ignore_errors=True)
-        record = {**res.to_dict(), "key": case_key(res.case), "schema": CASE_SCHEMA}
+        record = {**res.to_dict(), "key": case_key(res.case, tolerances_sha256=self.tolerances_sha256),
+                  "schema": CASE_SCHEMA}
         try:
             with OutputSet(staging) as files:
                 for rel, data in res.files.items():
@@ -597,6 +608,7 @@ class BatchResult:
     executor: ExecutorSpec
     wall_time_s: float
     n_reused: int = 0
+    tolerances: object = None   # the Tolerances used (to_dict: their provenance)
 
     @property
     def passed(self) -> bool:
@@ -615,7 +627,7 @@ class BatchResult:
     def to_dict(self) -> dict:
         return {"config": self.config.path, "passed": self.passed, "counts": self.counts(),
                 "executor": self.executor.to_dict(), "wall_time_s": self.wall_time_s,
-                "n_reused": self.n_reused, "version": package_version(),
+                "n_reused": self.n_reused, "version": package_version(), "tolerances": None if self.tolerances is None else self.tolerances.provenance(),
                 "cases": [r.to_dict() for r in self.results]}
 
 
@@ -650,7 +662,8 @@ def batch_table(results, timing: bool = True) -> pd.DataFrame:
     return df
 
 
-def run_batch(config: BatchConfig, out_dir: str | Path, executor: ExecutorSpec | None = None,
+def run_batch(config: BatchConfig, out_dir: str | Path, *, tolerances: Tolerances | None = None,
+              report: Callable | None = None, executor: ExecutorSpec | None = None,
               quiet: bool = True) -> BatchResult:
     """Run every case not already done; write each case's report folder as it completes.
 
@@ -662,19 +675,27 @@ def run_batch(config: BatchConfig, out_dir: str | Path, executor: ExecutorSpec |
         writes the table). Locked while the batch runs (:func:`rq4verify._io.output_folder`).
         Cases whose record matches (same data file, settings and version) are
         reused; case folders the configuration does not list are removed.
+    tolerances : Tolerances, optional
+        Every case's tolerances (default: the packaged ones); part of every case's key.
+    report : callable, optional
+        ``report(result, folder)`` writes a case's report folder in the worker that ran it
+        (:func:`rq4verify.compare.report.run_report.write_report`, what ``rq4-verify batch``
+        passes; module level, it is pickled by name); None: no case folder files.
     executor : ExecutorSpec, optional
     quiet : bool
         No progress bar.
     """
+    tol = tolerances or default_tolerances()
     executor = executor or ExecutorSpec()
     with output_folder(out_dir) as out:
-        store = CaseStore(out)
+        store = CaseStore(out, tol.sha256)
         sources = {s.label: s for s in config.aircraft.values()}
         t0 = time.perf_counter()
         results: list = [store.load(c) for c in config.cases]
         todo = [i for i, r in enumerate(results) if r is None]
         tasks = [CaseTask(case=config.cases[i], aircraft=sources[config.cases[i].aircraft_label].aircraft
-                           .with_derivative_frame(config.cases[i].derivative_frame))
+                           .with_derivative_frame(config.cases[i].derivative_frame), tolerances=tol,
+                          report=report)
                  for i in todo]
 
         def save(j, res: CaseResult):
@@ -686,4 +707,5 @@ def run_batch(config: BatchConfig, out_dir: str | Path, executor: ExecutorSpec |
             results[i] = dataclasses.replace(res, files={})   # on disk now: drop the bytes
         store.remove_others(c.case_id for c in config.cases)
         return BatchResult(config=config, results=tuple(results), executor=executor,
-                           wall_time_s=time.perf_counter() - t0, n_reused=len(results) - len(todo))
+                           wall_time_s=time.perf_counter() - t0, n_reused=len(results) - len(todo),
+                           tolerances=tol)

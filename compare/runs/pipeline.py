@@ -5,11 +5,13 @@ checks, the comparisons, histories and Bode curves); the report layer
 (:func:`rq4verify.compare.report.run_report.write_report`) draws the figures and
 writes the files.
 
-The JSBSim runs of the time-domain and frequency stages are one plan of independent
-records (:mod:`rq4verify.compare.flying.records`), designed from the aircraft
-(:mod:`rq4verify.compare.experiments.design`: step, integrators, fit starts, lengths) and flown on
-the executor of ``sweep`` and ``batch`` (``run --jobs N``), each record analysed in the
-worker that flew it; the two stages then turn the flown records into checks. Each
+One shape, as every job: plan (:mod:`rq4verify.compare.experiments`: the design and the
+record plan) -> fly (:mod:`rq4verify.compare.flying`) -> analyse (where flown, and
+:mod:`rq4verify.compare.runs.stages`) -> judge (:mod:`rq4verify.compare.verdicts`, with the
+job's ``tolerances``) -> result. The JSBSim runs of the time-domain and frequency stages are
+one plan of independent records, flown on the executor of ``sweep`` and ``batch`` (``run
+--jobs N``), each record analysed in the worker that flew it; the two stages then turn the
+flown records into checks. Each
 step's wall time is recorded (``ValidationResult.timings_s``: ``design``, ``records``
 for the flying, ``time_domain`` and ``frequency`` for the checks) and every record's
 JSBSim steps (``ValidationResult.records``) for the benchmark.
@@ -17,6 +19,7 @@ JSBSim steps (``ValidationResult.records``) for the benchmark.
 
 from __future__ import annotations
 
+import dataclasses
 import sys
 import time
 from dataclasses import dataclass, field
@@ -25,14 +28,30 @@ from typing import Callable
 
 import numpy as np
 
+from rq4verify.aircraft_xml import write_aircraft
+from rq4verify.errors import Rq4VerifyError
 from rq4verify.linear.aircraft_data import AircraftData
-from rq4verify.linear.errors import Rq4VerifyError
+from rq4verify.linear.audit import audit_aircraft
+from rq4verify.linear.conventions import DERIVATIVE_FRAMES
+from rq4verify.linear.determinacy import eigenvalue_sensitivities, mode_determinacy, sensitivity_parameters
 from rq4verify.linear.flight_condition import FlightCondition
-from rq4verify.linear.flying_qualities import DEFAULT_CATEGORY, FlyingQualities
+from rq4verify.linear.flying_qualities import (DEFAULT_CATEGORY, FlyingQualities, assess, check_category,
+                                               model_inputs, resolve_class)
 from rq4verify.linear.model import LinearModel, build_linear_model
+from rq4verify.linear.sensitivity import mode_sensitivities
 
 from ..constants import ALL_STAGES
-from ..verdicts.stages import mode_checks, trim_checks
+from ..experiments.amplitudes import check_amplitude_deg
+from ..experiments.design import design_experiments
+from ..experiments.plans import frequency_records, time_domain_records
+from ..experiments.rules import Derived
+from ..flying.executor import ExecutorSpec
+from ..flying.records import FlightSource, RecordFailed, fly_records
+from ..linearization import compare_linearization
+from ..verdicts.modes import linearization_checks, trim_checks
+from ..verdicts.tolerances import Tolerances, default_tolerances
+from .sas import DEFAULT_LOOPS, run_sas
+from .stages import MAIN_JOB_SWEEP, frequency_stage, time_domain_stage
 
 __all__ = ["StageError", "ValidationResult", "FrameAnalysis", "analyse_frames", "analyse_linear",
            "run_validation", "versions"]
@@ -95,6 +114,10 @@ class ValidationResult:
         Every flown record: key, JSBSim steps, step, integrators, worker wall time [s].
     executor : dict
         Where the records flew (:meth:`ExecutorSpec.to_dict`).
+    tolerances : Tolerances
+        The tolerances the checks used; ``summary()`` states where they came from
+        (:meth:`~rq4verify.compare.verdicts.tolerances.Tolerances.provenance`: the file, its
+        SHA-256, the keys an override file set).
     """
 
     aircraft: AircraftData
@@ -120,6 +143,7 @@ class ValidationResult:
     design: object | None = None
     records: tuple = ()
     executor: dict = field(default_factory=dict)
+    tolerances: object = None   # the Tolerances used (to_dict: their provenance)
 
     @property
     def jsbsim_steps(self) -> int:
@@ -146,6 +170,7 @@ class ValidationResult:
             "n_checks": len(self.checks),
             "n_failed": sum(not k.passed for k in self.checks),
             "checks": [k.to_dict() for k in self.checks],
+            "tolerances": None if self.tolerances is None else self.tolerances.provenance(),
             "audit": [a.to_dict() for a in self.audit],
             "analytic": self.linear_model.to_dict(),
             "determinacy": None if self.determinacy is None else self.determinacy.to_dict(),
@@ -191,9 +216,6 @@ def analyse_frames(aircraft: AircraftData, condition: FlightCondition,
     ``model`` and ``sensitivities`` (:class:`~rq4verify.linear.determinacy.EigenvalueSensitivities`),
     when given, are those of the aircraft's own frame and are reused there.
     """
-    from rq4verify.linear.conventions import DERIVATIVE_FRAMES
-    from rq4verify.linear.determinacy import mode_determinacy
-
     out = []
     for frame in sorted(DERIVATIVE_FRAMES, key=lambda f: f != aircraft.derivative_frame):
         ac = aircraft.with_derivative_frame(frame)
@@ -208,9 +230,6 @@ def analyse_linear(aircraft: AircraftData, condition: FlightCondition):
     """The main job's linear stage: the analytic model, both frames (:func:`analyse_frames`) and
     the ranked mode sensitivities (:func:`rq4verify.linear.sensitivity.mode_sensitivities`), one
     set of eigenvalue sensitivities serving the determinacy and the ranking."""
-    from rq4verify.linear.determinacy import eigenvalue_sensitivities, sensitivity_parameters
-    from rq4verify.linear.sensitivity import mode_sensitivities
-
     model = build_linear_model(aircraft, condition)
     sens = eigenvalue_sensitivities(aircraft, condition, derivatives=sensitivity_parameters(aircraft),
                                     model=model)
@@ -250,7 +269,6 @@ class _StageRunner:
         except Rq4VerifyError:
             raise
         except (ArithmeticError, ValueError) as exc:   # numerical breakdown, e.g. a diverged response
-            from ..flying.records import RecordFailed
             if isinstance(exc, RecordFailed):   # the stage the record belongs to
                 name = _stage_of_record(exc.key)
             c = self.condition
@@ -267,24 +285,21 @@ def _stage_of_record(key: str) -> str:
 
 
 def _write_xml(aircraft: AircraftData, jsb_dir: Path):
-    from rq4verify.aircraft_xml import write_aircraft
     return write_aircraft(aircraft, jsb_dir)
 
 
 def _jsbsim_trim(aircraft: AircraftData, condition: FlightCondition, jsb_dir: Path):
-    from rq4verify.nonlinear.fdm import load_model
-    from rq4verify.nonlinear.trim import trim_fdm
+    from rq4verify.nonlinear.fdm import load_model   # JSBSim side: compare/ imports without JSBSim
+    from rq4verify.nonlinear.trim import trim_fdm    # JSBSim side
     model = load_model(aircraft, jsb_dir, write=not (jsb_dir / "aircraft").exists())
     return trim_fdm(model, condition)
 
 
 def _linearization(aircraft: AircraftData, condition: FlightCondition, jsb_dir: Path):
-    from ..linearization import compare_linearization
     return compare_linearization(aircraft, condition, root_dir=jsb_dir)
 
 
 def _record_lengths(specs) -> dict:
-    from ..experiments.design import Derived
     return {s.key: Derived(s.duration_s, "s", s.params.get("length_reason", "")) for s in specs}
 
 
@@ -293,8 +308,8 @@ def _record_steps(specs) -> dict:
     return {s.key: s.params["step"] for s in specs if "step" in s.params}
 
 
-def run_validation(aircraft: AircraftData, condition: FlightCondition, work_dir: str | Path,
-                   quiet: bool = True, amplitude_deg: float | None = None,
+def run_validation(aircraft: AircraftData, condition: FlightCondition, work_dir: str | Path, *,
+                   tolerances: Tolerances | None = None, quiet: bool = True, amplitude_deg: float | None = None,
                    stages: tuple[str, ...] | None = None, executor=None,
                    category: str = DEFAULT_CATEGORY, sas_loops: tuple[str, ...] | None = None,
                    import_meanwhile: tuple[str, ...] = ()) -> ValidationResult:
@@ -306,12 +321,17 @@ def run_validation(aircraft: AircraftData, condition: FlightCondition, work_dir:
     condition : FlightCondition
     work_dir : path
         Where the JSBSim aircraft is written (``work_dir/jsbsim``).
+    tolerances : Tolerances, optional
+        Every acceptance number of the checks, and the size classes and windows the
+        comparisons are measured with (default: the packaged ``compare/data/tolerances.toml``;
+        ``Tolerances.load_overrides(path)`` for a partial file of your own). The result states
+        which were used (``ValidationResult.tolerances``).
     quiet : bool
         No progress bar.
     amplitude_deg : float, optional
         Amplitude of the surface steps, ramps and doublets [deg] on every surface
         (default: per surface from the linear model,
-        :func:`rq4verify.compare.experiments.design.input_amplitudes`); the NRMSE class follows the
+        :func:`rq4verify.compare.experiments.amplitudes.input_amplitudes`); the NRMSE class follows the
         size of the response (``[nrmse]`` of ``compare/data/tolerances.toml``).
     stages : tuple of str, optional
         Subset of :data:`rq4verify.compare.constants.KNOWN_STAGES` (default: ALL_STAGES; the
@@ -331,17 +351,10 @@ def run_validation(aircraft: AircraftData, condition: FlightCondition, work_dir:
         Data only; :func:`rq4verify.compare.report.run_report.write_report` writes
         the report and its figures.
     """
-    import dataclasses
-
-    from rq4verify.linear.audit import audit_aircraft
-    from rq4verify.linear.flying_qualities import check_category
-
-    from ..experiments.design import design_experiments
-    from ..flying.executor import ExecutorSpec
-    from ..flying.records import FlightSource, fly_records
-    from ..verdicts.stages import frequency_records, frequency_stage, time_domain_records, time_domain_stage
-
+    tol = tolerances or default_tolerances()
     category = check_category(category)
+    if amplitude_deg is not None:
+        check_amplitude_deg(amplitude_deg, tol)
     selected = stages or ALL_STAGES
     executor = executor or ExecutorSpec()
     run = _StageRunner(selected, condition)
@@ -353,27 +366,26 @@ def run_validation(aircraft: AircraftData, condition: FlightCondition, work_dir:
     run("xml", lambda: _write_xml(aircraft, jsb_dir))
     jtrim = run("trim", lambda: _jsbsim_trim(aircraft, condition, jsb_dir))
     if jtrim is not None:
-        checks += trim_checks(lm.trim, jtrim)
+        checks += trim_checks(lm.trim, jtrim, tol)
     lin = run("linearization", lambda: _linearization(aircraft, condition, jsb_dir))
     if lin is not None:
-        checks += mode_checks(lin.analytic_modes, lin.jsbsim_modes)
-        checks += mode_checks(lin.analytic_modes_altitude, lin.jsbsim_modes_altitude,
-                              label="_altitude_coupled")
+        checks += linearization_checks(lin, tol)
     flying = [s for s in ("time_domain", "frequency") if s in selected]
     design, flown_records, time_res, freq_res = None, {}, None, None
     if flying:
         design = run("design", lambda: design_experiments(
-            build_linear_model(aircraft, condition, altitude_coupled=True), amplitude_deg=amplitude_deg),
+            build_linear_model(aircraft, condition, altitude_coupled=True), tol, amplitude_deg=amplitude_deg),
             always=True)
         if jtrim is None and "time_domain" in flying:
             jtrim = _jsbsim_trim(aircraft, condition, jsb_dir)
         specs, bands, deferred = [], {}, None
         if "time_domain" in flying:
             specs += run("time_domain", lambda: time_domain_records(aircraft, condition, design, jtrim,
-                                                                    amplitude_deg))
+                                                                    amplitude_deg, tol))
         if "frequency" in flying:
             try:
-                bands, fspecs = run("frequency", lambda: frequency_records(aircraft, condition, design))
+                bands, fspecs = run("frequency", lambda: frequency_records(
+                    build_linear_model(aircraft, condition), MAIN_JOB_SWEEP, design, tol))
                 specs += fspecs
             except Rq4VerifyError as exc:   # reported after the time-domain stage, in stage order
                 deferred, flying = exc, [s for s in flying if s != "frequency"]
@@ -385,12 +397,12 @@ def run_validation(aircraft: AircraftData, condition: FlightCondition, work_dir:
                                                            import_meanwhile=import_meanwhile),
                             always=True)
         time_res = run("time_domain", lambda: time_domain_stage(aircraft, condition, design, flown_records,
-                                                                jtrim, amplitude_deg=amplitude_deg))
+                                                                jtrim, tol))
         if deferred is not None:
             raise deferred
         if "frequency" in flying:
             freq_res = run("frequency", lambda: frequency_stage(aircraft, condition, design,
-                                                                flown_records, bands))
+                                                                flown_records, bands, tol))
         for res in (time_res, freq_res):
             if res is not None:
                 checks += list(res.checks)
@@ -402,7 +414,7 @@ def run_validation(aircraft: AircraftData, condition: FlightCondition, work_dir:
                      "pid": f.pid}
                     for f in flown_records.values())
     sas = run("sas", lambda: _sas(aircraft, condition, Path(work_dir) / "sas", sas_loops, category,
-                                  amplitude_deg))
+                                  amplitude_deg, tol))
     if sas is not None:
         checks += list(sas.checks)
     identified = {} if time_res is None else dict(time_res.identified_modes)
@@ -415,14 +427,14 @@ def run_validation(aircraft: AircraftData, condition: FlightCondition, work_dir:
         timings_s=run.timings_s, notes=tuple(notes), versions=versions(), design=design,
         records=records, executor=executor.to_dict(), flying_qualities=fq,
         identified_flying_qualities=fq_id, identified_modes=identified, frames=frames,
-        sensitivities=sens, sas=sas)
+        sensitivities=sens, sas=sas, tolerances=tol)
 
 
-def _sas(aircraft, condition, work: Path, loops, category: str, amplitude_deg: float):
+def _sas(aircraft, condition, work: Path, loops, category: str, amplitude_deg: float | None, tol: Tolerances):
     """The optional ``sas`` stage: :func:`rq4verify.compare.runs.sas.run_sas`."""
-    from .sas import DEFAULT_LOOPS, run_sas
+    kw = {} if amplitude_deg is None else {"amplitude_deg": amplitude_deg}
     return run_sas(aircraft, condition, loops or DEFAULT_LOOPS, category=category, work_dir=work,
-                   amplitude_deg=amplitude_deg)
+                   tolerances=tol, **kw)
 
 
 def _flying_qualities(lm: LinearModel, category: str, identified: dict):
@@ -432,8 +444,6 @@ def _flying_qualities(lm: LinearModel, category: str, identified: dict):
     (the spiral is not identified: the model's stays); n/alpha and |phi/beta| are the
     analytic model's, which JSBSim's linearization matches to 3e-6.
     """
-    from rq4verify.linear.flying_qualities import assess, model_inputs, resolve_class
-
     cls = resolve_class(lm.aircraft)
     inputs = model_inputs(lm)
     fq = assess(inputs, cls, category)

@@ -3,9 +3,9 @@
 Each point's result is saved as soon as it is known, as one small JSON file
 ``<out>/points/h<alt>_v<speed>_<key>.json`` written atomically (temporary file
 + rename). Its key (:func:`point_key`) hashes the aircraft data file's bytes,
-the derivative frame, the altitude, the speed and the package version, so a re-run of the same
-sweep loads the points already done and computes only the others; a changed
-data file or a new version recomputes everything. Killing a sweep loses at
+the derivative frame, the altitude, the speed, the tolerances in force and the package version,
+so a re-run of the same sweep loads the points already done and computes only the others; a
+changed data file, other tolerances or a new version recomputes everything. Killing a sweep loses at
 most the points in flight, never a saved one.
 """
 
@@ -22,7 +22,10 @@ from pathlib import Path
 from rq4verify.linear.aircraft_data import AircraftData
 from rq4verify.linear.flying_qualities import FlyingQualityInputs
 
+from rq4verify.vocabulary import MODE_QUANTITIES as VOCABULARY_MODE_QUANTITIES
+
 from ..io import atomic_write_text, ensure_dir, to_jsonable
+from ..verdicts.tolerances import Tolerances
 
 __all__ = ["POINT_SCHEMA", "MODE_QUANTITIES", "STATUS_VALIDATED", "STATUS_MISMATCH", "STATUS_NO_TRIM",
            "STATUS_ERROR", "STATUSES", "package_version", "point_key", "point_filename", "TrimValues", "ModeValues",
@@ -32,11 +35,8 @@ __all__ = ["POINT_SCHEMA", "MODE_QUANTITIES", "STATUS_VALIDATED", "STATUS_MISMAT
 #: and the derivative frame.
 POINT_SCHEMA = 2
 
-#: Modal quantities tabulated per point: (mode, quantity).
-MODE_QUANTITIES = (("short_period", "wn_rad_s"), ("short_period", "zeta"),
-                   ("phugoid", "wn_rad_s"), ("phugoid", "zeta"),
-                   ("dutch_roll", "wn_rad_s"), ("dutch_roll", "zeta"),
-                   ("roll", "tau_s"), ("spiral", "tau_s"))
+#: Modal quantities tabulated per point: (mode, quantity), the vocabulary's in its order.
+MODE_QUANTITIES = tuple((m, q) for m, qs in VOCABULARY_MODE_QUANTITIES.items() for q in qs)
 
 STATUS_VALIDATED = "validated"   # both trim, every check passes
 STATUS_MISMATCH = "mismatch"     # a check fails, or only one side trims
@@ -53,18 +53,20 @@ def package_version() -> str:
 
 
 def point_key(aircraft_sha256: str, altitude_m: float, speed_kt: float,
-              version: str | None = None, derivative_frame: str = "stability") -> str:
+              version: str | None = None, derivative_frame: str = "stability",
+              tolerances_sha256: str | None = None) -> str:
     """Key of one grid point's result: a hash of everything the result depends on.
 
     ``derivative_frame`` is the frame the point is computed in
     (``AircraftData.derivative_frame``): the same data file in the other frame
-    is another point.
+    is another point. ``tolerances_sha256``: the tolerances its checks used
+    (:attr:`~rq4verify.compare.verdicts.tolerances.Tolerances.sha256`).
     """
     version = package_version() if version is None else version
     text = json.dumps({"schema": POINT_SCHEMA, "aircraft_sha256": aircraft_sha256,
                        "derivative_frame": derivative_frame,
                        "altitude_m": float(altitude_m), "speed_kt": float(speed_kt),
-                       "version": version}, sort_keys=True)
+                       "tolerances_sha256": tolerances_sha256, "version": version}, sort_keys=True)
     return hashlib.sha256(text.encode("utf-8")).hexdigest()[:20]
 
 
@@ -191,6 +193,7 @@ class PointTask:
     speed_kt: float
     key: str
     version: str
+    tolerances: Tolerances | None = None
 
 
 @dataclass(frozen=True)

@@ -9,12 +9,26 @@
    with that delay and the actuator of the data file (or the stated default).
 3. **Write and load** the SAS aircraft: no JSBSim warning; the XML read back equals the design.
 4. **Modes**: the analytic closed loop at JSBSim's trimmed state vs JSBSim's
-   linearization (loops open) closed with the XML's FCS (:mod:`.modes`), and vs ERA on
-   closed-loop doublets flown in JSBSim.
-5. **Time domain**: closed-loop steps and doublets on every surface (:mod:`.time`).
-6. **Frequency**: broken-loop multisines, L(j omega), margins and crossovers (:mod:`.frequency`).
+   linearization (loops open) closed with the XML's FCS, and vs ERA on closed-loop doublets
+   flown in JSBSim (:func:`rq4verify.compare.experiments.experiment.closed_loop_experiment`):
+   JSBSim executes the FCS itself (wiring, gains and signs, switches, Tustin filters and
+   actuators, the loop's place in the frame), the independent check.
+5. **Time domain**: closed-loop steps and doublets on every surface (:func:`fly_closed_loop_runs`),
+   compared as the open loop is (:func:`rq4verify.compare.time.metrics.compare_run`: the
+   closed-loop model offers the interface of a linear model, the same windows, one-frame input
+   delay and NRMSE classes); elevator runs against the altitude-coupled closed loop. Doublets,
+   and steps whose amplitude the closed-loop rule reduced
+   (:func:`rq4verify.compare.experiments.amplitudes.closed_loop_amplitude_deg`), are compared
+   after subtracting the run without input.
+6. **Frequency**: broken-loop multisines, L(j omega), margins and crossovers
+   (:mod:`rq4verify.compare.frequency.broken_loop`).
 7. **Flying qualities**: MIL-F-8785C levels of the open loop and of the closed loops
    (analytic and JSBSim's); the modes the loops damp must reach Level 1.
+
+Every verdict is made by :mod:`rq4verify.compare.verdicts` with the job's ``tolerances``. The
+analytic reference carries the loop delay JSBSim's integrator implies
+(:func:`rq4verify.nonlinear.sas.loop_delay_s`: half a frame with Euler body rates, none with
+Adams-Bashforth), as a Pade approximant in state space and exactly in frequency.
 """
 
 from __future__ import annotations
@@ -25,24 +39,34 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Sequence
 
+from rq4verify._tempdirs import TempDir
+from rq4verify.errors import InputError
 from rq4verify.linear.aircraft_data import AircraftData
 from rq4verify.linear.flight_condition import FlightCondition
 from rq4verify.linear.flying_qualities import DEFAULT_CATEGORY, flying_qualities
 from rq4verify.linear.model import build_linear_model, trim_point_at
 from rq4verify.linear.sas import LOOP_KINDS, SasDesign, closed_loop_model
+from rq4verify.linear.margins import analytic_margins
 from rq4verify.linear.sas_design import (SasDesignResult, SasTargets, closed_loop_flying_qualities,
                                          design_sas)
+from rq4verify.linear.signals import SURFACES, InputSignal, divisor_output_rate_hz
 
-from ..verdicts.checks import Check
-from ..constants import DEFAULT_AMPLITUDE_DEG, check_amplitude_deg
-from ..verdicts.tolerances import Tolerances, default_tolerances, sas_tolerance
-from ..frequency.broken_loop import broken_loop_checks, measure_broken_loop
-from ..frequency.broken_loop import loop_excitation
-from ..experiments.closed_loop import (closed_loop_mode_checks, closed_loop_step, experiment_for, identified_checks,
-                    identify_closed_loop_mode)
-from ..experiments.closed_loop_time import fly_closed_loop_runs, time_checks
+from ..constants import DEFAULT_AMPLITUDE_DEG
+from ..experiments.amplitudes import check_amplitude_deg, closed_loop_amplitude_deg
+from ..experiments.closed_loop import KINDS, closed_loop_step, doublet_width_s, loop_excitation
+from ..experiments.experiment import closed_loop_experiment
+from ..frequency.broken_loop import margin_search_band, measure_broken_loop
+from ..time.metrics import compare_run, excitation_ratios
+from ..time.modefit import fit_roots, match_mode
+from ..time.windows import lateral_duration_s, longitudinal_window
+from ..verdicts.frequency import broken_loop_checks
+from ..verdicts.modes import closed_loop_mode_checks, identified_checks
+from ..verdicts.sas import design_checks, level_checks, load_warning_check, written_checks
+from ..verdicts.time import closed_loop_checks, size_classes, window_rules
+from ..verdicts.tolerances import Tolerances, default_tolerances
 
-__all__ = ["SasResult", "run_sas", "parse_loops", "DEFAULT_LOOPS", "analytic_at_trim", "jsbsim_loop_delay_s"]
+__all__ = ["SasResult", "run_sas", "parse_loops", "DEFAULT_LOOPS", "analytic_at_trim", "jsbsim_loop_delay_s",
+           "fly_closed_loop_runs"]
 
 #: Loops designed when none are asked for: the yaw and pitch dampers (the roll damper is optional).
 DEFAULT_LOOPS = ("yaw", "pitch")
@@ -50,7 +74,6 @@ DEFAULT_LOOPS = ("yaw", "pitch")
 
 def parse_loops(text: str | Sequence[str] | None) -> tuple:
     """``"yaw,pitch"`` -> ("yaw", "pitch"); InputError naming ``--loops`` for an unknown loop."""
-    from rq4verify.linear.errors import InputError
     if text is None:
         return DEFAULT_LOOPS
     items = [s.strip() for s in (text.split(",") if isinstance(text, str) else text) if s.strip()]
@@ -65,9 +88,8 @@ def jsbsim_loop_delay_s(aircraft: AircraftData, work_dir=None, dt_s: float | Non
     """The loop delay [s] (and why) of JSBSim runs of ``aircraft`` at ``dt_s`` (default: the
     default step): read from the project's own loaded model, the integrator set
     :func:`rq4verify.nonlinear.fdm.load_model` applies (:func:`rq4verify.nonlinear.sas.loop_delay_s`)."""
-    from rq4verify._tempdirs import TempDir
-    from rq4verify.nonlinear.fdm import DEFAULT_DT_S, load_model
-    from rq4verify.nonlinear.sas import loop_delay_s
+    from rq4verify.nonlinear.fdm import DEFAULT_DT_S, load_model   # JSBSim side: compare/ imports without JSBSim
+    from rq4verify.nonlinear.sas import loop_delay_s                # JSBSim side
     with TempDir("delay") as tmp:
         model = load_model(aircraft, Path(work_dir or tmp) / "plain",
                            dt_s=DEFAULT_DT_S if dt_s is None else dt_s)
@@ -102,6 +124,8 @@ class SasResult:
     dt_s : float
         Integration step of the closed-loop time-domain and identification runs [s]
         (:func:`rq4verify.compare.experiments.closed_loop.closed_loop_step`).
+    tolerances : Tolerances
+        Which tolerances the checks used and where they came from.
     written : SasDesign
         The SAS read back from the generated XML.
     jsbsim_trim : TrimResult
@@ -143,6 +167,7 @@ class SasResult:
     timings_s: dict = field(default_factory=dict)
     notes: tuple = ()
     dt_s: float = 1.0 / 120.0
+    tolerances: object = None   # the Tolerances used (to_dict: their provenance)
 
     @property
     def passed(self) -> bool:
@@ -195,9 +220,6 @@ class SasResult:
     def design_margins(self, name: str):
         """Exact margins of loop ``name`` of the design's closed loop (the condition's analytic
         model, the loop delay of the runs) over the search band of the runs' step."""
-        from rq4verify.linear.margins import analytic_margins
-
-        from ..frequency.broken_loop import margin_search_band
         cl = self.design.closed_loop
         lo, hi = margin_search_band(self.dt_s)
         return analytic_margins(lambda w: cl.loop_frequency_response(name, w), lo, hi)
@@ -223,107 +245,67 @@ class SasResult:
             "flying_qualities": {"open_loop": self.fq_open.to_dict(), "closed_loop": self.fq_closed.to_dict(),
                                  "closed_loop_jsbsim": self.fq_closed_jsbsim.to_dict()},
             "checks": [k.to_dict() for k in self.checks],
+            "tolerances": None if self.tolerances is None else self.tolerances.provenance(),
             "timings_s": dict(self.timings_s), "notes": list(self.notes),
         }
 
 
-_FLAGS = ("oscillatory", "real_stable", "no_new_unstable_root")
-
-
-def _target_check(name: str, value, bound, kind: str, met: bool, note: str) -> Check:
-    """A design target as a Check (``|value| <= tolerance``): numeric targets as the ratio
-    bound/achieved (a minimum) or achieved/bound (a maximum), at most 1; a level as the levels above Level 1,
-    at most 0.5 (Level 1: 0); a structural condition (a branch still oscillatory or real, no new unstable
-    root) as a flag, 0 met, 1 not, at most 0.5."""
-    q = name.split(".")[-2]
-    if any(name.split(".")[-2].endswith(f) for f in _FLAGS):
-        return Check(name, "sas_design", 0.0 if met else 1.0, 0.5, "flag", bool(met), note=note)
-    if name.split(".")[-2] == "level":
-        v = 3.0 if value is None else float(value) - 1.0
-        return Check(name, "sas_design", v, 0.5, "levels above 1", bool(met), reference=1.0,
-                     measured=None if value is None else float(value), note=note)
-    if value is None or bound is None:
-        return Check(name, "sas_design", None, 1.0, "ratio", bool(met), reference=bound, measured=value,
-                     note=note)
-    if kind == "min":
-        ratio = bound / value if value > 0 else float("inf")
-        what = f"{q}: achieved {value:.4g} >= {bound:.4g} (value bound/achieved)"
-    else:
-        ratio = value / bound if bound > 0 else float("inf")
-        what = f"{q}: achieved {value:.4g} <= {bound:.4g} (value achieved/bound)"
-    return Check(name, "sas_design", ratio, 1.0, "ratio", bool(met), reference=bound, measured=value,
-                 note=f"{what}; {note}")
-
-
-def _design_checks(dres: SasDesignResult) -> list[Check]:
-    """The design's targets as checks. A design goal (a target beyond MIL-F-8785C Level 1) that
-    the loop's root locus proves out of reach (:class:`~rq4verify.linear.sas_design.GoalShortfall`:
-    no gain reaches it with the requirements met) is not a check the verification can pass or
-    fail: it is reported beside the checks (:attr:`SasResult.goals_not_reachable`), with the best
-    achievable value, its gain and why. Every requirement (Level 1, the Table VI/VII limits, the
-    branch still the airframe mode, no new unstable root) and every reachable goal stays a check."""
+def fly_closed_loop_runs(sim, models: dict, amplitude_deg: float, tol: Tolerances, condition_name: str,
+                         output_rate_hz: float = 40.0) -> tuple:
+    """Fly every surface x :data:`KINDS` in ``sim`` (a Simulator on the SAS aircraft, loops
+    closed) and compare with ``models`` (``{"altitude-coupled": ..., "lateral": ...}``
+    closed loops at ``sim``'s trim). Returns ``(comparisons, ratios)``: the RunComparisons
+    and, per doublet comparison (by index), :func:`excitation_ratios`, and per run
+    ``"surface.kind"`` its amplitude [deg] and why
+    (:func:`rq4verify.compare.experiments.amplitudes.closed_loop_amplitude_deg`)."""
+    classes, rules = size_classes(tol), window_rules(tol)
+    u_tolerance = tol.nrmse(classes[0].name, "u_mps")
     out = []
-    unreachable = {(g.loop, g.quantity, g.kind) for g in dres.goals_not_reachable}
-    for c in dres.checks:
-        if c.goal and (c.loop, c.quantity, c.kind) in unreachable:
-            continue
-        out.append(_target_check(f"sas.design.{c.loop}.{c.quantity}.{c.kind}", c.value, c.bound, c.kind,
-                                 c.met, c.source))
-    for c in dres.level1:
-        out.append(_target_check(f"sas.design.{c.loop}.target_inside_level1.{c.quantity}.{c.kind}",
-                                 c.target, c.level1_bound, c.kind, c.inside_level1, c.reference))
-    return out
+    ratios = {}
+    amplitudes = {}
+    lon, lat = models["altitude-coupled"], models["lateral"]
+    for surf in SURFACES:
+        model = lon if surf == "elevator" else lat
+        label = "closed loop, altitude-coupled" if surf == "elevator" else "closed loop, lateral"
+        for kind in KINDS:
+            kw = {"width_s": doublet_width_s(model, surf)} if kind == "doublet" else {}
+            if surf == "elevator":
+                duration = longitudinal_window(model, rules).end_s
+            else:
+                duration = lateral_duration_s(model, rules)
+            amp, why = closed_loop_amplitude_deg(model, InputSignal.from_degrees(surf, kind, 1.0, **kw), duration,
+                                                 sim.dt_s, amplitude_deg, u_tolerance, tol)
+            amplitudes[f"{surf}.{kind}"] = (amp, why)
+            inp = InputSignal.from_degrees(surf, kind, amp, **kw)
+            # a doublet leaves the slow channels (u, h) almost where they were, and a step brought
+            # down to a few hundredths of a degree (run_amplitude_deg) moves them little: FGTrim's
+            # residual drift (growing as 1/amplitude) would be a sizeable part of them, so the
+            # no-input baseline is subtracted (measured: Navion closed-loop elevator step at
+            # 0.0077 deg, h NRMSE 1.67 % with the drift)
+            base = kind == "doublet" or amp < amplitude_deg
+            try:
+                run = sim.run([inp], duration, output_rate_hz, subtract_baseline=base)
+            except InputError:   # diverged: keep the part before the divergence
+                run = sim.run([inp], duration / 4.0, output_rate_hz, subtract_baseline=base)
+            cmp = compare_run(run.history, sim.dt_s, [inp], model, label, classes, rules,
+                              condition_name=condition_name)
+            if kind == "doublet":
+                ratios[len(out)] = excitation_ratios(cmp, model, sim.dt_s)
+            out.append(cmp)
+    return tuple(out), ratios, amplitudes
 
 
-def _written_checks(design: SasDesign, written: SasDesign) -> list[Check]:
-    out = []
-    for lp in design.loops:
-        try:
-            w = written.loop(lp.name)
-        except KeyError:
-            out.append(Check(f"sas.xml.{lp.name}.present", "sas_xml", None, None, "", False,
-                             note="the loop is missing from the XML"))
-            continue
-        d = abs(w.gain_rad_per_rad_s - lp.gain_rad_per_rad_s) / abs(lp.gain_rad_per_rad_s)
-        out.append(Check(f"sas.xml.{lp.name}.gain", "sas_xml", d, 1e-12, "", d <= 1e-12,
-                         reference=lp.gain_rad_per_rad_s, measured=w.gain_rad_per_rad_s,
-                         note="gain read back from the XML (relative)"))
-        if lp.washout_time_constant_s is not None:
-            tw = w.washout_time_constant_s
-            d = None if tw is None else abs(tw / lp.washout_time_constant_s - 1.0)
-            out.append(Check(f"sas.xml.{lp.name}.washout_time_constant_s", "sas_xml", d, 1e-12, "",
-                             d is not None and d <= 1e-12, reference=lp.washout_time_constant_s,
-                             measured=tw, note="washout c1 read back from the XML (relative)"))
-    ta, tw = design.actuator_time_constant_s, written.actuator_time_constant_s
-    d = None if tw is None or ta is None else abs(tw / ta - 1.0)
-    out.append(Check("sas.xml.actuator_time_constant_s", "sas_xml", d, 1e-12, "", d is not None and d <= 1e-12,
-                     reference=ta, measured=tw, note="<actuator><lag> read back from the XML (relative)"))
-    return out
-
-
-def _fq_checks(res_fq, loops, label: str) -> list[Check]:
-    out = []
-    for name in loops:
-        mode = LOOP_KINDS[name].mode
-        lvl = res_fq.mode(mode).level
-        out.append(Check(f"sas.flying_qualities.{label}.{mode}.level", "sas_flying_qualities",
-                         3.0 if lvl is None else float(lvl) - 1.0, 0.5, "levels above 1", lvl == 1,
-                         reference=1.0, measured=None if lvl is None else float(lvl),
-                         note=f"MIL-F-8785C level of the {label.replace('_', ' ')} closed loop "
-                              f"({res_fq.aircraft_class.name}, Category {res_fq.category}): "
-                              f"{res_fq.mode(mode).governing}"))
-    return out
-
-
-def run_sas(aircraft: AircraftData, condition: FlightCondition, loops: Sequence[str] = DEFAULT_LOOPS,
-            category: str = DEFAULT_CATEGORY, targets: SasTargets | None = None, work_dir=None,
-            tol: Tolerances | None = None, amplitude_deg: float = DEFAULT_AMPLITUDE_DEG,
+def run_sas(aircraft: AircraftData, condition: FlightCondition, loops: Sequence[str] = DEFAULT_LOOPS, *,
+            tolerances: Tolerances | None = None, category: str = DEFAULT_CATEGORY,
+            targets: SasTargets | None = None, work_dir=None, amplitude_deg: float = DEFAULT_AMPLITUDE_DEG,
             stages: Sequence[str] = ("modes", "identified", "time_domain", "frequency")) -> SasResult:
     """Design, write and verify a SAS at ``condition`` (see the module docstring).
 
     Parameters
     ----------
     loops : sequence of {"yaw", "pitch", "roll"}
+    tolerances : Tolerances, optional
+        The checks' tolerances (default: the packaged ones); the result states which.
     category : {"A", "B", "C"}
         MIL-F-8785C Flight Phase Category.
     work_dir : path, optional
@@ -332,17 +314,16 @@ def run_sas(aircraft: AircraftData, condition: FlightCondition, loops: Sequence[
         Verification stages to run after the design and the XML: ``modes`` (always:
         the JSBSim linearization), ``identified``, ``time_domain``, ``frequency``.
     """
-    from rq4verify.nonlinear.fdm import DEFAULT_DT_S, LogRecorder   # JSBSim side
-    from rq4verify.nonlinear.sas import (SasSimulator, airframe_linearization, load_sas_model,
+    from rq4verify.nonlinear.fdm import DEFAULT_DT_S, LogRecorder   # JSBSim side: compare/ imports without JSBSim
+    from rq4verify.nonlinear.sas import (SasSimulator, airframe_linearization, load_sas_model,  # JSBSim side
                                          loop_delay_s, written_design)
 
-    tol = tol or default_tolerances()
-    st = sas_tolerance(tol)
-    check_amplitude_deg(amplitude_deg)
+    tol = tolerances or default_tolerances()
+    st = tol.sas
+    check_amplitude_deg(amplitude_deg, tol)
     loops = parse_loops(loops)
     timings = {}
     notes = []
-    from rq4verify._tempdirs import TempDir
     holder = TempDir("sas") if work_dir is None else None
     work = holder.path if holder is not None else Path(work_dir)
     try:
@@ -364,7 +345,7 @@ def run_sas(aircraft: AircraftData, condition: FlightCondition, loops: Sequence[
             step = closed_loop_step(dres.closed_loop)
             dt_s = step.value
         design = dres.design
-        checks = _design_checks(dres)
+        checks = design_checks(dres)
         notes.append(f"closed-loop runs at dt = {dt_s:.6g} s: {step.reason}")
         timings["design"] = time.perf_counter() - t0
 
@@ -374,10 +355,9 @@ def run_sas(aircraft: AircraftData, condition: FlightCondition, loops: Sequence[
         rec = LogRecorder()
         rec.records = model.log
         warn = rec.warnings()
-        checks.append(Check("sas.xml.load_warnings", "sas_xml", float(len(warn)), 0.5, "count", not warn,
-                            note="JSBSim warnings loading the SAS aircraft" + (f": {warn[:3]}" if warn else "")))
+        checks.append(load_warning_check(warn))
         written = written_design(aircraft, sas_dir)
-        checks += _written_checks(design, written)
+        checks += written_checks(design, written, tol)
         written = dataclasses.replace(written, frame_delay_s=delay_s, delay_pade_order=design.delay_pade_order,
                                       condition_name=condition.name)
         lin = airframe_linearization(model, condition, design.loop_names)
@@ -385,8 +365,7 @@ def run_sas(aircraft: AircraftData, condition: FlightCondition, loops: Sequence[
         lm_t = analytic_at_trim(aircraft, condition, tr)
         cl_a = _closed(lm_t, design)
         cl_j = closed_loop_model(lin.longitudinal, lin.lateral, written, aircraft, lm_t.trim)
-        checks += closed_loop_mode_checks(cl_a.modes, cl_j.modes, tol, "sas_modes", "jsbsim_linearization",
-                                          st.closed_loop_mode_rtol)
+        checks += closed_loop_mode_checks(cl_a.modes, cl_j.modes, tol, "sas_modes", "jsbsim_linearization")
         timings["xml_and_linearization"] = time.perf_counter() - t0
 
         identified = {}
@@ -397,16 +376,17 @@ def run_sas(aircraft: AircraftData, condition: FlightCondition, loops: Sequence[
             d_id, d_note = loop_delay_s(sim.model.fdm)
             ref = _closed(analytic_at_trim(aircraft, condition, sim.trim, altitude_coupled=False),
                           dataclasses.replace(design, frame_delay_s=d_id))
-            from rq4verify.linear.signals import InputSignal, divisor_output_rate_hz
             for name in design.loop_names:
-                ex = experiment_for(ref, name)
+                ex = closed_loop_experiment(ref, name)
                 inp = InputSignal.from_degrees(ex.surface, "doublet", amplitude_deg, width_s=ex.width_s)
-                rate = divisor_output_rate_hz(dt_id, max(ex.sample_hz, 10.0))
-                run = sim.run([inp], ex.fit_end_s + 1.0, rate)
-                match = identify_closed_loop_mode(run.history, ex, getattr(ref.modes, ex.mode), dt_id,
-                                                  amplitude_deg)
+                rate = divisor_output_rate_hz(dt_id, ex.output_rate_hz)
+                run = sim.run([inp], ex.duration_s, rate)
+                t0_fit, t1_fit = ex.fit_window_s()
+                roots = fit_roots(run.history, ex.channels, t0_fit, t1_fit, ex.fit_rate_hz, ex.order)
+                match = match_mode(ex.mode, roots, getattr(ref.modes, ex.mode), dt_id, ex.describe(amplitude_deg))
                 identified[name] = match
-                checks += identified_checks(match, tol, name)
+                checks += identified_checks({name: match}, tol, prefix=f"sas.{name}.identified",
+                                            stage="sas_identified", note=lambda m: m.experiment)
             notes.append(f"identification runs at dt = {dt_id:.6g} s; loop delay there: {d_note}")
             timings["identified"] = time.perf_counter() - t0
 
@@ -420,7 +400,7 @@ def run_sas(aircraft: AircraftData, condition: FlightCondition, loops: Sequence[
             reduced = [f"{k} {why}" for k, (amp, why) in amps.items() if amp != amplitude_deg]
             if reduced:
                 notes.append("closed-loop run amplitudes: " + "; ".join(reduced))
-            time_c, unexcited = time_checks(comparisons, ratios)
+            time_c, unexcited = closed_loop_checks(comparisons, ratios, tol)
             checks += time_c
             if unexcited:
                 notes.append("doublet channels not checked (the doublet moves them less than the "
@@ -442,9 +422,12 @@ def run_sas(aircraft: AircraftData, condition: FlightCondition, loops: Sequence[
                 def reference(trim, coupled=coupled, d_design=d_design):
                     return _closed(analytic_at_trim(aircraft, condition, trim or tr, coupled), d_design)
 
-                res = measure_broken_loop(fresh, condition, reference, name, design.loop_names, tol)
+                res = measure_broken_loop(fresh, condition, reference, name, design.loop_names,
+                                          loop_excitation(reference(None), name, float(fresh.fdm.get_delta_t()), tol),
+                                          coherence_band=tol.frequency.coherence_band,
+                                          coherence_min=tol.frequency.coherence_min)
                 broken[name] = res
-                checks += broken_loop_checks(res, tol, condition.name)
+                checks += broken_loop_checks(res, tol)
                 notes.append(f"{name} loop-break run at dt = {f_step.value:.6g} s: {f_step.reason}; "
                              f"loop delay there: {d_note_f}")
             timings["frequency"] = time.perf_counter() - t0
@@ -452,8 +435,8 @@ def run_sas(aircraft: AircraftData, condition: FlightCondition, loops: Sequence[
         fq_open = flying_qualities(lm, category)
         fq_closed = closed_loop_flying_qualities(dres.closed_loop, category)
         fq_jsb = closed_loop_flying_qualities(cl_j, category, source="JSBSim linearization, closed loop")
-        checks += _fq_checks(fq_closed, design.loop_names, "analytic")
-        checks += _fq_checks(fq_jsb, design.loop_names, "jsbsim_linearization")
+        checks += level_checks(fq_closed, design.loop_names, "analytic")
+        checks += level_checks(fq_jsb, design.loop_names, "jsbsim_linearization")
         notes.append(f"loop delay of the runs: {delay_note}")
         notes.append(f"actuators: {design.actuator_source}")
         return SasResult(aircraft=aircraft, condition=condition, category=dres.category, design=dres,
@@ -461,7 +444,7 @@ def run_sas(aircraft: AircraftData, condition: FlightCondition, loops: Sequence[
                          analytic_closed_loop=cl_a, jsbsim_closed_loop=cl_j, identified=identified,
                          time_comparisons=comparisons, broken_loops=broken, fq_open=fq_open,
                          fq_closed=fq_closed, fq_closed_jsbsim=fq_jsb, checks=tuple(checks),
-                         timings_s=timings, notes=tuple(notes), dt_s=dt_s)
+                         timings_s=timings, notes=tuple(notes), dt_s=dt_s, tolerances=tol)
     finally:
         if holder is not None:
             holder.cleanup()

@@ -6,8 +6,8 @@ At every grid point (geometric altitude [m], true airspeed [kt], ISA):
 2. the JSBSim trim and our central-difference linearization of it
    (:func:`rq4verify.nonlinear.linearize.linearize`, a fresh FGFDMExec in a fresh
    temporary directory) and its modes;
-3. the agreement: :func:`rq4verify.compare.verdicts.stages.mode_checks` and the trim checks of
-   the main job (same tolerances as ``rq4-verify run``).
+3. the agreement: :func:`rq4verify.compare.verdicts.modes.mode_checks` and the trim checks of
+   the main job (the same rules and tolerances as ``rq4-verify run``).
 
 A point that does not trim is a result too (``status="no_trim"``, with the
 :class:`~rq4verify.linear.errors.TrimError` text of each side); the sweep goes on.
@@ -37,8 +37,14 @@ from rq4verify.linear.flying_qualities import MODES as FQ_MODES
 from rq4verify.linear.flying_qualities import (DEFAULT_CATEGORY, AircraftClass, assess, check_category,
                                                resolve_class)
 
-from ..verdicts.checks import check_margin
+from rq4verify.linear.flying_qualities import criterion_inputs, model_inputs
+from rq4verify.linear.model import build_linear_model
+
 from ..flying.executor import ExecutorSpec, run_tasks
+from ..linearization import compare_with_jsbsim
+from ..verdicts.checks import check_margin
+from ..verdicts.modes import mode_checks, trim_checks
+from ..verdicts.tolerances import Tolerances, default_tolerances
 from .points import (MODE_QUANTITIES, STATUS_ERROR, STATUS_MISMATCH, STATUS_NO_TRIM, STATUS_VALIDATED,
                      ModeValues, PointResult, PointStore, PointTask, TrimValues, package_version,
                      point_key)
@@ -52,24 +58,19 @@ __all__ = ["SweepResult", "compute_point", "point_flying_qualities", "run_sweep"
            "sweep_table", "sweep_tasks"]
 
 
-def _agreement_checks(lm, lin, aircraft, condition) -> tuple[list, list]:
+def _agreement_checks(lm, lin, aircraft, condition, tol: Tolerances) -> tuple[list, list]:
     """(mode checks, trim checks) of the main job between the two sides.
 
     Modes as :func:`rq4verify.compare.linearization.compare_with_jsbsim` compares them (the
     analytic model at JSBSim's trimmed state and atmosphere), trims as
-    :func:`rq4verify.compare.verdicts.stages.trim_checks`.
+    :func:`rq4verify.compare.verdicts.modes.trim_checks`.
     """
-    from ..linearization import compare_with_jsbsim
-    from ..verdicts.stages import mode_checks, trim_checks
-
     cmp = compare_with_jsbsim(aircraft, condition, lin)
-    return mode_checks(cmp.analytic_modes, cmp.jsbsim_modes), trim_checks(lm.trim, lin.trim)
+    return mode_checks(cmp.analytic_modes, cmp.jsbsim_modes, tol), trim_checks(lm.trim, lin.trim, tol)
 
 
 def _jsbsim_fq_inputs(lin, condition):
     """Flying-qualities inputs of JSBSim's linearization (its modes, n/alpha and |phi/beta|)."""
-    from rq4verify.linear.flying_qualities import criterion_inputs
-
     return criterion_inputs(lin.longitudinal, lin.lateral, condition.altitude_m, condition.speed_mps,
                             lin.trim.gravity_mps2, modes=lin.modes(), source="JSBSim linearization")
 
@@ -77,7 +78,7 @@ def _jsbsim_fq_inputs(lin, condition):
 #: What :func:`compute_point` imports when it runs (preloaded before workers fork).
 POINT_MODULES = ("rq4verify.linear.model", "rq4verify.linear.flying_qualities",
                  "rq4verify.nonlinear.linearize", "rq4verify.compare.linearization",
-                 "rq4verify.compare.verdicts.stages")
+                 "rq4verify.compare.verdicts.modes")
 
 
 def compute_point(task: PointTask) -> PointResult:
@@ -87,9 +88,6 @@ def compute_point(task: PointTask) -> PointResult:
     ``reason``; any other exception is reported as ``internal error`` (and
     not reused by a re-run).
     """
-    from rq4verify.linear.flying_qualities import model_inputs
-    from rq4verify.linear.model import build_linear_model
-
     t0 = time.perf_counter()
     base = dict(key=task.key, altitude_m=task.altitude_m, speed_kt=task.speed_kt,
                 aircraft_sha256=task.aircraft_sha256, version=task.version,
@@ -107,7 +105,7 @@ def compute_point(task: PointTask) -> PointResult:
         except TrimError as exc:
             reasons.append(f"analytic: {exc}")
         try:
-            from rq4verify.nonlinear.linearize import linearize
+            from rq4verify.nonlinear.linearize import linearize   # JSBSim side: compare/ imports without JSBSim
             with TempDir("sweep") as tmp:
                 lin = linearize(task.aircraft, condition, root_dir=tmp)
         except TrimError as exc:
@@ -123,7 +121,7 @@ def compute_point(task: PointTask) -> PointResult:
         if lm is None or lin is None:
             return result(status=STATUS_MISMATCH, reason="only one side trims: " + "; ".join(reasons),
                           **sides)
-        modes, trims = _agreement_checks(lm, lin, task.aircraft, condition)
+        modes, trims = _agreement_checks(lm, lin, task.aircraft, condition, task.tolerances or default_tolerances())
         checks = modes + trims
         failed = [c for c in checks if not c.passed]
         worst = max(checks, key=check_margin)
@@ -165,6 +163,8 @@ class SweepResult:
         A SAS designed at one condition, closed with fixed gains at every point
         (:mod:`rq4verify.compare.runs.fixed_gain`; ``rq4-verify sweep --sas``): its
         ``sas_*`` columns join the table.
+    tolerances : Tolerances
+        Which tolerances the points' checks used and where they came from.
     """
 
     source: AircraftSource
@@ -177,6 +177,7 @@ class SweepResult:
     wall_time_s: float = 0.0
     category: str = DEFAULT_CATEGORY
     sas: object | None = None
+    tolerances: object = None   # the Tolerances used (to_dict: their provenance)
 
     @cached_property
     def aircraft_class(self):
@@ -230,7 +231,7 @@ class SweepResult:
                 "speeds_kt": list(self.speeds_kt), "counts": self.counts(), "passed": self.passed,
                 "n_points": len(self.points), "n_computed": self.n_computed, "n_reused": self.n_reused,
                 "executor": self.executor.to_dict(), "wall_time_s": self.wall_time_s,
-                "version": package_version(),
+                "version": package_version(), "tolerances": None if self.tolerances is None else self.tolerances.provenance(),
                 "flying_qualities": {"standard": "MIL-F-8785C", "category": self.category,
                                      "class": self.aircraft_class.to_dict()}}
 
@@ -300,21 +301,21 @@ def sweep_table(points, category: str = DEFAULT_CATEGORY, aircraft_class=None,
     return df
 
 
-def sweep_tasks(source: AircraftSource, altitudes_m, speeds_kt) -> list[PointTask]:
-    """The grid's tasks, altitude-major (the table's order)."""
+def sweep_tasks(source: AircraftSource, altitudes_m, speeds_kt, tol: Tolerances) -> list[PointTask]:
+    """The grid's tasks, altitude-major (the table's order), judged with ``tol``."""
     version = package_version()
     if len(altitudes_m) * len(speeds_kt) > MAX_POINTS:
         raise InputError(f"{len(altitudes_m)} x {len(speeds_kt)} points, more than {MAX_POINTS}; "
                          f"use coarser --altitude-m/--speed-kt steps")
     return [PointTask(aircraft=source.aircraft, aircraft_sha256=source.sha256, altitude_m=h,
                       speed_kt=v, key=point_key(source.sha256, h, v, version,
-                                                source.aircraft.derivative_frame),
-                      version=version)
+                                                source.aircraft.derivative_frame, tol.sha256),
+                      version=version, tolerances=tol)
             for h in altitudes_m for v in speeds_kt]
 
 
-def run_sweep(source: AircraftSource, altitudes_m, speeds_kt, out_dir: str | Path,
-              executor: ExecutorSpec | None = None, quiet: bool = True,
+def run_sweep(source: AircraftSource, altitudes_m, speeds_kt, out_dir: str | Path, *,
+              tolerances: Tolerances | None = None, executor: ExecutorSpec | None = None, quiet: bool = True,
               category: str = DEFAULT_CATEGORY, import_meanwhile: tuple[str, ...] = ()) -> SweepResult:
     """Compute (or load) every point of the grid, saving each as it completes.
 
@@ -327,6 +328,8 @@ def run_sweep(source: AircraftSource, altitudes_m, speeds_kt, out_dir: str | Pat
         Sweep folder; points go to ``out_dir/points/``. Locked while the sweep
         runs (:func:`rq4verify._io.output_folder`): a second sweep into the same
         folder waits, then reuses the points.
+    tolerances : Tolerances, optional
+        The checks' tolerances (default: the packaged ones); part of every point's key.
     executor : ExecutorSpec, optional
         Where the points are computed (default: in this process).
     quiet : bool
@@ -342,10 +345,11 @@ def run_sweep(source: AircraftSource, altitudes_m, speeds_kt, out_dir: str | Pat
     -------
     SweepResult
     """
+    tol = tolerances or default_tolerances()
     category = check_category(category)
     executor = executor or ExecutorSpec()
     t0 = time.perf_counter()
-    tasks = sweep_tasks(source, tuple(altitudes_m), tuple(speeds_kt))
+    tasks = sweep_tasks(source, tuple(altitudes_m), tuple(speeds_kt), tol)
     with output_folder(out_dir):   # one sweep at a time in a folder: another one waits here
         store = PointStore(out_dir)
         store.remove_stale_temporaries()
@@ -362,7 +366,8 @@ def run_sweep(source: AircraftSource, altitudes_m, speeds_kt, out_dir: str | Pat
             results[i] = res
     return SweepResult(source=source, altitudes_m=tuple(altitudes_m), speeds_kt=tuple(speeds_kt),
                        points=tuple(results), n_computed=len(todo), n_reused=len(tasks) - len(todo),
-                       executor=executor, wall_time_s=time.perf_counter() - t0, category=category)
+                       executor=executor, wall_time_s=time.perf_counter() - t0, category=category,
+                       tolerances=tol)
 
 
 # ---------------------------------------------------------------------------

@@ -37,6 +37,9 @@ from rq4verify.linear.uncertainty import (MAX_SAMPLES, DrawTask, SpreadModel, Un
                                           drawn_aircraft, evaluate_draws, summarize)
 
 from ..flying.executor import ExecutorSpec, run_tasks
+from ..linearization import compare_modes, compare_with_jsbsim
+from ..verdicts.modes import mode_checks
+from ..verdicts.tolerances import Tolerances, default_tolerances
 
 __all__ = ["CHUNK_DRAWS", "JsbsimDrawTask", "JsbsimDraw", "UncertaintyResult", "compute_jsbsim_draw",
            "run_uncertainty", "draw_tasks"]
@@ -63,6 +66,7 @@ class JsbsimDrawTask:
     aircraft: AircraftData
     condition: FlightCondition
     draw: int
+    tolerances: Tolerances | None = None
 
 
 @dataclass(frozen=True)
@@ -78,7 +82,11 @@ class JsbsimDraw:
     reason : str
     modes : tuple of ModeDifference
         :func:`rq4verify.compare.linearization.compare_modes` rows (analytic at JSBSim's
-        trimmed state, JSBSim, relative difference, tolerance, ok).
+        trimmed state, JSBSim, relative difference), in the order of ``[linearization] mode_rtol``.
+    rtol : tuple of float
+        The relative tolerance of each row (``[linearization] mode_rtol``).
+    checks : tuple of Check
+        Their verdicts (:func:`rq4verify.compare.verdicts.modes.mode_checks`), one per row.
     wall_time_s : float
     """
 
@@ -86,23 +94,29 @@ class JsbsimDraw:
     status: str
     reason: str = ""
     modes: tuple = ()
+    rtol: tuple = ()
+    checks: tuple = ()
     wall_time_s: float = 0.0
 
     @property
     def ok(self) -> bool:
         return self.status == STATUS_VALIDATED
 
+    def rows(self) -> list[tuple]:
+        """``[(ModeDifference, relative tolerance, passed)]``, one per modal quantity."""
+        return [(m, r, c.passed) for m, r, c in zip(self.modes, self.rtol, self.checks)]
+
     def worst(self):
-        """The ModeDifference nearest its tolerance (largest |rel_diff| / rtol), or None."""
-        rows = [m for m in self.modes if m.rel_diff is not None]
-        return max(rows, key=lambda m: abs(m.rel_diff) / m.rtol) if rows else None
+        """(ModeDifference, rtol) nearest its tolerance (largest |rel_diff| / rtol), or None."""
+        rows = [(m, r) for m, r, _ in self.rows() if m.rel_diff is not None]
+        return max(rows, key=lambda mr: abs(mr[0].rel_diff) / mr[1]) if rows else None
 
     def to_dict(self) -> dict:
         w = self.worst()
         return {"draw": self.draw, "status": self.status, "reason": self.reason,
-                "modes": [m.to_dict() for m in self.modes],
-                "worst": None if w is None else {"mode": w.mode, "quantity": w.quantity,
-                                                 "rel_diff": w.rel_diff, "rtol": w.rtol},
+                "modes": [{**m.to_dict(), "rtol": r, "ok": ok} for m, r, ok in self.rows()],
+                "worst": None if w is None else {"mode": w[0].mode, "quantity": w[0].quantity,
+                                                 "rel_diff": w[0].rel_diff, "rtol": w[1]},
                 "wall_time_s": self.wall_time_s}
 
 
@@ -111,15 +125,15 @@ def compute_jsbsim_draw(task: JsbsimDrawTask) -> JsbsimDraw:
 
     Errors of the draw become its status; an unexpected exception is ``error`` with its text.
     """
-    from rq4verify.nonlinear.linearize import linearize
-
-    from ..linearization import compare_with_jsbsim
+    from rq4verify.nonlinear.linearize import linearize   # JSBSim side: compare/ imports without JSBSim
 
     t0 = time.perf_counter()
+    tol = task.tolerances or default_tolerances()
 
-    def result(status, reason="", modes=()):
+    def result(status, reason="", modes=(), checks=()):
         return JsbsimDraw(draw=task.draw, status=status, reason=" ".join(reason.split()), modes=tuple(modes),
-                          wall_time_s=time.perf_counter() - t0)
+                          rtol=tuple(tol.linearization.mode_rtol[m.mode, m.quantity] for m in modes),
+                          checks=tuple(checks), wall_time_s=time.perf_counter() - t0)
 
     try:
         try:
@@ -135,10 +149,12 @@ def compute_jsbsim_draw(task: JsbsimDrawTask) -> JsbsimDraw:
             cmp = compare_with_jsbsim(task.aircraft, task.condition, lin)
         except TrimError as exc:
             return result(STATUS_MISMATCH, f"only JSBSim trims; analytic: {exc}")
-        failed = [m for m in cmp.modes if not m.ok]
+        diffs = compare_modes(cmp.analytic_modes, cmp.jsbsim_modes, list(tol.linearization.mode_rtol))
+        checks = mode_checks(cmp.analytic_modes, cmp.jsbsim_modes, tol)
+        failed = [(m, c) for m, c in zip(diffs, checks) if not c.passed]
         reason = "; ".join(f"{m.mode} {m.quantity} {'-' if m.rel_diff is None else f'{m.rel_diff:+.3g}'} "
-                           f"(tolerance {m.rtol:g})" for m in failed)
-        return result(STATUS_MISMATCH if failed else STATUS_VALIDATED, reason, cmp.modes)
+                           f"(tolerance {tol.linearization.mode_rtol[m.mode, m.quantity]:g})" for m, c in failed)
+        return result(STATUS_MISMATCH if failed else STATUS_VALIDATED, reason, diffs, checks)
     except Rq4VerifyError as exc:
         return result(STATUS_ERROR, str(exc))
     except Exception as exc:  # noqa: BLE001 - one bad draw must not stop the others
@@ -181,6 +197,7 @@ class UncertaintyResult:
     executor: ExecutorSpec = field(default_factory=ExecutorSpec)
     wall_time_s: float = 0.0
     jsbsim_wall_time_s: float = 0.0
+    tolerances: object = None   # the Tolerances used (to_dict: their provenance)
 
     @property
     def passed(self) -> bool:
@@ -198,13 +215,13 @@ class UncertaintyResult:
         and the tolerance."""
         worst: dict = {}
         for j in self.jsbsim:
-            for m in j.modes:
+            for m, rtol, _ in j.rows():
                 if m.rel_diff is None:
                     continue
                 k = (m.mode, m.quantity)
                 if k not in worst or abs(m.rel_diff) > abs(worst[k]["rel_diff"]):
                     worst[k] = {"mode": m.mode, "quantity": m.quantity, "rel_diff": m.rel_diff,
-                                "rtol": m.rtol, "draw": j.draw}
+                                "rtol": rtol, "draw": j.draw}
         return list(worst.values())
 
     def to_dict(self) -> dict:
@@ -213,6 +230,7 @@ class UncertaintyResult:
                            "passed": self.passed, "worst": self.jsbsim_worst(),
                            "results": [j.to_dict() for j in self.jsbsim],
                            "wall_time_s": self.jsbsim_wall_time_s},
+                "tolerances": None if self.tolerances is None else self.tolerances.provenance(),
                 "executor": self.executor.to_dict(), "wall_time_s": self.wall_time_s}
 
 
@@ -231,9 +249,9 @@ def check_seed(seed: int) -> int:
     return seed
 
 
-def run_uncertainty(aircraft: AircraftData, condition: FlightCondition, samples: int, spread: SpreadModel,
-                    seed: int = 0, executor: ExecutorSpec | None = None, jsbsim: int = 0,
-                    category: str = DEFAULT_CATEGORY, quiet: bool = True) -> UncertaintyResult:
+def run_uncertainty(aircraft: AircraftData, condition: FlightCondition, samples: int, spread: SpreadModel, *,
+                    seed: int = 0, tolerances: Tolerances | None = None, executor: ExecutorSpec | None = None,
+                    jsbsim: int = 0, category: str = DEFAULT_CATEGORY, quiet: bool = True) -> UncertaintyResult:
     """Draw ``samples`` aircraft, evaluate their modes and levels, and check ``jsbsim`` of them in JSBSim.
 
     Parameters
@@ -245,6 +263,8 @@ def run_uncertainty(aircraft: AircraftData, condition: FlightCondition, samples:
     spread : SpreadModel
     seed : int
         Non-negative; the draws depend only on it and their index.
+    tolerances : Tolerances, optional
+        The JSBSim draws' mode tolerances (default: the packaged ones).
     executor : ExecutorSpec, optional
         Default: this process.
     jsbsim : int
@@ -261,6 +281,7 @@ def run_uncertainty(aircraft: AircraftData, condition: FlightCondition, samples:
     InputError
         Bad counts, seed or category.
     """
+    tol = tolerances or default_tolerances()
     check_counts(samples, jsbsim)
     check_seed(seed)
     category = check_category(category)
@@ -275,9 +296,10 @@ def run_uncertainty(aircraft: AircraftData, condition: FlightCondition, samples:
     checked: tuple = ()
     t1 = time.perf_counter()
     if jsbsim:
-        tasks = [JsbsimDrawTask(drawn_aircraft(aircraft, spread, seed, i), condition, i) for i in range(jsbsim)]
+        tasks = [JsbsimDrawTask(drawn_aircraft(aircraft, spread, seed, i), condition, i, tol) for i in range(jsbsim)]
         checked = tuple(run_tasks(compute_jsbsim_draw, tasks, executor, desc="JSBSim draws", quiet=quiet))
     return UncertaintyResult(aircraft=aircraft, condition=condition, spread=spread, seed=seed, samples=samples,
                              category=category, draws=draws, summary=summary, nominal=nominal, jsbsim=checked,
                              executor=executor, wall_time_s=wall,
-                             jsbsim_wall_time_s=time.perf_counter() - t1 if jsbsim else 0.0)
+                             jsbsim_wall_time_s=time.perf_counter() - t1 if jsbsim else 0.0,
+                             tolerances=tol)

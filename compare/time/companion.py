@@ -35,6 +35,7 @@ import math
 
 import numpy as np
 
+from rq4verify.linear.model import longitudinal_statespace
 from rq4verify.linear.modes import Mode
 from rq4verify.nonlinear.integration import SCHEMES, IntegratorSet, Scheme
 
@@ -133,8 +134,6 @@ def _nearest(roots, lam):
 
 def _longitudinal_pieces(linear_model):
     """(A0, alpha-dot row b, T, groups, alpha index) of the longitudinal model."""
-    from rq4verify.linear.model import longitudinal_statespace
-
     aircraft, trim = linear_model.aircraft, linear_model.trim
     A = np.asarray(linear_model.longitudinal.A)
     no_adot = dataclasses.replace(aircraft, longitudinal=dataclasses.replace(

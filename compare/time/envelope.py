@@ -1,4 +1,8 @@
-"""Linearity envelope: NRMSE against input amplitude, and where each channel leaves its class."""
+"""Linearity envelope: NRMSE against input amplitude, and where each channel crosses a level.
+
+The amplitudes and the level are ``[envelope]`` of ``tolerances.toml`` in the tests that fly
+it; the windows are fixed at those of the 1 deg input.
+"""
 
 from __future__ import annotations
 
@@ -7,14 +11,13 @@ import math
 from dataclasses import dataclass
 
 
-from rq4verify.linear.errors import InputError
+from rq4verify.errors import InputError
 from rq4verify.linear.model import LinearModel
-from rq4verify.linear.signals import SUBSYSTEM_OF_SURFACE, InputSignal
+from rq4verify.linear.signals import SUBSYSTEM_OF_SURFACE, SURFACES, InputSignal
 
 from ..constants import REPORT_RAMP_TIME_S
-from ..verdicts.tolerances import Tolerances
 from .metrics import compare_run
-from .windows import input_window
+from .windows import SizeClass, WindowRules, input_window
 
 __all__ = ["EnvelopePoint", "EnvelopeLimit", "linearity_envelope"]
 
@@ -35,7 +38,7 @@ class EnvelopePoint:
 
 @dataclass(frozen=True)
 class EnvelopeLimit:
-    """Amplitude [deg] at which a channel's NRMSE crosses ``tolerance`` (log-log interpolation)."""
+    """Amplitude [deg] at which a channel's NRMSE crosses ``tolerance`` (the level, log-log interpolation)."""
 
     surface: str
     channel: str
@@ -47,21 +50,33 @@ class EnvelopeLimit:
         return dataclasses.asdict(self)
 
 
-def linearity_envelope(sim, model: LinearModel, tol: Tolerances, kind: str = "step",
-                       surfaces=("elevator", "aileron", "rudder"), amplitudes_deg=None):
+def linearity_envelope(sim, model: LinearModel, amplitudes_deg, level: float, level_class: SizeClass, classes,
+                       rules: WindowRules, kind: str = "step", surfaces=SURFACES):
     """NRMSE vs input amplitude, windows fixed at those of the 1 deg input.
+
+    Parameters
+    ----------
+    amplitudes_deg : sequence of float
+        The amplitudes flown [deg] (``[envelope] amplitudes_deg``).
+    level : float
+        The NRMSE level [-] whose crossing is sought (``[envelope] nrmse``).
+    level_class : SizeClass
+        The size class of that level (its angle bound ends the lateral windows:
+        :func:`rq4verify.compare.verdicts.time.size_classes`'s last).
+    classes, rules
+        Those of the comparisons.
 
     Returns
     -------
     (tuple of EnvelopePoint, tuple of EnvelopeLimit)
     """
-    amps = tuple(amplitudes_deg or tol.get("envelope", "amplitudes_deg"))
-    limit_tol = tol.get("envelope", "nrmse")
+    amps = tuple(amplitudes_deg)
+    limit_tol = level
     points, limits = [], []
     for surf in surfaces:
         ref = InputSignal.from_degrees(surf, kind, 1.0, ramp_time_s=REPORT_RAMP_TIME_S)
         sub = SUBSYSTEM_OF_SURFACE[surf]
-        window = input_window(model, ref, limit_tol, tol, sim.dt_s, 40.0, hold=sim.integrators.input_hold)
+        window = input_window(model, ref, level_class, rules, sim.dt_s, 40.0, hold=sim.integrators.input_hold)
         per_channel = {}
         for a in amps:
             inp = InputSignal.from_degrees(surf, kind, a, ramp_time_s=REPORT_RAMP_TIME_S)
@@ -69,7 +84,7 @@ def linearity_envelope(sim, model: LinearModel, tol: Tolerances, kind: str = "st
                 run = sim.run([inp], window.end_s, 40.0)
             except InputError:
                 continue
-            cmp_ = compare_run(run.history, sim.dt_s, [inp], model, "envelope", tol,
+            cmp_ = compare_run(run.history, sim.dt_s, [inp], model, "envelope", classes, rules,
                                windows={sub: window}, input_hold=run.integrators.input_hold)
             for c in cmp_.channels:
                 points.append(EnvelopePoint(surf, c.channel, a, c.nrmse, window.end_s))

@@ -11,7 +11,6 @@ from rq4verify.linear import units
 from rq4verify.linear.model import LinearModel
 from rq4verify.linear.signals import STATE_COLUMNS, InputSignal, divisor_output_rate_hz
 
-from ..verdicts.tolerances import Tolerances
 from .metrics import settle_time_s
 from .simulation import linear_response, steady_value
 
@@ -57,9 +56,10 @@ def _gain(sys, state, input_name):
     return None if s is None else s * STATE_COLUMNS[state][1] * units.RAD_PER_DEG
 
 
-def longitudinal_gains(sim, model4: LinearModel, model_h: LinearModel, tol: Tolerances,
+def longitudinal_gains(sim, model4: LinearModel, model_h: LinearModel, height_time_constants: float,
                        amplitude_deg: float = 0.1) -> tuple[GainCheck, ...]:
-    """u, alpha, theta per elevator: linear static gains vs a run of 6 height-mode time constants.
+    """u, alpha, theta per elevator: linear static gains vs a run of ``height_time_constants``
+    height-mode time constants (``[gains]`` of ``tolerances.toml``: 6, residual e^-6).
 
     The 4-state gains are the constant-density steady state: the aircraft
     then descends steadily (gamma = theta - alpha != 0), which in the real
@@ -69,7 +69,7 @@ def longitudinal_gains(sim, model4: LinearModel, model_h: LinearModel, tol: Tole
     one is reachable; the nonlinear value at the 4-state settling time is
     reported next to the 4-state gain to show the drift.
     """
-    n_tau = tol.get("gains", "height_time_constants")
+    n_tau = height_time_constants
     tau_h = model_h.modes.height.tau_s
     duration = n_tau * tau_h
     inp = InputSignal.from_degrees("elevator", "step", amplitude_deg)

@@ -9,8 +9,11 @@ Metrics (:class:`ChannelAgreement`)
   (last exit from its 2 % band before 90 % of the window); the nonlinear steady
   value is the mean over the settled part.
 
-Tolerances per response-size class (peak |dV/V|, |alpha|, |beta| of the linear response over
-the window): ``[nrmse]`` of ``compare/data/tolerances.toml``.
+The run's response-size class (peak |dV/V|, |alpha|, |beta| of the linear response over
+the window, :class:`~rq4verify.compare.time.windows.SizeClass`) is measured here; the NRMSE
+tolerance of each class and channel (``[nrmse]`` of ``compare/data/tolerances.toml``) is
+applied by :mod:`rq4verify.compare.verdicts.time`. Peak and steady values are measured and
+reported, not checked (a peak is one sample of the error the NRMSE averages).
 """
 
 from __future__ import annotations
@@ -23,16 +26,15 @@ from typing import Sequence
 import numpy as np
 import pandas as pd
 
-from rq4verify.linear.errors import InputError
+from rq4verify.errors import InputError
 from rq4verify.linear.model import LinearModel
-from rq4verify.linear.signals import STATE_COLUMNS, SUBSYSTEM_OF_SURFACE
+from rq4verify.linear.signals import STATE_COLUMNS, SUBSYSTEM_OF_SURFACE, InputSignal
 
-from ..verdicts.tolerances import Tolerances
 from .simulation import linear_response, steady_value, subsystem
-from .windows import Window, lateral_window, longitudinal_window
+from .windows import SizeClass, Window, WindowRules, lateral_window, longitudinal_window
 
 __all__ = ["ChannelAgreement", "RunComparison", "channel_agreement", "compare_run", "settle_time_s",
-           "SETTLING_BAND"]
+           "response_size", "size_class_of", "excitation_ratios", "SETTLING_BAND"]
 
 #: Settling band: the last exit from |y - y_steady| <= 2 % |y_steady| (the report's criterion).
 SETTLING_BAND = 0.02
@@ -49,8 +51,6 @@ class ChannelAgreement:
     window : Window
     nrmse : float
         RMS(nonlinear - linear) / peak-to-peak(linear) over the window [-].
-    tolerance : float or None
-        NRMSE tolerance of the run's amplitude class [-].
     rms_error, peak_to_peak_linear : float
     peak_linear, peak_nonlinear : float
         Largest-|y| value of each response in the window (signed).
@@ -66,7 +66,6 @@ class ChannelAgreement:
     channel: str
     window: Window
     nrmse: float
-    tolerance: float | None
     rms_error: float
     peak_to_peak_linear: float
     peak_linear: float
@@ -79,14 +78,9 @@ class ChannelAgreement:
     steady_nonlinear: float | None = None
     steady_error_rel: float | None = None
 
-    @property
-    def ok(self) -> bool | None:
-        return None if self.tolerance is None else bool(self.nrmse <= self.tolerance)
-
     def to_dict(self) -> dict:
         d = dataclasses.asdict(self)
         d["window"] = self.window.to_dict()
-        d["ok"] = self.ok
         return d
 
 
@@ -102,8 +96,7 @@ def settle_time_s(t, y, steady: float, t_end: float) -> float | None:
 
 
 def channel_agreement(t_s, linear, nonlinear, channel: str, window: Window,
-                      tolerance: float | None = None, steady_linear: float | None = None
-                      ) -> ChannelAgreement:
+                      steady_linear: float | None = None) -> ChannelAgreement:
     """Metrics of one channel: arrays of the linear and nonlinear responses on times ``t_s`` [s].
 
     ``steady_linear`` is the linear model's final value (DC gain x final input)
@@ -128,8 +121,7 @@ def channel_agreement(t_s, linear, nonlinear, channel: str, window: Window,
             ss_n = float(np.mean(yn[tw >= t_set]))
             kw = dict(steady_linear=float(steady_linear), steady_nonlinear=ss_n,
                       steady_error_rel=(ss_n - steady_linear) / abs(steady_linear))
-    return ChannelAgreement(channel=channel, window=window, nrmse=nrmse, tolerance=tolerance,
-                            rms_error=rms, peak_to_peak_linear=ptp, peak_linear=pk_l,
+    return ChannelAgreement(channel=channel, window=window, nrmse=nrmse, rms_error=rms, peak_to_peak_linear=ptp, peak_linear=pk_l,
                             t_peak_linear_s=float(tw[il]), peak_nonlinear=pk_n,
                             t_peak_nonlinear_s=float(tw[inl]),
                             peak_error_rel=(pk_n - pk_l) / abs(pk_l) if pk_l else math.inf,
@@ -156,7 +148,7 @@ class RunComparison:
         ``foh`` or ``zoh``: how the linear response joins the input samples
         (:func:`rq4verify.compare.time.simulation.linear_response`).
     size_class : str or None
-        The ``[nrmse]`` class of the linear response's size (None: above every class).
+        The response-size class of the linear response (None: above every class).
     response_size : dict
         :func:`response_size` of the linear response over the window.
     """
@@ -181,16 +173,6 @@ class RunComparison:
                 return c
         raise KeyError(f"no channel '{name}' in {self.label} ({self.model_label})")
 
-    @property
-    def ok(self) -> bool:
-        return all(c.ok is not False for c in self.channels)
-
-    def worst(self, n: int = 5) -> list[ChannelAgreement]:
-        """Channels sorted by NRMSE / tolerance, worst first."""
-        def key(c):
-            return c.nrmse / c.tolerance if c.tolerance else c.nrmse
-        return sorted(self.channels, key=key, reverse=True)[:n]
-
     def to_pandas(self) -> pd.DataFrame:
         rows = []
         for c in self.channels:
@@ -205,12 +187,12 @@ class RunComparison:
                 "condition": self.condition_name, "surface": self.surface, "kind": self.kind,
                 "amplitude_deg": self.amplitude_deg, "input_delay_steps": self.input_delay_steps,
                 "input_hold": self.input_hold, "size_class": self.size_class,
-                "response_size": dict(self.response_size), "ok": self.ok, "channels": [c.to_dict() for c in self.channels]}
+                "response_size": dict(self.response_size), "channels": [c.to_dict() for c in self.channels]}
 
 
 def compare_run(run_history: pd.DataFrame, dt_s: float, inputs: Sequence, model: LinearModel,
-                model_label: str, tol: Tolerances, condition_name: str = "",
-                input_delay_steps: int = 1, windows: dict | None = None,
+                model_label: str, classes: Sequence[SizeClass], rules: WindowRules, *,
+                condition_name: str = "", input_delay_steps: int = 1, windows: dict | None = None,
                 input_hold: str = "foh") -> RunComparison:
     """Compare a nonlinear history with ``model`` on the input's subsystem.
 
@@ -221,6 +203,12 @@ def compare_run(run_history: pd.DataFrame, dt_s: float, inputs: Sequence, model:
     dt_s : float
         The run's integration step [s].
     inputs : sequence of InputSignal (one subsystem)
+    classes : sequence of SizeClass
+        The response-size classes, strictest first; an unnamed last one bounds the lateral
+        window of a response above every class
+        (:func:`rq4verify.compare.verdicts.time.size_classes`).
+    rules : WindowRules
+        The window lengths (:func:`rq4verify.compare.verdicts.time.window_rules`).
     windows : dict, optional
         {"longitudinal"|"lateral": Window} to use instead of the physics-chosen
         ones (the linearity envelope fixes them across amplitudes).
@@ -235,8 +223,7 @@ def compare_run(run_history: pd.DataFrame, dt_s: float, inputs: Sequence, model:
     sys = subsystem(model, first.surface)
     t = run_history["t_s"].to_numpy()
     lin = linear_response(model, inputs, t, dt_s, input_delay_steps, hold=input_hold)
-    cls, window = _class_and_window(model, lin, sub, tol, (windows or {}).get(sub))
-    cls_tol = {col: tol.nrmse(cls, col) for col, _ in STATE_COLUMNS.values()}
+    cls, window = _class_and_window(model, lin, sub, classes, rules, (windows or {}).get(sub))
     final = {}
     for i in inputs:
         final[i.surface] = final.get(i.surface, 0.0) + float(i.value_rad(1e9))
@@ -249,7 +236,7 @@ def compare_run(run_history: pd.DataFrame, dt_s: float, inputs: Sequence, model:
             s = steady_value(sys, state, surf, u_end) if u_end != 0.0 else None
             steady = None if s is None else s * f
         chans.append(channel_agreement(t, lin[col].to_numpy(), run_history[col].to_numpy(), col,
-                                       window, cls_tol[col], steady))
+                                       window, steady))
     label = f"{first.surface} {first.kind} {amp_deg:g} deg"
     return RunComparison(label=label, model_label=model_label, condition_name=condition_name,
                          surface=first.surface, kind=first.kind, amplitude_deg=amp_deg,
@@ -260,7 +247,7 @@ def compare_run(run_history: pd.DataFrame, dt_s: float, inputs: Sequence, model:
 
 def response_size(model: LinearModel, linear: pd.DataFrame, window: Window) -> dict:
     """Peak |dV/V| [-] and peak |alpha|, |beta| [rad] of a linear response over ``window``: the
-    size that picks its NRMSE class (``[nrmse]`` of ``tolerances.toml``)."""
+    size that picks its response-size class (:func:`size_class_of`)."""
     t = linear["t_s"].to_numpy()
     # up to the window's end, without the sample that ends it (where a bound is first exceeded)
     w = (t >= window.start_s - 1e-9) & (t < window.end_s - 1e-9)
@@ -277,23 +264,56 @@ def response_size(model: LinearModel, linear: pd.DataFrame, window: Window) -> d
     return out
 
 
-def _class_and_window(model: LinearModel, lin: pd.DataFrame, sub: str, tol: Tolerances,
-                      fixed: Window | None):
-    """(NRMSE class, window) of a linear response: the first class (strictest first) whose
+def size_class_of(size: dict, classes: Sequence[SizeClass]) -> SizeClass | None:
+    """The first (strictest) named class whose bounds hold a response of ``size``
+    (:func:`response_size`); None above every class."""
+    for c in classes:
+        if (c.name is not None and abs(size["speed_rel"]) <= c.speed_rel * (1 + 1e-9)
+                and abs(size["angle_rad"]) <= c.angle_rad * (1 + 1e-9)):
+            return c
+    return None
+
+
+def _class_and_window(model: LinearModel, lin: pd.DataFrame, sub: str, classes: Sequence[SizeClass],
+                      rules: WindowRules, fixed: Window | None):
+    """(size class name, window) of a linear response: the first class (strictest first) whose
     bounds hold over the window that class gives (the lateral window ends earlier the
     stricter the class: :func:`lateral_window`); ``fixed`` overrides the window."""
+    named = [c for c in classes if c.name is not None]
     last = None
-    for name, _, t_min in tol.nrmse_classes():
+    for c in named:
         if fixed is not None:
             window = fixed
         elif sub == "longitudinal":
-            window = longitudinal_window(model, tol)
+            window = longitudinal_window(model, rules)
         else:
-            window = lateral_window(model, lin, t_min, tol)
+            window = lateral_window(model, lin, c, rules)
         last = window
-        size = response_size(model, lin, window)
-        if tol.response_class(size["speed_rel"], size["angle_rad"]) == name:
-            return name, window
-    if fixed is None and sub == "lateral":
-        last = lateral_window(model, lin, tol.get("envelope", "nrmse"), tol)
+        if size_class_of(response_size(model, lin, window), named) is c:
+            return c.name, window
+    beyond = next((c for c in classes if c.name is None), None)
+    if fixed is None and sub == "lateral" and beyond is not None:
+        last = lateral_window(model, lin, beyond, rules)
     return None, last
+
+
+def excitation_ratios(cmp, model, dt_s: float) -> dict:
+    """Per channel of a doublet comparison: its linear peak-to-peak over that of a step of
+    the same amplitude on the same surface, in the same window [-].
+
+    A doublet leaves the slow channels almost unmoved (the mission elevator doublet moves
+    h by 1.4 cm where the step moves it 31 m): where the ratio is below the channel's
+    NRMSE tolerance, the absolute error the tolerance would allow is below tol^2 of the
+    channel's own scale at this amplitude, a precision the small-perturbation class does
+    not claim; such channels are reported, not checked
+    (:func:`rq4verify.compare.verdicts.time.closed_loop_checks`).
+    """
+    step = InputSignal.from_degrees(cmp.surface, "step", cmp.amplitude_deg)
+    t = cmp.linear["t_s"].to_numpy()
+    lin = linear_response(model, [step], t, dt_s)
+    out = {}
+    for c in cmp.channels:
+        w = (t >= c.window.start_s - 1e-9) & (t <= c.window.end_s + 1e-9)
+        ptp = float(np.ptp(lin[c.channel].to_numpy()[w]))
+        out[c.channel] = c.peak_to_peak_linear / ptp if ptp > 0 else math.inf
+    return out

@@ -14,8 +14,8 @@ Experiments (each from a fresh trim): short period (elevator doublet; alpha, q),
 (the same doublet; u, theta, h after the short period has decayed), Dutch roll (rudder doublet;
 beta, r, p after the roll subsidence has decayed), roll (aileron doublet; p, r, beta). Their
 doublet widths, fit windows, sample rates and ERA orders come from the aircraft's own modes
-(:func:`rq4verify.compare.experiments.design.identification_experiments`); :data:`EXPERIMENTS` holds the
-RQ-4A-sized ones of the first version, kept for callers that pass no design.
+(:mod:`rq4verify.compare.experiments.experiment`); this module fits what was flown
+(:func:`fit_roots`) and matches the roots with the linear modes.
 
 Integration bias: what a run identifies is the root of JSBSim's *discrete* system
 (:mod:`rq4verify.compare.time.companion`). JSBSim's default integrators put explicit
@@ -29,7 +29,7 @@ the identified bias against the companion model's prediction.
 
 Fit windows start :attr:`ExperimentDesign.fit_start_s` after the doublet: the later of
 the experiment's physics start and the integrator's start-up
-(:func:`rq4verify.compare.experiments.design.settle_frames`).
+(:func:`rq4verify.compare.experiments.rules.settle_frames`).
 """
 
 from __future__ import annotations
@@ -39,10 +39,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from rq4verify.linear.errors import InputError
+from rq4verify.errors import InputError
 from rq4verify.linear.modes import Mode
-from rq4verify.linear.signals import InputSignal
-from rq4verify.nonlinear.integration import VALIDATION_INTEGRATORS
 
 
 def era_roots(t_s, signals, order: int, block_rows: int | None = None) -> np.ndarray:
@@ -166,178 +164,28 @@ def match_mode(name: str, roots, linear: Mode, dt_s: float, experiment: str,
                      dt_s, experiment)
 
 
-@dataclass(frozen=True)
-class Experiment:
-    """A mode-identification experiment: a doublet from trim, then an ERA fit of the free response.
-
-    Attributes
-    ----------
-    mode, surface : str
-    width_s : float
-        Doublet half-width [s] (+amplitude for width_s, -amplitude for width_s).
-    duration_s : float
-        Record length [s].
-    channels : tuple of str
-        History columns fitted together.
-    physics_start_s : float
-        Earliest fit start after the doublet ends [s] set by the aircraft's other modes
-        (0: only the integrator's start-up, :func:`rq4verify.compare.experiments.design.settle_frames`,
-        bounds it); the design takes the later of the two.
-    physics_start_reason : str
-    fit_length_s : float
-        Length of the fitted free response [s].
-    decimate_hz : float or None
-        Rate [Hz] the fitted samples are decimated to (slow modes).
-    order : int
-        ERA model order.
-    output_rate_hz : float
-        Logging rate of the record [Hz] (rounded to a divisor of the integration rate).
-    """
-
-    mode: str
-    surface: str
-    width_s: float
-    duration_s: float
-    channels: tuple
-    physics_start_s: float
-    physics_start_reason: str
-    fit_length_s: float
-    decimate_hz: float | None
-    order: int
-    output_rate_hz: float
-
-    @property
-    def doublet_end_s(self) -> float:
-        return 2.0 * self.width_s
-
-
-#: The four experiments (each from a fresh trim, 0.1 deg inputs). Fast modes: no other mode
-#: in the fitted channels is faster, so only the integrator's start-up bounds the fit start.
-EXPERIMENTS = {
-    "short_period": Experiment("short_period", "elevator", 0.5, 5.0, ("alpha_deg", "q_dps"), 0.0,
-                               "", 3.0, None, 4, 120.0),
-    "phugoid": Experiment("phugoid", "elevator", 0.5, 600.0, ("u_mps", "theta_deg", "h_m"), 9.0,
-                          "9 s: after the short period has decayed (fixed; issue 11 derives it "
-                          "from the modes)", 590.0, 1.0, 4, 10.0),
-    "dutch_roll": Experiment("dutch_roll", "rudder", 2.0, 50.0, ("beta_deg", "r_dps", "p_dps"), 1.0,
-                             "1 s: after the roll subsidence has decayed (fixed; issue 11 derives "
-                             "it from the modes)", 40.0, 10.0, 4, 120.0),
-    "roll": Experiment("roll", "aileron", 1.0, 5.0, ("p_dps", "r_dps", "beta_deg"), 0.0, "", 2.0,
-                       None, 3, 120.0),
-}
-
-
-def identified_roots(mode: str, history, fit_start_s: float | None = None,
-                     experiment: Experiment | None = None) -> np.ndarray:
-    """ERA roots [1/s] of ``mode``'s free response in a history flown as ``experiment``
-    (default :data:`EXPERIMENTS`).
-
-    ``fit_start_s``: fit start after the doublet ends [s] (default: the experiment's
-    physics start; the main job passes :attr:`ExperimentDesign.fit_start_s`).
-    """
-    e = experiment or EXPERIMENTS[mode]
-    start = e.physics_start_s if fit_start_s is None else fit_start_s
+def fit_roots(history, channels, start_s: float, end_s: float, rate_hz: float, order: int) -> np.ndarray:
+    """ERA roots [1/s] of the free response in ``history`` over [``start_s``, ``end_s``] [s]:
+    ``channels`` fitted together, taken every 1/``rate_hz`` [Hz] of the logged samples,
+    ``order`` roots (the experiment's, :meth:`rq4verify.compare.experiments.experiment.Experiment.fit_window_s`)."""
     t = history["t_s"].to_numpy()
-    t0 = e.doublet_end_s + start
-    sel = (t >= t0 - 1e-9) & (t <= t0 + e.fit_length_s + 1e-9)
-    rate = e.decimate_hz or e.output_rate_hz
-    step = int(round(1.0 / (rate * (t[1] - t[0]))))
-    if step > 1:
-        idx = np.nonzero(sel)[0][::step]
-    else:
-        idx = np.nonzero(sel)[0]
-    Y = np.vstack([history[c].to_numpy()[idx] for c in e.channels])
-    return era_roots(t[idx], Y, e.order)
-
-
-def describe_experiment(mode: str, amplitude_deg: float, fit_start_s: float | None = None,
-                        integrators=None, experiment: Experiment | None = None) -> str:
-    e = experiment or EXPERIMENTS[mode]
-    start = e.physics_start_s if fit_start_s is None else fit_start_s
-    t0 = e.doublet_end_s + start
-    ints = "" if integrators is None else f", JSBSim integrators {integrators.label}"
-    return (f"{e.surface} doublet 2x{e.width_s:.3g} s, {amplitude_deg:g} deg; ERA order {e.order} on "
-            f"{', '.join(e.channels)} {t0:.4g}..{t0 + e.fit_length_s:.4g} s{ints}")
-
-
-def identify_from_history(mode: str, history, linear_mode: Mode, dt_s: float,
-                          amplitude_deg: float = 0.1, fit_start_s: float | None = None) -> ModeMatch:
-    """Identify ``mode`` in a doublet-response history made as in :data:`EXPERIMENTS`."""
-    roots = identified_roots(mode, history, fit_start_s)
-    return match_mode(mode, roots, linear_mode, dt_s,
-                      describe_experiment(mode, amplitude_deg, fit_start_s))
-
-
-def mode_record(mode: str, amplitude_deg: float, dt_s: float, integrators, fit_start_s: float | None,
-                key: str | None = None, experiment: Experiment | None = None):
-    """The :class:`~rq4verify.compare.flying.records.RecordSpec` of one experiment (ERA in the worker;
-    ``experiment`` default :data:`EXPERIMENTS`)."""
-    from rq4verify.linear.signals import divisor_output_rate_hz
-
-    from ..flying.records import RecordSpec
-
-    e = experiment or EXPERIMENTS[mode]
-    inp = InputSignal.from_degrees(e.surface, "doublet", amplitude_deg, width_s=e.width_s)
-    return RecordSpec(key=key or f"modes/{mode}", duration_s=e.duration_s, dt_s=dt_s,
-                      output_rate_hz=divisor_output_rate_hz(dt_s, e.output_rate_hz),
-                      integrators=integrators, inputs=(inp,), analyse=analyse_mode_record,
-                      params={"mode": mode, "fit_start_s": fit_start_s, "amplitude_deg": amplitude_deg,
-                              "experiment": e,
-                              "length_reason": f"the doublet, then the fit start and its "
-                                               f"{e.fit_length_s:.4g} s of free response "
-                                               f"(design.identification_experiments)"})
+    sel = (t >= start_s - 1e-9) & (t <= end_s + 1e-9)
+    step = int(round(1.0 / (rate_hz * (t[1] - t[0]))))
+    idx = np.nonzero(sel)[0][::step] if step > 1 else np.nonzero(sel)[0]
+    Y = np.vstack([history[c].to_numpy()[idx] for c in channels])
+    return era_roots(t[idx], Y, order)
 
 
 def analyse_mode_record(source, spec, run, context) -> np.ndarray:
-    """Worker side of :func:`mode_record`: the ERA roots of the record."""
-    return identified_roots(spec.params["mode"], run.history, spec.params["fit_start_s"],
-                            spec.params.get("experiment"))
+    """Worker side of an identification record
+    (:func:`rq4verify.compare.experiments.plans.mode_record`): the ERA roots of the record."""
+    p = spec.params
+    return fit_roots(run.history, p["channels"], p["fit_from_s"], p["fit_to_s"], p["fit_rate_hz"], p["order"])
 
 
 def match_record(flown, linear_mode: Mode, expected: complex | None = None) -> ModeMatch:
-    """The :class:`ModeMatch` of a flown :func:`mode_record` against ``linear_mode``
+    """The :class:`ModeMatch` of a flown identification record against ``linear_mode``
     (``expected``: the root the run is predicted to show, :func:`match_mode`)."""
     p = flown.spec.params
-    return match_mode(p["mode"], flown.analysis, linear_mode, flown.spec.dt_s,
-                      describe_experiment(p["mode"], p["amplitude_deg"], p["fit_start_s"],
-                                          flown.spec.integrators, p.get("experiment")),
+    return match_mode(p["mode"], flown.analysis, linear_mode, flown.spec.dt_s, p["description"],
                       expected=expected)
-
-
-def identify_modes_nonlinear(aircraft, condition, linear_model, design=None,
-                             amplitude_deg: float = 0.1, root_dir=None, integrators=None,
-                             dt_s: float | None = None, modes=None, executor=None) -> dict:
-    """Fly the experiments in JSBSim and identify the modes.
-
-    Parameters
-    ----------
-    linear_model : LinearModel
-        Supplies the linear roots to compare with (and to select among the
-        identified roots).
-    design : ExperimentDesign, optional
-        Step, integrators and fit starts (default: :func:`rq4verify.compare.experiments.design.design_experiments`
-        of ``linear_model``).
-    integrators, dt_s : optional
-        Fly with these instead of the design's (e.g. JSBSim's defaults at 1/120 s to see
-        their bias); the fit starts then follow :func:`rq4verify.compare.experiments.design.settle_frames`
-        of that set.
-    modes : sequence of str, optional
-        A subset of :data:`EXPERIMENTS`.
-
-    Returns
-    -------
-    dict of ModeMatch by mode name
-    """
-    from ..experiments.design import design_experiments
-    from ..flying.records import fly_in_directory
-
-    if design is None or integrators is not None or dt_s is not None:
-        design = design_experiments(linear_model, integrators=integrators or
-                                    (design.integrators if design else VALIDATION_INTEGRATORS),
-                                    fixed_dt_s=dt_s)
-    specs = [mode_record(m, amplitude_deg, design.dt_s, design.integrators,
-                         design.fit_start_s[m].value, experiment=design.experiments.get(m))
-             for m in (modes or design.experiments or EXPERIMENTS)]
-    flown = fly_in_directory(specs, aircraft, condition, root_dir, executor)
-    return {f.spec.params["mode"]: match_record(f, getattr(linear_model.modes, f.spec.params["mode"]))
-            for f in flown.values()}

@@ -24,16 +24,12 @@ from dataclasses import dataclass
 
 from rq4verify.linear.aircraft_data import AircraftData
 from rq4verify.linear.flight_condition import FlightCondition
-from rq4verify.linear.signals import SURFACES, InputSignal
 
-from ..constants import REPORT_RAMP_TIME_S, check_amplitude_deg
-from ..verdicts.tolerances import Tolerances, default_tolerances
 from .metrics import compare_run
 from .simulation import model_at_trim
-from .windows import lateral_duration_s, longitudinal_window
 
-__all__ = ["StepsFlight", "fly_steps", "step_records", "analyse_step_record", "steps_flight",
-           "models_at_trim", "STEP_KINDS"]
+__all__ = ["StepsFlight", "analyse_step_record", "steps_flight", "models_at_trim", "STEP_KINDS",
+           "UNCHECKED_MODELS"]
 
 #: Input kinds of the report's step and ramp responses (flown on every surface).
 STEP_KINDS = ("step", "ramp")
@@ -46,59 +42,22 @@ class StepsFlight:
     ``models``: ``{"4-state": ..., "altitude-coupled": ...}`` at JSBSim's trim;
     ``comparisons``: RunComparison per run and model (elevator runs against both
     longitudinal models, aileron/rudder runs against the lateral model, labelled
-    ``lateral``).
+    ``lateral``); ``checks``: the checked channels' verdicts and ``tolerances`` the
+    provenance of the tolerances they used (filled in by the job,
+    :func:`rq4verify.compare.runs.flights.fly_steps`).
     """
 
     trim: object
     models: dict
     comparisons: tuple
+    checks: tuple = ()
+    tolerances: object = None   # the Tolerances used (to_dict: their provenance)
 
 
 def models_at_trim(aircraft: AircraftData, condition: FlightCondition, trim) -> dict:
     """``{"4-state": ..., "altitude-coupled": ...}`` at JSBSim's trim density and gravity."""
     return {label: model_at_trim(aircraft, condition, trim.density_kg_m3, trim.gravity_mps2, coupled)
             for label, coupled in (("4-state", False), ("altitude-coupled", True))}
-
-
-def step_records(aircraft: AircraftData, condition: FlightCondition, amplitude_deg: float | None, trim,
-                 design, tol: Tolerances | None = None, output_rate_hz: float = 40.0) -> list:
-    """The :class:`~rq4verify.compare.flying.records.RecordSpec` of every surface x {step, ramp}.
-
-    ``amplitude_deg`` [deg] on every surface, or None: the design's per-surface amplitude
-    (:attr:`~rq4verify.compare.experiments.design.ExperimentDesign.amplitude_deg`).
-
-    Durations: the longitudinal window of both models (``[window] phugoid_periods``) and the
-    lateral one (``[window] dutch_roll_periods``, small-angle bound), from the models at
-    JSBSim's ``trim``; each record is compared with the models in its worker.
-    """
-    from ..flying.records import RecordSpec
-
-    if amplitude_deg is not None:
-        check_amplitude_deg(amplitude_deg)
-    tol = tol or default_tolerances()
-    models = models_at_trim(aircraft, condition, trim)
-    out = []
-    for surf in SURFACES:
-        amp = design.amplitude_of(surf) if amplitude_deg is None else amplitude_deg
-        for kind in STEP_KINDS:
-            inp = InputSignal.from_degrees(surf, kind, amp, ramp_time_s=REPORT_RAMP_TIME_S)
-            if surf == "elevator":
-                windows = [longitudinal_window(m, tol) for m in models.values()]
-                duration = max(w.end_s for w in windows)
-                why = (f"the longer longitudinal window of the two models at JSBSim's trim: "
-                       f"{max(windows, key=lambda w: w.end_s).detail} ([window] phugoid_periods)")
-            else:
-                duration = lateral_duration_s(models["4-state"], tol)
-                why = (f"{tol.get('window', 'dutch_roll_periods'):g} damped Dutch-roll periods "
-                       f"([window] dutch_roll_periods); the window ends earlier where the linear "
-                       f"abs(phi) or abs(beta) leaves small angles")
-            out.append(RecordSpec(key=f"time/{surf}_{kind}", duration_s=duration, dt_s=design.dt_s,
-                                  output_rate_hz=output_rate_hz, integrators=design.integrators,
-                                  inputs=(inp,), analyse=analyse_step_record,
-                                  params={"tol": tol, "length_reason": why},
-                                  shorten_on_divergence=True,
-                                  subtract_baseline=True))   # the trim residual (module doc)
-    return out
 
 
 #: Models the elevator runs are also compared with for information, never checked: the
@@ -108,7 +67,9 @@ UNCHECKED_MODELS = ("4-state",)
 
 
 def analyse_step_record(source, spec, run, context) -> tuple:
-    """Worker side of :func:`step_records`: the run against the models at its trim.
+    """Worker side of a step or ramp record (:func:`rq4verify.compare.experiments.plans.step_records`):
+    the run against the models at its trim, with the record's size classes and window rules
+    (``spec.params``).
 
     Elevator runs against both longitudinal models, aileron/rudder runs against the lateral
     model (labelled ``lateral``); the linear reference joins the input samples as the run's
@@ -122,45 +83,13 @@ def analyse_step_record(source, spec, run, context) -> tuple:
             continue   # the lateral model is the same in both
         out.append(compare_run(run.history, run.dt_s, [inp], m,
                                label if inp.surface == "elevator" else "lateral",
-                               spec.params["tol"], source.condition.name,
-                               input_hold=run.integrators.input_hold))
+                               spec.params["classes"], spec.params["windows"],
+                               condition_name=source.condition.name, input_hold=run.integrators.input_hold))
     return tuple(out)
 
 
 def steps_flight(aircraft, condition, trim, flown: dict) -> StepsFlight:
-    """The :class:`StepsFlight` of flown :func:`step_records` (``{key: FlownRecord}``)."""
+    """The :class:`StepsFlight` of flown step records (``{key: FlownRecord}``)."""
     comparisons = [c for key, f in flown.items() if key.startswith("time/") for c in f.analysis]
     return StepsFlight(trim=trim, models=models_at_trim(aircraft, condition, trim),
                        comparisons=tuple(comparisons))
-
-
-def fly_steps(aircraft: AircraftData, condition: FlightCondition, amplitude_deg: float | None,
-              tol: Tolerances | None = None, root_dir=None, output_rate_hz: float = 40.0,
-              write: bool = True, design=None, executor=None, quiet: bool = True) -> StepsFlight:
-    """Fly every surface x {step, ramp} at ``amplitude_deg`` [deg] (None: the design's
-    per-surface amplitudes, as ``rq4-verify run`` flies them) and compare with the models.
-
-    A run that diverges (large amplitudes at the seed condition spiral down out
-    of the altitude range, below -500 m) is kept for the quarter of its duration
-    before the divergence. The runs fly the
-    :class:`~rq4verify.compare.experiments.design.ExperimentDesign`'s step and integrators
-    (default: designed from the linear model at ``condition``), on ``executor``
-    (default: this process). ``write=False`` flies the aircraft XML already in
-    ``root_dir`` (a user's own JSBSim aircraft) instead of the one generated from
-    the data file.
-    """
-    from rq4verify.nonlinear.trim import trim_level   # JSBSim side
-
-    from ..experiments.design import design_experiments
-    from ..flying.records import fly_in_directory
-
-    if amplitude_deg is not None:
-        check_amplitude_deg(amplitude_deg)
-    trim = trim_level(aircraft, condition, root_dir=root_dir, write=write)
-    if design is None:
-        design = design_experiments(models_at_trim(aircraft, condition, trim)["altitude-coupled"],
-                                    amplitude_deg=amplitude_deg)
-    specs = step_records(aircraft, condition, amplitude_deg, trim, design, tol, output_rate_hz)
-    flown = fly_in_directory(specs, aircraft, condition, root_dir, executor, quiet=quiet,
-                             desc="rq4-verify steps", write=write)
-    return steps_flight(aircraft, condition, trim, flown)

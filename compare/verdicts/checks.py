@@ -1,4 +1,10 @@
-"""Pass/fail checks with their tolerances: the currency of reports and summaries."""
+"""Pass/fail checks with their tolerances: the currency of reports and summaries.
+
+:class:`Check` is one verified quantity; the rules that make one are few and generic:
+:func:`within` (a measured error against a tolerance, the rule of nearly every check),
+:func:`relative_check` and :func:`absolute_check` (a measured value against a reference).
+The rooms of :mod:`rq4verify.compare.verdicts` apply them to each measurement.
+"""
 
 from __future__ import annotations
 
@@ -48,6 +54,18 @@ class Check:
             if isinstance(v, float) and not math.isfinite(v):
                 d[k] = None
         return d
+
+
+def within(name: str, stage: str, error: float | None, tolerance: float, unit: str, *, scale: float = 1.0,
+           reference: float | None = None, measured: float | None = None, note: str = "") -> Check:
+    """|``error``| against ``tolerance`` (both in the measurement's unit; ``scale`` converts both
+    for the record, e.g. 100 for a relative error shown in %). The verdict is taken on the
+    unscaled numbers. ``error`` None (nothing was measured) does not pass."""
+    if error is None:
+        return Check(name=name, stage=stage, value=None, tolerance=scale * tolerance, unit=unit, passed=False,
+                     reference=reference, measured=measured, note=note)
+    return Check(name=name, stage=stage, value=scale * abs(error), tolerance=scale * tolerance, unit=unit,
+                 passed=bool(abs(error) <= tolerance), reference=reference, measured=measured, note=note)
 
 
 def relative_check(name: str, stage: str, measured: float, reference: float, tolerance_pct: float,

@@ -5,28 +5,44 @@ code reads it only through :class:`Tolerances`, whose sections are frozen
 dataclasses with unit-bearing field names::
 
     tol = Tolerances.load()              # the packaged file, or Tolerances.load(path)
+    tol = Tolerances.load_overrides("my.toml")   # a partial file merged over the packaged one
     tol.trim.angle_deg                   # 0.01 deg: JSBSim trim vs analytic trim
     tol.linearization.mode_rtol          # {(mode, quantity): relative tolerance}
     tol.nrmse("small", "q_dps")          # NRMSE tolerance of a channel in a response-size class
     tol.frequency.magnitude_db           # Bode magnitude over the coherent band
+    tol.sas.crossover_rel                # the stability-augmentation checks
 
-A missing or malformed key is a :class:`ToleranceFileError` naming it.
+Every job takes ``tolerances=`` (default: the packaged file, read once per process by
+:func:`default_tolerances`, the only reader of that default) and threads it down; the command
+line's ``--tolerances FILE`` is :meth:`Tolerances.load_overrides`. A result states which
+tolerances it used and where they came from (:meth:`Tolerances.provenance`: the file, its
+SHA-256 and the keys it overrides).
+
+A missing, malformed or unknown key is a :class:`ToleranceFileError` naming it (a
+:class:`~rq4verify.errors.ConfigFileError`: one line and exit code 2 on the command line).
 """
 
 from __future__ import annotations
 
 import dataclasses
+import hashlib
+import json
 import math
 import tomllib
 from dataclasses import dataclass, field
 from functools import lru_cache
 from importlib import resources
+from pathlib import Path
 
-from rq4verify.linear.errors import ConfigFileError
+from rq4verify.errors import ConfigFileError
 
 __all__ = ["Tolerances", "ToleranceFileError", "default_tolerances", "TrimTolerance",
            "LinearizationTolerance", "WindowSettings", "IdentificationTolerance", "GainSettings",
-           "EnvelopeSettings", "SeedStepTolerance", "FrequencyTolerance", "SeedReportTolerance"]
+           "EnvelopeSettings", "SeedStepTolerance", "FrequencyTolerance", "SeedReportTolerance",
+           "SasTolerance", "PACKAGED"]
+
+#: Where the packaged tolerances live (package data of ``rq4verify.compare``).
+PACKAGED = "compare/data/tolerances.toml"
 
 
 class ToleranceFileError(ConfigFileError):
@@ -90,10 +106,16 @@ class GainSettings:
 
 @dataclass(frozen=True)
 class EnvelopeSettings:
-    """``[envelope]``: linearity envelope; nrmse [-] limit, amplitudes_deg [deg] flown."""
+    """``[envelope]``: linearity envelope; nrmse [-] limit, amplitudes_deg [deg] flown (their
+    largest is the largest input amplitude any entry point accepts, :attr:`max_amplitude_deg`)."""
 
     nrmse: float
     amplitudes_deg: tuple
+
+    @property
+    def max_amplitude_deg(self) -> float:
+        """The top of the measured linearity envelope [deg]: nothing above it is measured."""
+        return float(max(self.amplitudes_deg))
 
 
 @dataclass(frozen=True)
@@ -129,6 +151,19 @@ class FrequencyTolerance:
     dynamic_range_db: float
     integration_error_fraction: float
     estimate_error_fraction: float
+    fit_cancellation_rel: float
+
+    def integration_limits(self) -> tuple[float, float]:
+        """(dB, deg): the integration error a compared line may carry (integration_error_fraction
+        of magnitude_db and phase_deg)."""
+        return (self.integration_error_fraction * self.magnitude_db,
+                self.integration_error_fraction * self.phase_deg)
+
+    def estimate_limits(self) -> tuple[float, float]:
+        """(dB, deg): the random error a compared line's estimate may carry (estimate_error_fraction
+        of magnitude_db and phase_deg)."""
+        return (self.estimate_error_fraction * self.magnitude_db,
+                self.estimate_error_fraction * self.phase_deg)
 
 
 @dataclass(frozen=True)
@@ -140,14 +175,40 @@ class SeedReportTolerance:
     modal_magnitude_db: float
 
 
-def _section(cls, data: dict, name: str):
+@dataclass(frozen=True)
+class SasTolerance:
+    """``[sas]``: the stability-augmentation checks (:mod:`rq4verify.compare.runs.sas`).
+
+    closed_loop_mode_rtol [-]: closed-loop modes of JSBSim's linearization (closed with
+    the XML's FCS) relative to the analytic closed loop; xml_readback_rel [-]: the SAS read back
+    from the XML against the design; magnitude_db [dB], phase_deg [deg]: the broken-loop frequency response;
+    gain_margin_db [dB], phase_margin_deg [deg], crossover_rel [-]: the margins;
+    line_spacing_fraction [-], band_factor [-], settle_decay_db [dB]: the loop-break excitation;
+    nrmse_per_speed_excursion [-], speed_excursion_share [-]: the closed-loop step amplitude rule.
+    """
+
+    closed_loop_mode_rtol: float
+    xml_readback_rel: float
+    magnitude_db: float
+    phase_deg: float
+    gain_margin_db: float
+    phase_margin_deg: float
+    crossover_rel: float
+    line_spacing_fraction: float
+    band_factor: float
+    settle_decay_db: float
+    nrmse_per_speed_excursion: float
+    speed_excursion_share: float
+
+
+def _section(cls, data: dict, name: str, where: str = "tolerances.toml"):
     table = data.get(name)
     if not isinstance(table, dict):
-        raise ToleranceFileError(f"tolerances.toml has no [{name}] table; add it with its reasons")
+        raise ToleranceFileError(f"{where} has no [{name}] table; add it with its reasons")
     kw = {}
     for f in dataclasses.fields(cls):
         if f.name not in table:
-            raise ToleranceFileError(f"tolerances.toml has no [{name}] {f.name}; add it with its reason")
+            raise ToleranceFileError(f"{where} has no [{name}] {f.name}; add it with its reason")
         v = table[f.name]
         if isinstance(v, list):
             v = tuple(v)
@@ -155,11 +216,106 @@ def _section(cls, data: dict, name: str):
     return cls(**kw)
 
 
-def _mode_rtol(data: dict) -> dict:
+def _mode_rtol(data: dict, where: str = "tolerances.toml") -> dict:
     table = data.get("linearization", {}).get("mode_rtol")
     if not isinstance(table, dict) or not table:
-        raise ToleranceFileError("tolerances.toml has no [linearization.mode_rtol]; add it with its reason")
+        raise ToleranceFileError(f"{where} has no [linearization.mode_rtol]; add it with its reason")
     return {(mode, q): float(v) for mode, qs in table.items() for q, v in qs.items()}
+
+
+#: Typed section -> (attribute of Tolerances, table of the file).
+_SECTIONS = ((TrimTolerance, "trim", "trim"), (WindowSettings, "window", "window"),
+             (IdentificationTolerance, "identification", "modes"), (GainSettings, "gains", "gains"),
+             (EnvelopeSettings, "envelope", "envelope"), (SeedStepTolerance, "seed_steps", "seed_tables"),
+             (FrequencyTolerance, "frequency", "frequency"),
+             (SeedReportTolerance, "seed_report", "seed_report"), (SasTolerance, "sas", "sas"))
+
+
+def _known_keys(data: dict) -> set:
+    """Every dotted key a tolerances document may hold, from the typed sections and the packaged
+    document's open tables (``[nrmse.CLASS]`` channels, ``[linearization.mode_rtol]``)."""
+    keys = {"schema_version"}
+    for cls, _, table in _SECTIONS:
+        keys.add(table)
+        keys.update(f"{table}.{f.name}" for f in dataclasses.fields(cls))
+
+    def walk(d, prefix):
+        for k, v in d.items():
+            keys.add(prefix + k)
+            if isinstance(v, dict):
+                walk(v, prefix + k + ".")
+    walk({"linearization": data.get("linearization", {}), "nrmse": data.get("nrmse", {})}, "")
+    return keys
+
+
+def _leaves(d: dict, prefix: str = ""):
+    """(dotted key, value) of every leaf of ``d`` (tables are walked, lists are leaves)."""
+    for k, v in d.items():
+        if isinstance(v, dict):
+            yield from _leaves(v, f"{prefix}{k}.")
+        else:
+            yield f"{prefix}{k}", v
+
+
+def _check_value(key: str, value, like, path: str | None) -> None:
+    """A tolerance is a positive finite number (a list of them for the envelope's amplitudes),
+    of the kind the packaged file holds there."""
+    def bad(why):
+        raise ToleranceFileError(f"{why}; give a positive number as in {PACKAGED}", field_name=key,
+                                 path=path)
+    if key == "schema_version":
+        if value != like:
+            raise ToleranceFileError(f"schema_version {value!r} is not {like}; write the file for "
+                                     f"schema {like}", field_name=key, path=path)
+        return
+    if isinstance(like, list):
+        if not isinstance(value, list) or not value:
+            bad(f"expected a list of numbers, got {value!r}")
+        for v in value:
+            _check_value(key, v, like[0], path)
+        return
+    if isinstance(like, dict) or isinstance(value, dict):
+        if not (isinstance(like, dict) and isinstance(value, dict)):
+            bad(f"expected {'a table' if isinstance(like, dict) else 'a number'}, got {value!r}")
+        return
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        bad(f"expected a number, got {value!r}")
+    if not (math.isfinite(value) and value > 0):
+        bad(f"{value!r} is not a positive finite number")
+
+
+def _merge(base: dict, over: dict) -> dict:
+    out = dict(base)
+    for k, v in over.items():
+        out[k] = _merge(base[k], v) if isinstance(v, dict) and isinstance(base.get(k), dict) else v
+    return out
+
+
+def _digest(data: dict) -> str:
+    """SHA-256 of a tolerances document (canonical JSON: the same numbers give the same digest,
+    however the file was laid out or commented)."""
+    return hashlib.sha256(json.dumps(data, sort_keys=True, separators=(",", ":")).encode()).hexdigest()
+
+
+def _read(path) -> tuple[str, bytes]:
+    """(text, bytes) of the packaged file (``path`` None) or of ``path``."""
+    try:
+        if path is None:
+            raw = resources.files("rq4verify.compare").joinpath("data/tolerances.toml").read_bytes()
+        else:
+            raw = Path(path).read_bytes()
+        return raw.decode("utf-8"), raw
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ToleranceFileError(f"cannot read tolerances file {path or PACKAGED}: {exc}",
+                                 path=None if path is None else str(path)) from exc
+
+
+def _parse(text: str, path) -> dict:
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ToleranceFileError(f"cannot read tolerances file {path or PACKAGED}: {exc}",
+                                 path=None if path is None else str(path)) from exc
 
 
 @dataclass(frozen=True)
@@ -170,13 +326,23 @@ class Tolerances:
     ----------
     data : dict
         The raw document (:meth:`get` reads any key of it).
+    source : str
+        Where it came from: ``compare/data/tolerances.toml`` (the packaged file), a path, or
+        ``<path> over compare/data/tolerances.toml`` (:meth:`load_overrides`).
+    file_sha256 : str or None
+        SHA-256 of the bytes of the file read (the override file for :meth:`load_overrides`).
+    overrides : tuple of str
+        The dotted keys an override file set (empty otherwise).
     trim, linearization, window, identification, gains, envelope, seed_steps,
-    frequency, seed_report
+    frequency, seed_report, sas
         The typed sections (``[modes]`` is :attr:`identification`,
         ``[seed_tables]`` :attr:`seed_steps`).
     """
 
     data: dict = field(repr=False)
+    source: str = PACKAGED
+    file_sha256: str | None = None
+    overrides: tuple = ()
     trim: TrimTolerance = field(init=False)
     linearization: LinearizationTolerance = field(init=False)
     window: WindowSettings = field(init=False)
@@ -186,37 +352,71 @@ class Tolerances:
     seed_steps: SeedStepTolerance = field(init=False)
     frequency: FrequencyTolerance = field(init=False)
     seed_report: SeedReportTolerance = field(init=False)
+    sas: SasTolerance = field(init=False)
 
     def __post_init__(self):
-        d = self.data
-        sections = {"trim": _section(TrimTolerance, d, "trim"),
-                    "linearization": LinearizationTolerance(_mode_rtol(d)),
-                    "window": _section(WindowSettings, d, "window"),
-                    "identification": _section(IdentificationTolerance, d, "modes"),
-                    "gains": _section(GainSettings, d, "gains"),
-                    "envelope": _section(EnvelopeSettings, d, "envelope"),
-                    "seed_steps": _section(SeedStepTolerance, d, "seed_tables"),
-                    "frequency": _section(FrequencyTolerance, d, "frequency"),
-                    "seed_report": _section(SeedReportTolerance, d, "seed_report")}
-        for name, value in sections.items():
-            object.__setattr__(self, name, value)
+        d, where = self.data, self.source
+        for cls, attr, table in _SECTIONS:
+            object.__setattr__(self, attr, _section(cls, d, table, where))
+        object.__setattr__(self, "linearization", LinearizationTolerance(_mode_rtol(d, where)))
         self.get("nrmse")
 
     @classmethod
     def load(cls, path=None) -> "Tolerances":
-        """Read ``path`` or the packaged ``compare/data/tolerances.toml``."""
-        try:
-            if path is None:
-                text = resources.files("rq4verify.compare").joinpath("data/tolerances.toml").read_text(
-                    encoding="utf-8")
-            else:
-                with open(path, encoding="utf-8") as fh:
-                    text = fh.read()
-            data = tomllib.loads(text)
-        except (OSError, tomllib.TOMLDecodeError) as exc:
-            raise ToleranceFileError(f"cannot read tolerances file {path or 'package data'}: "
-                                     f"{exc}") from exc
-        return cls(data)
+        """Read a whole tolerances file: ``path``, or the packaged ``compare/data/tolerances.toml``.
+
+        Every key must be one the packaged file's sections know (a misspelt key would
+        otherwise be silently ignored); see :meth:`load_overrides` for a partial file.
+        """
+        text, raw = _read(path)
+        data = _parse(text, path)
+        if path is not None:
+            known = _known_keys(_parse(_read(None)[0], None))
+            unknown = sorted(k for k, _ in _leaves(data) if k not in known and not k.startswith(
+                ("nrmse.", "linearization.mode_rtol.")))
+            if unknown:
+                raise ToleranceFileError(f"unknown key (no check reads it); the keys are those of "
+                                         f"{PACKAGED}", field_name=unknown[0], path=str(path))
+        return cls(data, source=PACKAGED if path is None else str(path),
+                   file_sha256=hashlib.sha256(raw).hexdigest())
+
+    @classmethod
+    def load_overrides(cls, path, base: "Tolerances | None" = None) -> "Tolerances":
+        """A partial tolerances file merged over ``base`` (default: the packaged tolerances).
+
+        ``path`` holds only the keys to change, in the packaged file's tables
+        (``[frequency]\\nmagnitude_db = 0.3``). Every key must exist there and every value be
+        a positive finite number (a list of them for ``[envelope] amplitudes_deg``): anything
+        else is a :class:`ToleranceFileError` naming the key and the file.
+        """
+        base = base or default_tolerances()
+        text, raw = _read(path)
+        over = _parse(text, path)
+        base_leaves = dict(_leaves(base.data))
+        known = _known_keys(base.data) | set(base_leaves)
+        keys = []
+        for key, value in _leaves(over):
+            if key not in known:
+                raise ToleranceFileError(f"unknown key: {PACKAGED} has no such tolerance (a table "
+                                         f"and its key, e.g. [frequency] magnitude_db)",
+                                         field_name=key, path=str(path))
+            if key not in base_leaves:
+                raise ToleranceFileError("a table, not a value: give its keys", field_name=key,
+                                         path=str(path))
+            _check_value(key, value, base_leaves[key], str(path))
+            keys.append(key)
+        return cls(_merge(base.data, over), source=f"{path} over {base.source}",
+                   file_sha256=hashlib.sha256(raw).hexdigest(), overrides=tuple(base.overrides) + tuple(keys))
+
+    @property
+    def sha256(self) -> str:
+        """SHA-256 of the document in force (canonical JSON of :attr:`data`)."""
+        return _digest(self.data)
+
+    def provenance(self) -> dict:
+        """Which tolerances a result used and where they came from (summary.json, the reports)."""
+        return {"source": self.source, "file_sha256": self.file_sha256, "sha256": self.sha256,
+                "overrides": {k: self.get(*k.split(".")) for k in self.overrides}}
 
     def get(self, *keys):
         """The raw value at ``keys`` (e.g. ``get("window", "phugoid_periods")``)."""
@@ -256,31 +456,6 @@ class Tolerances:
 
 @lru_cache(maxsize=1)
 def default_tolerances() -> Tolerances:
-    """The packaged tolerances, read once per process."""
+    """The packaged tolerances, read once per process: the default of every job's ``tolerances=``
+    (and nowhere else: below the jobs, tolerances are passed down)."""
     return Tolerances.load()
-
-
-@dataclass(frozen=True)
-class SasTolerance:
-    """``[sas]``: the stability-augmentation checks (:mod:`rq4verify.compare.runs.sas`).
-
-    closed_loop_mode_rtol [-]: closed-loop modes of JSBSim's linearization (closed with
-    the XML's FCS) relative to the analytic closed loop; magnitude_db [dB], phase_deg [deg]: the broken-loop frequency response;
-    gain_margin_db [dB], phase_margin_deg [deg], crossover_rel [-]: the margins;
-    line_spacing_fraction [-], band_factor [-], settle_decay_db [dB]: the loop-break excitation.
-    """
-
-    closed_loop_mode_rtol: float
-    magnitude_db: float
-    phase_deg: float
-    gain_margin_db: float
-    phase_margin_deg: float
-    crossover_rel: float
-    line_spacing_fraction: float
-    band_factor: float
-    settle_decay_db: float
-
-
-def sas_tolerance(tol: Tolerances) -> SasTolerance:
-    """The ``[sas]`` section of ``tol``, typed."""
-    return _section(SasTolerance, tol.data, "sas")
