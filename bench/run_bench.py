@@ -3,10 +3,11 @@
 
 Usage::
 
-    python bench/run_bench.py [--quick] [--out bench/results.json]
+    python bench/run_bench.py [--quick] [--out FILE]
 
-Prints a table and writes ``bench/results.json`` (atomically: a temporary file
-in the same folder, then ``os.replace``). Not a test: the test suite never runs
+Prints a table and writes ``bench/local/results.json`` (ignored by git: a quick run leaves the
+checkout clean; ``--out bench/results.json`` updates the published numbers the README quotes),
+atomically: a temporary file in the same folder, then ``os.replace``. Not a test: the test suite never runs
 it. Only public tools are used (stdlib, ``/usr/bin/time -v`` when present,
 else ``resource.getrusage(RUSAGE_CHILDREN)``).
 
@@ -150,6 +151,7 @@ def write_json_atomic(path: Path, obj) -> None:
     """``obj`` as JSON, written atomically (:func:`rq4verify._io.atomic_write_text`)."""
     from rq4verify._io import atomic_write_text
 
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
     atomic_write_text(path, json.dumps(obj, indent=2, allow_nan=False, default=_jsonable) + "\n")
 
 
@@ -944,7 +946,9 @@ def _measure_uncertainty(quick: bool) -> dict:
 def _parse_args(argv):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--quick", action="store_true", help="fewer repetitions (under a minute)")
-    ap.add_argument("--out", default=str(REPO / "bench" / "results.json"), help="results JSON path")
+    ap.add_argument("--out", default=str(REPO / "bench" / "local" / "results.json"),
+                    help="results JSON path (default bench/local/results.json, outside the tracked tree; "
+                         "bench/results.json holds the published numbers)")
     ap.add_argument("--no-sweep", action="store_true", help="skip the sweep measurement")
     ap.add_argument("--no-main-job", action="store_true", help="skip the main-job measurement")
     ap.add_argument("--no-uncertainty", action="store_true", help="skip the uncertainty Monte Carlo")

@@ -1,4 +1,4 @@
-"""The verdicts on aircraft nobody here has seen: seeded variants of the shipped files (tests/variants.py).
+"""The verdicts on aircraft nobody here has seen: seeded variants of the shipped files (tools/variants.py).
 
 Twenty variants (mass and inertias +-30 %, Cm_alpha, Cn_beta, Cl_beta +-20 %, Cm_q, Cl_p, Cn_r
 +-30 %, the condition moved) were run through ``rq4-verify run``; three pipeline assumptions that
@@ -23,8 +23,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-import variants  # noqa: E402  (tests/variants.py)
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tools"))
+import variants  # noqa: E402  (tools/variants.py, the generator)
 
 from rq4verify.linear import load_aircraft  # noqa: E402
 from rq4verify.linear.audit import audit_aircraft, summarize  # noqa: E402

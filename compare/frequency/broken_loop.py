@@ -146,7 +146,7 @@ def loop_output_rate_hz(dt_s: float, wanted_hz: float, period_s: float) -> float
     whole number of samples in the multisine period ``period_s`` [s] (the H1 estimate reads the
     lines off whole periods). The frame rate's divisors alone are not enough: at 1/240 s a wanted
     25 Hz gave 240/9 = 26.67 Hz, 453.3 samples in a 17 s period (an RQ-4A variant,
-    tests/variants.py rq4a:2), and the estimate refused the record.
+    tools/variants.py rq4a:2), and the estimate refused the record.
     """
     frames = int(round(period_s / dt_s))
     if abs(frames * dt_s - period_s) > 1e-6 * dt_s:

@@ -28,7 +28,7 @@ one (the scaled value's repr would claim more digits than the source has).
 
 Usage (writes the files and prints one line per variant)::
 
-    .venv/bin/python tests/variants.py OUTDIR rq4a:1 navion:3 ...
+    .venv/bin/python tools/variants.py OUTDIR rq4a:1 navion:3 ...
 """
 
 from __future__ import annotations
@@ -43,7 +43,7 @@ from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 from test_aircraft_data_writer import dumps  # noqa: E402  (the tests' TOML writer)
 
 from rq4verify.linear import load_aircraft  # noqa: E402
@@ -205,7 +205,7 @@ def make_variant(base: str, seed: int) -> Variant:
     last = None
     for draw in range(1, MAX_DRAWS + 1):
         doc, factors, h, v = _draw(shipped, base, rng, name)
-        text = (f"# Variant {name} of the shipped '{base}' data file (tests/variants.py, seed {seed}, "
+        text = (f"# Variant {name} of the shipped '{base}' data file (tools/variants.py, seed {seed}, "
                 f"draw {draw}).\n# Not a real aircraft: a physically plausible perturbation for testing.\n"
                 + dumps(doc))
         ac = parse_aircraft(tomllib.loads(text))

@@ -2,8 +2,8 @@
 
 Usage (from the repository root, with the package installed)::
 
-    python tests/output_regression.py record DIR    # run the commands, outputs into DIR
-    python tests/output_regression.py check DIR     # run them again, diff against DIR
+    python tools/output_regression.py record DIR    # run the commands, outputs into DIR
+    python tools/output_regression.py check DIR     # run them again, diff against DIR
 
 The commands are those of :data:`COMMANDS` (the main job, the seed tables, the
 linear model at two conditions, the JSBSim linearization, a 6 x 6 sweep, the
