@@ -18,7 +18,7 @@ Applied to the dimensionless lateral derivatives this is the standard
 stability-to-body conversion of tabulated derivatives (the one Heffley & Jewell,
 NASA CR-2144, 1972, use between their stability- and body-axis tables). Every
 formula below is the rotation written out (no equation numbers are cited because
-none were checked against the books); ``tests/test_axes.py`` checks them against
+none were checked against the books); ``tests/linear/test_axes.py`` checks them against
 a hand conversion, a rotation of the moment and rate vectors, and a point-mass
 inertia. The longitudinal derivatives do not change:
 q, the pitching moment and the y force are along y, which the rotation keeps, and

@@ -11,7 +11,7 @@ Every factor is written out from its definition, with the standard library only:
 importing :mod:`scipy.constants` cost 0.09-0.18 s of every command's start-up (a sixth
 of the 6 x 6 sweep's serial import time) for four numbers. The written-out knot,
 standard gravity, pound-force and degree are the same doubles as scipy's (tested in
-``tests/test_units.py``); the foot, the pound and the horsepower are the definitions,
+``tests/linear/test_units.py``); the foot, the pound and the horsepower are the definitions,
 where scipy derives them (12 inch, 7000 grain, 550 ft lbf/s) and lands one unit of the
 last digit away (``scipy.constants.foot`` = 0.30479999999999996).
 """

@@ -1,10 +1,19 @@
 import os
+import sys
 import tempfile
 from pathlib import Path
 
 import pytest
 
 from rq4verify.linear import default_aircraft
+
+# the tests mirror the package (tests/linear/, tests/compare/time/, ...); their shared helpers
+# (figure_checks, eom_reference, import_graph, cr2144, test_aircraft_data_writer's TOML writer)
+# are imported by name from any folder
+_TESTS = Path(__file__).resolve().parent
+for _p in (_TESTS, _TESTS / "linear"):
+    if str(_p) not in sys.path:
+        sys.path.insert(0, str(_p))
 
 
 @pytest.fixture(scope="session")

@@ -8,8 +8,8 @@ writes ``linear/data/b747.toml`` (FC9) and ``linear/data/b747_fc3.toml`` (FC3)::
 
     python tests/cr2144.py --write
 
-``tests/test_published_aircraft.py`` checks that the shipped files are what :func:`data_file_text`
-writes now (as ``tests/test_xml.py`` does for the generated JSBSim aircraft).
+``tests/linear/test_published_aircraft.py`` checks that the shipped files are what :func:`data_file_text`
+writes now (as ``tests/aircraft_xml/test_xml.py`` does for the generated JSBSim aircraft).
 
 Conversion (one flight condition; US units as printed, SI only when written)
 --------------------------------------------------------------------------

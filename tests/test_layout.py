@@ -235,3 +235,15 @@ def test_analysis_rooms_measure_only():
                              item.target.id if isinstance(item, ast.AnnAssign) and isinstance(item.target, ast.Name)
                              else None)
                     assert fname not in ("ok", "passed"), f"{name}.{node.name}.{fname}: a verdict in an analysis room"
+
+
+def test_tests_mirror_the_package():
+    """Every folder of tests/ (but data/) is a folder of the package: tests/linear/ tests linear/,
+    tests/compare/time/ tests compare/time/ (pvlib's layout)."""
+    tests = _repo() / "tests"
+    for d in sorted(p for p in tests.rglob("*") if p.is_dir() and "__pycache__" not in p.parts):
+        rel = d.relative_to(tests)
+        if rel.parts[0] == "data":
+            continue
+        assert (_repo() / rel).is_dir(), f"tests/{rel} mirrors no package folder"
+        assert list(d.glob("test_*.py")) or any(c.is_dir() for c in d.iterdir()), f"tests/{rel} is empty"

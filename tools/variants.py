@@ -43,7 +43,7 @@ from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "linear"))
 from test_aircraft_data_writer import dumps  # noqa: E402  (the tests' TOML writer)
 
 from rq4verify.linear import load_aircraft  # noqa: E402

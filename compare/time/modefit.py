@@ -68,7 +68,7 @@ def era_roots(t_s, signals, order: int, block_rows: int | None = None) -> np.nda
     replacement, and it is 3-5 % slower (5.5 vs 5.2 ms, 41 vs 40 ms at the
     phugoid's 591 x 3 samples). Switching would move the last digits of the
     identified-mode checks, so this implementation stays; the agreement is
-    tested (``tests/test_time_validation.py``).
+    tested (``tests/compare/time/test_time_validation.py``).
     """
     t = np.asarray(t_s, dtype=float)
     Y = np.atleast_2d(np.asarray(signals, dtype=float))

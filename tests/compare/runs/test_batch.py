@@ -15,7 +15,7 @@ from rq4verify.compare.report.batch_report import write_batch
 from rq4verify.compare.report.run_report import write_report
 from rq4verify.compare.runs.batch import INPUT_SETS, BatchConfigError, load_batch_config, run_batch
 
-EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "batch.toml"
+EXAMPLE = Path(__file__).resolve().parents[3] / "examples" / "batch.toml"
 CLI = [sys.executable, "-m", "rq4verify.compare.cli"]
 
 

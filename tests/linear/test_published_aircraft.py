@@ -39,7 +39,7 @@ from rq4verify.linear.model import build_linear_model, dimensional_derivatives, 
 from rq4verify.linear.modes import identify_modes
 from rq4verify.linear.precision import printed_tolerance
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 import cr2144  # noqa: E402  (tests/cr2144.py: the 747's printed values and their conversion)
 
 M_PER_FT = 0.3048
@@ -123,7 +123,7 @@ def body_axis_derivatives(aircraft, trim) -> dict:
 
 def reference_precision(name: str) -> dict:
     """Half a unit of the printed C_L and C_D of a packaged data file's [reference]."""
-    text = (Path(__file__).resolve().parent.parent / "linear" / PACKAGED_AIRCRAFT[name]).read_text()
+    text = (Path(__file__).resolve().parents[2] / "linear" / PACKAGED_AIRCRAFT[name]).read_text()
     ref = tomllib.loads(text, parse_float=str)["reference"]
     return {k: printed_tolerance(ref[k]["value"] if isinstance(ref[k], dict) else ref[k]) for k in ("CL", "CD")}
 
@@ -155,7 +155,7 @@ def _table(rows) -> str:
 def test_packaged_aircraft_load_by_name(name):
     """``--aircraft NAME`` loads the packaged file: the same data as its path, every number with a source."""
     by_name = load_aircraft(name)
-    path = Path(__file__).resolve().parent.parent / "linear" / PACKAGED_AIRCRAFT[name]
+    path = Path(__file__).resolve().parents[2] / "linear" / PACKAGED_AIRCRAFT[name]
     by_path = load_aircraft(path)
     assert by_name.name == name and by_name.source_path == f"{name} (embedded)"
     assert by_name.longitudinal == by_path.longitudinal and by_name.lateral == by_path.lateral
@@ -183,7 +183,7 @@ def test_unknown_aircraft_name_lists_the_packaged_ones(tmp_path):
 
 def test_a_file_named_like_a_packaged_aircraft_wins(tmp_path, monkeypatch):
     """--aircraft FILE still reads that file, even when its name is a packaged name."""
-    text = (Path(__file__).resolve().parent.parent / "linear" / "data" / "navion.toml").read_text()
+    text = (Path(__file__).resolve().parents[2] / "linear" / "data" / "navion.toml").read_text()
     (tmp_path / "nt33a").write_text(text)
     monkeypatch.chdir(tmp_path)
     assert load_aircraft("nt33a").name == "navion"

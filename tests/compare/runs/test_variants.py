@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tools"))
+sys.path.insert(0, str(Path(__file__).resolve().parents[3] / "tools"))
 import variants  # noqa: E402  (tools/variants.py, the generator)
 
 from rq4verify.linear import load_aircraft  # noqa: E402

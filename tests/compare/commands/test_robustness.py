@@ -2,7 +2,7 @@
 
 Every case runs the real command line in a subprocess (``python -m
 compare.cli``, the ``rq4-verify`` entry point). Malformed data files for every
-``--aircraft`` command (sweep included) are covered by tests/test_cli_errors.py.
+``--aircraft`` command (sweep included) are covered by tests/compare/commands/test_cli_errors.py.
 """
 
 from __future__ import annotations
