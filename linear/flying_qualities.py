@@ -58,6 +58,7 @@ import numpy as np
 
 from . import units
 from rq4verify.vocabulary import MODES as VOCABULARY_MODES
+from rq4verify.vocabulary import OSCILLATORY_MODES, REAL_MODES
 
 from .aircraft_data import FLYING_QUALITIES_CLASSES, AircraftData
 from .errors import ConfigFileError, InputError
@@ -494,9 +495,9 @@ class FlyingQualityInputs:
         for name, m in modes.items():
             if m is None:
                 continue
-            if name in ("short_period", "phugoid", "dutch_roll"):
+            if name in OSCILLATORY_MODES:
                 kw[f"{name}_wn_rad_s"], kw[f"{name}_zeta"] = m.wn_rad_s, m.zeta
-            elif name in ("roll", "spiral"):
+            elif name in REAL_MODES:
                 kw[f"{name}_tau_s"] = m.tau_s
         return dataclasses.replace(self, source=source, **kw)
 

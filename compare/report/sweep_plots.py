@@ -24,6 +24,8 @@ import matplotlib
 import matplotlib.pyplot as plt
 import numpy as np
 
+from rq4verify.vocabulary import MODES_OF_SUBSYSTEM
+
 from ..verdicts.tolerances import default_tolerances
 from .fq_plots import level_map_figure
 from .sas_plots import fixed_gain_map_figure
@@ -114,7 +116,7 @@ def root_locus_figure(result, altitudes_m=None):
     fig, axes = plt.subplots(1, 3, figsize=(15, 4.8))
     fig.subplots_adjust(left=0.05, right=0.9, bottom=0.22, top=0.86, wspace=0.25)
     groups = ((axes[0], ("short_period",), "short period"), (axes[1], ("phugoid",), "phugoid"),
-              (axes[2], ("dutch_roll", "roll", "spiral"), "lateral-directional"))
+              (axes[2], MODES_OF_SUBSYSTEM["lateral"], "lateral-directional"))
     markers = ("x", "+", "1", "2", "3")
     vmin, vmax = min(result.speeds_kt), max(result.speeds_kt)
     norm = matplotlib.colors.Normalize(vmin, vmax if vmax > vmin else vmin + 1.0)

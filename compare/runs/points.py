@@ -23,6 +23,7 @@ from rq4verify.linear.aircraft_data import AircraftData
 from rq4verify.linear.flying_qualities import FlyingQualityInputs
 
 from rq4verify.vocabulary import MODE_QUANTITIES as VOCABULARY_MODE_QUANTITIES
+from rq4verify.vocabulary import OSCILLATORY_MODES, REAL_MODES
 
 from ..io import atomic_write_text, ensure_dir, to_jsonable
 from ..verdicts.tolerances import Tolerances
@@ -164,12 +165,12 @@ class ModeValues:
     def eigenvalues(self) -> dict[str, list[complex]]:
         """Eigenvalues [1/s] rebuilt from the modal quantities (pairs as +/- imaginary)."""
         out = {}
-        for mode in ("short_period", "phugoid", "dutch_roll"):
+        for mode in OSCILLATORY_MODES:
             wn, zeta = getattr(self, f"{mode}_wn_rad_s"), getattr(self, f"{mode}_zeta")
             if wn is not None and zeta is not None:
                 im = wn * math.sqrt(max(0.0, 1.0 - zeta * zeta))
                 out[mode] = [complex(-zeta * wn, im), complex(-zeta * wn, -im)]
-        for mode in ("roll", "spiral"):
+        for mode in REAL_MODES:
             tau = getattr(self, f"{mode}_tau_s")
             if tau is not None and tau != 0.0:
                 out[mode] = [complex(-1.0 / tau, 0.0)]

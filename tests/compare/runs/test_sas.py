@@ -596,3 +596,16 @@ def test_loop_break_settling_from_the_slowest_root_the_return_sees():
     for loop in ("yaw", "pitch"):
         e = loop_excitation(mres.closed_loop, loop, 1 / 240, tol).excitation
         assert e.settle_s == pytest.approx(e.segment_s)
+
+
+@pytest.mark.slow
+def test_run_with_the_sas_stage_and_no_amplitude_flies_the_sas_default(rq4a, tmp_path):
+    """``rq4-verify run --sas`` without ``--amplitude-deg`` (and a batch case of input set ``sas``):
+    the SAS stage flies its own default amplitude (it raised TypeError on None before)."""
+    from rq4verify.compare.constants import DEFAULT_AMPLITUDE_DEG
+    from rq4verify.compare.runs.pipeline import run_validation
+
+    res = run_validation(rq4a, FlightCondition.named(rq4a, "mission"), tmp_path, stages=("sas",))
+    assert res.sas is not None and res.sas.checks
+    assert all(c.stage.startswith("sas") for c in res.checks)
+    assert any(f"{DEFAULT_AMPLITUDE_DEG:g} deg" in c.note for c in res.sas.checks if c.stage == "sas_identified")
