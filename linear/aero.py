@@ -138,6 +138,24 @@ def thrust_factor(aircraft: AircraftData, speed_mps: float, density_kg_m3: float
             * (density_kg_m3 / RHO_SEA_LEVEL_KG_M3) ** prop.density_exponent)
 
 
+def thrust_per_throttle_N(aircraft: AircraftData, speed_mps: float, density_kg_m3: float) -> float:
+    """dT/d(throttle) [N per unit of normalized throttle] at a speed and density.
+
+    The thrust law is T = throttle T_max,SL (V/V_ref)^n_V (rho/rho_SL)^n_rho, so the slope is
+    ``max_thrust_sl_N`` times :func:`thrust_factor`; a file that gives ``[propulsion]
+    thrust_per_throttle_N`` (the slope at the reference condition, e.g. measured on a JSBSim
+    engine whose thrust is not linear in throttle) scales that value by the same law from the
+    reference condition instead.
+    """
+    prop = aircraft.propulsion
+    factor = thrust_factor(aircraft, speed_mps, density_kg_m3)
+    if prop.thrust_per_throttle_ref_N is None:
+        return prop.max_thrust_sl_N * factor
+    ref = aircraft.reference
+    return prop.thrust_per_throttle_ref_N * factor / thrust_factor(
+        aircraft, ref.speed_mps, isa_density_kg_m3(ref.altitude_m))
+
+
 def max_thrust_N(aircraft: AircraftData, speed_mps: float, density_kg_m3: float) -> float:
     """Full-throttle thrust [N] at a speed and density."""
     return aircraft.propulsion.max_thrust_sl_N * thrust_factor(aircraft, speed_mps, density_kg_m3)

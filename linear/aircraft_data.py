@@ -206,6 +206,10 @@ class Propulsion:
     density_exponent: float
     #: Which of speed_exponent, thrust_offset_m were derived from CT_u, CmT_u.
     derived: tuple[str, ...] = ()
+    #: dT/d(throttle) at the reference condition [N per unit of normalized throttle], from
+    #: ``[propulsion] thrust_per_throttle_N``; None: the linear law's max_thrust_sl_N lapsed to
+    #: the reference (:func:`rq4verify.linear.aero.thrust_per_throttle_N`).
+    thrust_per_throttle_ref_N: float | None = None
 
 
 @dataclass(frozen=True)
@@ -270,6 +274,9 @@ class AircraftData:
     #: :data:`FLYING_QUALITIES_CLASSES`), or None: then
     #: :mod:`rq4verify.linear.flying_qualities` takes a default from the weight.
     flying_qualities_class: str | None = None
+    #: The optional ``[extraction]`` table as read (informational: where derivatives extracted
+    #: from a JSBSim model come from, ``rq4-verify derive``; nothing in the analytic chain reads it).
+    extraction: Mapping = field(default_factory=dict)
 
     def condition(self, name: str) -> NamedCondition:
         """The named condition ``name``; DataFileError listing the known ones if absent."""
@@ -437,7 +444,9 @@ _CONTROL_DERIVATIVES = {"elevator": ("CD_de", "CL_de", "Cm_de"),
 #: The free-text fields of schema 1 drafts, replaced by the conventions.
 _OLD_SIGN_FIELDS = {f"{surface}_sign": surface for surface in CONTROL_CONVENTIONS}
 _TOP = ("schema_version", "aircraft", "geometry", "mass", "reference", "conditions",
-        "derivatives", "propulsion", "controls", "flying_qualities")
+        "derivatives", "propulsion", "controls", "flying_qualities", "extraction")
+#: Optional ``[propulsion]`` key: dT/d(throttle) at the reference condition [N].
+_THROTTLE_KEY = "thrust_per_throttle_N"
 #: Airplane Classes of MIL-F-8785C 1.3 accepted by ``[flying_qualities] class``; the
 #: suffix -L / -C (1.3.1) marks a land- / carrier-based airplane, "II" alone is
 #: read as land-based (see :mod:`rq4verify.linear.flying_qualities`).
@@ -706,6 +715,7 @@ def parse_aircraft(doc: dict, path: str = "<dict>") -> AircraftData:
     propulsion, lon_vals = _parse_propulsion(r, reference, geometry, lon_vals)
     controls = _parse_controls(r)
     fq_class = _parse_flying_qualities(r, doc)
+    extraction = _parse_extraction(r, doc)
     precision = {k: h * (per if _scales_with_angle_unit(k) else 1.0)
                  for k, h in r.file_precision.items()}
     for surface, derivatives in _CONTROL_DERIVATIVES.items():
@@ -720,7 +730,7 @@ def parse_aircraft(doc: dict, path: str = "<dict>") -> AircraftData:
                             lateral=lat, propulsion=propulsion, controls=controls,
                             provenance=r.provenance, source_path=path, derivative_axes=axes,
                             derivative_frame=frame, precision=precision,
-                            flying_qualities_class=fq_class)
+                            flying_qualities_class=fq_class, extraction=extraction)
     if reference.anchor_condition is not None:
         # fail at load, not at first use: the anchor condition must fly at the
         # reference speed and need the data's C_L within the printing precision
@@ -950,9 +960,11 @@ def _parse_propulsion(r: _Reader, reference: ReferenceCondition, geometry: Geome
     provenance says so). Returns the propulsion and the completed derivatives.
     """
     sec = r.section("propulsion")
-    r.no_unknown(sec, _PROPULSION, "propulsion.")
+    r.no_unknown(sec, (*_PROPULSION, _THROTTLE_KEY), "propulsion.")
     pr = {k: r.number(sec, k, "propulsion.", rule if rule != "derived_ok" else _FINITE,
                       derived_ok=(rule == "derived_ok")) for k, rule in _PROPULSION.items()}
+    throttle_N = (r.number(sec, _THROTTLE_KEY, "propulsion.", _POSITIVE) if _THROTTLE_KEY in sec
+                  else None)
     if not abs(pr["thrust_angle_deg"]) <= MAX_THRUST_ANGLE_DEG:
         r.fail(f"must be between -{MAX_THRUST_ANGLE_DEG:.0f} and {MAX_THRUST_ANGLE_DEG:.0f} deg "
                f"(thrust-line inclination to x_b), got {pr['thrust_angle_deg']}",
@@ -999,7 +1011,8 @@ def _parse_propulsion(r: _Reader, reference: ReferenceCondition, geometry: Geome
     return Propulsion(
         speed_exponent=law.speed_exponent, thrust_offset_m=law.thrust_offset_m,
         thrust_angle_rad=eps, max_thrust_sl_N=pr["max_thrust_sl_N"],
-        density_exponent=pr["density_exponent"], derived=law.derived), lon_vals
+        density_exponent=pr["density_exponent"], derived=law.derived,
+        thrust_per_throttle_ref_N=throttle_N), lon_vals
 
 
 def _parse_controls(r: _Reader) -> Controls:
@@ -1052,6 +1065,29 @@ def _parse_flying_qualities(r: _Reader, doc: dict) -> str | None:
         r.fail(f"must be one of {', '.join(repr(c) for c in FLYING_QUALITIES_CLASSES)} "
                f"(MIL-F-8785C 1.3; -L land-based, -C carrier-based), got {raw!r}", full)
     return raw
+
+
+def _parse_extraction(r: _Reader, doc: dict) -> dict:
+    """Optional ``[extraction]``: an informational table (strings, numbers, booleans, lists, tables).
+
+    Written by ``rq4-verify derive`` (docs/data-file.md, "[extraction]"); only its strings are
+    checked (printable, one line), since they reach reports.
+    """
+    if "extraction" not in doc:
+        return {}
+    sec = r.section("extraction")
+
+    def check(value, name):
+        if isinstance(value, str):
+            r.check_text(value, name)
+        elif isinstance(value, dict):
+            for k, v in value.items():
+                check(v, f"{name}.{k}")
+        elif isinstance(value, list):
+            for i, v in enumerate(value):
+                check(v, f"{name}[{i}]")
+    check(sec, "extraction")
+    return sec
 
 
 def _is_derived(table: dict, key: str) -> bool:
