@@ -778,7 +778,7 @@ def _parse_mass(r: _Reader, reference: ReferenceCondition) -> MassProperties:
     derivative frame: JSBSim and the equations of motion need body inertias.
     """
     sec = r.section("mass")
-    r.no_unknown(sec, (*_MASS, "Ixz_convention", "axes"), "mass.")
+    r.no_unknown(sec, (*_MASS, "Ixz_convention", "axes", _TRIANGLE_KEY), "mass.")
     m = {k: r.number(sec, k, "mass.", rule) for k, rule in _MASS.items()}
     conv = r.string(sec, "Ixz_convention", "mass.",
                     choices=("integral_xz_dm", "negative_integral_xz_dm"))
@@ -791,7 +791,10 @@ def _parse_mass(r: _Reader, reference: ReferenceCondition) -> MassProperties:
                                       reference.alpha_rad)
         m.update(b.to_dict())
     mass = MassProperties(**m, file_axes=axes)
-    _check_inertia(r, mass)
+    triangle = sec.get(_TRIANGLE_KEY, True)
+    if not isinstance(triangle, bool):
+        r.fail(f"must be true or false, got {triangle!r}", f"mass.{_TRIANGLE_KEY}")
+    _check_inertia(r, mass, triangle)
     return mass
 
 
@@ -1112,12 +1115,19 @@ def _check_speed(r: _Reader, speed_kt: float, name: str) -> None:
                f"got {speed_kt}", name)
 
 
-def _check_inertia(r: _Reader, mass: MassProperties) -> None:
+#: Optional ``[mass]`` key: false leaves the triangle inequality unchecked (inertias copied from
+#: a simulation model that violates it, e.g. JSBSim's global5000; the equations of motion only
+#: need a positive-definite tensor).
+_TRIANGLE_KEY = "check_triangle_inequality"
+
+
+def _check_inertia(r: _Reader, mass: MassProperties, triangle: bool = True) -> None:
     """Inertia tensor positive definite; principal moments satisfy the triangle inequality.
 
     The diagonal moments are checked first (naming the offending one), then
     the principal moments, which differ only through Ixz (so a failure there
-    names ``mass.Ixz_kg_m2``).
+    names ``mass.Ixz_kg_m2``). ``triangle=False`` (``[mass] check_triangle_inequality =
+    false``) checks positive definiteness only.
     """
     Ixx, Iyy, Izz, Ixz = mass.Ixx_kg_m2, mass.Iyy_kg_m2, mass.Izz_kg_m2, mass.Ixz_kg_m2
     # x-z block [[Ixx, -Ixz], [-Ixz, Izz]] is positive definite iff Ixz^2 < Ixx Izz
@@ -1125,6 +1135,10 @@ def _check_inertia(r: _Reader, mass: MassProperties) -> None:
         r.fail(f"inertia tensor is not positive definite: |Ixz| = {abs(Ixz):.1f} must be below "
                f"sqrt(Ixx Izz) = {math.sqrt(Ixx * Izz):.1f} kg m^2; check Ixz_kg_m2 "
                f"(and its units)", "mass.Ixz_kg_m2")
+    if not triangle:
+        if not min(Ixx, Iyy, Izz) > 0.0:
+            r.fail("inertia tensor is not positive definite", "mass.Ixx_kg_m2")
+        return
     # each moment must not exceed the sum of the other two (rel. 1e-9 slack for rounding)
     diag = {"mass.Ixx_kg_m2": Ixx, "mass.Iyy_kg_m2": Iyy, "mass.Izz_kg_m2": Izz}
     name_max = max(diag, key=diag.get)

@@ -349,6 +349,11 @@ class Extraction:
         Measured terms the data file cannot hold, name -> value (SI or dimensionless).
     breakpoints : tuple of str
         Derivatives whose stencil contains a table breakpoint.
+    jacobian, jacobian_fcs : rq4verify.linear.rigid_body.ForceJacobian
+        The complete force Jacobian at the trim (every coefficient and propulsive component by
+        every state, the products of inertia, inputs elevator, aileron, rudder [rad, this
+        project's signs] and throttle [-]) with the surfaces held, and with the FCS free (its
+        instantaneous feedback included, as JSBSim applies it in FGLinearization).
     """
 
     aircraft: AircraftData
@@ -363,6 +368,11 @@ class Extraction:
     breakpoints: tuple
     mass: dict
     evaluations: int
+    jacobian: object = None
+    jacobian_fcs: object = None
+    #: state -> change of the surfaces when an FCS-free evaluation is repeated, relative to their
+    #: change from the trim (0 for a pure-gain FCS; see _dynamic_fcs).
+    fcs_dynamic: dict = field(default_factory=dict)
 
     def control(self, name: str) -> ControlMap:
         return self.controls[name]
@@ -378,7 +388,9 @@ class Extraction:
                 "fcs_feedback": {k: v.to_dict() for k, v in self.fcs_feedback.items()},
                 "propulsion": self.propulsion, "outside_schema": self.outside_schema,
                 "breakpoints": list(self.breakpoints), "mass": self.mass,
-                "evaluations": self.evaluations}
+                "evaluations": self.evaluations, "fcs_dynamic": dict(self.fcs_dynamic),
+                "jacobian": None if self.jacobian is None else self.jacobian.to_dict(),
+                "jacobian_fcs": None if self.jacobian_fcs is None else self.jacobian_fcs.to_dict()}
 
 
 # --- the extraction ----------------------------------------------------------------------------
@@ -447,9 +459,10 @@ def _extract(model, trim, probe, evaluate) -> Extraction:
     probe.hold(False)
     free = {}
     probe.watch = tuple(surf)
-    for s in ("V", "alpha", "beta", "p", "q", "r"):
-        h = STEPS[s] * (V0 if s == "V" else 1.0)
+    for s in ("V", "alpha", "beta", "p", "q", "r", "theta", "phi"):
+        h = STEPS.get(s, STEPS["alpha"]) * (V0 if s == "V" else 1.0)
         free[s] = _difference(lambda d, s=s: _with_positions(evaluate({s: d}, free=True), surf, corr), h)
+    dynamic = _dynamic_fcs(probe, evaluate, free, surf, V0)
     gearing = {}
     for ctl, (cmd, _) in COMMANDS.items():
         if not model.has(cmd):
@@ -459,7 +472,29 @@ def _extract(model, trim, probe, evaluate) -> Extraction:
     thr = _throttle(model, probe, evaluate)
     probe.watch = ()
     nsurf = len(surf)
-    return _assemble(model, trim, s0, held, free, rates, surf, gearing, thr, qbar, S, b, c, nsurf)
+    ext = _assemble(model, trim, s0, held, free, rates, surf, gearing, thr, qbar, S, b, c, nsurf)
+    return dataclasses.replace(ext, fcs_dynamic=dynamic)
+
+
+def _dynamic_fcs(probe: _Probe, evaluate, free: dict, surf: dict, V0: float) -> dict:
+    """Whether the FCS's response to a state is a pure gain: the same evaluation twice in a row.
+
+    A component with state (a filter, an integrator, a PID) steps once per model pass even at
+    dt = 0, so repeating an evaluation moves the surfaces again. Returns state -> the largest
+    change of a surface on the repeat relative to its change from the trim (0: a pure gain).
+    """
+    out = {}
+    props = tuple(surf)
+    nvec = len(_COEFFS) + len(_PROP) + 2
+    for s, d in free.items():
+        h = STEPS.get(s, STEPS["alpha"]) * (V0 if s == "V" else 1.0)
+        first = evaluate({s: h}, free=True).positions
+        again = evaluate({s: h}, free=True).positions
+        change = max((abs(d.value[nvec + k]) * h for k in range(len(props))), default=0.0)
+        moved = max((abs(again[p] - first[p]) for p in props), default=0.0)
+        out[s] = float(moved / change) if change > 1e-14 else (math.inf if moved > 1e-14 else 0.0)
+    evaluate({}, free=True)
+    return out
 
 
 def _with_positions(sample: _Sample, surf: dict, corr) -> np.ndarray:
@@ -778,9 +813,12 @@ def _assemble(model, trim, s0, held, free, rates, surf, gearing, thr, qbar, S, b
     throttle = {"commands": [f"fcs/throttle-cmd-norm[{e.index}]" for e in model.engines],
                 "thrust_per_throttle_N": Tthr, "error_N": Tthr_err}
     controls["throttle"] = throttle
+    jac_held, jac_free = _jacobians(trim, s0, held, free, rates, surface_derivs, controls, thr, mass,
+                                    qbar)
     ext = Extraction(aircraft=None, data_file_text="", trim=trim, derivatives=deriv, controls=controls,
                      surface_derivatives=surface_derivs, fcs_feedback=fcs, propulsion=prop_info,
-                     outside_schema=outside, breakpoints=breakpoints, mass=mass, evaluations=0)
+                     outside_schema=outside, breakpoints=breakpoints, mass=mass, evaluations=0,
+                     jacobian=jac_held, jacobian_fcs=jac_free)
     doc = _data_document(model, ext, s0, notes, x_rho)
     from .jsbsim_model import jsbsim_version as _v
     text = data_file_text(doc, header=(f"Derivatives extracted from the JSBSim model {model.spec.label} "
@@ -788,6 +826,52 @@ def _assemble(model, trim, s0, held, free, rates, surf, gearing, thr, qbar, S, b
                                        f"at its FGTrim trim; schema: docs/data-file.md"))
     aircraft = parse_aircraft(tomllib.loads(text), f"{model.spec.label} (extracted)")
     return dataclasses.replace(ext, aircraft=aircraft, data_file_text=text)
+
+
+def _jacobians(trim, s0, held, free, rates, surface_derivs, controls, thr, mass, qbar):
+    """The :class:`~rq4verify.linear.rigid_body.ForceJacobian` held and with the FCS free."""
+    from rq4verify.linear.rigid_body import FORCE_VARIABLES, ForceJacobian
+    nC, nP = len(_COEFFS), len(_PROP)
+    Ca, _, _ = rates["alphadot"]
+    Cb, _, _ = rates["betadot"]
+
+    def matrices(sweeps):
+        dc = np.zeros((nC, len(FORCE_VARIABLES)))
+        dp = np.zeros((nP, len(FORCE_VARIABLES)))
+        for k, v in enumerate(FORCE_VARIABLES):
+            if v in sweeps:
+                dc[:, k] = sweeps[v].value[:nC]
+                dp[:, k] = sweeps[v].value[nC:nC + nP]
+            elif v == "alphadot":
+                dc[:, k], dp[:, k] = Ca[:nC], Ca[nC:nC + nP]
+            elif v == "betadot":
+                dc[:, k], dp[:, k] = Cb[:nC], Cb[nC:nC + nP]
+        return dc, dp
+    inputs = ("elevator", "aileron", "rudder", "throttle")
+    du_c = np.zeros((nC, len(inputs)))
+    du_p = np.zeros((nP, len(inputs)))
+    for k, ctl in enumerate(inputs[:3]):
+        cm = controls[ctl]
+        for prop, g in cm.surfaces.items():
+            for i, co in enumerate(_COEFFS):
+                du_c[i, k] += cm.sign * surface_derivs[prop][co].value * g / cm.gearing_rad
+    du_c[:, 3] = thr["diff"].value[:nC]
+    du_p[:, 3] = thr["diff"].value[nC:nC + nP]
+    m = mass
+    J = np.array([[m["Ixx_kg_m2"], -m["Ixy_kg_m2"], -m["Ixz_kg_m2"]],
+                  [-m["Ixy_kg_m2"], m["Iyy_kg_m2"], -m["Iyz_kg_m2"]],
+                  [-m["Ixz_kg_m2"], -m["Iyz_kg_m2"], m["Izz_kg_m2"]]])
+    common = dict(mass_kg=m["mass_kg"], inertia_kg_m2=J, gravity_mps2=trim.specific_force_mps2,
+                  wing_area_m2=m["wing_area_m2"], span_m=m["span_m"], chord_m=m["chord_m"],
+                  density_kg_m3=trim.density_kg_m3, speed_mps=s0.state["V"],
+                  alpha_rad=s0.state["alpha"], beta_rad=s0.state["beta"], theta_rad=trim.theta_rad,
+                  phi_rad=trim.phi_rad, coefficients=s0.coeff.copy(), propulsive=s0.prop.copy(),
+                  inputs=inputs, d_coefficients_du=du_c, d_propulsive_du=du_p)
+    dc, dp = matrices(held)
+    held_j = ForceJacobian(d_coefficients=dc, d_propulsive=dp, **common)
+    dc, dp = matrices(free)
+    free_j = ForceJacobian(d_coefficients=dc, d_propulsive=dp, **common)
+    return held_j, free_j
 
 
 def _short(ctl: str) -> str:
@@ -924,7 +1008,8 @@ def _data_document(model: JsbsimAircraft, ext: Extraction, s0: _Sample, notes: d
                                   "JSBSim's ixz property is the tensor element -integral(x z dm)"
                                   + (f"; Ixy {m['Ixy_kg_m2']:.6g}, Iyz {m['Iyz_kg_m2']:.6g} kg m^2 "
                                      f"are not in the schema" if m["Ixy_kg_m2"] or m["Iyz_kg_m2"] else "")),
-                 "Ixz_convention": "integral_xz_dm"},
+                 "Ixz_convention": "integral_xz_dm",
+                 **({} if _triangle_ok(m) else {"check_triangle_inequality": False})},
         "reference": {"altitude_m": _vt(trim.altitude_m, f"{src}: position/h-sl-ft at the trim"),
                       "speed_kt": _vt(trim.speed_mps * units.KT_PER_MPS, f"{src}: velocities/vt-fps"),
                       "alpha_deg": _vt(math.degrees(trim.alpha_rad), f"{src}: aero/alpha-rad"),
@@ -963,6 +1048,19 @@ def _data_document(model: JsbsimAircraft, ext: Extraction, s0: _Sample, notes: d
         "extraction": _extraction_table(model, ext),
     }
     return doc
+
+
+def _triangle_ok(m: dict) -> bool:
+    """Whether the principal moments satisfy the triangle inequality (a real mass distribution).
+
+    Some JSBSim models do not (the global5000: Izz > Ixx + Iyy); their data file then says
+    ``check_triangle_inequality = false`` and the loader checks positive definiteness only.
+    """
+    J = np.array([[m["Ixx_kg_m2"], -m["Ixy_kg_m2"], -m["Ixz_kg_m2"]],
+                  [-m["Ixy_kg_m2"], m["Iyy_kg_m2"], -m["Iyz_kg_m2"]],
+                  [-m["Ixz_kg_m2"], -m["Iyz_kg_m2"], m["Izz_kg_m2"]]])
+    a, b, c = np.linalg.eigvalsh(J)
+    return bool(a > 0 and c <= (a + b) * (1.0 + 1e-9))
 
 
 def _extraction_table(model: JsbsimAircraft, ext: Extraction) -> dict:
