@@ -198,6 +198,11 @@ def compare_with_jsbsim(aircraft: AircraftData, condition: FlightCondition, lin,
     j_modes_h = identify_modes(lin.longitudinal_altitude, lin.lateral)
     elements = (compare_elements("longitudinal", lm.longitudinal, lin.longitudinal)
                 + compare_elements("lateral", lm.lateral, lin.lateral))
+    if getattr(lin, "longitudinal_throttle", None) is not None:
+        # the throttle input (issue 26): B's throttle column, thrust per throttle of the thrust law
+        thr = build_linear_model(aircraft, cond, trim=at, throttle=True).longitudinal
+        elements += [e for e in compare_elements("longitudinal", thr, lin.longitudinal_throttle)
+                     if e.matrix == "B" and e.column == "throttle"]
     return LinearizationComparison(
         condition=condition, jsbsim_trim=trim, analytic_trim=analytic_trim,
         analytic_modes=lm.modes, jsbsim_modes=j_modes,

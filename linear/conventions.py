@@ -97,6 +97,9 @@ LONGITUDINAL_STATE_UNITS = ("m/s", "rad", "rad", "rad/s")
 #: Optional altitude state of the altitude-coupled longitudinal model.
 ALTITUDE_STATE = ("h", "m")
 LONGITUDINAL_INPUTS = ("elevator",)
+#: The optional second longitudinal input: normalized throttle [-] (0 idle .. 1 full), all engines
+#: together (JSBSim's fcs/throttle-cmd-norm[i]; FGLinearization's ThtlCmd).
+THROTTLE_INPUT = "throttle"
 
 #: The derivative frames (see "The derivative frame" above).
 DERIVATIVE_FRAMES = ("stability", "body_fixed")

@@ -79,9 +79,10 @@ CONVENTIONS = {
 }
 
 _DESCRIPTIONS = {
-    "longitudinal": "longitudinal, constant density: states (V, alpha, theta, q), input elevator",
+    "longitudinal": "longitudinal, constant density: states (V, alpha, theta, q), inputs elevator "
+                    "[rad] and throttle [-] (thrust per throttle of the data's thrust law)",
     "longitudinal_altitude": "longitudinal with altitude h and the ISA density gradient: states "
-                             "(V, alpha, theta, q, h), input elevator",
+                             "(V, alpha, theta, q, h), inputs elevator [rad] and throttle [-]",
     "lateral": "lateral-directional: states (beta, p, r, phi, psi), inputs (aileron, rudder)",
 }
 
@@ -122,6 +123,16 @@ class ExportedStateSpace:
     outputs: tuple[str, ...]
     output_units: tuple[str, ...]
     modes: Modes
+
+    @classmethod
+    def from_arrays(cls, name: str, description: str, A, B, C, D, states, state_units, inputs,
+                    input_units, modes: Modes) -> "ExportedStateSpace":
+        """A model given by its matrices, names and units (e.g. JSBSim's FGLinearization)."""
+        return cls(name=name, description=description, A=np.array(A, dtype=float),
+                   B=np.array(B, dtype=float), C=np.array(C, dtype=float), D=np.array(D, dtype=float),
+                   states=tuple(states), state_units=tuple(state_units), inputs=tuple(inputs),
+                   input_units=tuple(input_units), outputs=tuple(states),
+                   output_units=tuple(state_units), modes=modes)
 
     @classmethod
     def from_statespace(cls, name: str, sys: ct.StateSpace, modes: Modes) -> "ExportedStateSpace":
@@ -198,8 +209,13 @@ def _generator() -> str:
         return "rq4-verify (not installed)"
 
 
-def build_export(aircraft: AircraftData, condition: FlightCondition) -> ModelExport:
+def build_export(aircraft: AircraftData, condition: FlightCondition,
+                 extra_models: tuple[ExportedStateSpace, ...] = ()) -> ModelExport:
     """The three linear models at ``condition``'s analytic trim, with modes and approximations.
+
+    The longitudinal models have the inputs elevator [rad] and throttle [-]. ``extra_models``
+    are written after them (``rq4-verify export --aircraft jsbsim:NAME``: JSBSim's own
+    linearization, ``jsbsim_fglinearization``, and its reduced rigid-body form).
 
     Raises
     ------
@@ -207,12 +223,14 @@ def build_export(aircraft: AircraftData, condition: FlightCondition) -> ModelExp
         No analytic level trim at ``condition``.
     """
     model: LinearModel = build_linear_model(aircraft, condition)
-    lon_h = longitudinal_statespace(aircraft, model.trim, altitude_coupled=True)
+    lon = longitudinal_statespace(aircraft, model.trim, throttle=True)
+    lon_h = longitudinal_statespace(aircraft, model.trim, altitude_coupled=True, throttle=True)
     models = (
-        ExportedStateSpace.from_statespace("longitudinal", model.longitudinal, model.modes),
+        ExportedStateSpace.from_statespace("longitudinal", lon, model.modes),
         ExportedStateSpace.from_statespace("longitudinal_altitude", lon_h,
                                            identify_modes(lon_h, model.lateral)),
         ExportedStateSpace.from_statespace("lateral", model.lateral, model.modes),
+        *extra_models,
     )
     return ModelExport(aircraft_name=aircraft.name, aircraft_title=aircraft.title,
                        condition=condition, trim=model.trim, models=models,

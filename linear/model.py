@@ -57,7 +57,8 @@ import numpy as np
 from scipy.optimize import fsolve
 
 from . import conventions as cv
-from .aero import AeroConstants, aero_constants, body_lateral_derivatives, max_thrust_N, thrust_factor
+from .aero import (AeroConstants, aero_constants, body_lateral_derivatives, max_thrust_N, thrust_factor,
+                   thrust_per_throttle_N)
 from .aircraft_data import AircraftData
 from .errors import TrimError
 from .flight_condition import FlightCondition
@@ -271,8 +272,8 @@ def dimensional_derivatives(aircraft: AircraftData, trim: TrimPoint,
 
 
 def longitudinal_statespace(aircraft: AircraftData, trim: TrimPoint, altitude_coupled: bool = False,
-                            gravity_gradient_per_m: float = 0.0) -> ct.StateSpace:
-    """Longitudinal model ``E x' = A' x + B' de`` solved for x', as a StateSpace.
+                            gravity_gradient_per_m: float = 0.0, throttle: bool = False) -> ct.StateSpace:
+    """Longitudinal model ``E x' = A' x + B' u`` solved for x', as a StateSpace.
 
     Parameters
     ----------
@@ -282,6 +283,12 @@ def longitudinal_statespace(aircraft: AircraftData, trim: TrimPoint, altitude_co
     gravity_gradient_per_m : float
         (1/g) dg/dh [1/m] used with ``altitude_coupled`` (0: constant g;
         -2/R for an inverse-square field of radius R).
+    throttle : bool
+        Add the input ``throttle`` [-] (normalized, 0..1) after ``elevator``: the thrust per
+        throttle dT/d(throttle) of the data's thrust law
+        (:func:`rq4verify.linear.aero.thrust_per_throttle_N`) along the thrust line, i.e.
+        B = (dT cos(alpha + eps), -dT sin(alpha + eps), 0, -d_T cos(eps) dT) in the V, alpha,
+        theta, q rows before E is solved (the same rows as the thrust's speed term).
     """
     c = trim.condition
     sigma = isa_density_gradient_per_m(c.altitude_m) if altitude_coupled else 0.0
@@ -295,7 +302,7 @@ def longitudinal_statespace(aircraft: AircraftData, trim: TrimPoint, altitude_co
     n = 5 if altitude_coupled else 4
     E = np.eye(n)
     A = np.zeros((n, n))
-    B = np.zeros((n, 1))
+    B = np.zeros((n, 2 if throttle else 1))
     iV, ia, it, iq, ih = 0, 1, 2, 3, 4
     # V row: m V' = T cos(a+eps) - D - m g sin(gamma)
     E[iV, iV] = m
@@ -327,11 +334,18 @@ def longitudinal_statespace(aircraft: AircraftData, trim: TrimPoint, altitude_co
         A[ih, iV] = math.sin(gam0)
         A[ih, ia] = -V * math.cos(gam0)
         A[ih, it] = V * math.cos(gam0)
+    inputs = list(cv.LONGITUDINAL_INPUTS)
+    if throttle:
+        dT = thrust_per_throttle_N(aircraft, V, c.density_kg_m3)
+        B[iV, 1] = dT * math.cos(a0)
+        B[ia, 1] = -dT * math.sin(a0)
+        B[iq, 1] = -arm * dT
+        inputs.append(cv.THROTTLE_INPUT)
     Ainv = np.linalg.solve(E, A)
     Binv = np.linalg.solve(E, B)
     states = list(cv.LONGITUDINAL_STATES) + ([cv.ALTITUDE_STATE[0]] if altitude_coupled else [])
-    return ct.ss(Ainv, Binv, np.eye(n), np.zeros((n, 1)), states=states, outputs=states,
-                 inputs=list(cv.LONGITUDINAL_INPUTS), name="longitudinal")
+    return ct.ss(Ainv, Binv, np.eye(n), np.zeros((n, len(inputs))), states=states, outputs=states,
+                 inputs=inputs, name="longitudinal")
 
 
 def lateral_statespace(aircraft: AircraftData, trim: TrimPoint, include_psi: bool = True) -> ct.StateSpace:
@@ -418,7 +432,8 @@ class LinearModel:
 
 
 def build_linear_model(aircraft: AircraftData, condition: FlightCondition,
-                       altitude_coupled: bool = False, trim: TrimPoint | None = None) -> LinearModel:
+                       altitude_coupled: bool = False, trim: TrimPoint | None = None,
+                       throttle: bool = False) -> LinearModel:
     """Trim the :mod:`rq4verify.linear.aero` model at ``condition`` and linearize it there.
 
     Parameters
@@ -426,10 +441,14 @@ def build_linear_model(aircraft: AircraftData, condition: FlightCondition,
     trim : TrimPoint, optional
         Use this trim instead of the analytic one (e.g. one carried over from
         JSBSim); it must be a level trim of the same model.
+    throttle : bool
+        Give the longitudinal model the input ``throttle`` [-] after ``elevator``
+        (:func:`longitudinal_statespace`).
     """
     trim = trim or trim_level(aircraft, condition)
     return LinearModel(aircraft=aircraft, trim=trim,
-                       longitudinal=longitudinal_statespace(aircraft, trim, altitude_coupled),
+                       longitudinal=longitudinal_statespace(aircraft, trim, altitude_coupled,
+                                                            throttle=throttle),
                        lateral=lateral_statespace(aircraft, trim), altitude_coupled=altitude_coupled)
 
 

@@ -59,7 +59,7 @@ from .integration import VALIDATION_INTEGRATORS, IntegratorSet, apply_integrator
 from .trim import TERRAIN_ELEVATION_M, TRIM_TOL_FT_S2, TRIM_TOL_RAD_S2
 
 __all__ = ["JSBSIM_PREFIX", "JsbsimModelSpec", "EngineInfo", "JsbsimAircraft", "JsbsimTrim",
-           "InitFile", "installed_root", "model_names", "is_jsbsim_aircraft", "resolve_model",
+           "InitFile", "InitFileInfo", "describe_initialization_files", "jsbsim_condition", "installed_root", "model_names", "is_jsbsim_aircraft", "resolve_model",
            "load_jsbsim_aircraft", "initialization_files", "condition_from_init_file",
            "trim_jsbsim", "jsbsim_version"]
 
@@ -167,7 +167,8 @@ class EngineInfo:
 
     ``kind``: ``turbine``, ``turboprop``, ``piston``, ``rocket``, ``electric`` (recognized by the
     properties each FGEngine subclass binds: n2, itt-c, map-inhg, isp; electric binds none of
-    them); ``thruster``: ``propeller``, ``rotor`` (their rpm properties) or ``nozzle/direct``.
+    them); ``thruster``: ``propeller``, ``rotor`` (their rpm properties) or ``no rotor`` (a
+    nozzle or JSBSim's direct thruster).
     """
 
     index: int
@@ -189,7 +190,7 @@ def _engines(fdm: jsbsim.FGFDMExec) -> tuple[EngineInfo, ...]:
         kind = ("turboprop" if has("itt-c") else "turbine" if has("n2") else
                 "piston" if has("map-inhg") else "rocket" if has("isp") else "electric")
         thruster = ("propeller" if has("propeller-rpm") else "rotor" if has("rotor-rpm")
-                    else "nozzle/direct")
+                    else "no rotor")
         out.append(EngineInfo(i, kind, thruster))
     return tuple(out)
 
@@ -304,6 +305,14 @@ def load_jsbsim_aircraft(spec: JsbsimModelSpec, dt_s: float = DEFAULT_DT_S,
 
 
 # --- initialization files --------------------------------------------------------------------
+class InitFileError(InputError):
+    """An initialization file that gives no free-flight condition; ``reason`` says why, briefly."""
+
+    def __init__(self, message: str, reason: str):
+        super().__init__(message)
+        self.reason = reason
+
+
 @dataclass(frozen=True)
 class InitFile:
     """A model's own initialization file (``aircraft/NAME/*.xml`` with an ``<initialize>`` root)."""
@@ -362,17 +371,75 @@ def condition_from_init_file(model: JsbsimAircraft, init_name: str) -> FlightCon
                          f"{model.spec.label}: {_one_line_reason(rec)}")
     h_agl_m = fdm["position/h-agl-ft"] * units.M_PER_FT
     wow = _on_ground(model)
-    if wow or h_agl_m < 1.0:
-        raise InputError(f"initialization file '{init_name}' of {model.spec.label} is a ground "
-                         f"initialization ({h_agl_m:.1f} m above the terrain"
-                         f"{', gear on the ground' if wow else ''}): a level trim needs free "
-                         f"flight; use an airborne file or --altitude-m/--speed-kt")
     h_m = fdm["position/h-sl-ft"] * units.M_PER_FT
     v_kt = fdm["velocities/vt-fps"] * units.M_PER_FT * units.KT_PER_MPS
-    if not v_kt > 1.0:
-        raise InputError(f"initialization file '{init_name}' of {model.spec.label} gives no airspeed "
-                         f"({v_kt:.1f} kt): a level trim needs one")
+    if wow or h_agl_m < 1.0 or not v_kt > 1.0:
+        reason = (f"a ground initialization ({h_agl_m:.1f} m above the terrain, {v_kt:.1f} kt"
+                  f"{', gear on the ground' if wow else ''})")
+        raise InitFileError(f"initialization file '{init_name}' of {model.spec.label} is {reason}: a "
+                            f"level trim needs free flight; use an airborne file or "
+                            f"--altitude-m/--speed-kt", reason)
     return FlightCondition.from_isa(h_m, v_kt, name=init_name)
+
+
+@dataclass(frozen=True)
+class InitFileInfo:
+    """What an initialization file gives: a free-flight condition, or why it cannot."""
+
+    name: str
+    airborne: bool
+    altitude_m: float | None
+    speed_kt: float | None
+    reason: str = ""
+
+    def to_dict(self) -> dict:
+        return dataclasses.asdict(self)
+
+    def describe(self) -> str:
+        if self.airborne:
+            return f"{self.name} ({self.altitude_m:.0f} m, {self.speed_kt:.1f} kt TAS)"
+        return f"{self.name} (not usable: {self.reason})"
+
+
+def describe_initialization_files(spec: JsbsimModelSpec) -> tuple[InitFileInfo, ...]:
+    """Every initialization file of the model, each read by JSBSim in a model of its own."""
+    out = []
+    for f in initialization_files(spec):
+        try:
+            with load_jsbsim_aircraft(spec) as probe:
+                c = condition_from_init_file(probe, f.name)
+            out.append(InitFileInfo(f.name, True, c.altitude_m, c.speed_kt))
+        except InputError as exc:
+            out.append(InitFileInfo(f.name, False, None, None, getattr(exc, "reason", str(exc))))
+    return tuple(out)
+
+
+def jsbsim_condition(spec: JsbsimModelSpec, init_name: str | None) -> tuple[FlightCondition, str]:
+    """The condition of an initialization file (``None``: the model's first airborne one), read in
+    a model of its own (an initialization file also sets JSBSim's engine-running flags, which a
+    later ``run_ic`` would act on). Returns the condition and where it came from.
+
+    Raises
+    ------
+    InputError
+        Unknown or unusable file (the message lists the model's files and what each gives).
+    """
+    if init_name is not None:
+        if init_name not in {f.name for f in initialization_files(spec)}:
+            listed = "; ".join(f.describe() for f in describe_initialization_files(spec)) or "none"
+            raise InputError(f"{spec.label} has no initialization file '{init_name}' (--condition); "
+                             f"its files: {listed}")
+        with load_jsbsim_aircraft(spec) as probe:
+            return condition_from_init_file(probe, init_name), f"initialization file {init_name}"
+    files = describe_initialization_files(spec)
+    airborne = [f for f in files if f.airborne]
+    if not airborne:
+        listed = "; ".join(f.describe() for f in files) or "none"
+        raise InputError(f"{spec.label} has no airborne initialization file (its files: {listed}); "
+                         f"give --altitude-m and --speed-kt")
+    f = airborne[0]
+    return (FlightCondition.from_isa(f.altitude_m, f.speed_kt, name=f.name),
+            f"initialization file {f.name} (the model's first airborne one)")
 
 
 # --- configuration and trim ------------------------------------------------------------------
@@ -525,7 +592,8 @@ class JsbsimTrim:
 
     @property
     def throttle(self) -> float:
-        return self.commands.get("fcs/throttle-cmd-norm", float("nan"))
+        """Engine 0's throttle command [-] (FGTrim moves every engine's together)."""
+        return self.commands.get("fcs/throttle-cmd-norm[0]", float("nan"))
 
     @property
     def alpha_deg(self) -> float:
@@ -697,7 +765,7 @@ def read_jsbsim_trim(model: JsbsimAircraft, condition: FlightCondition,
         prop = line.strip().split(" ")[0]
         if prop.startswith("fcs/") and prop.endswith("-pos-rad") and "/mag-" not in prop:
             positions[prop] = fdm[prop]
-    commands = {p: fdm[p] for p in TRIM_CONTROLS if model.has(p)}
+    commands = {p: fdm[p] for p in TRIM_CONTROLS[1:] if model.has(p)}
     for e in model.engines:
         commands[f"fcs/throttle-cmd-norm[{e.index}]"] = fdm[f"fcs/throttle-cmd-norm[{e.index}]"]
     residuals = {f"{n}_{'mps2' if 'ft' in p else 'rad_s2'}": fdm[p] * (ft if "ft" in p else 1.0)

@@ -87,6 +87,8 @@ class Linearization:
     full : control.StateSpace
         Every state of :data:`FULL_STATES` and input of :data:`FULL_INPUTS`
         (throttle normalized) in SI.
+    longitudinal_throttle : control.StateSpace
+        States (V, alpha, theta, q), inputs elevator [rad] and throttle [-].
     """
 
     trim: TrimResult
@@ -96,6 +98,7 @@ class Linearization:
     lateral: ct.StateSpace
     full: ct.StateSpace
     notes: tuple[str, ...] = field(default_factory=tuple)
+    longitudinal_throttle: ct.StateSpace | None = None
 
     def modes(self, altitude_coupled: bool = False):
         """Modes of the reduced models (:func:`rq4verify.linear.modes.identify_modes`)."""
@@ -138,6 +141,9 @@ def _reduce(A: np.ndarray, B: np.ndarray, states, inputs) -> dict[str, ct.StateS
         "longitudinal_altitude": _subsystem(A, B, states, inputs, (*lon, cv.ALTITUDE_STATE[0]),
                                             cv.LONGITUDINAL_INPUTS, "longitudinal_altitude"),
         "lateral": _subsystem(A, B, states, inputs, cv.LATERAL_STATES, cv.LATERAL_INPUTS, "lateral"),
+        "longitudinal_throttle": _subsystem(A, B, states, inputs, lon,
+                                            (*cv.LONGITUDINAL_INPUTS, cv.THROTTLE_INPUT),
+                                            "longitudinal"),
         "full": _subsystem(A, B, states, inputs, FULL_STATES, FULL_INPUTS, "full"),
     }
 

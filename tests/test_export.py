@@ -39,8 +39,10 @@ def models(rq4a):
     out = {}
     for name in CONDITIONS:
         lm = build_linear_model(rq4a, FlightCondition.named(rq4a, name))
-        out[name] = {"longitudinal": lm.longitudinal, "lateral": lm.lateral,
-                     "longitudinal_altitude": longitudinal_statespace(rq4a, lm.trim, True),
+        # the exported longitudinal models carry the throttle input (issue 26)
+        out[name] = {"longitudinal": longitudinal_statespace(rq4a, lm.trim, throttle=True),
+                     "lateral": lm.lateral,
+                     "longitudinal_altitude": longitudinal_statespace(rq4a, lm.trim, True, throttle=True),
                      "model": lm}
     return out
 
@@ -72,7 +74,7 @@ def _assert_modes(lon, lat, ref_model):
 
 UNITS = {"V": "m/s", "alpha": "rad", "theta": "rad", "q": "rad/s", "h": "m", "beta": "rad",
          "p": "rad/s", "r": "rad/s", "phi": "rad", "psi": "rad", "elevator": "rad", "aileron": "rad",
-         "rudder": "rad"}
+         "rudder": "rad", "throttle": "-"}
 
 
 @pytest.mark.parametrize("condition", CONDITIONS)

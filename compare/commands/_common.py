@@ -20,12 +20,36 @@ if TYPE_CHECKING:   # annotations only: importing them pulls in numpy
     from rq4verify.linear.flight_condition import FlightCondition
 
 
+#: Commands that take ``--aircraft jsbsim:NAME`` (a JSBSim model; README, "Any JSBSim aircraft").
+JSBSIM_COMMANDS = ("trim", "derive", "linearize", "linear", "export")
+
+
 def add_aircraft_argument(parser: argparse.ArgumentParser) -> None:
-    """``--aircraft NAME|FILE`` and ``--derivative-frame`` (every command that loads an aircraft)."""
+    """``--aircraft NAME|FILE|jsbsim:NAME``, ``--jsbsim-root`` and ``--derivative-frame``."""
     parser.add_argument("--aircraft", metavar="NAME|FILE", default=None,
-                        help=f"a packaged aircraft ({', '.join(PACKAGED_AIRCRAFT)}) or an aircraft "
-                             f"data file (TOML); default: the embedded RQ-4A")
+                        help=f"a packaged aircraft ({', '.join(PACKAGED_AIRCRAFT)}), an aircraft "
+                             f"data file (TOML), or jsbsim:NAME, a JSBSim model (of the installed "
+                             f"jsbsim package's fleet, or of --jsbsim-root; commands "
+                             f"{', '.join(JSBSIM_COMMANDS)}); default: the embedded RQ-4A")
+    parser.add_argument("--jsbsim-root", metavar="DIR", default=None,
+                        help="with --aircraft jsbsim:NAME: a JSBSim root of one's own "
+                             "(DIR/aircraft/NAME/NAME.xml, engines in DIR/engine or the model's "
+                             "folder); default: the installed jsbsim package's")
     add_derivative_frame_argument(parser)
+
+
+def jsbsim_spec_from_args(args):
+    """The :class:`~rq4verify.nonlinear.jsbsim_model.JsbsimModelSpec` ``--aircraft jsbsim:NAME``
+    names, or None for a data file; InputError for ``--jsbsim-root`` without a JSBSim model."""
+    from rq4verify.linear.errors import InputError
+    text = getattr(args, "aircraft", None)
+    root = getattr(args, "jsbsim_root", None)
+    if not (isinstance(text, str) and text.startswith("jsbsim:")):
+        if root is not None:
+            raise InputError("--jsbsim-root needs --aircraft jsbsim:NAME (the model in that root)")
+        return None
+    from rq4verify.nonlinear.jsbsim_model import resolve_model
+    return resolve_model(text, root)
 
 
 def add_derivative_frame_argument(parser: argparse.ArgumentParser) -> None:
@@ -42,7 +66,9 @@ CONDITION_HELP = ("a named condition of the data file: 'reference' (its [referen
                   "file) or any of its [conditions.NAME]; the embedded RQ-4A has mission (10,000 m, "
                   "320 kt TAS), seed (10,000 ft, 320 kt TAS, where the report's tables hold) and "
                   "reference (the report's printed 10,000 m, 320 kt); an unknown name lists the "
-                  "file's")
+                  "file's. With --aircraft jsbsim:NAME: one of the model's own airborne "
+                  "initialization files (aircraft/NAME/*.xml, e.g. 737's cruise_init; an unknown "
+                  "name lists them), default its first airborne one")
 
 
 def add_condition_arguments(parser: argparse.ArgumentParser, density: bool = True) -> None:
@@ -81,6 +107,12 @@ def jobs_from_args(args) -> int:
 def load_aircraft_arg(args) -> "AircraftData":
     """The ``--aircraft`` data file with ``--derivative-frame`` applied (the one place it is)."""
     from rq4verify.linear import load_aircraft
+    from rq4verify.linear.errors import InputError
+    if isinstance(args.aircraft, str) and args.aircraft.startswith("jsbsim:"):
+        raise InputError(f"rq4-verify {args.command} does not take a JSBSim model yet (--aircraft "
+                         f"{args.aircraft}); the commands that do: {', '.join(JSBSIM_COMMANDS)}")
+    if getattr(args, "jsbsim_root", None) is not None:
+        raise InputError("--jsbsim-root needs --aircraft jsbsim:NAME (the model in that root)")
     return load_aircraft(args.aircraft).with_derivative_frame(getattr(args, "derivative_frame", None))
 
 
