@@ -43,7 +43,7 @@ from rq4verify.linear.model import LinearModel, build_linear_model, trim_point_a
 from rq4verify.linear.modes import Modes, identify_modes
 from rq4verify.linear.rigid_body import RIGID_BODY_STATES, rigid_body_statespace
 
-__all__ = ["MODE_TOLERANCES", "DYNAMIC_FCS_TOLERANCES", "ModeAgreement", "Attribution",
+__all__ = ["rigid_body_modes", "MODE_TOLERANCES", "DYNAMIC_FCS_TOLERANCES", "ModeAgreement", "Attribution",
            "JsbsimLinearizationComparison", "compare_jsbsim_linearization", "MODES"]
 
 MODES = ("short_period", "phugoid", "dutch_roll", "roll", "spiral")
@@ -102,7 +102,8 @@ class Attribution:
         return dataclasses.asdict(self)
 
 
-def _blocks(A: np.ndarray, states=RIGID_BODY_STATES) -> Modes:
+def rigid_body_modes(A: np.ndarray, states=RIGID_BODY_STATES) -> Modes:
+    """Modes of the longitudinal and lateral blocks of a rigid-body A (:data:`RIGID_BODY_STATES`)."""
     st = list(states)
     lon = [st.index(s) for s in _LON]
     lat = [st.index(s) for s in _LAT]
@@ -261,13 +262,13 @@ def compare_jsbsim_linearization(model, trim, extraction, linearization) -> Jsbs
     lm = build_linear_model(ac, cond, trim=at)
     gains = {k: dict(extraction.controls[k].fcs_gain) for k in ("elevator", "aileron", "rudder")}
     lon_k, lat_k = with_fcs_feedback(lm, gains)
-    m_ext = _blocks(_as_rigid(lon_k, lat_k))
+    m_ext = rigid_body_modes(_as_rigid(lon_k, lat_k))
     m_bare = lm.modes
     A_fgl, _ = linearization.rigid_body()
-    m_fgl = _blocks(A_fgl)
+    m_fgl = rigid_body_modes(A_fgl)
     rb = np.asarray(rigid_body_statespace(extraction.jacobian_fcs).A)
-    m_rb = _blocks(rb)
-    m_rb_bare = _blocks(np.asarray(rigid_body_statespace(extraction.jacobian).A))
+    m_rb = rigid_body_modes(rb)
+    m_rb_bare = rigid_body_modes(np.asarray(rigid_body_statespace(extraction.jacobian).A))
     dyn = max(extraction.fcs_dynamic.values(), default=0.0)
     dynamic = dyn > DYNAMIC_FCS_SHARE
     tol = DYNAMIC_FCS_TOLERANCES if dynamic else MODE_TOLERANCES
@@ -308,14 +309,14 @@ def _attributions(ac, cond, at, lm, gains, lon_k, lat_k, m_ext, m_bare, rb, m_rb
     lm0 = build_linear_model(n0, cond, trim=at)
     lon0, lat0 = with_fcs_feedback(lm0, gains)
     out.append(Attribution("thrust_speed_dependence", "the thrust's speed term of the thrust law "
-                           "(measured n minus n = 0)", _difference(m_ext, _blocks(_as_rigid(lon0, lat0))),
+                           "(measured n minus n = 0)", _difference(m_ext, rigid_body_modes(_as_rigid(lon0, lat0))),
                            {"speed_exponent": ac.propulsion.speed_exponent}))
     out.append(Attribution("outside_schema", "every term the data file cannot hold (the complete "
                            "Jacobian's 6-DOF model minus the extraction)", _difference(m_rb, m_ext),
                            {"terms": {k: v for k, v in extraction.outside_schema.items() if v != 0.0}}))
     j = extraction.jacobian_fcs
     for name, (terms, text) in _OUTSIDE_GROUPS.items():
-        reduced = _blocks(np.asarray(rigid_body_statespace(j.without(*terms)).A))
+        reduced = rigid_body_modes(np.asarray(rigid_body_statespace(j.without(*terms)).A))
         att = Attribution(f"outside_schema.{name}", text, _difference(m_rb, reduced), {})
         if att.largest() > 0.0:
             out.append(att)
@@ -325,10 +326,10 @@ def _attributions(ac, cond, at, lm, gains, lon_k, lat_k, m_ext, m_bare, rb, m_rb
     grav = dataclasses.replace(j, gravity_mps2=trim.gravity_mps2)
     out.append(Attribution("earth_rotation_gravity", "plain gravitation instead of the trim's specific "
                            "force (what JSBSim's rotating Earth changes: the centrifugal term)",
-                           _difference(_blocks(np.asarray(rigid_body_statespace(grav).A)), m_rb),
+                           _difference(rigid_body_modes(np.asarray(rigid_body_statespace(grav).A)), m_rb),
                            {"gravity_mps2": trim.gravity_mps2,
                             "specific_force_mps2": trim.specific_force_mps2}))
-    one = _blocks(np.asarray(rigid_body_statespace(j, rate_loop="one_pass").A))
+    one = rigid_body_modes(np.asarray(rigid_body_statespace(j, rate_loop="one_pass").A))
     err_conv = max((abs(v) for q in _difference(m_rb, m_fgl).values() for v in q.values()
                     if v is not None), default=0.0)
     err_one = max((abs(v) for q in _difference(one, m_fgl).values() for v in q.values()
@@ -336,7 +337,10 @@ def _attributions(ac, cond, at, lm, gains, lon_k, lat_k, m_ext, m_bare, rb, m_rb
     out.append(Attribution("alphadot_row", "the alpha-dot/beta-dot loop: the one-pass form (rates "
                            "from the previous pass) minus the converged one",
                            _difference(one, m_rb),
-                           {"fglinearization_matches": "converged" if err_conv <= err_one else "one_pass",
+                           {"fglinearization_matches": ("either (no rate terms)" if
+                                                        abs(err_conv - err_one) <= 1e-9 * max(err_conv, 1e-12)
+                                                        else "converged" if err_conv < err_one
+                                                        else "one_pass"),
                             "largest_error_converged": err_conv, "largest_error_one_pass": err_one}))
     out.append(Attribution("fcs_with_state", "an FCS component with state (filter, integrator, PID) "
                            "steps once per model pass even at dt = 0: repeating an evaluation moves "

@@ -130,6 +130,10 @@ class NamedCondition:
     altitude_m: float
     speed_mps: float
     note: str = ""
+    #: Gravity of the condition [m/s^2] from ``gravity_mps2`` (None: standard gravity): a file
+    #: extracted from a simulation on a rotating Earth gives the specific force its level flight
+    #: balances (gravitation less the centrifugal term), so the analytic trim is the simulator's.
+    gravity_mps2: float | None = None
 
     @property
     def speed_kt(self) -> float:
@@ -834,13 +838,19 @@ def _parse_conditions(r: _Reader, doc: dict, reference: ReferenceCondition) -> d
             prefix = f"conditions.{cname}."
             if not isinstance(ctab, dict):
                 r.fail("must be a table with altitude_m and speed_kt", f"conditions.{cname}")
-            r.no_unknown(ctab, ("altitude_m", "speed_kt", "note"), prefix)
+            r.no_unknown(ctab, ("altitude_m", "speed_kt", "note", "gravity_mps2"), prefix)
             alt = r.number(ctab, "altitude_m", prefix)
             _check_altitude(r, alt, prefix + "altitude_m")
             spd = r.number(ctab, "speed_kt", prefix, _POSITIVE)
             _check_speed(r, spd, prefix + "speed_kt")
             note = r.string(ctab, "note", prefix, required=False)
-            conditions[cname] = NamedCondition(cname, alt, spd * units.MPS_PER_KT, note)
+            grav = None
+            if "gravity_mps2" in ctab:
+                grav = r.number(ctab, "gravity_mps2", prefix, _POSITIVE)
+                if not 0.9 * units.G0_MPS2 <= grav <= 1.1 * units.G0_MPS2:
+                    r.fail(f"must be within 10 % of standard gravity {units.G0_MPS2} m/s^2 (an Earth "
+                           f"condition), got {grav}", prefix + "gravity_mps2")
+            conditions[cname] = NamedCondition(cname, alt, spd * units.MPS_PER_KT, note, grav)
     conditions.setdefault("reference", NamedCondition(
         "reference", reference.altitude_m, reference.speed_mps, "the data file's reference condition"))
     conditions.setdefault("mission", NamedCondition(

@@ -69,7 +69,9 @@ class FlightCondition:
     def named(cls, aircraft, name: str) -> "FlightCondition":
         """A named condition of the data file (``mission``, ``seed``, ...) with ISA density."""
         c = aircraft.condition(name)
-        return cls.from_isa(c.altitude_m, c.speed_kt, name=name)
+        gravity = getattr(c, "gravity_mps2", None)
+        return cls.from_isa(c.altitude_m, c.speed_kt, name=name,
+                            gravity_mps2=units.G0_MPS2 if gravity is None else gravity)
 
     @property
     def speed_kt(self) -> float:

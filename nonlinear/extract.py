@@ -423,11 +423,11 @@ def extract_derivatives(model: JsbsimAircraft, trim: JsbsimTrim) -> Extraction:
         count[0] += 1
         return probe.sample(dx, free)
 
-    try:
-        with model.logged():
+    with model.logged():
+        try:
             result = _extract(model, trim, probe, evaluate)
-    finally:
-        probe.restore()
+        finally:
+            probe.restore()
     return dataclasses.replace(result, evaluations=count[0])
 
 
@@ -1016,9 +1016,14 @@ def _data_document(model: JsbsimAircraft, ext: Extraction, s0: _Sample, notes: d
                       "CL": _vt(float(s0.coeff[0]), f"{src}: wind-axis aerodynamic lift / (q S)"),
                       "CD": _vt(float(s0.coeff[1]), f"{src}: wind-axis aerodynamic drag / (q S)"),
                       "flight_path_deg": _vt(0.0, "FGTrim level trim (gamma = 0)")},
-        "conditions": {cond_name: {"altitude_m": trim.altitude_m,
-                                   "speed_kt": trim.speed_mps * units.KT_PER_MPS,
-                                   "note": "the trim the derivatives were extracted at"}},
+        "conditions": {name: {"altitude_m": trim.altitude_m,
+                              "speed_kt": trim.speed_mps * units.KT_PER_MPS,
+                              "gravity_mps2": trim.specific_force_mps2,
+                              "note": (f"the trim the derivatives were extracted at ({src}); gravity: "
+                                       f"the specific force of JSBSim's level flight (gravitation "
+                                       f"{trim.gravity_mps2:.6f} m/s^2 less the centrifugal term of "
+                                       f"its rotating Earth)")}
+                       for name in dict.fromkeys((cond_name, "mission"))},
         "derivatives": {"angle_unit": "per_rad", "axes": "body", "frame": "body_fixed",
                         "longitudinal_rate_length": "chord/2", "lateral_rate_length": "span/2",
                         "longitudinal": lon, "lateral": lat},

@@ -5,12 +5,15 @@ from __future__ import annotations
 from rq4verify.linear.export_formats import EXPORT_FORMATS, format_from_path
 
 from ._common import (add_aircraft_argument, add_condition_arguments, add_output_arguments,
-                      load_aircraft_arg, print_json, resolve_condition)
+                      jsbsim_spec_from_args, load_aircraft_arg, print_json, resolve_condition)
 
 NAME = "export"
-HELP = ("write A, B, C, D of the longitudinal, altitude-coupled longitudinal and lateral models "
-        "(names, units), the trim, the modes and the mode approximations to a .json, .mat "
-        "(MATLAB/scipy) or .py (python-control) file")
+HELP = ("write A, B, C, D of the longitudinal (inputs elevator and throttle), altitude-coupled "
+        "longitudinal and lateral models (names, units), the trim, the modes and the mode "
+        "approximations to a .json, .mat (MATLAB/scipy) or .py (python-control) file; with --aircraft "
+        "jsbsim:NAME the models of the derivatives extracted from it and, beside them, JSBSim's "
+        "FGLinearization (jsbsim_fglinearization, every state named) and its reduced rigid-body form "
+        "(jsbsim_rigid_body)")
 
 
 def add_arguments(parser):
@@ -42,9 +45,13 @@ def run(args) -> int:
     from rq4verify.linear.export import build_export, write_export
 
     fmt = format_from_path(args.out, args.format)     # before any work: a bad name fails fast
-    aircraft = load_aircraft_arg(args)
-    condition = resolve_condition(args, aircraft)
-    export = build_export(aircraft, condition)
+    spec = jsbsim_spec_from_args(args)
+    if spec is not None:
+        aircraft, condition, export = _jsbsim_export(args, spec)
+    else:
+        aircraft = load_aircraft_arg(args)
+        condition = resolve_condition(args, aircraft)
+        export = build_export(aircraft, condition)
     path = write_export(export, args.out, fmt)
     if args.json:
         print_json({"path": str(path), "file_format": fmt, **export.to_dict()})
@@ -56,3 +63,36 @@ def run(args) -> int:
     for a in export.approximations:
         print(_row(a))
     return 0
+
+
+def _jsbsim_export(args, spec):
+    """The extraction's models and JSBSim's own linearization (full and reduced) at its trim."""
+    import numpy as np
+
+    from rq4verify.compare.jsbsim_linearization import rigid_body_modes
+    from rq4verify.linear.export import ExportedStateSpace, build_export
+    from rq4verify.linear.flight_condition import FlightCondition
+    from rq4verify.linear.rigid_body import RIGID_BODY_STATES
+    from rq4verify.nonlinear.jsbsim_linearization import COMMAND_INPUTS
+
+    from .linearize import jsbsim_comparison
+
+    ses, cmp = jsbsim_comparison(args, spec)
+    aircraft = cmp.extraction.aircraft
+    condition = FlightCondition.named(aircraft, "mission")
+    lin = cmp.fglinearization
+    A9, B9 = lin.rigid_body()
+    modes = rigid_body_modes(A9)
+    units9 = tuple(lin.state_units[lin.states.index(s)] for s in RIGID_BODY_STATES)
+    full = ExportedStateSpace.from_arrays(
+        "jsbsim_fglinearization",
+        f"JSBSim {spec.label} FGLinearization at the trim: native states {', '.join(lin.native_states)} "
+        f"in SI (Vt, Alt in m/s, m; rpm per propeller engine), inputs the normalized commands "
+        f"through the model's FCS",
+        lin.A, lin.B, lin.C, lin.D, lin.states, lin.state_units, lin.inputs, lin.input_units, modes)
+    reduced = ExportedStateSpace.from_arrays(
+        "jsbsim_rigid_body", "FGLinearization reduced to the rigid-body states (latitude, longitude, "
+        "altitude out; rpm residualized), inputs the normalized commands",
+        A9, B9, np.eye(9), np.zeros((9, len(COMMAND_INPUTS))), RIGID_BODY_STATES, units9,
+        COMMAND_INPUTS, tuple("-" for _ in COMMAND_INPUTS), modes)
+    return aircraft, condition, build_export(aircraft, condition, extra_models=(full, reduced))

@@ -5,8 +5,8 @@ from __future__ import annotations
 from rq4verify.linear.flight_phase import DEFAULT_CATEGORY
 
 from ._common import (add_aircraft_argument, add_category_argument, add_condition_arguments,
-                      add_output_arguments, load_aircraft_arg, output_folder, print_json,
-                      resolve_condition, write_json_document)
+                      add_output_arguments, jsbsim_spec_from_args, load_aircraft_arg, output_folder,
+                      print_json, resolve_condition, write_json_document)
 
 NAME = "linear"
 HELP = "analytic trim, modes and factored transfer functions at a condition"
@@ -102,9 +102,26 @@ def write_figures(aircraft, condition, out_dir) -> list:
     return paths
 
 
+def extracted_aircraft(args, spec):
+    """The data of a JSBSim model (``derive``'s extraction) and its trim condition (``mission``)."""
+    from rq4verify.linear.flight_condition import FlightCondition
+    from rq4verify.nonlinear.extract import extract_derivatives
+
+    from ._jsbsim import jsbsim_session
+
+    with jsbsim_session(args, spec) as ses:
+        ext = extract_derivatives(ses.model, ses.trim)
+    aircraft = ext.aircraft.with_derivative_frame(getattr(args, "derivative_frame", None))
+    return aircraft, FlightCondition.named(aircraft, "mission"), ext
+
+
 def run(args) -> int:
-    aircraft = load_aircraft_arg(args)
-    condition = resolve_condition(args, aircraft)
+    spec = jsbsim_spec_from_args(args)
+    if spec is not None:
+        aircraft, condition, _ = extracted_aircraft(args, spec)
+    else:
+        aircraft = load_aircraft_arg(args)
+        condition = resolve_condition(args, aircraft)
     doc = linear_report(aircraft, condition, args.altitude_coupled, args.category)
     if args.out:
         with output_folder(args, args.out) as out:

@@ -5,11 +5,14 @@ from __future__ import annotations
 from rq4verify._tempdirs import TempDir
 
 from ._common import (add_aircraft_argument, add_condition_arguments, add_output_arguments,
-                      load_aircraft_arg, print_json, resolve_condition, write_json_document)
+                      jsbsim_spec_from_args, load_aircraft_arg, print_json, resolve_condition,
+                      write_json_document)
 
 NAME = "linearize"
 HELP = ("trim and linearize the JSBSim model and compare its modes with the analytic model "
-        "(exit 1 if a mode differs beyond tolerance)")
+        "(exit 1 if a mode differs beyond tolerance); with --aircraft jsbsim:NAME: the model "
+        "of the derivatives extracted from it (+FCS feedback) against FGLinearization and its "
+        "reduced rigid-body form, each difference with its measured cause")
 
 
 def add_arguments(parser):
@@ -24,6 +27,10 @@ def add_arguments(parser):
 
 def run(args) -> int:
     from rq4verify.compare.linearization import compare_linearization
+
+    spec = jsbsim_spec_from_args(args)
+    if spec is not None:
+        return _run_jsbsim(args, spec)
     from rq4verify.compare.report.tables import format_comparison
 
     aircraft = load_aircraft_arg(args)
@@ -36,4 +43,72 @@ def run(args) -> int:
         print_json(cmp.to_dict())
     else:
         print(format_comparison(cmp))
+    return 0 if cmp.ok else 1
+
+
+def jsbsim_comparison(args, spec):
+    """Trim, extract, FGLinearization and the comparison of ``spec`` (also for ``export``)."""
+    from rq4verify.compare.jsbsim_linearization import compare_jsbsim_linearization
+    from rq4verify.nonlinear.extract import extract_derivatives
+    from rq4verify.nonlinear.jsbsim_linearization import fglinearization
+
+    from ._jsbsim import jsbsim_session
+
+    with jsbsim_session(args, spec) as ses:
+        ext = extract_derivatives(ses.model, ses.trim)
+        lin = fglinearization(ses.model)
+        cmp = compare_jsbsim_linearization(ses.model, ses.trim, ext, lin)
+    return ses, cmp
+
+
+def _fmt_mode(m) -> str:
+    if m is None:
+        return "-"
+    if m.wn_rad_s is not None:
+        return f"{m.wn_rad_s:.6g} rad/s, {m.zeta:.5f}"
+    return f"tau {m.tau_s:.6g} s"
+
+
+def _run_jsbsim(args, spec) -> int:
+    ses, cmp = jsbsim_comparison(args, spec)
+    doc = {"condition_source": ses.condition_source, **cmp.to_dict()}
+    if args.out:
+        write_json_document(args, doc)
+    if args.json:
+        print_json(doc)
+        return 0 if cmp.ok else 1
+    t = cmp.trim
+    c = t.condition
+    lin = cmp.fglinearization
+    print(f"{cmp.model}: {c.altitude_m:.0f} m, {c.speed_kt:.1f} kt TAS ({ses.condition_source}); "
+          f"FCS class: {cmp.tolerance_class}")
+    print("FGLinearization states: " + ", ".join(f"{n} [{u}]" for n, u in zip(lin.states, lin.state_units))
+          + "; inputs: " + ", ".join(lin.inputs) + " [normalized commands]")
+    print(f"{'mode':<13} {'bare airframe':>24} {'extraction +FCS':>24} {'FGLinearization':>24}")
+    for m in ("short_period", "phugoid", "dutch_roll", "roll", "spiral"):
+        print(f"{m:<13} {_fmt_mode(getattr(cmp.modes['extraction_bare'], m)):>24} "
+              f"{_fmt_mode(getattr(cmp.modes['extraction'], m)):>24} "
+              f"{_fmt_mode(getattr(cmp.modes['fglinearization'], m)):>24}")
+    print("extraction (+FCS) against FGLinearization:")
+    for a in cmp.agreement:
+        kind = "abs" if a.quantity == "zeta" else "rel"
+        err = "n/a" if a.error is None else f"{a.error:+.2e}"
+        line = f"  {a.mode:<13} {a.quantity:<9} {err} ({kind}, tolerance {a.tolerance:g}) "
+        line += "ok" if a.ok else "FAIL"
+        if not a.ok:
+            line += "; measured causes: " + ", ".join(f"{k} {v:+.2e}" for k, v in
+                                                       cmp.causes_for(a.mode, a.quantity))
+        print(line)
+    print("attributed causes (largest change of any mode they make):")
+    for at in cmp.attributions:
+        extra = ""
+        if at.cause == "alphadot_row":
+            extra = f"; FGLinearization matches: {at.measured['fglinearization_matches']}"
+        elif at.cause == "engine_reinitialization":
+            extra = (f"; thrust {at.measured['thrust_before_N']:.1f} -> "
+                     f"{at.measured['thrust_after_N']:.1f} N")
+        elif at.cause == "fcs_with_state":
+            extra = f"; largest share {at.measured['largest']:.3g}"
+        size = f"{at.largest():.2e}" if at.effect else "-"
+        print(f"  {at.cause:<38} {size:>9}  {at.description}{extra}")
     return 0 if cmp.ok else 1
