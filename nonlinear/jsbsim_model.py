@@ -61,7 +61,8 @@ from .trim import TERRAIN_ELEVATION_M, TRIM_TOL_FT_S2, TRIM_TOL_RAD_S2
 __all__ = ["JSBSIM_PREFIX", "JsbsimModelSpec", "EngineInfo", "JsbsimAircraft", "JsbsimTrim",
            "InitFile", "InitFileInfo", "describe_initialization_files", "jsbsim_condition", "installed_root", "model_names", "is_jsbsim_aircraft", "resolve_model",
            "load_jsbsim_aircraft", "initialization_files", "condition_from_init_file",
-           "trim_jsbsim", "jsbsim_version"]
+           "trim_jsbsim", "jsbsim_version", "cruise_condition", "check_controls",
+           "describe_initialization_files", "jsbsim_condition"]
 
 #: The prefix of ``--aircraft`` that selects a JSBSim model.
 JSBSIM_PREFIX = "jsbsim:"
@@ -305,6 +306,12 @@ def load_jsbsim_aircraft(spec: JsbsimModelSpec, dt_s: float = DEFAULT_DT_S,
 
 
 # --- initialization files --------------------------------------------------------------------
+#: An initialization file is airborne only if level flight at its speed needs C_L below this
+#: (no wing flies above C_L ~ 2.5, a flapped airliner's maximum): a file that puts a slow
+#: aircraft a metre above the runway is a ground initialization.
+MAX_FLYING_CL = 2.5
+
+
 class InitFileError(InputError):
     """An initialization file that gives no free-flight condition; ``reason`` says why, briefly."""
 
@@ -373,9 +380,12 @@ def condition_from_init_file(model: JsbsimAircraft, init_name: str) -> FlightCon
     wow = _on_ground(model)
     h_m = fdm["position/h-sl-ft"] * units.M_PER_FT
     v_kt = fdm["velocities/vt-fps"] * units.M_PER_FT * units.KT_PER_MPS
-    if wow or h_agl_m < 1.0 or not v_kt > 1.0:
+    qS = fdm["aero/qbar-psf"] * fdm["metrics/Sw-sqft"]
+    cl_needed = fdm["inertia/weight-lbs"] / qS if qS > 0.0 else math.inf
+    if wow or h_agl_m < 1.0 or not cl_needed <= MAX_FLYING_CL:
         reason = (f"a ground initialization ({h_agl_m:.1f} m above the terrain, {v_kt:.1f} kt"
-                  f"{', gear on the ground' if wow else ''})")
+                  f"{', gear on the ground' if wow else ''}"
+                  f"{f', level flight would need C_L = {cl_needed:.3g}' if cl_needed > MAX_FLYING_CL else ''})")
         raise InitFileError(f"initialization file '{init_name}' of {model.spec.label} is {reason}: a "
                             f"level trim needs free flight; use an airborne file or "
                             f"--altitude-m/--speed-kt", reason)
@@ -694,8 +704,10 @@ def _trim_jsbsim(model: JsbsimAircraft, condition: FlightCondition,
     _set_mixtures(model, condition, record)
     for e in model.engines:                       # InitRunning leaves full throttle
         fdm[f"fcs/throttle-cmd-norm[{e.index}]"] = 0.5
+    _crank(model, record)
     set_level_ic(fdm, condition, terrain_elevation_m)
     _gear_up(model, record)
+    check_controls(model)
     where = _where(condition)
     try:
         with recording_log() as log:
@@ -720,6 +732,115 @@ def _trim_jsbsim(model: JsbsimAircraft, condition: FlightCondition,
         raise TrimError(f"no free-flight trim for {model.spec.label} at {where}: gear unit(s) "
                         f"{wow} on the ground")
     return read_jsbsim_trim(model, condition, tuple(record))
+
+
+#: The commands FGTrim and FGLinearization drive, each checked to move something (check_controls).
+DRIVEN_COMMANDS = ("fcs/pitch-trim-cmd-norm", "fcs/elevator-cmd-norm", "fcs/aileron-cmd-norm",
+                   "fcs/rudder-cmd-norm")
+
+
+def check_controls(model: JsbsimAircraft) -> None:
+    """Every command FGTrim moves must move a surface, and the throttle the engines.
+
+    With the trim status set (actuators act at once), each command of :data:`DRIVEN_COMMANDS` is
+    stepped by 0.01 and some ``fcs/`` position (``*-pos-rad``, ``-pos-deg``, ``-pos-norm`` or an
+    aerodynamic input of the model's own) must change; the throttle commands must change the thrust.
+
+    Raises
+    ------
+    InputError
+        Naming the property that drives nothing (or that the model lacks).
+    """
+    fdm = model.fdm
+    watched = [line.strip().split(" ")[0] for line in fdm.query_property_catalog("fcs/").splitlines()]
+    watched = [p for p in watched if p.startswith("fcs/") and "-pos" in p]
+
+    def snapshot():
+        fdm.set_trim_status(True)
+        try:
+            fdm.run_ic()
+        finally:
+            fdm.set_trim_status(False)
+        return [fdm[p] for p in watched]
+    for cmd in DRIVEN_COMMANDS:
+        if not model.has(cmd):
+            raise InputError(f"{model.spec.label} cannot be driven: it has no '{cmd}' (FGTrim and "
+                             f"FGLinearization drive that property)")
+        v0 = fdm[cmd]
+        base = snapshot()
+        fdm[cmd] = v0 + 0.01 if v0 < 0.99 else v0 - 0.01
+        moved = snapshot()
+        fdm[cmd] = v0
+        snapshot()
+        if base == moved:
+            raise InputError(f"{model.spec.label} cannot be driven: '{cmd}' moves no FCS position "
+                             f"(fcs/*-pos-*) with the FCS at its initial state; its FCS does not "
+                             f"connect that command to a surface")
+    for e in model.engines:
+        cmd = f"fcs/throttle-cmd-norm[{e.index}]"
+        if not model.has(cmd):
+            raise InputError(f"{model.spec.label} cannot be driven: it has no '{cmd}'")
+
+
+#: Cruise altitude [m] by engine kind for :func:`cruise_condition`: where each kind usually
+#: cruises (piston below 2 km, turboprop about 5 km, jets about 9 km).
+CRUISE_ALTITUDE_M = {"piston": 1500.0, "electric": 1500.0, "turboprop": 5000.0, "turbine": 9000.0,
+                     "rocket": 9000.0}
+#: Lift coefficient of the cruise condition [-] and the largest Mach number it may need.
+CRUISE_CL, CRUISE_MAX_MACH = 0.4, 0.8
+
+
+def cruise_condition(model: JsbsimAircraft) -> FlightCondition:
+    """A cruise condition derived from the model itself (for models without an airborne file).
+
+    Altitude by the first engine's kind (:data:`CRUISE_ALTITUDE_M`); the true airspeed at which
+    level flight needs C_L = :data:`CRUISE_CL` (a typical cruise lift coefficient, well inside
+    the linear lift range and above the drag bucket's low-speed side), V = sqrt(2 W / (rho S C_L))
+    with the weight and wing area JSBSim loaded, at most Mach :data:`CRUISE_MAX_MACH` (a higher
+    need lowers the altitude in 1 km steps until it fits).
+    """
+    fdm = model.fdm
+    W = fdm["inertia/weight-lbs"] / units.LBF_PER_N
+    S = fdm["metrics/Sw-sqft"] / units.SQFT_PER_M2
+    h = CRUISE_ALTITUDE_M.get(model.engines[0].kind if model.engines else "turbine", 9000.0)
+    while True:
+        rho = units.isa_density_kg_m3(h)
+        V = math.sqrt(2.0 * W / (rho * S * CRUISE_CL))
+        if V <= CRUISE_MAX_MACH * units.isa_speed_of_sound_mps(h) or h <= 0.0:
+            break
+        h = max(0.0, h - 1000.0)
+    return FlightCondition.from_isa(h, min(V, CRUISE_MAX_MACH * units.isa_speed_of_sound_mps(h))
+                                    * units.KT_PER_MPS, name="cruise")
+
+
+#: Longest cranking with the starter [s of simulated time] for an engine InitRunning left stopped.
+CRANK_TIME_S = 10.0
+
+
+def _crank(model: JsbsimAircraft, record: list[str]) -> None:
+    """Start with the starter every engine that JSBSim's InitRunning left stopped.
+
+    Some piston models need their engine cranked (their own start logic keeps it stopped after
+    InitRunning): the starter is engaged (``propulsion/starter_cmd = 1``) and the model flown from
+    the initial condition until every engine runs (at most :data:`CRANK_TIME_S`), then the starter
+    is released; the trim starts again from the initial condition.
+    """
+    fdm = model.fdm
+    stopped = [e for e in _engine_states(model) if not e.running]
+    if not stopped or not model.has("propulsion/starter_cmd"):
+        return
+    fdm["propulsion/starter_cmd"] = 1.0
+    steps = int(round(CRANK_TIME_S / model.dt_s))
+    t = 0.0
+    for k in range(steps):
+        fdm.run()
+        if all(e.running for e in _engine_states(model)):
+            t = (k + 1) * model.dt_s
+            break
+    fdm["propulsion/starter_cmd"] = 0.0
+    running = [e.index for e in _engine_states(model) if e.running]
+    record.append(f"starter engaged for {t:.2f} s: engine(s) {', '.join(str(e.index) for e in stopped)} "
+                  f"stopped after InitRunning; running after cranking: {running or 'none'}")
 
 
 def _on_ground(model: JsbsimAircraft) -> list[int]:
