@@ -11,7 +11,8 @@ At the FGTrim trim of a JSBSim model (:func:`rq4verify.nonlinear.jsbsim_model.tr
    applies it. ``extraction_bare``: the same with the surfaces held (the bare airframe).
 2. **fglinearization**: JSBSim's FGLinearization (:mod:`rq4verify.nonlinear.jsbsim_linearization`)
    with its extra states named (one rpm per propeller engine);
-3. its **reduced rigid-body form** (latitude, longitude, altitude out; rpm residualized), which
+3. its **reduced rigid-body form** (latitude, longitude, altitude out; rpm states dropped: their
+   columns are zero, FGLinearization re-settles the engines at every evaluation), which
    the modes come from.
 
 The modes (short period, phugoid, Dutch roll, roll, spiral) of the extraction are compared with
@@ -80,6 +81,11 @@ class ModeAgreement:
     error: float | None
     tolerance: float
     ok: bool
+    #: What the measured causes account for: the error is -(outside-schema terms) + (the complete
+    #: model minus FGLinearization), the latter partly FGLinearization's own rate-loop form; the
+    #: largest of them and what is left when they are taken out (``unexplained``).
+    cause: str = ""
+    unexplained: float | None = None
 
     def to_dict(self) -> dict:
         return dataclasses.asdict(self)
@@ -288,14 +294,79 @@ def compare_jsbsim_linearization(model, trim, extraction, linearization) -> Jsbs
             agreement.append(ModeAgreement(mname, q, qe.get(q), qf.get(q), e, tol[q], ok))
     attributions = _attributions(ac, cond, at, lm, gains, lon_k, lat_k, m_ext, m_bare, rb, m_rb,
                                  m_fgl, A_fgl, extraction, linearization, trim, dyn)
+    m_ext_h, m_fgl_h = _altitude_coupled(ac, cond, at, gains, lm, linearization)
+    attributions.append(Attribution(
+        "altitude_coupling", "information, not a verdict: the altitude-coupled longitudinal models "
+        "(h as a state: the data model's ISA density gradient on forces and thrust against "
+        "FGLinearization's Alt column, which also carries gravity's gradient and the coefficients' "
+        "Mach change with the temperature lapse at constant true airspeed), extraction minus "
+        "FGLinearization", _difference(m_ext_h, m_fgl_h),
+        {"extraction_phugoid": _quantities(m_ext_h.phugoid),
+         "fglinearization_phugoid": _quantities(m_fgl_h.phugoid),
+         "extraction_height_tau_s": None if m_ext_h.height is None else m_ext_h.height.tau_s,
+         "fglinearization_height_tau_s": None if m_fgl_h.height is None else m_fgl_h.height.tau_s}))
+    agreement = [_explain(a, attributions) for a in agreement]
     return JsbsimLinearizationComparison(
         model=getattr(getattr(model, "spec", None), "label", str(model)), trim=trim,
         extraction=extraction, fglinearization=linearization,
         modes={"extraction": m_ext, "extraction_bare": m_bare, "rigid_body": m_rb,
-               "rigid_body_bare": m_rb_bare, "fglinearization": m_fgl},
+               "rigid_body_bare": m_rb_bare, "fglinearization": m_fgl,
+               "extraction_altitude_coupled": m_ext_h, "fglinearization_altitude_coupled": m_fgl_h},
         agreement=tuple(agreement), attributions=tuple(attributions),
         tolerance_class="FCS with state" if dynamic else "pure-gain FCS", analytic=lm,
         fcs_gains=gains)
+
+
+def _altitude_coupled(ac, cond, at, gains, lm, lin) -> tuple[Modes, Modes]:
+    """Modes with the altitude state: the analytic altitude-coupled model (+FCS) and FGL's block."""
+    lon_h = build_linear_model(ac, cond, altitude_coupled=True, trim=at).longitudinal
+    A = np.asarray(lon_h.A).copy()
+    B = np.asarray(lon_h.B)
+    for j, s in enumerate(lon_h.state_labels):
+        A[:, j] += B[:, 0] * gains["elevator"].get(s, 0.0)
+    lat_k = with_fcs_feedback(lm, gains)[1]
+    st = list(_LON) + ["h"]
+    lat = ct.ss(lat_k, np.zeros((5, 1)), np.eye(5), np.zeros((5, 1)), states=list(_LAT))
+    m_ext = identify_modes(ct.ss(A, np.zeros((5, 1)), np.eye(5), np.zeros((5, 1)), states=st), lat)
+    idx = [lin.states.index(s) for s in st]
+    A_f = lin.A[np.ix_(idx, idx)]
+    A9, _ = lin.rigid_body()
+    lat_i = [list(RIGID_BODY_STATES).index(s) for s in _LAT]
+    m_fgl = identify_modes(ct.ss(A_f, np.zeros((5, 1)), np.eye(5), np.zeros((5, 1)), states=st),
+                           ct.ss(A9[np.ix_(lat_i, lat_i)], np.zeros((5, 1)), np.eye(5),
+                                 np.zeros((5, 1)), states=list(_LAT)))
+    return m_ext, m_fgl
+
+
+def _explain(a: ModeAgreement, attributions) -> ModeAgreement:
+    """Split the error into its measured causes (see :attr:`ModeAgreement.cause`).
+
+    extraction - FGLinearization = -(complete model - extraction) + (complete model -
+    FGLinearization); the second part is FGLinearization's rate-loop form when it matches the
+    one-pass loop (then it is -(one-pass - converged)). The causes' shares are the mode changes
+    they make (additive to first order).
+    """
+    if a.error is None:
+        return a
+    by = {at.cause: at for at in attributions}
+
+    def share(cause: str) -> float:
+        at = by.get(cause)
+        v = None if at is None else at.effect.get(a.mode, {}).get(a.quantity)
+        return 0.0 if v is None else v
+    parts = {c: -share(c) for c in by if c.startswith("outside_schema.")}
+    rate = by.get("alphadot_row")
+    if rate is not None and rate.measured.get("fglinearization_matches") == "one_pass":
+        parts["alphadot_row"] = -share("alphadot_row")
+    total = sum(parts.values())
+    unexplained = a.error - total
+    cause = max(parts, key=lambda c: abs(parts[c]), default="")
+    if cause and abs(parts[cause]) < 1e-12:
+        cause = ""
+    dyn = by.get("fcs_with_state")
+    if dyn is not None and dyn.measured.get("largest", 0.0) > DYNAMIC_FCS_SHARE and abs(unexplained) > 0.5 * a.tolerance:
+        cause = (cause + "; " if cause else "") + "fcs_with_state"
+    return dataclasses.replace(a, cause=cause, unexplained=unexplained)
 
 
 def _attributions(ac, cond, at, lm, gains, lon_k, lat_k, m_ext, m_bare, rb, m_rb, m_fgl, A_fgl,
@@ -351,5 +422,7 @@ def _attributions(ac, cond, at, lm, gains, lon_k, lat_k, m_ext, m_bare, rb, m_rb
                            "(InitRunning) before each evaluation: the thrust before and after", {},
                            {"thrust_before_N": lin.thrust_before_N, "thrust_after_N": lin.thrust_after_N,
                             "relative_change": (lin.thrust_after_N / lin.thrust_before_N - 1.0
-                                                if lin.thrust_before_N else None)}))
+                                                if lin.thrust_before_N else None),
+                            "rpm_states": list(lin.engine_states),
+                            "largest_rpm_column": lin.engine_coupling}))
     return out

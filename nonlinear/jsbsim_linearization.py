@@ -86,13 +86,24 @@ class JsbsimLinearization:
         return ct.ss(self.A, self.B, self.C, self.D, states=list(self.states), outputs=list(self.states),
                      inputs=list(self.inputs), name="fglinearization")
 
-    def rigid_body(self, engines: str = "residualize") -> tuple[np.ndarray, np.ndarray]:
+    @property
+    def engine_coupling(self) -> float:
+        """Largest |A[rigid-body state, rpm]| [SI per rev/min]: how much the rpm states act."""
+        drop = [self.states.index(s) for s in self.engine_states]
+        keep = [self.states.index(s) for s in RIGID_BODY_STATES]
+        return float(np.max(np.abs(self.A[np.ix_(keep, drop)]))) if drop else 0.0
+
+    def rigid_body(self, engines: str = "truncate") -> tuple[np.ndarray, np.ndarray]:
         """A, B over :data:`~rq4verify.linear.rigid_body.RIGID_BODY_STATES` and :data:`COMMAND_INPUTS`.
 
-        Latitude, longitude and altitude are left out (the constant-density rigid-body model);
-        the rpm states are residualized (``"residualize"``: at their quasi-steady value,
-        x_r = -A_rr^-1 (A_rx x + B_r u)) or dropped (``"truncate"``). FGLinearization re-settles
-        the engines at every evaluation, so its rpm columns are ~0 and both agree.
+        Latitude, longitude and altitude are left out (the constant-density rigid-body model).
+        The rpm states are dropped (``"truncate"``, the default) or residualized
+        (``"residualize"``: x_r = -A_rr^-1 (A_rx x + B_r u)). FGLinearization re-settles the
+        engines at every evaluation, so its rpm columns are zero to round-off
+        (:attr:`engine_coupling`, e.g. 5e-11 on the DHC6): the rpm states do not act on the rigid
+        body, and residualizing them only divides that round-off by A_rr, whose rows are one-step
+        differences after the re-initialization (DHC6: an rpm diagonal of -5e-7, which makes the
+        residualized phugoid 0.2 % off).
         """
         keep = [self.states.index(s) for s in RIGID_BODY_STATES]
         ins = [self.inputs.index(u) for u in COMMAND_INPUTS]
@@ -114,6 +125,7 @@ class JsbsimLinearization:
                 "native_inputs": list(self.native_inputs),
                 "A": self.A.tolist(), "B": self.B.tolist(), "C": self.C.tolist(), "D": self.D.tolist(),
                 "thrust_before_N": self.thrust_before_N, "thrust_after_N": self.thrust_after_N,
+                "engine_coupling": self.engine_coupling,
                 "method": "JSBSim FGLinearization (4th-order central differences, h = 1e-4 native)"}
 
 

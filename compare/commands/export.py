@@ -92,7 +92,7 @@ def _jsbsim_export(args, spec):
         lin.A, lin.B, lin.C, lin.D, lin.states, lin.state_units, lin.inputs, lin.input_units, modes)
     reduced = ExportedStateSpace.from_arrays(
         "jsbsim_rigid_body", "FGLinearization reduced to the rigid-body states (latitude, longitude, "
-        "altitude out; rpm residualized), inputs the normalized commands",
+        "altitude and the rpm states out: their columns are zero), inputs the normalized commands",
         A9, B9, np.eye(9), np.zeros((9, len(COMMAND_INPUTS))), RIGID_BODY_STATES, units9,
         COMMAND_INPUTS, tuple("-" for _ in COMMAND_INPUTS), modes)
     return aircraft, condition, build_export(aircraft, condition, extra_models=(full, reduced))

@@ -95,9 +95,9 @@ def _run_jsbsim(args, spec) -> int:
         err = "n/a" if a.error is None else f"{a.error:+.2e}"
         line = f"  {a.mode:<13} {a.quantity:<9} {err} ({kind}, tolerance {a.tolerance:g}) "
         line += "ok" if a.ok else "FAIL"
-        if not a.ok:
-            line += "; measured causes: " + ", ".join(f"{k} {v:+.2e}" for k, v in
-                                                       cmp.causes_for(a.mode, a.quantity))
+        if a.cause and (not a.ok or abs(a.error) > 0.1 * a.tolerance):
+            line += (f"; measured cause: {a.cause}, unexplained after the measured causes "
+                     f"{a.unexplained:+.2e}")
         print(line)
     print("attributed causes (largest change of any mode they make):")
     for at in cmp.attributions:
