@@ -42,6 +42,7 @@ FAST = {
     "linearize": ["--condition", "seed"],
     "sensitivity": ["--top", "2"],
     "export": ["--out", "{out}/model.json"],
+    "derive": ["--aircraft", "jsbsim:737", "--condition", "cruise_init", "--out", "{out}/737.toml"],
     "xml": ["--out", "{out}/root"],
     "steps": ["--amplitude-deg", "0.1", "--jobs", "1"],
 }

@@ -10,8 +10,7 @@ from __future__ import annotations
 import contextlib
 from dataclasses import dataclass
 
-from rq4verify.linear.errors import InputError
-from rq4verify.linear.flight_condition import FlightCondition
+from rq4verify.linear.errors import InputError   # numpy-free: the parser imports this module
 
 
 @dataclass
@@ -19,12 +18,14 @@ class JsbsimSession:
     """A loaded, trimmed JSBSim model and where its condition came from."""
 
     model: object
-    condition: FlightCondition
+    condition: object
     condition_source: str
     trim: object
 
 
-def _condition(args, spec) -> tuple[FlightCondition, str]:
+def _condition(args, spec):
+    """The FlightCondition of the arguments (or an initialization file) and where it came from."""
+    from rq4verify.linear.flight_condition import FlightCondition
     from rq4verify.nonlinear.jsbsim_model import jsbsim_condition
     explicit = args.altitude_m is not None or args.speed_kt is not None
     if getattr(args, "density_kg_m3", None) is not None:
