@@ -224,6 +224,8 @@ class JsbsimAircraft:
         self.engines = _engines(fdm)
         self.title = _model_title(spec)
         self.name = spec.name
+        #: Properties the model reads that JSBSim does not define, defined as 0 at load.
+        self.created_properties: tuple[str, ...] = ()
 
     @contextlib.contextmanager
     def logged(self):
@@ -267,6 +269,40 @@ def _one_line_reason(log: LogRecorder) -> str:
     return text if len(text) <= 600 else text[:597] + "..."
 
 
+_MISSING = re.compile(r"property (\S+) does not exist")
+#: How many absent properties :func:`_define_missing_properties` defines before giving up.
+MAX_MISSING_PROPERTIES = 50
+
+
+def _define_missing_properties(fdm: jsbsim.FGFDMExec, spec: JsbsimModelSpec) -> tuple[str, ...]:
+    """Define (as 0) the properties a model reads that neither it nor JSBSim defines.
+
+    Fleet models written for FlightGear read FlightGear's own properties (``/sim/...``,
+    ``/controls/...``; the dr1, fokker100, f104 ...); JSBSim alone stops at the first evaluation
+    with "The property X does not exist". FlightGear's value at rest is 0 for these switches and
+    positions, so each is defined as 0 and the first evaluation repeated. Returns their names.
+
+    Raises
+    ------
+    InputError
+        Another JSBSim error at the first evaluation (its text in one line).
+    """
+    created = []
+    for _ in range(MAX_MISSING_PROPERTIES):
+        try:
+            fdm.run_ic()
+            return tuple(created)
+        except (jsbsim.BaseError, RuntimeError) as exc:
+            m = _MISSING.search(str(exc))
+            if m is None:
+                raise InputError(f"JSBSim cannot evaluate {spec.label}: {' '.join(str(exc).split())}") from None
+            name = m.group(1)
+            fdm[name] = 0.0
+            created.append(name)
+    raise InputError(f"{spec.label} reads more than {MAX_MISSING_PROPERTIES} properties that JSBSim "
+                     f"does not define (the first: {', '.join(created[:5])})")
+
+
 def load_jsbsim_aircraft(spec: JsbsimModelSpec, dt_s: float = DEFAULT_DT_S,
                          integrators: IntegratorSet = VALIDATION_INTEGRATORS) -> JsbsimAircraft:
     """Load ``spec`` in a fresh FGFDMExec (see the module docstring).
@@ -298,6 +334,12 @@ def load_jsbsim_aircraft(spec: JsbsimModelSpec, dt_s: float = DEFAULT_DT_S,
     apply_integrators(fdm, integrators)
     fdm.set_dt(dt_s)
     model = JsbsimAircraft(spec, fdm, rec, dt_s, integrators, out)
+    try:
+        with model.logged():
+            model.created_properties = _define_missing_properties(fdm, spec)
+    except BaseException:
+        model.close()
+        raise
     if not model.engines:
         model.close()
         raise InputError(f"{spec.label} has no engine: FGTrim's throttle loop and FGLinearization "
@@ -688,7 +730,8 @@ def _trim_jsbsim(model: JsbsimAircraft, condition: FlightCondition,
         raise InputError(f"JSBSim uses ISA density; {_where(condition)} asks for "
                          f"{condition.density_kg_m3} kg/m^3 (drop --density-kg-m3)")
     fdm = model.fdm
-    record: list[str] = []
+    record: list[str] = [f"{p} = 0 (read by the model, defined by FlightGear, not by JSBSim)"
+                         for p in model.created_properties]
     _configure(model, condition, record)
     for e in model.engines:
         fdm[f"fcs/throttle-cmd-norm[{e.index}]"] = 0.5
