@@ -73,7 +73,7 @@ import numpy as np
 from rq4verify.linear import units
 from rq4verify.linear.aircraft_data import AircraftData, parse_aircraft
 from rq4verify.linear.data_file_writer import data_file_text
-from rq4verify.linear.errors import InputError
+from rq4verify.linear.errors import DataFileError, InputError
 
 from .jsbsim_model import JsbsimAircraft, JsbsimTrim, jsbsim_version
 
@@ -820,11 +820,18 @@ def _assemble(model, trim, s0, held, free, rates, surf, gearing, thr, qbar, S, b
                      outside_schema=outside, breakpoints=breakpoints, mass=mass, evaluations=0,
                      jacobian=jac_held, jacobian_fcs=jac_free)
     doc = _data_document(model, ext, s0, notes, x_rho)
+    prop_info = ext.propulsion
     from .jsbsim_model import jsbsim_version as _v
     text = data_file_text(doc, header=(f"Derivatives extracted from the JSBSim model {model.spec.label} "
                                        f"(JSBSim {_v()}) by rq4-verify derive\n"
                                        f"at its FGTrim trim; schema: docs/data-file.md"))
-    aircraft = parse_aircraft(tomllib.loads(text), f"{model.spec.label} (extracted)")
+    try:
+        aircraft = parse_aircraft(tomllib.loads(text), f"{model.spec.label} (extracted)")
+    except DataFileError as exc:
+        # e.g. a trim with almost no thrust: n = (V/T) dT/dV leaves the thrust law's range
+        raise InputError(f"the derivatives extracted from {model.spec.label} do not fit the data-file "
+                         f"schema ({exc}); measured thrust {prop_info['thrust_N']:.1f} N, dT/dV "
+                         f"{prop_info['dT_dV_N_per_mps']:.4g} N/(m/s)") from None
     return dataclasses.replace(ext, aircraft=aircraft, data_file_text=text)
 
 
