@@ -126,7 +126,9 @@ def test_help_of_every_command_imports_no_numerical_package(tmp_path):
 #: architecture page together.
 COMPARE_ROOMS = {"flying", "time", "frequency", "reference", "experiments", "verdicts", "runs",
                  "report", "commands"}
-COMPARE_ROOT_MODULES = {"__init__.py", "cli.py", "constants.py", "io.py", "linearization.py"}
+COMPARE_ROOT_MODULES = {"__init__.py", "cli.py", "constants.py", "io.py", "linearization.py",
+                        # JSBSim models' three linear models (issue 26), beside linearization.py
+                        "jsbsim_linearization.py"}
 
 
 def _repo():
