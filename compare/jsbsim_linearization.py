@@ -364,8 +364,12 @@ def _explain(a: ModeAgreement, attributions) -> ModeAgreement:
     if cause and abs(parts[cause]) < 1e-12:
         cause = ""
     dyn = by.get("fcs_with_state")
-    if dyn is not None and dyn.measured.get("largest", 0.0) > DYNAMIC_FCS_SHARE and abs(unexplained) > 0.5 * a.tolerance:
-        cause = (cause + "; " if cause else "") + "fcs_with_state"
+    if (dyn is not None and dyn.measured.get("largest", 0.0) > DYNAMIC_FCS_SHARE
+            and abs(unexplained) > max([0.5 * MODE_TOLERANCES[a.quantity]]
+                                       + [abs(v) for v in parts.values()])):
+        # what the measured terms leave is larger than any of them: the FCS's state, which has
+        # no instantaneous gain (FGLinearization and the extraction see it after different passes)
+        cause = "fcs_with_state" + ("; " + cause if cause else "")
     return dataclasses.replace(a, cause=cause, unexplained=unexplained)
 
 

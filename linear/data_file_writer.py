@@ -14,10 +14,11 @@ from __future__ import annotations
 
 import math
 
-__all__ = ["data_file_text", "toml_value"]
+__all__ = ["data_file_text", "toml_value", "toml_string"]
 
 
-def _string(s: str) -> str:
+def toml_string(s: str) -> str:
+    """A TOML basic string: quotes and backslashes escaped, control characters as \\uXXXX."""
     out = ['"']
     for ch in s:
         code = ord(ch)
@@ -37,7 +38,7 @@ def _key(k: str) -> str:
     k = str(k)
     if k and all(c.isalnum() or c in "_-" for c in k) and k.isascii():
         return k
-    return _string(k)
+    return toml_string(k)
 
 
 def toml_value(v) -> str:
@@ -52,7 +53,7 @@ def toml_value(v) -> str:
         text = repr(v)
         return text if any(c in text for c in ".eE") else text + ".0"
     if isinstance(v, str):
-        return _string(v)
+        return toml_string(v)
     if isinstance(v, (list, tuple)):
         return "[" + ", ".join(toml_value(x) for x in v) + "]"
     if isinstance(v, dict):

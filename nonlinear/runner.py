@@ -163,10 +163,7 @@ class Simulator:
         except InputError:
             # a diverged run leaves NaN in the FDM state: FGTrim cannot recover from it,
             # so load a fresh model before the next run
-            old = self.model
-            self.model = load_model(self.aircraft, old.root_dir, write=False, dt_s=self.dt_s,
-                                    integrators=self.integrators)
-            self.model.temp_dir = old.temp_dir   # the directory now belongs to the new model
+            self._reload()
             raise
         reused = False
         if subtract_baseline:
@@ -182,13 +179,32 @@ class Simulator:
                             baseline_subtracted=subtract_baseline, integrators=self.integrators,
                             baseline_reused=reused)
 
+    #: (column, JSBSim property, factor to the column's unit) logged every sample (a subclass
+    #: flying another model names its own surfaces).
+    logged = LOGGED
+    #: Surface -> the command property an input is written to.
+    command_properties = _CMD
+
+    def _reload(self) -> None:
+        """A fresh model in place of one a diverged run left with NaN (same files, same step)."""
+        old = self.model
+        self.model = load_model(self.aircraft, old.root_dir, write=False, dt_s=self.dt_s,
+                                integrators=self.integrators)
+        self.model.temp_dir = old.temp_dir   # the directory now belongs to the new model
+
+    def _radians_per_command(self) -> dict:
+        """Surface -> deflection [rad] per unit of its normalized command (the data's limits)."""
+        controls = self.aircraft.controls
+        return {"elevator": controls.elevator_limit_rad, "aileron": controls.aileron_limit_rad,
+                "rudder": controls.rudder_limit_rad}
+
     def _fly(self, inputs, duration_s, steps_per_sample) -> pd.DataFrame:
         """Trim, fly ``inputs`` for ``duration_s`` [s], log every ``steps_per_sample`` steps."""
         self._trim()
         n_steps = int(round(duration_s / self.dt_s))
         cmd = self._command_sequences(inputs, n_steps)
         rows = self._step(cmd, n_steps, steps_per_sample)
-        return _history(rows, steps_per_sample, self.dt_s)
+        return _history(rows, steps_per_sample, self.dt_s, self.logged)
 
     def _command_sequences(self, inputs, n_steps: int) -> dict:
         """Normalized command of every driven surface at the start of each step (trim + input / limit).
@@ -196,17 +212,16 @@ class Simulator:
         InputError if an input saturates its surface.
         """
         fdm = self.model.fdm
-        controls = self.aircraft.controls
-        limit = {"elevator": controls.elevator_limit_rad, "aileron": controls.aileron_limit_rad,
-                 "rudder": controls.rudder_limit_rad}
+        limit = self._radians_per_command()
         t_step = np.arange(n_steps + 1) * self.dt_s
         driven = sorted({i.surface for i in inputs})
-        cmd = {s: fdm[_CMD[s]] + sum(i.value_rad(t_step) for i in inputs if i.surface == s) / limit[s]
+        cmd = {s: fdm[self.command_properties[s]]
+               + sum(i.value_rad(t_step) for i in inputs if i.surface == s) / limit[s]
                for s in driven}
         for s in driven:
             if np.max(np.abs(cmd[s])) > 1.0:
-                raise InputError(f"{s} input saturates its +/-{math.degrees(limit[s]):.0f} deg limit; "
-                                 f"use a smaller amplitude")
+                raise InputError(f"{s} input saturates its +/-{abs(math.degrees(limit[s])):.0f} deg "
+                                 f"limit; use a smaller amplitude")
         return cmd
 
     def _step(self, cmd: dict, n_steps: int, steps_per_sample: int) -> list:
@@ -225,12 +240,12 @@ class Simulator:
         on every call.
         """
         fdm = self.model.fdm
-        props = [p for _, p, _ in LOGGED]
+        props = [p for _, p, _ in self.logged]
         pm = fdm.get_property_manager()
         getters = [pm.get_node(p, False).get_double_value for p in props]
         window_writes: dict[int, list] = {}
         for s, values_arr in cmd.items():
-            set_value = pm.get_node(_CMD[s], False).set_double_value
+            set_value = pm.get_node(self.command_properties[s], False).set_double_value
             changing = np.nonzero(np.diff(values_arr, prepend=np.nan))[0]
             values = values_arr.tolist()
             for w in np.unique(changing // steps_per_sample).tolist():
@@ -283,11 +298,11 @@ class Simulator:
         return rows
 
 
-def _history(rows: list, steps_per_sample: int, dt_s: float) -> pd.DataFrame:
+def _history(rows: list, steps_per_sample: int, dt_s: float, logged=LOGGED) -> pd.DataFrame:
     """The logged rows as deviations from the first (the trim), in the column units; psi unwrapped."""
-    factors = np.array([f for _, _, f in LOGGED])
+    factors = np.array([f for _, _, f in logged])
     data = np.array(rows) * factors
-    hist = pd.DataFrame(data - data[0], columns=[c for c, _, _ in LOGGED])
+    hist = pd.DataFrame(data - data[0], columns=[c for c, _, _ in logged])
     hist.insert(0, "t_s", np.arange(len(rows)) * steps_per_sample * dt_s)
     # angles that wrap: keep psi continuous
     hist["psi_deg"] = np.degrees(np.unwrap(np.radians(hist["psi_deg"].to_numpy())))

@@ -11,20 +11,8 @@ import datetime as _dt
 import math
 
 
-def _string(s: str) -> str:
-    out = ['"']
-    for ch in s:
-        code = ord(ch)
-        if ch == '"':
-            out.append('\\"')
-        elif ch == "\\":
-            out.append("\\\\")
-        elif code < 0x20 or code == 0x7F:
-            out.append(f"\\u{code:04X}")
-        else:
-            out.append(ch)
-    out.append('"')
-    return "".join(out)
+# strings are written as the data-file writer writes them (one escaping rule)
+from rq4verify.linear.data_file_writer import toml_string as _string  # noqa: E402
 
 
 def _value(v) -> str:

@@ -340,3 +340,31 @@ def test_linearize_and_export_commands(tmp_path, capsys):
     assert d["models"]["longitudinal"]["inputs"] == ["elevator", "throttle"]
     assert d["models"]["jsbsim_rigid_body"]["states"] == ["V", "alpha", "theta", "q", "beta", "p", "r",
                                                           "phi", "psi"]
+
+
+# --- flying a JSBSim model through its commands -------------------------------------------------
+def test_simulator_flies_through_the_commands_and_logs_the_measured_surfaces(fleet):
+    """737: an elevator step logs the elevator as commanded (no pitch feedback); a rudder step
+    logs the rudder the yaw damper moves, input - 0.35 r (JSBSim's 737 FCS)."""
+    import numpy as np
+
+    from rq4verify.linear.signals import HISTORY_COLUMNS, InputSignal
+    from rq4verify.nonlinear.jsbsim_runner import JsbsimSimulator
+
+    _, _, ext, _, _ = fleet("737")
+    amp = math.radians(0.1)
+    with JsbsimSimulator(jsbsim_model.resolve_model("jsbsim:737"),
+                         FlightCondition.from_isa(*CONDITIONS["737"]), controls=ext.controls) as sim:
+        elev = sim.run([InputSignal("elevator", "step", amp, 0.5)], 4.0).history
+        rud = sim.run([InputSignal("rudder", "step", amp, 0.5)], 4.0).history
+    assert list(elev.columns) == list(HISTORY_COLUMNS)
+    after = elev["t_s"] >= 0.5 + 1.0 / 120
+    np.testing.assert_allclose(elev.loc[after, "elevator_deg"], 0.1, rtol=1e-9)
+    assert elev["q_dps"].abs().max() > 1e-3 and rud["r_dps"].abs().max() > 1e-3
+    # the damper acts on r one frame late: the logged rudder is 0.1 - 0.35 r within the change
+    # of 0.35 r over one output sample
+    r = rud.loc[after, "r_dps"].to_numpy()
+    damper = 0.1 - 0.35 * r
+    bound = 0.35 * np.max(np.abs(np.diff(r))) + 1e-9
+    assert np.max(np.abs(rud.loc[after, "rudder_deg"].to_numpy() - damper)) <= bound
+    assert rud["rudder_deg"].iloc[-1] < 0.095          # the damper really takes some rudder back
