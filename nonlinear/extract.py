@@ -48,7 +48,9 @@ What is extracted (SI; the dimensionless derivatives of ``docs/data-file.md``):
 
 The step rule (:data:`STEPS`): central differences at h and h/2 with Richardson's extrapolation,
 value (4 D(h/2) - D(h))/3 with the error estimate |D(h/2) - D(h)|/3 plus the round-off bound
-(16 eps |f| / h). JSBSim's tables interpolate linearly, so inside one table segment a difference
+(16 eps |f| / h) plus twice the scatter of the base point evaluated again after the others, per
+unit step (what JSBSim's history leaves in a sample: the previous passes' rate terms, the
+engines' steady-state tolerance). JSBSim's tables interpolate linearly, so inside one table segment a difference
 is exact but for the smooth functions of the state (dynamic pressure, Mach, trigonometry). The
 steps are small (1e-4 rad for angles, 1e-4 rad/s for rates, 1e-4 V for speed, 1e-4 of a surface's
 unit) because fleet tables have breakpoints as close as 0.001-0.002 rad to a cruise trim: the whole
@@ -259,22 +261,31 @@ class _Diff:
     step: float
 
 
-def _difference(f, h: float) -> _Diff:
-    """Central differences of the vector function ``f(delta)`` at h and h/2 (module docstring)."""
+def _difference(f, h: float, floor=0.0) -> _Diff:
+    """Central differences of the vector function ``f(delta)`` at h and h/2 (module docstring).
+
+    ``floor``: the magnitude of the terms each component is summed from (its round-off is eps
+    times that, not times the component: a rolling moment of zero at the trim is a sum of
+    moments of order one).
+    """
     f0, fp, fm, fp2, fm2 = f(0.0), f(h), f(-h), f(h / 2), f(-h / 2)
+    # the base point again, after the others: what JSBSim's history (the previous passes'
+    # rate terms, the engines' steady-state tolerance) leaves in a sample, per unit step
+    noise = np.abs(f(0.0) - f0) / h
     d1 = (fp - fm) / (2 * h)
     d2 = (fp2 - fm2) / h
     rich = (4 * d2 - d1) / 3
     plus, minus = (fp2 - f0) / (h / 2), (f0 - fm2) / (h / 2)
     j1, j2 = (fp - 2 * f0 + fm) / h, plus - minus
-    scale = np.maximum.reduce([np.abs(f0), np.abs(fp), np.abs(fm)])
+    scale = np.maximum.reduce([np.abs(f0), np.abs(fp), np.abs(fm), np.broadcast_to(floor, f0.shape)])
     roundoff = 16 * _EPS * scale / h
     # a slope jump counts only above the round-off and above 1e-8 per unit x (a table slope
     # that small changes no mode): noise on a derivative that is zero is not a breakpoint
-    kink = ((np.abs(j2) > 0.75 * np.abs(j1)) & (np.abs(j2) > 1e-6 * np.abs(d2) + 100 * roundoff)
+    kink = ((np.abs(j2) > 0.75 * np.abs(j1))
+            & (np.abs(j2) > 1e-6 * np.abs(d2) + 100 * roundoff + 8 * noise)
             & (np.abs(j2) > 1e-8))
     value = np.where(kink, d2, rich)
-    error = np.where(kink, 0.5 * np.abs(j2), np.abs(d2 - d1) / 3) + roundoff
+    error = np.where(kink, 0.5 * np.abs(j2), np.abs(d2 - d1) / 3) + roundoff + 2 * noise
     return _Diff(value, error, minus, plus, kink, h)
 
 
@@ -450,18 +461,20 @@ def _extract(model, trim, probe, evaluate) -> Extraction:
     rates = _rate_terms(evaluate)
     corr = _rate_correction(rates, s0)
     probe.hold(True)
-    surf = _surface_inputs(probe, lambda dx: corr(evaluate(dx)), only=tuple(surf))
+    floor = _term_scale(s0, probe)
+    surf = _surface_inputs(probe, lambda dx: corr(evaluate(dx)), only=tuple(surf), floor=floor)
     probe.hold(True, only=tuple(surf))
     held = {}
     for s in ("V", "alpha", "beta", "p", "q", "r", "h"):
         h = STEPS[s] * (V0 if s == "V" else 1.0)
-        held[s] = _difference(lambda d, s=s: corr(evaluate({s: d})), h)
+        held[s] = _difference(lambda d, s=s: corr(evaluate({s: d})), h, floor)
     probe.hold(False)
     free = {}
     probe.watch = tuple(surf)
     for s in ("V", "alpha", "beta", "p", "q", "r", "theta", "phi"):
         h = STEPS.get(s, STEPS["alpha"]) * (V0 if s == "V" else 1.0)
-        free[s] = _difference(lambda d, s=s: _with_positions(evaluate({s: d}, free=True), surf, corr), h)
+        free[s] = _difference(lambda d, s=s: _with_positions(evaluate({s: d}, free=True), surf, corr), h,
+                              np.concatenate([floor, np.zeros(len(surf))]))
     dynamic = _dynamic_fcs(probe, evaluate, free, surf, V0)
     gearing = {}
     for ctl, (cmd, _) in COMMANDS.items():
@@ -495,6 +508,19 @@ def _dynamic_fcs(probe: _Probe, evaluate, free: dict, surf: dict, V0: float) -> 
         out[s] = float(moved / change) if change > 1e-14 else (math.inf if moved > 1e-14 else 0.0)
     evaluate({}, free=True)
     return out
+
+
+def _term_scale(s0: _Sample, probe: _Probe) -> np.ndarray:
+    """Magnitude of the terms each sampled component is a sum of (see :func:`_difference`).
+
+    Coefficients: 1 (aerodynamic coefficients are sums of terms of order 0.01-1); propulsive
+    forces: the thrust; moments: the thrust times the larger reference length; alpha-dot,
+    beta-dot: 1e-3 rad/s (the rate terms' accelerations at small perturbations).
+    """
+    T = float(np.max(np.abs(s0.prop[:3]))) or 1.0
+    length = max(probe.b_ft, probe.c_ft) * units.M_PER_FT
+    return np.concatenate([np.ones(len(_COEFFS)), [T, T, T, T * length, T * length, T * length],
+                           [1e-3, 1e-3]])
 
 
 def _with_positions(sample: _Sample, surf: dict, corr) -> np.ndarray:
@@ -537,18 +563,24 @@ def _rate_terms(evaluate) -> dict:
         odd.append(dv_odd)
     n = len(_COEFFS) + len(_PROP)
     ia, ib = n, n + 1
+    # the base point again: the scatter JSBSim's history leaves in a sample
+    noise = np.abs(evaluate({}).vector() - base.vector())[:n]
     out = {}
     for kind, parts, idx in (("alphadot", even, ia), ("betadot", odd, ib)):
         slopes = [p[:n] / p[idx] if abs(p[idx]) > 1e-12 else np.zeros(n) for p in parts]
-        # the smaller bank angle's slope; its difference to the larger one's is the error estimate
-        out[kind] = (slopes[0], np.abs(slopes[0] - slopes[1]),
-                     [float(p[idx]) for p in parts])
+        # the smaller bank angle's slope; its difference to the larger one's, and the scatter
+        # per unit of the rate change, are the error estimate
+        spread = np.abs(slopes[0] - slopes[1])
+        # (plus the round-off of coefficients that are sums of terms of order one)
+        scatter = ((2 * noise + 16 * _EPS) / abs(parts[0][idx]) if abs(parts[0][idx]) > 1e-12
+                   else 0.0 * noise)
+        out[kind] = (slopes[0], spread + scatter, [float(p[idx]) for p in parts])
     # the even part of beta-dot and the odd part of alpha-dot cross-contaminate at second order:
     # estimate each term from its own part only (they are orthogonal by the bank symmetry)
     return out
 
 
-def _surface_inputs(probe: _Probe, vector, only: tuple[str, ...] | None = None) -> dict:
+def _surface_inputs(probe: _Probe, vector, only: tuple[str, ...] | None = None, floor=0.0) -> dict:
     """FCS property -> _Diff of ``vector(dx)`` per unit of it (surfaces held); ``only`` these."""
     out = {}
     n = len(_COEFFS)
@@ -571,7 +603,7 @@ def _surface_inputs(probe: _Probe, vector, only: tuple[str, ...] | None = None) 
             probe.write(prop, v0 + d)
             return vector({})
         try:
-            d = _difference(f, h)
+            d = _difference(f, h, floor)
         finally:
             probe.write(prop, v0)
         if only is not None or np.any(np.abs(d.value[:n]) > 1e-10):

@@ -103,6 +103,7 @@ def test_round_trip_every_shipped_aircraft(name, tmp_path):
         err = abs(d.value - t)
         if not err <= ROUND_TRIP_RTOL * abs(t) + ROUND_TRIP_ATOL:
             bad.append((key, d.value, t, err))
+        assert err <= d.error, (key, err, d.error)     # the error estimate covers the truth
         group = "longitudinal" if key in ac.longitudinal.__dataclass_fields__ else "lateral"
         printed = ac.precision.get(f"derivatives.{group}.{key}")
         if printed:   # and within the printed precision (stated, or half the last digit)
@@ -325,17 +326,20 @@ def test_derive_command_writes_a_data_file_every_command_reads(tmp_path, capsys)
 
 
 def test_linearize_and_export_commands(tmp_path, capsys):
-    assert main(["linearize", "--aircraft", "jsbsim:c172x", "--altitude-m", "1219.2",
-                 "--speed-kt", "100"]) == 0
+    """The 737 (FGLinearization 0.5 s; the c172x's piston steady states take 4 s)."""
+    assert main(["linearize", "--aircraft", "jsbsim:737", "--altitude-m", "9144", "--speed-kt",
+                 "450"]) == 0
     text = capsys.readouterr().out
-    assert "rpm0 [rev/min]" in text and "FAIL" not in text
-    out = tmp_path / "c172x.json"
-    assert main(["export", "--aircraft", "jsbsim:c172x", "--altitude-m", "1219.2", "--speed-kt", "100",
+    assert "h [m]" in text and "FAIL" not in text and "yaw" not in text.lower().split("fcs class")[0]
+    out = tmp_path / "737.json"
+    assert main(["export", "--aircraft", "jsbsim:737", "--altitude-m", "9144", "--speed-kt", "450",
                  "--out", str(out)]) == 0
     import json
     d = json.loads(out.read_text())
     fgl = d["models"]["jsbsim_fglinearization"]
-    assert fgl["states"][4] == "rpm0" and fgl["state_units"][4] == "rev/min"
+    assert fgl["states"] == ["V", "alpha", "theta", "q", "beta", "phi", "p", "psi", "r", "latitude",
+                             "longitude", "h"]
+    assert fgl["state_units"][0] == "m/s" and fgl["state_units"][-1] == "m"
     assert fgl["inputs"] == ["throttle", "aileron_cmd", "elevator_cmd", "rudder_cmd"]
     assert d["models"]["longitudinal"]["inputs"] == ["elevator", "throttle"]
     assert d["models"]["jsbsim_rigid_body"]["states"] == ["V", "alpha", "theta", "q", "beta", "p", "r",
