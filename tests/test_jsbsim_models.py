@@ -372,3 +372,34 @@ def test_simulator_flies_through_the_commands_and_logs_the_measured_surfaces(fle
     bound = 0.35 * np.max(np.abs(np.diff(r))) + 1e-9
     assert np.max(np.abs(rud.loc[after, "rudder_deg"].to_numpy() - damper)) <= bound
     assert rud["rudder_deg"].iloc[-1] < 0.095          # the damper really takes some rudder back
+
+
+@pytest.mark.slow
+def test_every_fleet_model_verifies_or_says_why():
+    """Every model of the installed fleet, at its first airborne initialization file or the cruise
+    rule: it trims, extracts and compares, or stops with a user-facing reason (exit 2 kind:
+    no engine, cannot be driven, no trim, does not load) -- never an internal error. The
+    comparison's remaining differences carry a measured cause or are within tolerance."""
+    from rq4verify.linear.errors import Rq4VerifyError
+    verified, reasons = [], {}
+    for name in jsbsim_model.model_names(jsbsim_model.installed_root()):
+        spec = jsbsim_model.resolve_model(f"jsbsim:{name}")
+        try:
+            try:
+                cond, _ = jsbsim_model.jsbsim_condition(spec, None)
+            except InputError:
+                with jsbsim_model.load_jsbsim_aircraft(spec) as m0:
+                    cond = jsbsim_model.cruise_condition(m0)
+            with jsbsim_model.load_jsbsim_aircraft(spec) as model:
+                trim = jsbsim_model.trim_jsbsim(model, cond)
+                ext = extract.extract_derivatives(model, trim)
+                lin = jsblin.fglinearization(model)
+                cmp = compare_jsbsim_linearization(model, trim, ext, lin)
+        except Rq4VerifyError as exc:
+            reasons[name] = str(exc)
+            continue
+        verified.append(name)
+        for a in cmp.agreement:
+            assert a.ok or a.cause, (name, a)
+    assert {"737", "global5000", "c172x", "f16"} <= set(verified)
+    assert len(verified) >= 20, (verified, reasons)
