@@ -41,7 +41,7 @@ JSBSim side (imports JSBSim when used)
 --------------------------------------
 write_aircraft
     The JSBSim aircraft definition generated from the data file.
-load_model, trim_jsbsim, linearize
+load_model, trim_in_jsbsim, linearize
     A JSBSim model in a directory, its level trim (FGTrim), its linearization.
 Simulator, NonlinearRun, run_nonlinear
     A trimmed JSBSim model flying inputs into a pandas DataFrame of deviations.
@@ -143,7 +143,7 @@ _API = {
     # JSBSim side
     "write_aircraft": ("rq4verify.aircraft_xml", "write_aircraft"),
     "load_model": ("rq4verify.nonlinear.fdm", "load_model"),
-    "trim_jsbsim": ("rq4verify.nonlinear.trim", "trim_jsbsim"),
+    "trim_in_jsbsim": ("rq4verify.nonlinear.trim", "trim_in_jsbsim"),
     "linearize": ("rq4verify.nonlinear.linearize", "linearize"),
     "Simulator": ("rq4verify.nonlinear.runner", "Simulator"),
     "NonlinearRun": ("rq4verify.nonlinear.runner", "NonlinearRun"),

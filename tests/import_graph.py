@@ -35,7 +35,7 @@ FLOORS = (
     ("rq4verify.compare", "rq4verify.compare.io", "rq4verify.compare.constants"),
     ("rq4verify.compare.time",),
     ("rq4verify.compare.frequency",),
-    ("rq4verify.compare.linearization",),
+    ("rq4verify.compare.linearization", "rq4verify.compare.jsbsim_linearization"),
     ("rq4verify.compare.flying",),
     ("rq4verify.compare.verdicts",),
     ("rq4verify.compare.reference",),
@@ -47,7 +47,8 @@ FLOORS = (
     ("rq4verify.testing", "rq4verify.pytest_plugin"),
 )
 #: The analysis rooms: measurements only (histories and models in, numbers out).
-ANALYSIS = ("rq4verify.compare.time", "rq4verify.compare.frequency", "rq4verify.compare.linearization")
+ANALYSIS = ("rq4verify.compare.time", "rq4verify.compare.frequency", "rq4verify.compare.linearization",
+            "rq4verify.compare.jsbsim_linearization")
 #: Circles outside ``compare/`` known and left (each an import inside a function that dodges it).
 KNOWN_CIRCLES = (("rq4verify.linear.aero", "rq4verify.linear.aircraft_data"),)
 

@@ -46,12 +46,12 @@ def fly_steps(aircraft: AircraftData, condition: FlightCondition, amplitude_deg:
     ``root_dir`` (a user's own JSBSim aircraft) instead of the one generated from
     the data file.
     """
-    from rq4verify.nonlinear.trim import trim_jsbsim   # JSBSim side: compare/ imports without JSBSim
+    from rq4verify.nonlinear.trim import trim_in_jsbsim   # JSBSim side: compare/ imports without JSBSim
 
     tol = tolerances or default_tolerances()
     if amplitude_deg is not None:
         check_amplitude_deg(amplitude_deg, tol)
-    trim = trim_jsbsim(aircraft, condition, root_dir=root_dir, write=write)
+    trim = trim_in_jsbsim(aircraft, condition, root_dir=root_dir, write=write)
     if design is None:
         design = design_experiments(models_at_trim(aircraft, condition, trim)["altitude-coupled"], tol,
                                     amplitude_deg=amplitude_deg)

@@ -11,7 +11,9 @@ Each rule is a row of a table: which measured error is checked, against which to
 * :func:`identified_checks` -- modes identified (ERA) in JSBSim runs, open or closed loop
   (``[modes]`` omega_rel, zeta_abs, roll_tau_rel);
 * :func:`bias_checks` -- the identified bias of JSBSim's default integrators against the
-  companion model's prediction (``[modes]`` euler_prediction_*).
+  companion model's prediction (``[modes]`` euler_prediction_*);
+* :func:`jsbsim_linearization_checks` -- a JSBSim model's extracted modes against its own
+  FGLinearization (``[jsbsim_linearization]``).
 """
 
 from __future__ import annotations
@@ -25,7 +27,8 @@ from .checks import Check, absolute_check, relative_check, within
 from .tolerances import Tolerances
 
 __all__ = ["trim_checks", "mode_checks", "linearization_checks", "closed_loop_mode_checks",
-           "identified_checks", "bias_checks", "IDENTIFIED_RULES"]
+           "identified_checks", "bias_checks", "jsbsim_linearization_checks", "IDENTIFIED_RULES",
+           "JSBSIM_LINEARIZATION_UNITS"]
 
 #: The identified-mode rules: (quantity, error of the ModeMatch, tolerance of ``[modes]``, unit,
 #: scale), for a complex pair and for a real root. Relative errors are shown in %.
@@ -34,6 +37,11 @@ IDENTIFIED_RULES = {
              ("zeta", "zeta_error", "zeta_abs", "-", 1.0)),
     "real": (("tau_s", "tau_error_rel", "roll_tau_rel", "%", 100.0),),
 }
+
+
+#: Per modal quantity of :func:`jsbsim_linearization_checks`: (unit, scale) of the record (relative
+#: differences in %).
+JSBSIM_LINEARIZATION_UNITS = {"wn_rad_s": ("%", 100.0), "zeta": ("-", 1.0), "tau_s": ("%", 100.0)}
 
 
 def trim_checks(analytic_trim, jsbsim_trim, tol: Tolerances, stage: str = "trim") -> list[Check]:
@@ -157,3 +165,24 @@ def bias_checks(bias: dict, tol: Tolerances) -> list[Check]:
                                       f"{100 * (m.identified.tau_s / lin.tau_s - 1):+.3f} %, predicted "
                                       f"{100 * (pred.tau_s / lin.tau_s - 1):+.3f} %"))
     return checks
+
+
+def jsbsim_linearization_checks(comparison, tol: Tolerances) -> list[Check]:
+    """The extraction's modes against FGLinearization, one check per modal quantity of a
+    :class:`~rq4verify.compare.jsbsim_linearization.JsbsimLinearizationComparison`: relative in omega
+    and tau, absolute in zeta, within ``[jsbsim_linearization]`` (its ``dynamic_fcs_*`` values for an
+    FCS with state). A quantity neither model has passes (nothing to compare)."""
+    limits = tol.jsbsim_linearization.mode_tolerances(comparison.dynamic_fcs)
+    out = []
+    for a in comparison.agreement:
+        unit, scale = JSBSIM_LINEARIZATION_UNITS[a.quantity]
+        name = f"jsbsim_linearization.{a.mode}.{a.quantity}"
+        note = (f"{comparison.model}: extraction (+FCS) vs FGLinearization ({comparison.tolerance_class})"
+                + (f"; measured cause: {a.cause}" if a.cause else ""))
+        if a.extraction is None and a.fglinearization is None:
+            out.append(Check(name, "jsbsim_linearization", None, scale * limits[a.quantity], unit, True,
+                             note=f"{note}; neither model has it"))
+            continue
+        out.append(within(name, "jsbsim_linearization", a.error, limits[a.quantity], unit, scale=scale,
+                          reference=a.fglinearization, measured=a.extraction, note=note))
+    return out

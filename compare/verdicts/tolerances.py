@@ -39,7 +39,7 @@ from rq4verify.errors import ConfigFileError
 __all__ = ["Tolerances", "ToleranceFileError", "default_tolerances", "TrimTolerance",
            "LinearizationTolerance", "WindowSettings", "IdentificationTolerance", "GainSettings",
            "EnvelopeSettings", "SeedStepTolerance", "FrequencyTolerance", "SeedReportTolerance",
-           "SasTolerance", "PACKAGED"]
+           "SasTolerance", "JsbsimLinearizationTolerance", "PACKAGED"]
 
 #: Where the packaged tolerances live (package data of ``rq4verify.compare``).
 PACKAGED = "compare/data/tolerances.toml"
@@ -201,6 +201,29 @@ class SasTolerance:
     speed_excursion_share: float
 
 
+@dataclass(frozen=True)
+class JsbsimLinearizationTolerance:
+    """``[jsbsim_linearization]``: a JSBSim model's extracted modes against its FGLinearization.
+
+    wn_rel [-], zeta_abs [-], tau_rel [-] for a pure-gain FCS; ``dynamic_fcs_*`` for an FCS with
+    state in the loop.
+    """
+
+    wn_rel: float
+    zeta_abs: float
+    tau_rel: float
+    dynamic_fcs_wn_rel: float
+    dynamic_fcs_zeta_abs: float
+    dynamic_fcs_tau_rel: float
+
+    def mode_tolerances(self, dynamic_fcs: bool) -> dict:
+        """``{"wn_rad_s", "zeta", "tau_s"}``: the tolerance of each modal quantity."""
+        if dynamic_fcs:
+            return {"wn_rad_s": self.dynamic_fcs_wn_rel, "zeta": self.dynamic_fcs_zeta_abs,
+                    "tau_s": self.dynamic_fcs_tau_rel}
+        return {"wn_rad_s": self.wn_rel, "zeta": self.zeta_abs, "tau_s": self.tau_rel}
+
+
 def _section(cls, data: dict, name: str, where: str = "tolerances.toml"):
     table = data.get(name)
     if not isinstance(table, dict):
@@ -228,7 +251,8 @@ _SECTIONS = ((TrimTolerance, "trim", "trim"), (WindowSettings, "window", "window
              (IdentificationTolerance, "identification", "modes"), (GainSettings, "gains", "gains"),
              (EnvelopeSettings, "envelope", "envelope"), (SeedStepTolerance, "seed_steps", "seed_tables"),
              (FrequencyTolerance, "frequency", "frequency"),
-             (SeedReportTolerance, "seed_report", "seed_report"), (SasTolerance, "sas", "sas"))
+             (SeedReportTolerance, "seed_report", "seed_report"), (SasTolerance, "sas", "sas"),
+             (JsbsimLinearizationTolerance, "jsbsim_linearization", "jsbsim_linearization"))
 
 
 def _known_keys(data: dict) -> set:
@@ -334,7 +358,7 @@ class Tolerances:
     overrides : tuple of str
         The dotted keys an override file set (empty otherwise).
     trim, linearization, window, identification, gains, envelope, seed_steps,
-    frequency, seed_report, sas
+    frequency, seed_report, sas, jsbsim_linearization
         The typed sections (``[modes]`` is :attr:`identification`,
         ``[seed_tables]`` :attr:`seed_steps`).
     """
@@ -353,6 +377,7 @@ class Tolerances:
     frequency: FrequencyTolerance = field(init=False)
     seed_report: SeedReportTolerance = field(init=False)
     sas: SasTolerance = field(init=False)
+    jsbsim_linearization: JsbsimLinearizationTolerance = field(init=False)
 
     def __post_init__(self):
         d, where = self.data, self.source
