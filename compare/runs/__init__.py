@@ -1,8 +1,12 @@
 """The jobs: plan -> fly -> analyse -> judge -> result (data only; the report writes them).
 
-* :mod:`.pipeline` -- the main job (:func:`run_validation`);
+Every job takes ``tolerances=`` (default: the packaged ones) and states them in its result.
+
+* :mod:`.pipeline` -- the main job (:func:`run_validation`), its flying stages in :mod:`.stages`;
 * :mod:`.sas` -- the stability-augmentation job (:func:`run_sas`): a SAS designed on the
   linear model, written into the JSBSim FCS and verified there;
+* :mod:`.flights` -- the report's steps and ramps (:func:`fly_steps`) and the identification
+  experiments on their own; :mod:`.bode` -- the frequency sweeps on their own (``rq4-verify bode``);
 * :mod:`.sweep` -- trim sweeps over an altitude x speed grid (:func:`run_sweep`),
   with :mod:`.ranges` (grid axes), :mod:`.source` (a data file and its hash),
   :mod:`.points` (point keys, results and the resumable store) and :mod:`.fixed_gain`
