@@ -148,7 +148,7 @@ def compare_elements(system: str, analytic, jsbsim) -> list[ElementDifference]:
     return out
 
 
-def compare_linearization(aircraft: AircraftData, condition: FlightCondition,
+def compare_linearization(aircraft: AircraftData, condition: FlightCondition, *,
                           method: str = "central_difference", root_dir=None,
                           match_atmosphere: bool = True, write: bool = True) -> LinearizationComparison:
     """Trim and linearize in JSBSim, build the analytic model there, compare.

@@ -57,7 +57,7 @@ def _align(phase, ref_w, ref_phase, w):
     return phase + 360.0 * np.median(turns)
 
 
-def bode_curves(channel, linear_model, n_points: int = 400, constant_density_model=None) -> BodeCurves:
+def bode_curves(channel, linear_model, *, n_points: int = 400, constant_density_model=None) -> BodeCurves:
     """Curves of a :class:`~rq4verify.compare.frequency.validation.ChannelValidation`.
 
     ``linear_model`` is the channel's reference model (altitude-coupled for the

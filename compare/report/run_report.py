@@ -508,7 +508,7 @@ def _history_csv(df) -> str:
     return df.to_csv(index=False)
 
 
-def write_report(result, out_dir: str | Path, executor=None, quiet: bool = True) -> dict:
+def write_report(result, out_dir: str | Path, *, executor=None, quiet: bool = True) -> dict:
     """Draw the figures of ``result`` and write the output folder; ``{kind: path}`` of what was written.
 
     ``executor``: where the figures are drawn and the history CSVs formatted, side by side

@@ -32,7 +32,7 @@ SWEEP_FILES = ("sweep.csv", "sweep.json", "sweep.html", f"figures/*.{FIGURE_FORM
 FIGURE_COSTS = {"mode_maps": 0.84, "level_maps": 0.32, "root_locus": 0.45, "trim_curves": 0.22}
 
 
-def write_sweep(result: SweepResult, out_dir: str | Path, figures: bool = True, executor=None) -> dict:
+def write_sweep(result: SweepResult, out_dir: str | Path, *, figures: bool = True, executor=None) -> dict:
     """Write ``sweep.csv``, ``sweep.json``, ``sweep.html`` and ``figures/*.svg``, all or none.
 
     ``executor``: local processes to draw the figures on (default this process).

@@ -222,7 +222,7 @@ def compare_run(run_history: pd.DataFrame, dt_s: float, inputs: Sequence, model:
     sub = SUBSYSTEM_OF_SURFACE[first.surface]
     sys = subsystem(model, first.surface)
     t = run_history["t_s"].to_numpy()
-    lin = linear_response(model, inputs, t, dt_s, input_delay_steps, hold=input_hold)
+    lin = linear_response(model, inputs, t, dt_s, input_delay_steps=input_delay_steps, hold=input_hold)
     cls, window = _class_and_window(model, lin, sub, classes, rules, (windows or {}).get(sub))
     final = {}
     for i in inputs:

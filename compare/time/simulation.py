@@ -63,7 +63,7 @@ def subsystem(model: LinearModel, surface: str) -> ct.StateSpace:
         raise InputError(f"unknown surface '{surface}'; use elevator, aileron or rudder") from None
 
 
-def linear_response(model: LinearModel, inputs: Sequence, t_s, dt_s: float,
+def linear_response(model: LinearModel, inputs: Sequence, t_s, dt_s: float, *,
                     input_delay_steps: int = 1, hold: str = "foh") -> pd.DataFrame:
     """The linear model's response to ``inputs`` on the sample times ``t_s``.
 
