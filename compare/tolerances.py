@@ -245,6 +245,23 @@ class Tolerances:
                 return name
         return None
 
+    def beyond_classes(self, speed_rel: float, angle_rad: float = 0.0) -> str:
+        """Why a response of peak |dV/V| ``speed_rel`` [-] and |alpha|, |beta| ``angle_rad`` [rad]
+        has no NRMSE class: the bounds of the largest class it exceeds, with its size ("" when a
+        class holds). The reason of a not-judged time-domain check."""
+        if self.response_class(speed_rel, angle_rad) is not None:
+            return ""
+        name, v_max, t_min = self.nrmse_classes()[-1]
+        a_max = self.small_angle_bound_rad(t_min)
+        over = []
+        if abs(speed_rel) > v_max * (1 + 1e-9):
+            over.append(f"peak abs(dV/V) {100 * abs(speed_rel):.3g} % > {100 * v_max:.3g} %")
+        if abs(angle_rad) > a_max * (1 + 1e-9):
+            over.append(f"peak abs(alpha), abs(beta) {math.degrees(abs(angle_rad)):.3g} deg > "
+                        f"{math.degrees(a_max):.3g} deg")
+        return (f"response beyond the largest NRMSE class '{name}' ({'; '.join(over)}): no "
+                f"tolerance holds at this size; use a smaller input (--amplitude-deg)")
+
     def nrmse(self, cls: str | None, column: str) -> float | None:
         """NRMSE tolerance [-] of ``column`` in class ``cls`` (None: no class, no tolerance)."""
         return None if cls is None else float(self.get("nrmse", cls, column))

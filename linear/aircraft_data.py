@@ -39,6 +39,7 @@ from rq4verify._names import SAFE_NAME_RULE, name_problem
 from . import units
 from .axes import stability_to_body_inertia
 from .conventions import CONTROL_CONVENTIONS, DERIVATIVE_FRAMES
+from .envelope import Envelope
 from .errors import DataFileError
 from .flight_condition import ALTITUDE_RANGE_M, SPEED_RANGE_KT
 from .precision import printed_tolerance
@@ -77,6 +78,8 @@ class Geometry:
     wing_area_m2: float
     chord_m: float
     span_m: float
+    #: Overall length [m] (optional; bounds the pitch and yaw radii of gyration, plausibility.toml).
+    length_m: float | None = None
 
 
 @dataclass(frozen=True)
@@ -270,6 +273,31 @@ class AircraftData:
     #: :data:`FLYING_QUALITIES_CLASSES`), or None: then
     #: :mod:`rq4verify.linear.flying_qualities` takes a default from the weight.
     flying_qualities_class: str | None = None
+    #: Where the derivatives hold (``[envelope]``, else the defaults of
+    #: :mod:`rq4verify.linear.envelope`); None only for an AircraftData built by hand.
+    envelope: Envelope | None = None
+
+    @property
+    def reference_mach(self) -> float:
+        """Mach number [-] of the ``[reference]`` condition (ISA speed of sound)."""
+        return self.reference.speed_mps / units.isa_speed_of_sound_mps(self.reference.altitude_m)
+
+    @property
+    def data_envelope(self) -> Envelope:
+        """:attr:`envelope`, or the default one of the reference (:meth:`Envelope.default`)."""
+        return self.envelope or Envelope.default(self.reference_mach, self.reference.alpha_rad)
+
+    @property
+    def default_condition(self) -> str:
+        """The name of the data file's own reference condition: the first ``[conditions.NAME]``
+        flying at the ``[reference]`` altitude and speed (the RQ-4A's ``mission``, the Navion's
+        ``sea_level``), else ``"reference"``. Every command's default ``--condition``."""
+        ref = self.reference
+        for name, c in self.conditions.items():
+            if (name != "reference" and abs(c.altitude_m - ref.altitude_m) <= 1e-6
+                    and abs(c.speed_mps - ref.speed_mps) <= 1e-9 * max(1.0, ref.speed_mps)):
+                return name
+        return "reference"
 
     def condition(self, name: str) -> NamedCondition:
         """The named condition ``name``; DataFileError listing the known ones if absent."""
@@ -286,6 +314,7 @@ class AircraftData:
         out["provenance"] = {k: v.to_dict() for k, v in self.provenance.items()}
         out["conditions"] = {k: dataclasses.asdict(v) for k, v in self.conditions.items()}
         out["precision"] = dict(self.precision)
+        out["envelope"] = self.data_envelope.to_dict()
         return out
 
     def with_derivatives(self, changes: Mapping[str, float]) -> "AircraftData":
@@ -437,7 +466,10 @@ _CONTROL_DERIVATIVES = {"elevator": ("CD_de", "CL_de", "Cm_de"),
 #: The free-text fields of schema 1 drafts, replaced by the conventions.
 _OLD_SIGN_FIELDS = {f"{surface}_sign": surface for surface in CONTROL_CONVENTIONS}
 _TOP = ("schema_version", "aircraft", "geometry", "mass", "reference", "conditions",
-        "derivatives", "propulsion", "controls", "flying_qualities")
+        "derivatives", "propulsion", "controls", "flying_qualities", "envelope")
+#: ``[envelope]`` fields: (min, max) pairs of Mach [-], altitude [m], angle of attack [deg].
+_ENVELOPE = (("mach_min", "mach_max"), ("altitude_min_m", "altitude_max_m"),
+             ("alpha_min_deg", "alpha_max_deg"))
 #: Airplane Classes of MIL-F-8785C 1.3 accepted by ``[flying_qualities] class``; the
 #: suffix -L / -C (1.3.1) marks a land- / carrier-based airplane, "II" alone is
 #: read as land-based (see :mod:`rq4verify.linear.flying_qualities`).
@@ -701,11 +733,13 @@ def parse_aircraft(doc: dict, path: str = "<dict>") -> AircraftData:
     geometry = _parse_geometry(r)
     reference = _parse_reference(r)
     mass = _parse_mass(r, reference)
+    _check_plausible(r, geometry, mass)
     conditions = _parse_conditions(r, doc, reference)
     lon_vals, lat_vals, axes, frame, per = _parse_derivatives(r)
     propulsion, lon_vals = _parse_propulsion(r, reference, geometry, lon_vals)
     controls = _parse_controls(r)
     fq_class = _parse_flying_qualities(r, doc)
+    envelope = _parse_envelope(r, doc, reference)
     precision = {k: h * (per if _scales_with_angle_unit(k) else 1.0)
                  for k, h in r.file_precision.items()}
     for surface, derivatives in _CONTROL_DERIVATIVES.items():
@@ -720,7 +754,7 @@ def parse_aircraft(doc: dict, path: str = "<dict>") -> AircraftData:
                             lateral=lat, propulsion=propulsion, controls=controls,
                             provenance=r.provenance, source_path=path, derivative_axes=axes,
                             derivative_frame=frame, precision=precision,
-                            flying_qualities_class=fq_class)
+                            flying_qualities_class=fq_class, envelope=envelope)
     if reference.anchor_condition is not None:
         # fail at load, not at first use: the anchor condition must fly at the
         # reference speed and need the data's C_L within the printing precision
@@ -755,8 +789,24 @@ def _parse_identity(r: _Reader) -> tuple[str, str]:
 
 def _parse_geometry(r: _Reader) -> Geometry:
     sec = r.section("geometry")
-    r.no_unknown(sec, _GEOMETRY, "geometry.")
-    return Geometry(**{k: r.number(sec, k, "geometry.", rule) for k, rule in _GEOMETRY.items()})
+    r.no_unknown(sec, (*_GEOMETRY, "length_m"), "geometry.")
+    length = r.number(sec, "length_m", "geometry.", _POSITIVE) if "length_m" in sec else None
+    return Geometry(**{k: r.number(sec, k, "geometry.", rule) for k, rule in _GEOMETRY.items()},
+                    length_m=length)
+
+
+def _check_plausible(r: _Reader, geometry: Geometry, mass: MassProperties) -> None:
+    """Radius of gyration against span and length, mass against wing loading
+    (``linear/data/plausibility.toml``, :mod:`rq4verify.linear.plausibility`)."""
+    from .plausibility import radius_of_gyration_problems, wing_loading_problem
+
+    problem = wing_loading_problem(mass.mass_kg, geometry.wing_area_m2)
+    if problem:
+        r.fail(problem, "mass.mass_kg")
+    inertias = {k: getattr(mass, k) for k in ("Ixx_kg_m2", "Iyy_kg_m2", "Izz_kg_m2")}
+    for name, message in radius_of_gyration_problems(mass.mass_kg, inertias, geometry.span_m,
+                                                     geometry.length_m):
+        r.fail(message, f"mass.{name}")
 
 
 def _parse_mass(r: _Reader, reference: ReferenceCondition) -> MassProperties:
@@ -808,7 +858,7 @@ def _parse_reference(r: _Reader) -> ReferenceCondition:
 
 
 def _parse_conditions(r: _Reader, doc: dict, reference: ReferenceCondition) -> dict[str, NamedCondition]:
-    """``[conditions.*]``, plus ``reference`` and ``mission`` (the reference) when not given."""
+    """``[conditions.*]``, plus ``reference`` (the ``[reference]`` condition) when not given."""
     anchor = reference.anchor_condition
     conditions: dict[str, NamedCondition] = {}
     if "conditions" in doc:
@@ -830,8 +880,6 @@ def _parse_conditions(r: _Reader, doc: dict, reference: ReferenceCondition) -> d
             conditions[cname] = NamedCondition(cname, alt, spd * units.MPS_PER_KT, note)
     conditions.setdefault("reference", NamedCondition(
         "reference", reference.altitude_m, reference.speed_mps, "the data file's reference condition"))
-    conditions.setdefault("mission", NamedCondition(
-        "mission", reference.altitude_m, reference.speed_mps, "the reference condition as stated"))
     if anchor is not None and anchor not in conditions:
         r.fail(f"names no condition (known: {', '.join(sorted(conditions))}); add a "
                f"[conditions.{anchor}] table or remove anchor_condition", "reference.anchor_condition")
@@ -1052,6 +1100,40 @@ def _parse_flying_qualities(r: _Reader, doc: dict) -> str | None:
         r.fail(f"must be one of {', '.join(repr(c) for c in FLYING_QUALITIES_CLASSES)} "
                f"(MIL-F-8785C 1.3; -L land-based, -C carrier-based), got {raw!r}", full)
     return raw
+
+
+def _parse_envelope(r: _Reader, doc: dict, reference: ReferenceCondition) -> Envelope:
+    """Optional ``[envelope]``: stated limits replace the defaults of :meth:`Envelope.default`;
+    the reference condition must lie inside what the file states."""
+    mach_ref = reference.speed_mps / units.isa_speed_of_sound_mps(reference.altitude_m)
+    env = Envelope.default(mach_ref, reference.alpha_rad)
+    if "envelope" not in doc:
+        return env
+    sec = r.section("envelope")
+    r.no_unknown(sec, tuple(k for pair in _ENVELOPE for k in pair), "envelope.")
+    ranges = {"mach": list(env.mach_range), "altitude": list(env.altitude_range_m),
+              "alpha": list(env.alpha_range_deg)}
+    reasons = dict(env.reasons)
+    for (lo_key, hi_key), what in zip(_ENVELOPE, ("mach", "altitude", "alpha")):
+        for i, key in enumerate((lo_key, hi_key)):
+            if key in sec:
+                ranges[what][i] = r.number(sec, key, "envelope.")
+                reasons[what] = "stated in the data file"
+        lo, hi = ranges[what]
+        if not lo < hi:
+            r.fail(f"must be above envelope.{lo_key} ({lo:g}), got {hi:g}", f"envelope.{hi_key}")
+    if ranges["mach"][0] < 0.0:
+        r.fail(f"must be >= 0, got {ranges['mach'][0]:g}", "envelope.mach_min")
+    for key, value in (("altitude_min_m", ranges["altitude"][0]), ("altitude_max_m", ranges["altitude"][1])):
+        if key in sec:
+            _check_altitude(r, value, f"envelope.{key}")
+    stated = Envelope(mach_range=tuple(ranges["mach"]), altitude_range_m=tuple(ranges["altitude"]),
+                      alpha_range_rad=tuple(math.radians(a) for a in ranges["alpha"]), reasons=reasons)
+    outside = stated.violations(reference.altitude_m, reference.speed_mps, reference.alpha_rad)
+    if outside:
+        r.fail(f"the reference condition, where the derivatives were taken, must lie inside the "
+               f"envelope: {'; '.join(outside)}", "envelope")
+    return stated
 
 
 def _is_derived(table: dict, key: str) -> bool:

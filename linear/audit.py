@@ -414,27 +414,108 @@ def _geometry(ac: AircraftData) -> list[AuditFinding]:
     return out
 
 
-def audit_aircraft(aircraft: AircraftData) -> list[AuditFinding]:
+def _plausible(ac: AircraftData) -> list[AuditFinding]:
+    """Radius of gyration against span and length, wing loading (``plausibility.toml``: the
+    loader's bounds, so a loaded file passes; kept here so that the audit states them)."""
+    from .plausibility import radius_of_gyration_problems, wing_loading_problem
+
+    m, g = ac.mass, ac.geometry
+    bad = dict(radius_of_gyration_problems(m.mass_kg, {k: getattr(m, k) for k in
+                                                       ("Ixx_kg_m2", "Iyy_kg_m2", "Izz_kg_m2")},
+                                           g.span_m, g.length_m))
+    out = []
+    for name in ("Ixx_kg_m2", "Iyy_kg_m2", "Izz_kg_m2"):
+        k = math.sqrt(getattr(m, name) / m.mass_kg)
+        out.append(AuditFinding(f"radius_of_gyration.{name}", "error" if name in bad else "ok",
+                                k, "plausibility.toml", "m",
+                                bad.get(name, f"radius of gyration sqrt(I/m) = {k:.3f} m "
+                                              f"({k / g.span_m:.3f} of the span)")))
+    problem = wing_loading_problem(m.mass_kg, g.wing_area_m2)
+    out.append(AuditFinding("wing_loading", "error" if problem else "ok", m.mass_kg / g.wing_area_m2,
+                            "plausibility.toml", "kg/m^2",
+                            problem or f"wing loading m/S = {m.mass_kg / g.wing_area_m2:.1f} kg/m^2"))
+    return out
+
+
+def _envelope(ac: AircraftData, flown=None) -> list[AuditFinding]:
+    """Every named condition, and the flown one, against the data's envelope (Mach, altitude, the
+    analytic trim's alpha): error outside it (the derivatives do not describe the aircraft there)."""
+    from .model import trim_level
+    from .errors import TrimError
+    from .flight_condition import FlightCondition
+
+    env = ac.data_envelope
+    conds = [(n, FlightCondition.from_isa(c.altitude_m, c.speed_kt, name=n))
+             for n, c in ac.conditions.items()]
+    if flown is not None and not any(n == flown.name for n, _ in conds):
+        conds.append((f"flown_{flown.name}", flown))
+    out = []
+    for label, cond in conds:
+        try:
+            alpha = trim_level(ac, cond).alpha_rad
+        except TrimError:
+            alpha = None
+        problems = env.violations(cond.altitude_m, cond.speed_mps, alpha)
+        out.append(AuditFinding(
+            f"envelope.{label}", "error" if problems else "ok", cond.mach,
+            f"Mach {env.mach_range[0]:.3f} .. {env.mach_range[1]:.3f}", "-",
+            (f"condition '{cond.name}' is outside the data's envelope: " + "; ".join(problems)) if problems
+            else f"condition '{cond.name}' (Mach {cond.mach:.3f}) lies inside the data's envelope"))
+    return out
+
+
+def _trim(ac: AircraftData, flown) -> list[AuditFinding]:
+    """C_L and thrust of the analytic level trim at the flown condition (``[trim]`` of
+    ``plausibility.toml``): error beyond them."""
+    from .errors import TrimError
+    from .model import trim_level
+    from .plausibility import plausibility
+
+    p = plausibility()
+    try:
+        t = trim_level(ac, flown)
+    except TrimError as exc:
+        return [AuditFinding("trim.level", "error", None, None, "-",
+                             f"no level trim at '{flown.name}': {exc}")]
+    tw = t.thrust_N / weight_N(ac)
+    return [AuditFinding("trim.CL", "error" if not 0.0 < t.CL <= p.max_trim_CL else "ok", t.CL,
+                         f"0 .. {p.max_trim_CL:g}", "-",
+                         f"level flight at '{flown.name}' needs C_L = {t.CL:.4f}"
+                         + ("" if 0.0 < t.CL <= p.max_trim_CL else
+                            f": beyond any wing (plausibility.toml [trim] max_CL {p.max_trim_CL:g})")),
+            AuditFinding("trim.thrust", "error" if tw > p.max_trim_thrust_over_weight else "ok", tw,
+                         f"<= {p.max_trim_thrust_over_weight:g}", "-",
+                         f"thrust at the trim at '{flown.name}' is {t.thrust_N:.0f} N, {tw:.3f} of the weight"
+                         + ("" if tw <= p.max_trim_thrust_over_weight else
+                            ": more than the weight, an L/D below 1 (plausibility.toml [trim])"))]
+
+
+def audit_aircraft(aircraft: AircraftData, condition=None) -> list[AuditFinding]:
     """Run every data-consistency check on a validated data file.
 
     Parameters
     ----------
     aircraft : AircraftData
         A data set from :func:`rq4verify.linear.load_aircraft`.
+    condition : FlightCondition, optional
+        The flown condition: checked against the data's envelope (with every named condition)
+        and for the C_L and thrust of its level trim (``plausibility.toml``).
 
     Returns
     -------
     list of AuditFinding
         In the order: level-flight lift, thrust, signs, static margin, Mach,
-        roll mode, geometry.
+        roll mode, geometry, plausibility, the envelope, the flown condition's trim.
     """
     findings: list[AuditFinding] = []
-    for check in (_level_flight, _thrust, _signs, _static_margin, _mach, _roll_mode, _geometry):
+    flown = () if condition is None else (lambda ac: _trim(ac, condition),)
+    for check in (_level_flight, _thrust, _signs, _static_margin, _mach, _roll_mode, _geometry,
+                  _plausible, lambda ac: _envelope(ac, condition), *flown):
         try:
             findings.extend(check(aircraft))
         except (ZeroDivisionError, OverflowError, ValueError) as exc:
             # extreme but loadable values (e.g. a 1e-200 m span): report, don't crash
             findings.append(AuditFinding(
-                check.__name__.lstrip("_"), "error", None, None, "-",
+                getattr(check, "__name__", "flown_condition").lstrip("_"), "error", None, None, "-",
                 f"could not be computed ({type(exc).__name__}: {exc}); the data are extreme"))
     return findings

@@ -31,9 +31,13 @@ class FlightCondition:
     gravity_mps2 : float
         Gravitational acceleration [m/s^2] used by the linear model.
     name : str
-        ``mission``, ``seed``, or ``custom``.
+        The data file's name of the condition (``mission``, ``sea_level``, ...), or ``custom``.
     density_is_isa : bool
         Whether the density is the ISA value at ``altitude_m``.
+    outside_envelope : str
+        Empty inside the data's envelope; otherwise the limits it crosses
+        (:meth:`rq4verify.linear.envelope.Envelope.violations`), set when the user allowed it
+        (``--outside-envelope``): every output then says "outside the data's envelope".
     """
 
     altitude_m: float
@@ -42,6 +46,7 @@ class FlightCondition:
     gravity_mps2: float = units.G0_MPS2
     name: str = "custom"
     density_is_isa: bool = True
+    outside_envelope: str = ""
 
     @classmethod
     def from_isa(cls, altitude_m: float, speed_kt: float, density_kg_m3: float | None = None,
@@ -64,6 +69,14 @@ class FlightCondition:
         return cls(altitude_m=float(altitude_m), speed_mps=speed_kt * units.MPS_PER_KT,
                    density_kg_m3=float(density_kg_m3), gravity_mps2=gravity_mps2, name=name,
                    density_is_isa=is_isa)
+
+    @property
+    def label(self) -> str:
+        """``"mission (10000 m, 320 kt TAS)"``: its name as the data file defines it and where it
+        flies, with ``"; outside the data's envelope: ..."`` when it is."""
+        text = f"{self.name} ({self.altitude_m:.0f} m, {self.speed_kt:.0f} kt TAS)"
+        return text + (f"; outside the data's envelope: {self.outside_envelope}"
+                       if self.outside_envelope else "")
 
     @classmethod
     def named(cls, aircraft, name: str) -> "FlightCondition":

@@ -39,3 +39,22 @@ def no_leaked_temp_dirs(tmp_path_factory):
         gc.collect()                     # objects a test dropped run their finalizers now
         leaked = sorted(p.name for p in Path(folder).iterdir() if p.name.startswith(PREFIX))
         assert not leaked, f"temporary directories left behind: {leaked}"
+
+
+def _has_module(name: str) -> bool:
+    import importlib.util
+    try:
+        return importlib.util.find_spec(name) is not None
+    except (ImportError, ValueError):
+        return False
+
+
+def pytest_collection_modifyitems(config, items):
+    """Tests marked ``dask`` skip cleanly without the ``dask`` extra: the README's test command
+    installs ``.[test]`` only, and must pass as written (``.ci/run`` runs them after installing it)."""
+    if _has_module("distributed"):
+        return
+    skip = pytest.mark.skip(reason="needs the dask extra: pip install -e '.[test,dask]'")
+    for item in items:
+        if "dask" in item.keywords:
+            item.add_marker(skip)

@@ -225,8 +225,10 @@ def test_conditions_are_optional(doc):
     del doc["conditions"]
     del doc["reference"]["anchor_condition"]
     ac = parse_aircraft(doc)
-    # the reference condition stands in for "mission"
-    assert ac.conditions["mission"].altitude_m == 10000.0
+    # no "mission" is made up (issue 22): the default is the reference condition, under its name
+    assert "mission" not in ac.conditions
+    assert ac.default_condition == "reference"
+    assert ac.condition("reference").altitude_m == 10000.0
     assert ac.condition("reference").speed_kt == pytest.approx(320.0, rel=1e-12)
 
 

@@ -253,8 +253,10 @@ def _sweep_on(address, tmp_path, **kw):
     ("garbage", "--scheduler 'garbage' is not a Dask scheduler address; give tcp://HOST:PORT"),
     ("tcp://127.0.0.1", "is not a Dask scheduler address"),
     ("tcp://127.0.0.1:99999", "is not a Dask scheduler address"),
-    ("tcp://127.0.0.1:9", "cannot connect to the Dask scheduler at 'tcp://127.0.0.1:9' (Connection refused)"),
-    ("tcp://no-such-host.invalid:8786", "cannot connect to the Dask scheduler"),
+    pytest.param("tcp://127.0.0.1:9", "cannot connect to the Dask scheduler at 'tcp://127.0.0.1:9' "
+                 "(Connection refused)", marks=pytest.mark.dask),
+    pytest.param("tcp://no-such-host.invalid:8786", "cannot connect to the Dask scheduler",
+                 marks=pytest.mark.dask),
 ])
 def test_bad_scheduler_addresses_exit_2_at_once(tmp_path, address, fragment):
     """``--scheduler garbage`` printed the line and then, 20 s later, a Client.__del__ traceback."""
@@ -265,6 +267,7 @@ def test_bad_scheduler_addresses_exit_2_at_once(tmp_path, address, fragment):
     assert not (tmp_path / "out").exists()
 
 
+@pytest.mark.dask
 def test_port_that_accepts_tcp_but_says_nothing_exits_2_within_the_bound(tmp_path, silent_port):
     """It hung with no output (killed at 450 s); now: connect *and* identify within 10 s."""
     from rq4verify.compare.runs.executor import SCHEDULER_TIMEOUT_S
@@ -277,6 +280,7 @@ def test_port_that_accepts_tcp_but_says_nothing_exits_2_within_the_bound(tmp_pat
     assert not (tmp_path / "out").exists()
 
 
+@pytest.mark.dask
 def test_probe_of_an_http_server_and_a_silent_port_is_bounded(http_port, silent_port):
     from rq4verify.compare.runs.executor import probe_scheduler
     from rq4verify.linear.errors import InputError
@@ -289,6 +293,7 @@ def test_probe_of_an_http_server_and_a_silent_port_is_bounded(http_port, silent_
 
 
 @pytest.mark.slow
+@pytest.mark.dask
 def test_http_server_and_unroutable_address_exit_2_on_the_command_line(tmp_path, http_port):
     """The dashboard-like HTTP port, and an address nothing answers (10.255.255.1: a timeout, or
     on some networks a proxy whose reply is not Dask's protocol -- the '3.07 EiB' allocation)."""

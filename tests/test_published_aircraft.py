@@ -41,6 +41,7 @@ from rq4verify.linear.precision import printed_tolerance
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import cr2144  # noqa: E402  (tests/cr2144.py: the 747's printed values and their conversion)
+from golden import text_difference  # noqa: E402  (tests/golden.py: golden files at a stated precision)
 
 M_PER_FT = 0.3048
 SLUGFT3_KGM3 = cr2144.SLUGFT3_KGM3
@@ -205,7 +206,8 @@ def test_cr2144_b747_data_files_are_the_generator_output(key):
     """linear/data/b747*.toml are what tests/cr2144.py writes from the printed tables now
     (regenerate: python tests/cr2144.py --write)."""
     shipped = cr2144.DATA_FILES[key].read_text(encoding="utf-8")
-    assert shipped == cr2144.data_file_text(key), f"{cr2144.DATA_FILES[key].name} is stale"
+    diff = text_difference(shipped, cr2144.data_file_text(key))   # at golden.GOLDEN_RTOL
+    assert diff is None, f"{cr2144.DATA_FILES[key].name} is stale ({diff})"
 
 
 # ----------------------------------------------------------------------------------------------

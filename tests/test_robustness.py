@@ -135,6 +135,7 @@ def test_batch_missing_config_exits_2(tmp_path):
     _assert_bad_input(proc, "batch", "absent.toml", "file not found")
 
 
+@pytest.mark.dask
 def test_unreachable_scheduler_exits_2(tmp_path):
     proc = _run("sweep", "--altitude-m", 10000, "--speed-kt", 320, "--scheduler", "tcp://127.0.0.1:9",
                 "--out", tmp_path / "out")

@@ -15,6 +15,8 @@ from rq4verify.aircraft_xml.writer import PLANET_GM_M3_S2, PLANET_RADIUS_M
 from rq4verify.linear import units
 from rq4verify.linear.flight_condition import FlightCondition
 
+from golden import text_difference  # tests/golden.py: golden files at a stated precision
+
 
 def test_repo_copy_matches_generator(rq4a):
     """aircraft_xml/rq4a is what the generator writes now (regenerate: rq4-verify xml --out aircraft_xml/rq4a):
@@ -24,8 +26,9 @@ def test_repo_copy_matches_generator(rq4a):
     on_disk = {str(p.relative_to(root)): p.read_text(encoding="utf-8")
                for p in root.rglob("*") if p.is_file()}
     assert sorted(on_disk) == sorted(expected)
-    for rel, text in expected.items():
-        assert on_disk[rel] == text, f"{rel} is stale: run 'rq4-verify xml --out aircraft_xml/rq4a'"
+    for rel, text in expected.items():   # numbers at golden.GOLDEN_RTOL, never on their last bit
+        diff = text_difference(on_disk[rel], text)
+        assert diff is None, f"{rel} is stale ({diff}): run 'rq4-verify xml --out aircraft_xml/rq4a'"
 
 
 def test_write_layout_and_determinism(rq4a, tmp_path):

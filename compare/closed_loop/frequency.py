@@ -37,7 +37,7 @@ from rq4verify.linear.margins import LoopMargins, analytic_margins, loop_margins
 from rq4verify.linear.sas import LOOP_KINDS, ClosedLoopModel
 from rq4verify.linear.errors import InputError
 
-from ..checks import Check
+from ..checks import Check, not_judged_check
 from ..frequency.excitation import BAND_CEILING_RAD_S, BAND_FLOOR_RAD_S, multisine, scale_to_limits
 from ..frequency.freqresp import estimate_h1
 from ..tolerances import Tolerances, sas_tolerance
@@ -313,9 +313,9 @@ def broken_loop_checks(res: BrokenLoopResult, tol: Tolerances, condition_name: s
     out = []
     sel = res.in_band
     if not sel.any():
-        out.append(Check(f"{pre}.coherent_band", stage, None, None, "", False,
-                         note=f"no line with gamma^2 >= {tol.frequency.coherence_band:g}"))
-        return out
+        why = f"no line of the broken-loop estimate with gamma^2 >= {tol.frequency.coherence_band:g}"
+        return [not_judged_check(f"{pre}.magnitude_db", stage, "dB", why, tolerance=st.magnitude_db),
+                not_judged_check(f"{pre}.phase_deg", stage, "deg", why, tolerance=st.phase_deg)]
     dm = float(np.max(np.abs(res.magnitude_error_db[sel])))
     dp = float(np.max(np.abs(res.phase_error_deg[sel])))
     band = f"{res.band_rad_s[0]:.3g}-{res.band_rad_s[1]:.3g} rad/s"

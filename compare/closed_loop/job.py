@@ -29,6 +29,8 @@ from rq4verify.linear.aircraft_data import AircraftData
 from rq4verify.linear.flight_condition import FlightCondition
 from rq4verify.linear.flying_qualities import DEFAULT_CATEGORY, flying_qualities
 from rq4verify.linear.model import build_linear_model, trim_point_at
+
+from ..checks import Verdict
 from rq4verify.linear.sas import LOOP_KINDS, SasDesign, closed_loop_model
 from rq4verify.linear.sas_design import (SasDesignResult, SasTargets, closed_loop_flying_qualities,
                                          design_sas)
@@ -188,7 +190,9 @@ class SasResult:
             "flying_qualities": {"before": self.fq_open.mode(mode).level,
                                  "after": self.fq_closed.mode(mode).level,
                                  "after_jsbsim": self.fq_closed_jsbsim.mode(mode).level},
-            "checks_failed": [c.name for c in self.checks if not c.passed and f".{name}." in f".{c.name}."],
+            "checks_failed": [c.name for c in self.checks if c.status == "failed" and f".{name}." in f".{c.name}."],
+            "checks_not_judged": [c.name for c in self.checks
+                                  if c.status == "not_judged" and f".{name}." in f".{c.name}."],
             "goals_not_reachable": [g.to_dict() for g in self.goals_not_reachable if g.loop == name],
         }
 
@@ -208,7 +212,7 @@ class SasResult:
             "aircraft": self.aircraft.name,
             "condition": {"name": c.name, "altitude_m": c.altitude_m, "speed_kt": c.speed_kt},
             "category": self.category, "passed": self.passed,
-            "n_checks": len(self.checks), "n_failed": sum(not k.passed for k in self.checks),
+            **Verdict.of(self.checks).to_dict(),
             "goals_not_reachable": [g.to_dict() for g in self.goals_not_reachable],
             "loops": {n: self.loop_summary(n) for n in self.loops},
             "loop_delay_s": self.loop_delay_s, "loop_delay_note": self.loop_delay_note, "dt_s": self.dt_s,

@@ -35,7 +35,7 @@ import numpy as np
 from rq4verify.linear.modes import Mode, Modes
 from rq4verify.linear.sas import LOOP_KINDS, ClosedLoopModel
 
-from ..checks import Check, relative_check
+from ..checks import Check, not_judged_check, relative_check
 from ..design import DOUBLET_OMEGA_T
 from ..time.modefit import ModeMatch, era_roots, match_mode
 from ..tolerances import Tolerances
@@ -74,6 +74,9 @@ def closed_loop_mode_checks(reference: Modes, other: Modes, tol: Tolerances, sta
             vr, vo = _value(r, q), _value(o, q)
             t = spiral_rtol if mode == "spiral" else rtol
             if vr is None and vo is None:
+                out.append(not_judged_check(
+                    name, stage, "%", f"neither closed loop has a {mode.replace('_', ' ')} mode with "
+                    f"a {q} (its roots are of another kind): nothing to compare", tolerance=100 * t))
                 continue
             if vr is None or vo is None:
                 out.append(Check(name, stage, None, 100 * t, "%", False, reference=vr, measured=vo,

@@ -29,7 +29,7 @@ import numpy as np
 from rq4verify.linear.errors import InputError
 from rq4verify.linear.signals import SURFACES, InputSignal
 
-from ..checks import Check
+from ..checks import Check, not_judged_check
 from ..time.metrics import compare_run
 from ..time.simulation import linear_response
 from ..time.windows import lateral_duration_s, longitudinal_window
@@ -163,11 +163,14 @@ def time_checks(comparisons, ratios: dict | None = None) -> tuple[list[Check], l
     ratios = ratios or {}
     for i, cmp in enumerate(comparisons):
         for c in cmp.channels:
-            if c.tolerance is None:
-                continue
             name = f"sas.time.{cmp.surface}.{cmp.kind}.{c.channel}"
             note = (f"{cmp.label} vs {cmp.model_label}; window {c.window.end_s:.1f} s "
                     f"({c.window.limited_by})")
+            if c.tolerance is None:
+                out.append(not_judged_check(name, "sas_time_domain", "%", cmp.not_judged or
+                                            "no NRMSE class holds for this response",
+                                            value=100 * c.nrmse, note=note))
+                continue
             r = ratios.get(i, {}).get(c.channel)
             if r is not None and r < c.tolerance:
                 skipped.append(f"{cmp.surface} {cmp.kind} {c.channel}: moved {r:.2g} x a step's, NRMSE "

@@ -39,20 +39,25 @@ def add_derivative_frame_argument(parser: argparse.ArgumentParser) -> None:
 
 #: What ``--condition`` accepts (the help text; the data file decides, :meth:`AircraftData.condition`).
 CONDITION_HELP = ("a named condition of the data file: 'reference' (its [reference] condition, in every "
-                  "file) or any of its [conditions.NAME]; the embedded RQ-4A has mission (10,000 m, "
-                  "320 kt TAS), seed (10,000 ft, 320 kt TAS, where the report's tables hold) and "
-                  "reference (the report's printed 10,000 m, 320 kt); an unknown name lists the "
+                  "file) or any of its [conditions.NAME]; default: the condition flying at the "
+                  "[reference] altitude and speed (the RQ-4A: mission, 10,000 m, 320 kt TAS; seed is "
+                  "10,000 ft, 320 kt TAS, where the report's tables hold); an unknown name lists the "
                   "file's")
 
 
 def add_condition_arguments(parser: argparse.ArgumentParser, density: bool = True) -> None:
-    g = parser.add_argument_group("flight condition (default: --condition mission)")
+    g = parser.add_argument_group("flight condition (default: the data file's own reference "
+                                  "condition, the RQ-4A's mission)")
     g.add_argument("--condition", metavar="NAME", default=None, help=CONDITION_HELP)
     g.add_argument("--altitude-m", type=float, default=None, help="geometric altitude [m]")
     g.add_argument("--speed-kt", type=float, default=None, help="true airspeed [kt]")
     if density:
         g.add_argument("--density-kg-m3", type=float, default=None,
                        help="air density [kg/m^3] (default: ISA at the altitude)")
+    g.add_argument("--outside-envelope", action="store_true",
+                   help="allow a condition outside the data's envelope (its Mach, altitude and trim "
+                        "alpha ranges, docs/data-file.md); every output is then marked 'outside the "
+                        "data's envelope' (default: refused, exit 2)")
 
 
 def add_category_argument(parser: argparse.ArgumentParser) -> None:
@@ -96,12 +101,37 @@ def resolve_condition(args, aircraft: "AircraftData") -> "FlightCondition":
     if explicit:
         if args.altitude_m is None or args.speed_kt is None:
             raise InputError("give both --altitude-m and --speed-kt (or --condition NAME)")
-        return FlightCondition.from_isa(args.altitude_m, args.speed_kt, density_kg_m3=density)
-    cond = FlightCondition.named(aircraft, args.condition or "mission")
-    if density is not None:
-        cond = FlightCondition.from_isa(cond.altitude_m, cond.speed_kt, density_kg_m3=density,
-                                        name=cond.name)
-    return cond
+        cond = FlightCondition.from_isa(args.altitude_m, args.speed_kt, density_kg_m3=density)
+    else:
+        cond = FlightCondition.named(aircraft, args.condition or aircraft.default_condition)
+        if density is not None:
+            cond = FlightCondition.from_isa(cond.altitude_m, cond.speed_kt, density_kg_m3=density,
+                                            name=cond.name)
+    return envelope_checked(aircraft, cond, getattr(args, "outside_envelope", False))
+
+
+def envelope_checked(aircraft: "AircraftData", cond: "FlightCondition", allowed: bool) -> "FlightCondition":
+    """``cond`` inside the data's envelope (Mach, altitude, the analytic trim's alpha); outside it,
+    InputError naming the limit and ``--outside-envelope``, or with ``allowed`` the condition
+    marked (:attr:`FlightCondition.outside_envelope`)."""
+    import dataclasses
+
+    from rq4verify.linear.envelope import OUTSIDE_ENVELOPE, OUTSIDE_ENVELOPE_OPTION
+    from rq4verify.linear.errors import InputError, TrimError
+    from rq4verify.linear.model import trim_level
+
+    try:
+        alpha = trim_level(aircraft, cond).alpha_rad
+    except TrimError:   # the command says so itself, where it trims
+        alpha = None
+    problems = aircraft.data_envelope.violations(cond.altitude_m, cond.speed_mps, alpha)
+    if not problems:
+        return cond
+    if not allowed:
+        raise InputError(f"condition {cond.name} ({cond.altitude_m:.0f} m, {cond.speed_kt:.0f} kt TAS) "
+                         f"is {OUTSIDE_ENVELOPE}: {'; '.join(problems)}; give {OUTSIDE_ENVELOPE_OPTION} "
+                         f"to fly it anyway (every output is then marked)")
+    return dataclasses.replace(cond, outside_envelope="; ".join(problems))
 
 
 def output_folder(args, path):
@@ -136,6 +166,43 @@ def add_output_arguments(parser: argparse.ArgumentParser, out_help: str | None =
     parser.add_argument("--out", metavar=out_metavar, default=out_default, required=out_required,
                         help=out_help)
     parser.add_argument("--quiet", action="store_true", help=QUIET_HELP)
+
+
+ALLOW_NOT_JUDGED_HELP = ("exit 0 instead of 3 when no check failed but some could not be judged (e.g. a "
+                         "response beyond every NRMSE class); they are listed all the same")
+
+
+def add_allow_not_judged_argument(parser: argparse.ArgumentParser) -> None:
+    """``--allow-not-judged``: a not-judged check does not make the exit code non-zero."""
+    parser.add_argument("--allow-not-judged", action="store_true", help=ALLOW_NOT_JUDGED_HELP)
+
+
+def list_unpassed(checks, file=None) -> None:
+    """Every failed and every not-judged check, one line each, on stderr (``--json`` too)."""
+    for c in checks:
+        if c.status != "passed":
+            flag = "FAILED" if c.status == "failed" else "NOT JUDGED"
+            print(f"  {flag} {c.describe()}", file=file or sys.stderr)
+
+
+def verdict_exit(args, checks, where: str = "", what: str = "checks", *, print_line: bool = True) -> int:
+    """Print the verdict line of ``checks`` (not with ``--json``), list the failed and not-judged
+    ones on stderr, and return the exit code (:meth:`~rq4verify.compare.checks.Verdict.exit_code`
+    with ``--allow-not-judged``)."""
+    from ..checks import Verdict
+
+    checks = list(checks)
+    verdict = Verdict.of(checks)
+    if print_line and not getattr(args, "json", False):
+        print(verdict.line(what, where))
+    list_unpassed(checks)
+    return verdict.exit_code(getattr(args, "allow_not_judged", False))
+
+
+def condition_label(condition) -> str:
+    """``"mission (10000 m, 320 kt TAS)"``: the condition as the data file names it, where it flies
+    (and whether it is outside the data's envelope: :attr:`FlightCondition.label`)."""
+    return condition.label
 
 
 def write_json_document(args, doc, out_dir=None) -> "object":

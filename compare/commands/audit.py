@@ -10,16 +10,18 @@ which case findings of that severity or worse exit 1. A data file that does not 
 
 from __future__ import annotations
 
-from ._common import (add_aircraft_argument, add_output_arguments, load_aircraft_arg, print_json,
-                      write_json_document)
+from ._common import (add_aircraft_argument, add_condition_arguments, add_output_arguments,
+                      load_aircraft_arg, print_json, resolve_condition, write_json_document)
 
 NAME = "audit"
 HELP = ("check an aircraft data file for internal consistency (level-flight density, thrust, "
-        "derivative signs, static margin, Mach, roll mode); exits 0 unless --fail-on is given")
+        "derivative signs, static margin, Mach, roll mode, physical plausibility) and the flown "
+        "condition (the data's envelope, C_L and thrust at its trim); exits 0 unless --fail-on is given")
 
 
 def add_arguments(parser) -> None:
     add_aircraft_argument(parser)
+    add_condition_arguments(parser, density=False)
     parser.add_argument("--fail-on", choices=("never", "warning", "error"), default="never",
                         help="exit 1 if a finding of this severity or worse is present "
                              "(default: never; the audit is a report)")
@@ -32,7 +34,8 @@ def run(args) -> int:
     from rq4verify.linear.audit import SEVERITIES, audit_aircraft, summarize
 
     aircraft = load_aircraft_arg(args)
-    findings = audit_aircraft(aircraft)
+    args.outside_envelope = True   # the audit reports a condition outside the envelope, as an error
+    findings = audit_aircraft(aircraft, resolve_condition(args, aircraft))
     summary = summarize(findings)
     doc = {"aircraft": aircraft.name, "source": aircraft.source_path,
            "summary": summary, "findings": [f.to_dict() for f in findings]}

@@ -4,18 +4,22 @@ from __future__ import annotations
 
 import sys
 
-from ._common import add_output_arguments, output_folder, print_json
+from ._common import add_allow_not_judged_argument, add_output_arguments, output_folder, print_json
 from .sweep import add_executor_arguments, executor_from_args
 
 NAME = "batch"
 HELP = ("run the validation cases of a TOML file (aircraft x condition x input set x amplitude; "
         "see examples/batch.toml) and write batch.csv/.html and a report folder per case "
-        "(exit 0 every case passes, 1 one does not, 2 bad input)")
+        "(exit 0 every case passes, 1 one fails, 2 bad input, 3 one is not judged or outside the "
+        "data's envelope)")
 
 
 def add_arguments(parser):
-    parser.add_argument("config", metavar="CONFIG.toml", help="batch configuration (format: compare/batch.py)")
+    parser.add_argument("config", metavar="CONFIG.toml",
+                        help="batch configuration (format: examples/batch.toml and the docstring of "
+                             "compare/runs/batch.py)")
     add_executor_arguments(parser)
+    add_allow_not_judged_argument(parser)
     add_output_arguments(parser, "output folder: batch.csv, batch.json (the --json document), batch.html "
                                  "and cases/<case>/ (default ./batch)", out_default="batch")
 
@@ -36,13 +40,14 @@ def run(args) -> int:
         print_json({**result.to_dict(), "files": {k: str(v) for k, v in written.items()}})
     else:
         c = result.counts()
-        print(f"{'PASS' if result.passed else 'FAIL'}: {len(result.results)} cases: {c['passed']} passed, "
-              f"{c['failed']} failed, {c['no_trim']} no trim, {c['error']} error; computed "
+        print(f"{result.verdict.word}: {len(result.results)} cases: {c['passed']} passed, "
+              f"{c['failed']} failed, {c['not_judged']} not judged, {c['outside_data_envelope']} outside "
+              f"the data's envelope, {c['no_trim']} no trim, {c['error']} error; computed "
               f"{len(result.results) - result.n_reused}, reused {result.n_reused} "
               f"({result.wall_time_s:.1f} s on {executor.describe()})")
         print(f"table: {written['csv']}")
         print(f"report: {written['html']}")
-        for r in result.results:
-            if not r.passed:
-                print(f"  {r.status.upper()} {r.case.case_id}: {r.reason}", file=sys.stderr)
-    return 0 if result.passed else 1
+    for r in result.results:
+        if not r.passed:
+            print(f"  {r.status.upper()} {r.case.case_id}: {r.reason}", file=sys.stderr)
+    return result.verdict.exit_code(args.allow_not_judged)

@@ -4,12 +4,13 @@ from __future__ import annotations
 
 from rq4verify._tempdirs import TempDir
 
-from ._common import (add_aircraft_argument, add_condition_arguments, add_output_arguments,
-                      load_aircraft_arg, print_json, resolve_condition, write_json_document)
+from ._common import (add_aircraft_argument, add_allow_not_judged_argument, add_condition_arguments,
+                      add_output_arguments, condition_label, load_aircraft_arg, print_json,
+                      resolve_condition, verdict_exit, write_json_document)
 
 NAME = "linearize"
 HELP = ("trim and linearize the JSBSim model and compare its modes with the analytic model "
-        "(exit 1 if a mode differs beyond tolerance)")
+        "(exit 1 if a mode differs beyond tolerance, 3 if a mode cannot be compared)")
 
 
 def add_arguments(parser):
@@ -19,6 +20,7 @@ def add_arguments(parser):
                         choices=("central_difference", "fglinearization", "fglinearization_raw"),
                         help="JSBSim linearization: our central differences (default), "
                              "FGLinearization with the alpha-dot loop restored, or raw")
+    add_allow_not_judged_argument(parser)
     add_output_arguments(parser)
 
 
@@ -32,8 +34,13 @@ def run(args) -> int:
         cmp = compare_linearization(aircraft, condition, method=args.method, root_dir=tmp)
     if args.out:
         write_json_document(args, cmp.to_dict())
+    from ..runs.stages import mode_checks
+
+    checks = (mode_checks(cmp.analytic_modes, cmp.jsbsim_modes)
+              + mode_checks(cmp.analytic_modes_altitude, cmp.jsbsim_modes_altitude,
+                            label="_altitude_coupled"))
     if args.json:
         print_json(cmp.to_dict())
     else:
         print(format_comparison(cmp))
-    return 0 if cmp.ok else 1
+    return verdict_exit(args, checks, f"at {condition_label(condition)}", "mode checks")

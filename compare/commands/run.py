@@ -2,18 +2,17 @@
 
 from __future__ import annotations
 
-import sys
-
 from rq4verify._tempdirs import TempDir
 
 from ..constants import MAX_AMPLITUDE_DEG, check_amplitude_deg
-from ._common import (add_aircraft_argument, add_category_argument, add_condition_arguments,
-                      add_jobs_argument, add_output_arguments, jobs_from_args, load_aircraft_arg,
-                      output_folder, print_json, resolve_condition)
+from ._common import (add_aircraft_argument, add_allow_not_judged_argument, add_category_argument,
+                      add_condition_arguments, add_jobs_argument, add_output_arguments,
+                      condition_label, jobs_from_args, load_aircraft_arg, output_folder, print_json,
+                      resolve_condition, verdict_exit)
 
 NAME = "run"
 HELP = ("audit -> linear -> XML -> trim -> JSBSim linearization -> steps/ramps -> sweeps -> report "
-        "(exit 0 all checks pass, 1 a check failed, 2 bad input)")
+        "(exit 0 all checks pass, 1 a check failed, 2 bad input, 3 a check not judged)")
 
 
 def add_arguments(parser):
@@ -24,6 +23,7 @@ def add_arguments(parser):
                              f"per surface from the linear model, the largest whose response stays "
                              f"small, see the report's experiment design; at most {MAX_AMPLITUDE_DEG:g})")
     add_category_argument(parser)
+    add_allow_not_judged_argument(parser)
     parser.add_argument("--sas", metavar="LOOPS", nargs="?", const="yaw,pitch", default=None,
                         help="also design, write and verify a SAS (loops, default yaw,pitch; the "
                              "rq4-verify sas job) and add its section to the report")
@@ -61,15 +61,10 @@ def run(args) -> int:
                                     import_meanwhile=REPORT_MODULES)
         from ..report.run_report import write_report
         written = write_report(result, out, executor=executor, quiet=args.quiet)
-    n_fail = sum(not c.passed for c in result.checks)
     if args.json:
         print_json({**result.summary(), "files": {k: str(v) for k, v in written.items()
                                                   if not k.startswith(("figure:", "history:"))}})
-    else:
-        print(f"{'PASS' if result.passed else 'FAIL'}: {len(result.checks) - n_fail}/{len(result.checks)} "
-              f"checks passed at {condition.name} ({condition.altitude_m:.0f} m, {condition.speed_kt:.0f} kt)")
-        print(f"report: {written['html']}")
-        for c in result.checks:
-            if not c.passed:
-                print(f"  FAILED {c.name}: {c.value} {c.unit} > {c.tolerance} ({c.note})", file=sys.stderr)
-    return 0 if result.passed else 1
+        return verdict_exit(args, result.checks)
+    code = verdict_exit(args, result.checks, f"at {condition_label(condition)}")
+    print(f"report: {written['html']}")
+    return code

@@ -7,14 +7,14 @@ import contextlib
 from rq4verify._tempdirs import TempDir
 
 from ..constants import DEFAULT_AMPLITUDE_DEG
-from ._common import (add_aircraft_argument, add_category_argument, add_condition_arguments,
-                      load_aircraft_arg, output_folder, print_json, resolve_condition,
-                      add_output_arguments)
+from ._common import (add_aircraft_argument, add_allow_not_judged_argument, add_category_argument,
+                      add_condition_arguments, add_output_arguments, load_aircraft_arg, output_folder,
+                      print_json, resolve_condition, verdict_exit)
 
 NAME = "sas"
 HELP = ("design yaw/pitch/roll dampers on the linear model, write them into the JSBSim FCS and verify "
         "them in JSBSim: closed-loop modes, closed-loop steps/doublets, broken-loop margins, flying "
-        "qualities before/after (exit 0 all checks pass, 1 a check failed, 2 bad input)")
+        "qualities before/after (exit 0 all checks pass, 1 a check failed, 2 bad input, 3 a check not judged)")
 
 
 def add_arguments(parser):
@@ -26,6 +26,7 @@ def add_arguments(parser):
     add_category_argument(parser)
     parser.add_argument("--amplitude-deg", type=float, default=DEFAULT_AMPLITUDE_DEG,
                         help=f"closed-loop step/doublet amplitude [deg] (default {DEFAULT_AMPLITUDE_DEG:g})")
+    add_allow_not_judged_argument(parser)
     add_output_arguments(parser, "write report.html, report.md, sas.json (the --json document) and "
                                  "figures into DIR")
 
@@ -48,8 +49,8 @@ def run(args) -> int:
             written = write_sas_report(result, out)
     if args.json:
         print_json(result.to_dict())
-    else:
-        print(format_sas_text(result))
-        if written:
-            print(f"report: {written['html']}")
-    return 0 if result.passed else 1
+        return verdict_exit(args, result.checks)
+    print(format_sas_text(result))
+    if written:
+        print(f"report: {written['html']}")
+    return verdict_exit(args, result.checks, print_line=False)

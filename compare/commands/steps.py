@@ -2,13 +2,15 @@
 
 from __future__ import annotations
 
-from ._common import (add_aircraft_argument, add_condition_arguments, add_jobs_argument,
-                      add_output_arguments, jobs_from_args, load_aircraft_arg, output_folder,
-                      print_json, resolve_condition, write_json_document)
+from ._common import (add_aircraft_argument, add_allow_not_judged_argument, add_condition_arguments,
+                      add_jobs_argument, add_output_arguments, condition_label, jobs_from_args,
+                      load_aircraft_arg, output_folder, print_json, resolve_condition,
+                      verdict_exit, write_json_document)
 
 NAME = "steps"
 HELP = ("JSBSim step/ramp responses vs the linear models: NRMSE, peak, steady value per channel "
-        "(exit 0 every checked channel within its tolerance, 1 one is not (FAIL rows), 2 bad input)")
+        "(exit 0 every checked channel within its tolerance, 1 one is not (FAIL rows), 2 bad input, "
+        "3 a channel not judged: its response is beyond every NRMSE class)")
 
 def add_arguments(parser):
     add_aircraft_argument(parser)
@@ -19,6 +21,7 @@ def add_arguments(parser):
     add_output_arguments(parser, "also write steps.json (the --json document), CSV histories and SVG "
                                  "comparison plots into DIR")
     add_jobs_argument(parser, "independent JSBSim runs")
+    add_allow_not_judged_argument(parser)
 
 
 def write_outputs(comparisons, out_dir) -> list:
@@ -48,11 +51,15 @@ def run(args) -> int:
     from rq4verify.compare.runs.executor import ExecutorSpec
     comparisons = fly_steps(aircraft, condition, args.amplitude_deg,
                             executor=ExecutorSpec(jobs=jobs_from_args(args)), quiet=args.quiet).comparisons
+    from rq4verify.compare.checks import Verdict
+    from rq4verify.compare.runs.stages import nrmse_checks
+
     amps = {c.surface: c.amplitude_deg for c in comparisons}
-    failed = [ch for c in comparisons if c.model_label not in UNCHECKED_MODELS
-              for ch in c.channels if ch.ok is False]
+    checks = [k for c in comparisons if c.model_label not in UNCHECKED_MODELS for k in nrmse_checks(c)]
+    verdict = Verdict.of(checks)
     doc = {"condition": condition.to_dict(), "amplitude_deg": amps,
-           "passed": not failed, "n_failed": len(failed),
+           "passed": verdict.passed, **verdict.to_dict(),
+           "checks": [k.to_dict() for k in checks],
            "comparisons": [c.to_dict() for c in comparisons]}
     if args.out:
         with output_folder(args, args.out) as out:
@@ -60,14 +67,12 @@ def run(args) -> int:
             write_json_document(args, doc, out)
     if args.json:
         print_json(doc)
-    else:
-        print(f"{aircraft.title}: {condition.altitude_m:.0f} m, {condition.speed_kt:.1f} kt TAS, "
-              "inputs " + ", ".join(f"{s} {a:g} deg" for s, a in amps.items()) + " (ramps reach it at 10 s)")
-        print("NRMSE = RMS(nonlinear - linear) / peak-to-peak(linear) over the window\n")
-        print(format_table(comparisons, unchecked_models=UNCHECKED_MODELS))
-        print(f"\n{', '.join(UNCHECKED_MODELS)} rows: shown for comparison, not checked (the constant-"
-              f"density model misses the phugoid of a run through the density gradient; the "
-              f"elevator channels are checked against the altitude-coupled model, as in run)")
-        print(f"\nFAIL: {len(failed)} checked channels beyond their tolerance" if failed
-              else "\nPASS: every checked channel within its tolerance")
-    return 1 if failed else 0
+        return verdict_exit(args, checks)
+    print(f"{aircraft.title} at {condition_label(condition)}, "
+          "inputs " + ", ".join(f"{s} {a:g} deg" for s, a in amps.items()) + " (ramps reach it at 10 s)")
+    print("NRMSE = RMS(nonlinear - linear) / peak-to-peak(linear) over the window\n")
+    print(format_table(comparisons, unchecked_models=UNCHECKED_MODELS))
+    print(f"\n{', '.join(UNCHECKED_MODELS)} rows: shown for comparison, not checked (the constant-"
+          f"density model misses the phugoid of a run through the density gradient; the "
+          f"elevator channels are checked against the altitude-coupled model, as in run)\n")
+    return verdict_exit(args, checks, f"at {condition_label(condition)}", "checked channels")

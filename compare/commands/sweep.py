@@ -4,13 +4,14 @@ from __future__ import annotations
 
 import sys
 
-from ._common import (add_aircraft_argument, add_category_argument, add_output_arguments, output_folder,
-                      print_json)
+from ._common import (add_aircraft_argument, add_allow_not_judged_argument, add_category_argument,
+                      add_output_arguments, output_folder, print_json)
 
 NAME = "sweep"
 HELP = ("trim sweep over an altitude x speed grid: analytic and JSBSim trim, linearization and "
         "modes at every point; sweep.csv/.html and figures; resumable "
-        "(exit 0 no point fails a check, 1 one does, 2 bad input)")
+        "(exit 0 every trimmed point validated, 1 one fails a check, 2 bad input, 3 one is not "
+        "judged or outside the data's envelope)")
 
 
 def add_executor_arguments(parser) -> None:
@@ -49,9 +50,11 @@ def add_arguments(parser):
     parser.add_argument("--sas", metavar="LOOPS", nargs="?", const="yaw,pitch", default=None,
                         help="add the closed-loop columns of a SAS (loops, default yaw,pitch) designed at "
                              "--sas-condition and held fixed over the grid: where it stops meeting its targets")
-    parser.add_argument("--sas-condition", metavar="NAME", default="mission",
-                        help="named condition of the data file the --sas gains are designed at (default mission)")
+    parser.add_argument("--sas-condition", metavar="NAME", default=None,
+                        help="named condition of the data file the --sas gains are designed at (default: "
+                             "the file's own reference condition, the RQ-4A's mission)")
     add_executor_arguments(parser)
+    add_allow_not_judged_argument(parser)
     add_output_arguments(parser, "output folder: sweep.csv, sweep.json (the --json document), sweep.html, "
                                  "figures/ and the resume cache points/ (default ./sweep)",
                          out_default="sweep")
@@ -65,7 +68,7 @@ REPORT_MODULES = ("rq4verify.compare.report.sweep_report", "pandas")
 def run(args) -> int:
     from ..constants import ALTITUDE_RANGE_M, SPEED_RANGE_KT
     from ..runs.executor import ExecutorSpec, default_jobs, probe_scheduler
-    from ..runs.points import STATUS_ERROR, STATUS_MISMATCH
+    from ..runs.points import STATUS_OUTSIDE_ENVELOPE
     from ..runs.ranges import parse_range
     from ..runs.source import AircraftSource
     from ..runs.sweep import run_sweep
@@ -90,7 +93,8 @@ def run(args) -> int:
             from ..closed_loop.job import jsbsim_loop_delay_s, parse_loops
             from ..closed_loop.sweep import fixed_gain_sweep
             loops = parse_loops(args.sas)
-            design_condition = FlightCondition.named(source.aircraft, args.sas_condition)
+            design_condition = FlightCondition.named(source.aircraft, args.sas_condition
+                                                     or source.aircraft.default_condition)
             result = dataclasses.replace(result, sas=fixed_gain_sweep(
                 source.aircraft, altitudes, speeds, design_condition, loops, result.category,
                 frame_delay_s=jsbsim_loop_delay_s(source.aircraft)[0]))
@@ -99,17 +103,24 @@ def run(args) -> int:
     if args.json:
         print_json({**result.to_dict(), "files": {k: str(v) for k, v in written.items()
                                                   if not k.startswith("figure:")}})
-    else:
-        c = result.counts()
-        print(f"{'PASS' if result.passed else 'FAIL'}: {len(result.points)} points "
-              f"({len(altitudes)} altitudes x {len(speeds)} speeds): {c['validated']} validated, "
-              f"{c['mismatch']} mismatch, {c['no_trim']} no trim, {c['error']} error; "
-              f"computed {result.n_computed}, reused {result.n_reused} "
-              f"({result.wall_time_s:.1f} s on {executor.describe()})")
-        print(f"table: {written['csv']}")
-        print(f"report: {written['html']}")
-        for p in result.points:
-            if p.status in (STATUS_MISMATCH, STATUS_ERROR):
-                print(f"  {p.status.upper()} {p.altitude_m:g} m, {p.speed_kt:g} kt: {p.reason}",
-                      file=sys.stderr)
-    return 0 if result.passed else 1
+        return _exit(args, result)
+    c = result.counts()
+    print(f"{result.verdict.word}: {len(result.points)} points ({len(altitudes)} altitudes x "
+          f"{len(speeds)} speeds): {c['validated']} validated, {c['mismatch']} mismatch, "
+          f"{c['not_judged']} not judged, {c[STATUS_OUTSIDE_ENVELOPE]} outside the data's envelope, "
+          f"{c['no_trim']} no trim, {c['error']} error; computed {result.n_computed}, reused "
+          f"{result.n_reused} ({result.wall_time_s:.1f} s on {executor.describe()})")
+    print(f"table: {written['csv']}")
+    print(f"report: {written['html']}")
+    return _exit(args, result)
+
+
+def _exit(args, result) -> int:
+    """The points that are not validated on stderr (no_trim excepted: neither side trims), and the
+    exit code of the sweep's verdict (:attr:`SweepResult.verdict`, ``--allow-not-judged``)."""
+    from ..runs.points import STATUS_NO_TRIM, STATUS_VALIDATED
+
+    for p in result.points:
+        if p.status not in (STATUS_VALIDATED, STATUS_NO_TRIM):
+            print(f"  {p.status.upper()} {p.altitude_m:g} m, {p.speed_kt:g} kt: {p.reason}", file=sys.stderr)
+    return result.verdict.exit_code(args.allow_not_judged)

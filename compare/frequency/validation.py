@@ -315,6 +315,11 @@ class ChannelValidation:
         ``altitude_coupled`` or ``constant_density``: the model the errors are against.
     band_rad_s : list or None
         [lo, hi] [rad/s] of the longest run with gamma^2 >= coherence_band.
+    model_band_rad_s : list or None
+        [lo, hi] [rad/s] of the band the model alone allows (the excited lines, the dynamic-range
+        and integration-error rules, every line taken as coherent): the modes inside it are the
+        channel's planned Bode-fit checks, judged where the measured ``band_rad_s`` holds them
+        and not judged where it does not.
     max_mag_error_db, max_phase_error_deg : float
         Largest |magnitude| [dB] and |phase| [deg] error over that band.
     vs_constant_density : dict
@@ -359,6 +364,7 @@ class ChannelValidation:
     input_delay_ranges: tuple = ()
     integration_error: dict = field(default_factory=dict)
     estimate_error: dict = field(default_factory=dict)
+    model_band_rad_s: list | None = None
 
     def input_delay_at(self, omega_rad_s) -> np.ndarray:
         """The reference's input delay [s] at each ``omega_rad_s`` [rad/s]: the step of the record
@@ -369,7 +375,8 @@ class ChannelValidation:
         return steps_at(self.input_delay_ranges, omega_rad_s)
 
     def to_dict(self, with_data: bool = False) -> dict:
-        d = {"band_rad_s": self.band_rad_s, "max_mag_error_db": self.max_mag_error_db,
+        d = {"band_rad_s": self.band_rad_s, "model_band_rad_s": self.model_band_rad_s,
+             "max_mag_error_db": self.max_mag_error_db,
              "max_phase_error_deg": self.max_phase_error_deg, "reference": self.reference,
              "reference_input_delay_s": self.input_delay_s,
              "reference_input_delay_ranges": list(self.input_delay_ranges),
@@ -692,6 +699,8 @@ def _validate_channel(lm, lma, output: str, surface: str, records: list, sine_re
     keep = rnd["keep"] if not integ else (rnd["keep"] & integ["keep"])
     idx, band = compared_band(est, ref_w, settings.coherence_band, keep=keep)
     idx_any, _ = compared_band(est, ref_w, settings.coherence_band)
+    # what the plan of checks may depend on: the model's rules only, never the measured coherence
+    _, model_band = compared_band(est, ref_w, -np.inf, keep=None if not integ else integ["keep"])
     integration = _integration_summary(integ, idx, idx_any, w)
     estimate_error = _estimate_summary(rnd, idx, idx_any)
     vs_cd = {}
@@ -719,7 +728,7 @@ def _validate_channel(lm, lma, output: str, surface: str, records: list, sine_re
         modal_points=_modal_points(lm, lma, output, surface, est, sine_records, settings),
         input_delay_s=float(steps.pop()) if len(steps) == 1 else float("nan"),
         input_delay_ranges=ranges,
-        integration_error=integration, estimate_error=estimate_error)
+        integration_error=integration, estimate_error=estimate_error, model_band_rad_s=model_band)
 
 
 def validation_from_records(aircraft, condition, settings: SweepSettings, design, flown: dict,

@@ -11,7 +11,7 @@ from rq4verify._io import OutputSet
 
 from ..io import to_jsonable
 from ..runs.batch import BatchResult
-from .html import CSS, SORT_JS, banner_html, short_text, table_html, toc_html
+from .html import CSS, SORT_JS, banner_html, short_text, table_html, toc_html, verdict_css
 
 __all__ = ["write_batch"]
 
@@ -30,14 +30,16 @@ def batch_html(result: BatchResult, df) -> str:
     """The batch page: verdict and the cases that did not pass first, then the whole table
     (scrollable, sortable by a click on a column head; reasons shortened, whole on hover)."""
     c = result.counts()
-    verdict = "pass" if result.passed else "fail"
+    v = result.verdict
     out = ["<!doctype html><html><head><meta charset='utf-8'><title>rq4-verify batch</title>"
            f"<style>{CSS}td.passed{{color:#176617;font-weight:bold}}td.failed,td.error{{color:#b00;"
-           "font-weight:bold}td.no_trim{color:#777}</style></head><body>",
+           "font-weight:bold}td.no_trim{color:#777}td.not_judged,td.outside_data_envelope{color:#8a5a00;"
+           "font-weight:bold}</style></head><body>",
            f"<h1>rq4-verify batch: {_html.escape(result.config.path)}</h1>",
-           banner_html(verdict, f"<b>{'PASS' if result.passed else 'FAIL'}</b> — {len(result.results)} cases: "
-                                f"{c['passed']} passed, {c['failed']} failed, {c['no_trim']} no trim, "
-                                f"{c['error']} error"),
+           banner_html(verdict_css(v), f"<b>{v.word}</b> — {len(result.results)} cases: "
+                                       f"{c['passed']} passed, {c['failed']} failed, {c['not_judged']} not "
+                                       f"judged, {c['outside_data_envelope']} outside the data's envelope, "
+                                       f"{c['no_trim']} no trim, {c['error']} error"),
            "<h2 id='summary'>Summary</h2>"]
     bad = [r for r in result.results if not r.passed]
     if bad:

@@ -14,7 +14,7 @@ import html
 import re
 
 __all__ = ["CSS", "SORT_JS", "LONG_TABLE_ROWS", "figures_html", "markdown_page", "slug", "toc_html",
-           "banner_html", "table_html", "figure_html", "figure_mime", "short_text"]
+           "banner_html", "verdict_css", "status_markdown", "table_html", "figure_html", "figure_mime", "short_text"]
 
 #: The style sheet of every page.
 CSS = """body{font-family:system-ui,sans-serif;max-width:1300px;margin:1em auto;padding:0 1em;color:#222;
@@ -22,11 +22,12 @@ line-height:1.35}
 h1{font-size:1.5em;margin:.3em 0}h2{border-bottom:1px solid #ddd;padding-bottom:2px;margin-top:1.6em}
 table{border-collapse:collapse;margin:.6em 0;font-size:88%}td,th{border:1px solid #ccc;padding:2px 7px;
 vertical-align:top}th{background:#f0f0f0;text-align:left}
-.pass{color:#176617;font-weight:bold}.fail{color:#b00;font-weight:bold}
+.pass{color:#176617;font-weight:bold}.fail{color:#b00;font-weight:bold}.not_judged{color:#8a5a00;font-weight:bold}
 .banner{padding:.5em .9em;border-radius:4px;margin:.4em 0 .8em;font-size:105%}
 .banner.pass{background:#e5f4e5;border:1px solid #176617;color:#123}
 .banner.fail{background:#fbe3e3;border:1px solid #b00;color:#300}
-.banner.pass,.banner.fail{font-weight:normal}.banner b:first-child{font-size:125%}
+.banner.not_judged{background:#fdf1d8;border:1px solid #8a5a00;color:#320}
+.banner.pass,.banner.fail,.banner.not_judged{font-weight:normal}.banner b:first-child{font-size:125%}
 nav.toc{background:#fafafa;border:1px solid #e3e3e3;padding:.3em 1em;margin:1em 0;font-size:92%}
 nav.toc ul{margin:.2em 0;padding-left:1.2em;columns:3}
 details{margin:.4em 0}summary{cursor:pointer;color:#245;font-weight:600}
@@ -79,8 +80,20 @@ def _inline(text: str) -> str:
     return out
 
 
+def verdict_css(verdict) -> str:
+    """The CSS class of a :class:`~rq4verify.compare.checks.Verdict`: 'pass', 'fail' or 'not_judged'."""
+    return "fail" if verdict.n_failed else "not_judged" if verdict.n_not_judged else "pass"
+
+
+def status_markdown(check) -> str:
+    """A check's verdict cell: PASS, **FAIL**, or **NOT JUDGED** with its reason."""
+    if check.status == "not_judged":
+        return f"**NOT JUDGED**: {check.not_judged}"
+    return "PASS" if check.passed else "**FAIL**"
+
+
 def banner_html(verdict: str, inner_html: str) -> str:
-    """The verdict banner: ``verdict`` 'pass' or 'fail' colours it."""
+    """The verdict banner: ``verdict`` 'pass', 'fail' or 'not_judged' colours it."""
     return f"<div class='banner {verdict}' id='verdict'>{inner_html}</div>"
 
 

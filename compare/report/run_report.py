@@ -16,11 +16,13 @@ from pathlib import Path
 
 from rq4verify._io import OutputSet
 
-from ..checks import check_margin
+from rq4verify.linear.envelope import OUTSIDE_ENVELOPE
+
+from ..checks import Verdict, check_margin, format_value
 from ..design import FORCED_AMPLITUDE_REASON
 from ..io import to_jsonable
 from .figures import FIGURE_FORMAT, render_figures, validation_figures
-from .html import LONG_TABLE_ROWS, markdown_page  # noqa: F401 - LONG_TABLE_ROWS named in a docstring
+from .html import LONG_TABLE_ROWS, markdown_page, status_markdown, verdict_css  # noqa: F401 - LONG_TABLE_ROWS named in a docstring
 
 __all__ = ["markdown_report", "html_report", "write_report"]
 
@@ -238,7 +240,7 @@ def _pct_of_tol(k) -> str:
 
 
 def _verdict(k) -> str:
-    return "PASS" if k.passed else "**FAIL**"
+    return status_markdown(k)
 
 
 def amplitude_text(result) -> str:
@@ -260,9 +262,10 @@ def verdict_banner(result) -> list[str]:
     c, s = result.condition, result.summary()
     d = result.design
     integ = d.integrators.label if d is not None else "-"
-    return [f"**{'PASS' if result.passed else 'FAIL'}** — {s['n_checks'] - s['n_failed']} of "
-            f"{s['n_checks']} checks passed · condition **{c.name}** ({c.altitude_m:.0f} m, "
-            f"{c.speed_kt:.1f} kt TAS, Mach {c.mach:.3f}) · aircraft **{result.aircraft.name}** · "
+    v = result.verdict
+    outside = (f" · **{OUTSIDE_ENVELOPE}**: {c.outside_envelope}" if c.outside_envelope else "")
+    return [f"**{v.word}** — {v.counts_text()} · condition **{c.name}** ({c.altitude_m:.0f} m, "
+            f"{c.speed_kt:.1f} kt TAS, Mach {c.mach:.3f}){outside} · aircraft **{result.aircraft.name}** · "
             f"derivative frame **{result.aircraft.derivative_frame}** · JSBSim integrators **{integ}** · "
             f"amplitude {amplitude_text(result)}"]
 
@@ -308,13 +311,14 @@ def summary_lines(result, figure_files: dict) -> list[str]:
               "| stage | check | value | tolerance | unit | of tolerance | verdict |",
               "|---|---|---|---|---|---|---|"]
     for stage, checks in _checks_by_stage(result.checks).items():
-        k = max(checks, key=lambda c: (not c.passed, check_margin(c)))
-        lines.append(f"| {stage} | {k.name} | {_fmt(k.value, 3)} | {_fmt(k.tolerance, 3)} | {k.unit} | "
+        k = max(checks, key=lambda c: (c.status == "failed", c.status == "not_judged", check_margin(c)))
+        lines.append(f"| {stage} | {k.name} | {format_value(k.value, k.tolerance)} | "
+                     f"{format_value(k.tolerance, k.tolerance)} | {k.unit} | "
                      f"{_pct_of_tol(k)} | {_verdict(k)} |")
-    failed = [k for k in result.checks if not k.passed]
-    if failed:
-        lines += ["", "Failed: " + "; ".join(f"{k.name} {_fmt(k.value, 3)} {k.unit} > {_fmt(k.tolerance, 3)}"
-                                             for k in failed)]
+    for status, title in (("failed", "Failed"), ("not_judged", "Not judged")):
+        these = [k for k in result.checks if k.status == status]
+        if these:
+            lines += ["", f"{title}: " + "; ".join(k.describe().split(" (")[0] for k in these)]
     n_err = sum(f.severity == "error" for f in result.audit)
     if n_err:
         lines += ["", f"The data-file audit has {n_err} error finding(s): they concern the data source "
@@ -339,9 +343,9 @@ def checks_lines(result) -> list[str]:
              f"{len(result.checks)} checks: |value| ≤ tolerance passes; 'of tolerance' is |value| / "
              f"tolerance. Each stage's notes are listed once and referred to as [n]."]
     for stage, checks in _checks_by_stage(result.checks).items():
-        n_fail = sum(not k.passed for k in checks)
+        v = Verdict.of(checks)
         lines += ["", f"### Stage: {STAGE_TITLES.get(stage, stage)}", "",
-                  f"{len(checks)} checks, " + (f"**{n_fail} failed**" if n_fail else "all pass") + "."]
+                  (f"{v.counts_text()}." if not v.passed else f"{len(checks)} checks, all pass.")]
         notes: dict = {}
         for k in checks:
             if k.note:
@@ -350,7 +354,8 @@ def checks_lines(result) -> list[str]:
                   "| check | value | tolerance | unit | of tolerance | verdict | note |",
                   "|---|---|---|---|---|---|---|"]
         for k in checks:
-            lines.append(f"| {k.name} | {_fmt(k.value, 3)} | {_fmt(k.tolerance, 3)} | {k.unit} | "
+            lines.append(f"| {k.name} | {format_value(k.value, k.tolerance)} | "
+                         f"{format_value(k.tolerance, k.tolerance)} | {k.unit} | "
                          f"{_pct_of_tol(k)} | {_verdict(k)} | {f'[{notes[k.note]}]' if k.note else ''} |")
         if notes:
             lines += [""] + [f"- [{n}] {note}" for note, n in notes.items()]
@@ -404,11 +409,14 @@ def markdown_report(result, figure_files: dict) -> str:
     lines += summary_lines(result, figure_files)
     lines += ["", "## Condition and versions", "",
               f"Condition **{c.name}**: {c.altitude_m:.0f} m geometric altitude, {c.speed_kt:.1f} kt TAS, "
-              f"ISA density {c.density_kg_m3:.5f} kg/m³, Mach {c.mach:.3f}.", "",
+              f"ISA density {c.density_kg_m3:.5f} kg/m³, Mach {c.mach:.3f}."
+              + (f" **This condition is {OUTSIDE_ENVELOPE}**: {c.outside_envelope}; the checks compare "
+                 f"JSBSim with the linear model there, but the data do not describe the aircraft there."
+                 if c.outside_envelope else "") + "", "",
+              f"The data's envelope: {_envelope_text(result.aircraft.data_envelope)}.", "",
               f"Derivative frame **{result.aircraft.derivative_frame}**: "
               f"{_FRAME_TEXT[result.aircraft.derivative_frame]}.", "",
-              f"**Verdict: {'PASS' if result.passed else 'FAIL'}** — "
-              f"{sum(k.passed for k in result.checks)} of {len(result.checks)} checks passed.", "",
+              f"**Verdict: {result.verdict.word}** — {result.verdict.counts_text()}.", "",
               "Versions: " + ", ".join(f"{k} {v}" for k, v in result.versions.items())]
     lines += checks_lines(result)
     t = result.linear_model.trim
@@ -457,7 +465,15 @@ def html_report(result, figures: dict) -> str:
     names = {name: f"figures/{name}.{FIGURE_FORMAT}" for name in figures}
     md = markdown_report(result, names)
     return markdown_page(md, f"rq4-verify: {result.aircraft.title}", figures,
-                         verdict="pass" if result.passed else "fail")
+                         verdict=verdict_css(result.verdict))
+
+
+def _envelope_text(env) -> str:
+    """The envelope in one line: Mach, altitude and alpha ranges, each with where it comes from."""
+    return (f"Mach {env.mach_range[0]:.3f} .. {env.mach_range[1]:.3f} ({env.reasons['mach']}); altitude "
+            f"{env.altitude_range_m[0]:.0f} .. {env.altitude_range_m[1]:.0f} m ({env.reasons['altitude']}); "
+            f"trim alpha {env.alpha_range_deg[0]:.1f} .. {env.alpha_range_deg[1]:.1f} deg "
+            f"({env.reasons['alpha']})")
 
 
 #: The files a report folder holds (glob patterns): on a re-run, those this run does not

@@ -20,7 +20,8 @@ from rq4verify.linear.sas import LOOP_KINDS
 
 from ..io import to_jsonable
 from .figures import FIGURE_FORMAT, figure_bytes, time_comparison_figure
-from .html import markdown_page
+from ..checks import Verdict, format_value
+from .html import markdown_page, status_markdown, verdict_css
 
 __all__ = ["sas_markdown", "sas_figures", "write_sas_report", "format_sas_text"]
 
@@ -48,10 +49,9 @@ def sas_markdown(result, heading: str = "##") -> list[str]:
     r = result
     d = r.design.design
     h, hh = heading, heading + "#"
-    n_fail = sum(not c.passed for c in r.checks)
+    v = Verdict.of(r.checks)
     lines = [f"{h} Stability augmentation: {', '.join(d.loop_names) or 'no loop'}", "",
-             f"**Verdict: {'PASS' if r.passed else 'FAIL'}**: {len(r.checks) - n_fail} of {len(r.checks)} "
-             f"SAS checks passed.", "",
+             f"**Verdict: {v.word}**: {v.counts_text('SAS checks')}.", "",
              f"Designed on the analytic model at {r.condition.name} ({r.condition.altitude_m:.0f} m, "
              f"{r.condition.speed_kt:.0f} kt TAS), written into the JSBSim FCS (switches fcs/sas-<loop>-on, "
              f"injection fcs/sas-<loop>-inject-rad), verified in JSBSim. Actuators: first-order, "
@@ -111,11 +111,12 @@ def sas_markdown(result, heading: str = "##") -> list[str]:
     for m in r.fq_open.modes:
         lines.append(f"| {m.mode} | {m.level_text} | {level_text(r.fq_closed.mode(m.mode).level)} | "
                      f"{level_text(r.fq_closed_jsbsim.mode(m.mode).level)} |")
-    lines += ["", f"{hh} SAS checks", "", "| check | stage | value | tolerance | unit | passed | note |",
+    lines += ["", f"{hh} SAS checks", "", "| check | stage | value | tolerance | unit | verdict | note |",
               "|---|---|---|---|---|---|---|"]
     for k in r.checks:
-        lines.append(f"| {k.name} | {k.stage} | {_f(k.value, 3)} | {_f(k.tolerance, 3)} | {k.unit} | "
-                     f"{'PASS' if k.passed else '**FAIL**'} | {k.note} |")
+        lines.append(f"| {k.name} | {k.stage} | {format_value(k.value, k.tolerance)} | "
+                     f"{format_value(k.tolerance, k.tolerance)} | {k.unit} | "
+                     f"{status_markdown(k)} | {k.note} |")
     if r.notes:
         lines += [""] + [f"- {n}" for n in r.notes]
     return lines
@@ -141,9 +142,8 @@ def sas_figures(result) -> dict:
 def format_sas_text(result) -> str:
     """The terminal summary of ``rq4-verify sas``."""
     r = result
-    n_fail = sum(not c.passed for c in r.checks)
-    lines = [f"{'PASS' if r.passed else 'FAIL'}: {len(r.checks) - n_fail}/{len(r.checks)} SAS checks passed at "
-             f"{r.condition.name} ({r.condition.altitude_m:.0f} m, {r.condition.speed_kt:.0f} kt)"]
+    lines = [Verdict.of(r.checks).line("SAS checks", f"at {r.condition.name} ({r.condition.altitude_m:.0f} m, "
+                                                     f"{r.condition.speed_kt:.0f} kt TAS)")]
     for name in r.loops:
         s = r.loop_summary(name)
         kind = LOOP_KINDS[name]
@@ -164,10 +164,7 @@ def format_sas_text(result) -> str:
         lines.append(f"  design goal not reachable (not a check): {g.loop} {g.quantity} "
                      f"{'>=' if g.kind == 'min' else '<='} {g.bound:g}: achieved {g.achieved:.4g}, best "
                      f"{g.best.value:.4g} at K = {g.best.gain_rad_per_rad_s:.4g} ({100 * g.shortfall:.1f} % short)")
-    for c in r.checks:
-        if not c.passed:
-            lines.append(f"  FAILED {c.name}: {c.value} {c.unit} > {c.tolerance} ({c.note})")
-    return "\n".join(lines)
+    return "\n".join(lines)   # the failed and not-judged checks: on stderr (commands._common)
 
 
 #: What a SAS folder holds (:class:`rq4verify._io.OutputSet`); a re-run removes the figures it no longer draws.
@@ -181,16 +178,15 @@ def write_sas_report(result, out_dir: str | Path) -> dict:
     drawn = {name: figure_bytes(draw()) for name, draw in sas_figures(result).items()}
     files = {name: f"figures/{name}.{FIGURE_FORMAT}" for name in drawn}
     title = f"rq4-verify sas: {result.aircraft.title}"
-    n_fail = sum(not c.passed for c in result.checks)
-    verdict = (f"**Verdict: {'PASS' if result.passed else 'FAIL'}** — {len(result.checks) - n_fail} of "
-               f"{len(result.checks)} SAS checks passed; {result.condition.name}, "
+    v = Verdict.of(result.checks)
+    verdict = (f"**Verdict: {v.word}** — {v.counts_text('SAS checks')}; {result.condition.name}, "
                f"{result.condition.altitude_m:.0f} m, {result.condition.speed_kt:.1f} kt TAS.")
     md = [f"# {title}", "", verdict, ""] + sas_markdown(result) + ["", "## Figures", ""]
     md += [f"![{n}]({f})" for n, f in files.items()]
     md += ["", "## Timings", "", "| step | wall time [s] |", "|---|---|"]
     md += [f"| {k} | {v:.2f} |" for k, v in result.timings_s.items()]
     text = "\n".join(md) + "\n"
-    verdict_class = "pass" if result.passed else "fail"
+    verdict_class = verdict_css(v)
     with OutputSet(out_dir, owned=SAS_FILES) as out:   # all or none; stale figures removed
         for name, data in drawn.items():
             written[f"figure:{name}"] = out.write_bytes(files[name], data)

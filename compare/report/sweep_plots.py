@@ -61,6 +61,11 @@ def _map(ax, fig, result, z, title, cmap="viridis", norm=None):
     if bad.any():
         xx, yy = np.meshgrid(x, y)
         ax.plot(xx[bad], yy[bad], "x", color="0.5", ms=5, label="no trim")
+    outside = _grid(result, lambda p: 1.0 if p.status == "outside_data_envelope" else None)
+    if np.isfinite(outside).any():   # computed, never validated: marked on every map
+        xx, yy = np.meshgrid(x, y)
+        sel = np.isfinite(outside)
+        ax.plot(xx[sel], yy[sel], "s", mfc="none", mec="0.35", ms=9, label="outside the data's envelope")
     fig.colorbar(art, ax=ax)
     ax.set_title(title, fontsize=9, y=1.0)
     ax.set_xlabel("true airspeed [kt]")

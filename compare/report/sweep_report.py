@@ -10,10 +10,11 @@ from pathlib import Path
 from rq4verify._io import OutputSet
 
 from ..io import to_jsonable
-from ..runs.points import STATUS_ERROR, STATUS_MISMATCH, STATUS_NO_TRIM, STATUS_VALIDATED, package_version
+from ..runs.points import (STATUS_ERROR, STATUS_MISMATCH, STATUS_NO_TRIM, STATUS_NOT_JUDGED,
+                           STATUS_OUTSIDE_ENVELOPE, STATUS_VALIDATED, package_version)
 from ..runs.sweep import SweepResult, sweep_csv
 from .figures import FIGURE_FORMAT, render_figures
-from .html import CSS, SORT_JS, banner_html, figure_html, short_text, slug, table_html, toc_html
+from .html import CSS, SORT_JS, banner_html, figure_html, short_text, slug, table_html, toc_html, verdict_css
 from .sweep_plots import sweep_figures
 
 __all__ = ["write_sweep", "sweep_html"]
@@ -65,7 +66,8 @@ def _cell(v) -> str:
     return _html.escape(str(v))
 
 
-_STATUS_MARK = {STATUS_VALIDATED: "✓", STATUS_MISMATCH: "✗", STATUS_NO_TRIM: "·", STATUS_ERROR: "!"}
+_STATUS_MARK = {STATUS_VALIDATED: "✓", STATUS_MISMATCH: "✗", STATUS_NO_TRIM: "·", STATUS_ERROR: "!",
+                STATUS_NOT_JUDGED: "?", STATUS_OUTSIDE_ENVELOPE: "○"}
 
 
 def _status_grid(result: SweepResult) -> str:
@@ -88,7 +90,7 @@ def sweep_html(result: SweepResult, figures: dict, css: str = "") -> str:
     c = result.counts()
     src = result.source
     df = result.to_pandas().drop(columns=["key"])
-    verdict = "pass" if result.passed else "fail"
+    v = result.verdict
     worst = [p for p in result.points if p.max_mode_discrepancy_pct is not None]
     worst = max(worst, key=lambda p: p.max_mode_discrepancy_pct) if worst else None
     sections = [("summary", "Summary"), ("contents", "Contents")]
@@ -97,12 +99,14 @@ def sweep_html(result: SweepResult, figures: dict, css: str = "") -> str:
     out = ["<!doctype html><html><head><meta charset='utf-8'>",
            f"<title>rq4-verify sweep: {_html.escape(src.aircraft.title)}</title><style>{css}"
            "td.validated{color:#176617}td.mismatch,td.error{color:#b00;font-weight:bold}"
-           "td.no_trim{color:#999}</style></head><body>",
+           "td.no_trim{color:#999}td.not_judged,td.outside_data_envelope{color:#8a5a00;font-weight:bold}"
+           "</style></head><body>",
            f"<h1>Trim sweep: {_html.escape(src.aircraft.title)}</h1>",
-           banner_html(verdict,
-                       f"<b>{'PASS' if result.passed else 'FAIL'}</b> — {len(result.points)} points: "
+           banner_html(verdict_css(v),
+                       f"<b>{v.word}</b> — {len(result.points)} points: "
                        f"{c[STATUS_VALIDATED]} validated, {c[STATUS_MISMATCH]} mismatch, "
-                       f"{c[STATUS_NO_TRIM]} no trim, {c[STATUS_ERROR]} error · aircraft "
+                       f"{c[STATUS_NOT_JUDGED]} not judged, {c[STATUS_OUTSIDE_ENVELOPE]} outside the "
+                       f"data's envelope, {c[STATUS_NO_TRIM]} no trim, {c[STATUS_ERROR]} error · aircraft "
                        f"<b>{_html.escape(src.aircraft.name)}</b> · derivative frame "
                        f"<b>{_html.escape(src.aircraft.derivative_frame)}</b> · "
                        f"{min(result.altitudes_m):g}–{max(result.altitudes_m):g} m × "

@@ -5,6 +5,8 @@ from __future__ import annotations
 import math
 from typing import Sequence
 
+from ..checks import format_value
+
 __all__ = ["format_table", "format_comparison"]
 
 
@@ -14,7 +16,9 @@ def format_table(comparisons: Sequence, worst_only: int | None = None,
     objects (the ``worst_only`` worst channels, worst first, if given).
 
     Rows beyond their tolerance end in ``FAIL``; those of a comparison whose ``model_label`` is
-    in ``unchecked_models`` (shown for comparison, not checked) in ``over tol (not checked)``.
+    in ``unchecked_models`` (shown for comparison, not checked) in ``over tol (not checked)``;
+    checked rows of a response beyond every NRMSE class (no tolerance) in ``NOT JUDGED``. NRMSE
+    at the precision of its tolerance (:func:`~rq4verify.compare.checks.format_value`).
     """
     lines = [f"{'case':<26} {'model':<17} {'channel':<10} {'NRMSE %':>8} {'tol %':>6} "
              f"{'peak lin':>10} {'peak nl':>10} {'dt_pk s':>8} {'steady err %':>12} "
@@ -28,12 +32,16 @@ def format_table(comparisons: Sequence, worst_only: int | None = None,
         rows.sort(key=lambda rc: rc[1].nrmse / (rc[1].tolerance or 1.0), reverse=True)
         rows = rows[:worst_only]
     for cmp_, c in rows:
+        checked = cmp_.model_label not in unchecked_models
         tol = "-" if c.tolerance is None else f"{100 * c.tolerance:.1f}"
         ss = "-" if c.steady_error_rel is None else f"{100 * c.steady_error_rel:+.2f}"
-        flag = "" if c.ok is not False else (
-            "  over tol (not checked)" if cmp_.model_label in unchecked_models else "  FAIL")
+        if c.ok is None:
+            flag = "  NOT JUDGED" if checked else ""
+        else:
+            flag = "" if c.ok else ("  FAIL" if checked else "  over tol (not checked)")
+        nrmse = format_value(100 * c.nrmse, None if c.tolerance is None else 100 * c.tolerance)
         lines.append(f"{cmp_.label:<26} {cmp_.model_label:<17} {c.channel:<10} "
-                     f"{100 * c.nrmse:>8.3f} {tol:>6} {c.peak_linear:>10.4g} "
+                     f"{nrmse:>8} {tol:>6} {c.peak_linear:>10.4g} "
                      f"{c.peak_nonlinear:>10.4g} {c.t_peak_error_s:>8.2f} {ss:>12} "
                      f"{c.window.end_s:>9.1f} {c.window.limited_by}{flag}")
     return "\n".join(lines)

@@ -77,7 +77,7 @@ from rq4verify.linear.conventions import DERIVATIVE_FRAMES
 from rq4verify.linear.errors import ConfigFileError, InputError, Rq4VerifyError, TrimError
 from rq4verify.linear.flight_condition import FlightCondition
 
-from ..checks import check_margin
+from ..checks import Verdict, check_margin
 from ..constants import ALL_STAGES, AMPLITUDE_RULE, KNOWN_STAGES, amplitude_ok
 from ..io import to_jsonable
 from .executor import ExecutorSpec, run_tasks
@@ -105,7 +105,7 @@ CHECKING_STAGES = ("trim", "linearization", "time_domain", "frequency", "sas")
 #: Version of the case-record layout (part of every case key). 2: case reports hold SVG figures and
 #: the frequency records fly per-record steps (a case cached by 1 would mix PNG reports and the
 #: former check values into a new batch under the same package version).
-CASE_SCHEMA = 2
+CASE_SCHEMA = 3   # 3: not-judged checks counted, cases outside the data's envelope
 #: The record of a finished case, written last into its folder (``cases/<id>/case.json``).
 CASE_RECORD = "case.json"
 
@@ -385,8 +385,11 @@ class CaseTask:
     aircraft: AircraftData
 
 
-#: The statuses of a case.
-CASE_STATUSES = ("passed", "failed", "no_trim", "error")
+#: The statuses of a case: ``not_judged`` (no check failed, one or more could not be judged) and
+#: ``outside_data_envelope`` (run, reported, never passed) are neither passed nor failed.
+CASE_STATUSES = ("passed", "failed", "no_trim", "error", "not_judged", "outside_data_envelope")
+#: The statuses the batch's verdict counts as not judged.
+UNJUDGED_CASE_STATUSES = ("not_judged", "outside_data_envelope")
 
 
 @dataclass(frozen=True)
@@ -397,10 +400,11 @@ class CaseResult:
     ----------
     case : BatchCase
     status : str
-        ``passed``, ``failed`` (a check failed), ``no_trim`` or ``error``.
+        One of :data:`CASE_STATUSES`: ``passed``, ``failed`` (a check failed), ``no_trim``,
+        ``error``, ``not_judged`` or ``outside_data_envelope``.
     reason : str
-        The error text, or the failed checks.
-    n_checks, n_failed : int
+        The error text, the failed and not-judged checks, or the envelope's limit.
+    n_checks, n_failed, n_not_judged : int
     worst_check : str
         The check with the largest |value| / tolerance.
     worst_value, worst_tolerance : float or None
@@ -423,6 +427,7 @@ class CaseResult:
     reason: str = ""
     n_checks: int = 0
     n_failed: int = 0
+    n_not_judged: int = 0
     worst_check: str = ""
     worst_value: float | None = None
     worst_tolerance: float | None = None
@@ -458,20 +463,30 @@ def run_case(task: CaseTask) -> CaseResult:
     case = task.case
     t0 = time.perf_counter()
     try:
+        condition = case.condition()
+        outside = _outside_envelope(task.aircraft, condition)
+        if outside:   # run and report it, marked; never a passed case
+            condition = dataclasses.replace(condition, outside_envelope="; ".join(outside))
         with TempDir("batch") as tmp:
-            result = run_validation(task.aircraft, case.condition(), Path(tmp) / "work", quiet=True,
+            result = run_validation(task.aircraft, condition, Path(tmp) / "work", quiet=True,
                                     amplitude_deg=case.amplitude_deg, stages=case.stages)
             report_dir = Path(tmp) / "report"
             write_report(result, report_dir)
             files = {f.relative_to(report_dir).as_posix(): f.read_bytes()
                      for f in sorted(report_dir.rglob("*")) if f.is_file()}
         checks = list(result.checks)
-        failed = [c for c in checks if not c.passed]
-        worst = max(checks, key=check_margin) if checks else None
-        reason = "; ".join(f"{c.name} {c.value if c.value is None else f'{c.value:.3g}'} {c.unit} "
-                           f"> {c.tolerance:g}" for c in failed)
-        return CaseResult(case=case, status="failed" if failed else "passed", reason=reason,
-                          n_checks=len(checks), n_failed=len(failed),
+        verdict = Verdict.of(checks)
+        judged = [c for c in checks if c.status != "not_judged"]
+        worst = max(judged or checks, key=check_margin) if checks else None
+        reason = "; ".join(c.describe().split(" (")[0] for c in checks if c.status != "passed")
+        status = "failed" if verdict.n_failed else "not_judged" if verdict.n_not_judged else "passed"
+        if outside:
+            status = "outside_data_envelope"
+            reason = "; ".join([f"outside the data's envelope: {condition.outside_envelope}",
+                                f"checks {verdict.counts_text()}"] + ([reason] if reason else []))
+        return CaseResult(case=case, status=status, reason=reason,
+                          n_checks=verdict.n_checks, n_failed=verdict.n_failed,
+                          n_not_judged=verdict.n_not_judged,
                           worst_check="" if worst is None else worst.name,
                           worst_value=None if worst is None else worst.value,
                           worst_tolerance=None if worst is None else worst.tolerance,
@@ -487,10 +502,21 @@ def run_case(task: CaseTask) -> CaseResult:
                           wall_time_s=time.perf_counter() - t0)
 
 
+def _outside_envelope(aircraft, condition) -> list[str]:
+    """The limits of the data's envelope ``condition`` crosses (its Mach, altitude, analytic trim alpha)."""
+    from rq4verify.linear.model import trim_level
+    try:
+        alpha = trim_level(aircraft, condition).alpha_rad
+    except TrimError:
+        alpha = None
+    return aircraft.data_envelope.violations(condition.altitude_m, condition.speed_mps, alpha)
+
+
 # ---------------------------------------------------------------------------
 # the case folders: records, swaps, stale folders
 
-_RECORD_TYPES = {"status": str, "reason": str, "n_checks": int, "n_failed": int, "worst_check": str,
+_RECORD_TYPES = {"status": str, "reason": str, "n_checks": int, "n_failed": int, "n_not_judged": int,
+                 "worst_check": str,
                  "worst_value": (float, type(None)), "worst_tolerance": (float, type(None)),
                  "worst_unit": str, "wall_time_s": float}
 
@@ -602,8 +628,16 @@ class BatchResult:
     def passed(self) -> bool:
         return all(r.passed for r in self.results)
 
+    @property
+    def verdict(self) -> Verdict:
+        """The cases as a verdict: passed; failed, no_trim and error failed; not judged and outside
+        the data's envelope not judged."""
+        c = self.counts()
+        return Verdict(c["passed"], c["failed"] + c["no_trim"] + c["error"],
+                       sum(c[s] for s in UNJUDGED_CASE_STATUSES))
+
     def counts(self) -> dict:
-        out = {s: 0 for s in ("passed", "failed", "no_trim", "error")}
+        out = {s: 0 for s in CASE_STATUSES}
         for r in self.results:
             out[r.status] += 1
         return out
@@ -614,6 +648,7 @@ class BatchResult:
 
     def to_dict(self) -> dict:
         return {"config": self.config.path, "passed": self.passed, "counts": self.counts(),
+                "verdict": self.verdict.to_dict(),
                 "executor": self.executor.to_dict(), "wall_time_s": self.wall_time_s,
                 "n_reused": self.n_reused, "version": package_version(),
                 "cases": [r.to_dict() for r in self.results]}
@@ -637,6 +672,7 @@ def batch_table(results, timing: bool = True) -> pd.DataFrame:
                "stages": " ".join(c.stages), "amplitude_deg": c.amplitude_deg,
                "derivative_frame": c.derivative_frame, "status": r.status,
                "passed": r.passed, "n_checks": r.n_checks, "n_failed": r.n_failed,
+               "n_not_judged": r.n_not_judged,
                "worst_check": r.worst_check, "worst_value": r.worst_value,
                "worst_tolerance": r.worst_tolerance, "worst_unit": r.worst_unit}
         if timing:

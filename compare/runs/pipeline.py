@@ -131,6 +131,12 @@ class ValidationResult:
         return all(c.passed for c in self.checks)
 
     @property
+    def verdict(self):
+        """:class:`~rq4verify.compare.checks.Verdict`: passed, failed and not-judged counts."""
+        from ..checks import Verdict
+        return Verdict.of(self.checks)
+
+    @property
     def determinacy(self):
         """:class:`~rq4verify.linear.determinacy.Determinacy` of the aircraft's frame (None if not run)."""
         return self.frames[0].determinacy if self.frames else None
@@ -141,10 +147,11 @@ class ValidationResult:
             "aircraft": self.aircraft.name,
             "derivative_frame": self.aircraft.derivative_frame,
             "condition": {"name": c.name, "altitude_m": c.altitude_m, "speed_kt": c.speed_kt,
-                          "speed_mps": c.speed_mps, "density_kg_m3": c.density_kg_m3},
+                          "speed_mps": c.speed_mps, "density_kg_m3": c.density_kg_m3, "mach": c.mach,
+                          "outside_envelope": c.outside_envelope},
+            "envelope": self.aircraft.data_envelope.to_dict(),
             "passed": self.passed,
-            "n_checks": len(self.checks),
-            "n_failed": sum(not k.passed for k in self.checks),
+            **self.verdict.to_dict(),
             "checks": [k.to_dict() for k in self.checks],
             "audit": [a.to_dict() for a in self.audit],
             "analytic": self.linear_model.to_dict(),
@@ -347,7 +354,7 @@ def run_validation(aircraft: AircraftData, condition: FlightCondition, work_dir:
     run = _StageRunner(selected, condition)
     jsb_dir = Path(work_dir) / "jsbsim"
     checks, notes, histories = [], [], {}
-    audit = run("audit", lambda: audit_aircraft(aircraft)) or []
+    audit = run("audit", lambda: audit_aircraft(aircraft, condition)) or []
     lm, frames, sens = (run("linear", lambda: analyse_linear(aircraft, condition))
                         or (build_linear_model(aircraft, condition), (), None))
     run("xml", lambda: _write_xml(aircraft, jsb_dir))

@@ -25,12 +25,12 @@ from rq4verify.linear.flying_qualities import FlyingQualityInputs
 from ..io import atomic_write_text, ensure_dir, to_jsonable
 
 __all__ = ["POINT_SCHEMA", "MODE_QUANTITIES", "STATUS_VALIDATED", "STATUS_MISMATCH", "STATUS_NO_TRIM",
-           "STATUS_ERROR", "STATUSES", "package_version", "point_key", "point_filename", "TrimValues", "ModeValues",
+           "STATUS_ERROR", "STATUS_NOT_JUDGED", "STATUS_OUTSIDE_ENVELOPE", "STATUSES", "UNJUDGED_STATUSES", "package_version", "point_key", "point_filename", "TrimValues", "ModeValues",
            "PointTask", "PointResult", "PointStore"]
 
 #: Version of the point-file layout (part of the key). 2: flying-qualities inputs per side
-#: and the derivative frame.
-POINT_SCHEMA = 2
+#: and the derivative frame; 3: not-judged checks counted, the data's envelope.
+POINT_SCHEMA = 3
 
 #: Modal quantities tabulated per point: (mode, quantity).
 MODE_QUANTITIES = (("short_period", "wn_rad_s"), ("short_period", "zeta"),
@@ -42,6 +42,8 @@ STATUS_VALIDATED = "validated"   # both trim, every check passes
 STATUS_MISMATCH = "mismatch"     # a check fails, or only one side trims
 STATUS_NO_TRIM = "no_trim"       # neither side trims (outside the envelope)
 STATUS_ERROR = "error"           # any other error at this point
+STATUS_NOT_JUDGED = "not_judged"  # no check fails, but one or more cannot be judged
+STATUS_OUTSIDE_ENVELOPE = "outside_data_envelope"   # outside where the data's derivatives hold
 
 
 def package_version() -> str:
@@ -206,10 +208,12 @@ class PointResult:
     speed_kt : float
         True airspeed [kt].
     status : str
-        ``validated``, ``mismatch``, ``no_trim`` or ``error``.
+        ``validated``, ``mismatch``, ``no_trim``, ``error``, ``not_judged`` (no check failed, one
+        or more could not be judged) or ``outside_data_envelope`` (the point lies outside where
+        the data's derivatives hold: computed and tabulated, never validated).
     reason : str
         Why a point is not ``validated`` ("" when it is): the TrimError text
-        of each side that did not trim, or the failed checks.
+        of each side that did not trim, the failed or not-judged checks, or the envelope's limit.
     analytic_trim, jsbsim_trim : TrimValues or None
     analytic_modes, jsbsim_modes : ModeValues or None
     analytic_fq, jsbsim_fq : FlyingQualityInputs or None
@@ -220,7 +224,7 @@ class PointResult:
         Largest relative difference of a modal quantity [%].
     worst_check : str
         Name of the check closest to (or furthest beyond) its tolerance.
-    n_checks, n_failed : int
+    n_checks, n_failed, n_not_judged : int
     wall_time_s : float
         Compute time of the point [s] (kept out of the CSV and of ``==``: it varies).
     aircraft_sha256, version, derivative_frame : str
@@ -242,6 +246,7 @@ class PointResult:
     worst_check: str = ""
     n_checks: int = 0
     n_failed: int = 0
+    n_not_judged: int = 0
     wall_time_s: float = field(default=0.0, compare=False)
     aircraft_sha256: str = ""
     version: str = ""
@@ -294,12 +299,16 @@ class PointResult:
 
 
 #: Every status a point may have.
-STATUSES = (STATUS_VALIDATED, STATUS_MISMATCH, STATUS_NO_TRIM, STATUS_ERROR)
+STATUSES = (STATUS_VALIDATED, STATUS_MISMATCH, STATUS_NO_TRIM, STATUS_ERROR, STATUS_NOT_JUDGED,
+            STATUS_OUTSIDE_ENVELOPE)
+#: Statuses that are neither validated nor failed: the sweep's verdict counts them as not judged.
+UNJUDGED_STATUSES = (STATUS_NOT_JUDGED, STATUS_OUTSIDE_ENVELOPE)
 _REQUIRED = ("key", "altitude_m", "speed_kt", "status")
 _FIELD_TYPES = {"key": str, "altitude_m": "number", "speed_kt": "number", "status": str, "reason": str,
                 "analytic_trim": dict, "jsbsim_trim": dict, "analytic_modes": dict, "jsbsim_modes": dict,
                 "analytic_fq": dict, "jsbsim_fq": dict,
                 "max_mode_discrepancy_pct": "number?", "worst_check": str, "n_checks": int, "n_failed": int,
+                "n_not_judged": int,
                 "wall_time_s": "number", "aircraft_sha256": str, "version": str}
 
 

@@ -16,10 +16,10 @@ from dataclasses import dataclass, field
 
 from rq4verify.nonlinear.integration import JSBSIM_DEFAULTS
 
-from ..checks import Check, absolute_check, relative_check
+from ..checks import Check, absolute_check, not_judged_check, relative_check
 from ..tolerances import Tolerances, default_tolerances
 
-__all__ = ["StageResult", "mode_checks", "trim_checks", "time_domain_records", "time_domain_stage",
+__all__ = ["StageResult", "mode_checks", "nrmse_checks", "trim_checks", "time_domain_records", "time_domain_stage",
            "frequency_records", "frequency_stage", "BIAS_MODES"]
 
 
@@ -59,12 +59,19 @@ def mode_checks(analytic, jsbsim, stage: str = "linearization", label: str = "")
     from ..linearization import compare_modes
 
     checks = []
+    note = "JSBSim linearization vs analytic model at the same trim"
     for d in compare_modes(analytic, jsbsim):
+        name = f"modes{label}.{d.mode}.{d.quantity}"
+        if d.analytic is None and d.jsbsim is None:
+            checks.append(not_judged_check(
+                name, stage, "%", f"neither model has a {d.mode.replace('_', ' ')} mode with a "
+                f"{d.quantity} at this condition (its roots are of another kind): nothing to compare",
+                tolerance=d.rtol * 100.0, note=note))
+            continue
         value = None if d.rel_diff is None else abs(d.rel_diff) * 100.0
-        checks.append(Check(name=f"modes{label}.{d.mode}.{d.quantity}", stage=stage, value=value,
+        checks.append(Check(name=name, stage=stage, value=value,
                             tolerance=d.rtol * 100.0, unit="%", passed=bool(d.ok),
-                            reference=d.analytic, measured=d.jsbsim,
-                            note="JSBSim linearization vs analytic model at the same trim"))
+                            reference=d.analytic, measured=d.jsbsim, note=note))
     return checks
 
 
@@ -200,29 +207,43 @@ def time_domain_stage(aircraft, condition, design, flown: dict, trim,
             continue
         histories[key] = cmp.nonlinear.merge(cmp.linear, on="t_s", suffixes=("", "_linear"))
         checked.append(cmp)
-        for c in cmp.channels:
-            if c.tolerance is None:
-                continue
-            checks.append(Check(
-                name=f"time.{key}.{c.channel}.nrmse", stage="time_domain", value=100 * c.nrmse,
-                tolerance=100 * c.tolerance, unit="%", passed=bool(c.ok),
-                note=f"{cmp.amplitude_deg:g} deg {cmp.kind} ({cmp.size_class} response: "
-                     f"abs(dV/V) {100 * cmp.response_size.get('speed_rel', 0.0):.3g} %, abs(alpha/beta) "
-                     f"{math.degrees(cmp.response_size.get('angle_rad', 0.0)):.3g} deg); "
-                     f"RMS error / peak-to-peak of the linear "
-                     f"({cmp.model_label}, {cmp.input_hold.upper()} + {cmp.input_delay_steps} frame) "
-                     f"response over {c.window.start_s:.0f}-{c.window.end_s:.0f} s "
-                     f"({c.window.limited_by})"))
+        checks += nrmse_checks(cmp)
     matches = {m: match_record(flown[f"modes/{m}"], getattr(model_h.modes, m))
                for m in EXPERIMENTS if f"modes/{m}" in flown}
     checks += _identified_mode_checks(matches, tol)
     checks += _bias_checks(flown, model_h, tol)
-    classes = sorted({str(c.size_class) for c in checked})
+    classes = sorted({c.size_class or "beyond every class (not judged)" for c in checked})
     if classes != ["small"]:
         notes.append(f"time-domain checks use the response-size classes {', '.join(classes)} of "
                      f"tolerances.toml")
     return StageResult(tuple(checks), histories, tuple(notes), comparisons=tuple(checked),
                        identified_modes=dict(matches))
+
+
+def nrmse_checks(cmp) -> list[Check]:
+    """One NRMSE check per channel of a checked :class:`~rq4verify.compare.time.metrics.RunComparison`
+    (``time.<surface>_<kind>.<channel>.nrmse``): judged against its size class's tolerance, or
+    not judged, with the size, when the response is beyond every class (``[nrmse]``)."""
+    key = f"{cmp.surface}_{cmp.kind}"
+    size = cmp.response_size
+    out = []
+    for c in cmp.channels:
+        note = (f"{cmp.amplitude_deg:g} deg {cmp.kind} ({cmp.size_class or 'no class'}: "
+                f"abs(dV/V) {100 * size.get('speed_rel', 0.0):.3g} %, abs(alpha/beta) "
+                f"{math.degrees(size.get('angle_rad', 0.0)):.3g} deg); "
+                f"RMS error / peak-to-peak of the linear "
+                f"({cmp.model_label}, {cmp.input_hold.upper()} + {cmp.input_delay_steps} frame) "
+                f"response over {c.window.start_s:.0f}-{c.window.end_s:.0f} s "
+                f"({c.window.limited_by})")
+        name = f"time.{key}.{c.channel}.nrmse"
+        if c.tolerance is None:
+            out.append(not_judged_check(name, "time_domain", "%", cmp.not_judged or
+                                        "no NRMSE class holds for this response",
+                                        value=100 * c.nrmse, note=note))
+        else:
+            out.append(Check(name=name, stage="time_domain", value=100 * c.nrmse,
+                             tolerance=100 * c.tolerance, unit="%", passed=bool(c.ok), note=note))
+    return out
 
 
 def _bode_checks(name: str, ch, tol: Tolerances) -> list[Check]:
@@ -245,23 +266,39 @@ def _bode_checks(name: str, ch, tol: Tolerances) -> list[Check]:
         where += (f"; estimate random error (Bendat & Piersol) <= {ee['max_mag_db']:.2g} dB, "
                   f"{ee['max_phase_deg']:.2g} deg over the band (lines above {ee['limit_db']:g} dB or "
                   f"{ee['limit_deg']:g} deg dropped: {ee['n_dropped']})")
-    checks = [Check(f"bode.{key}.max_mag_error_db", "frequency", ch.max_mag_error_db,
-                    ft.magnitude_db, "dB", ch.max_mag_error_db is not None
-                    and abs(ch.max_mag_error_db) <= ft.magnitude_db, note=where),
-              Check(f"bode.{key}.max_phase_error_deg", "frequency", ch.max_phase_error_deg,
-                    ft.phase_deg, "deg", ch.max_phase_error_deg is not None
-                    and abs(ch.max_phase_error_deg) <= ft.phase_deg, note=where)]
+    no_band = ("no compared band: no run of lines with gamma^2 >= "
+               f"{ft.coherence_band:g} within {ft.dynamic_range_db:g} dB of the channel's linear peak")
+    checks = []
+    for what, value, tol_v, unit in (("max_mag_error_db", ch.max_mag_error_db, ft.magnitude_db, "dB"),
+                                     ("max_phase_error_deg", ch.max_phase_error_deg, ft.phase_deg, "deg")):
+        if value is None:
+            checks.append(not_judged_check(f"bode.{key}.{what}", "frequency", unit, no_band,
+                                           tolerance=tol_v, note=where))
+        else:
+            checks.append(Check(f"bode.{key}.{what}", "frequency", value, tol_v, unit,
+                                abs(value) <= tol_v, note=where))
+    model_band = getattr(ch, "model_band_rad_s", None) or band
     for mode, d in ch.fitted_modes.items():
-        if d["fitted"].get("fixed") or mode == "spiral":
-            continue   # held at the linear value, or not a fitted-mode criterion of the issue
+        if mode == "spiral":
+            continue   # not a fitted-mode criterion of the issue
         # the phugoid is checked like the short period: the elevator fits take the altitude-coupled
         # structure (the height root held below the band), so the fit sees the phugoid the run flies
         lin = d["linear"]
         w_mode = lin.get("wn_rad_s") or (1.0 / abs(lin["tau_s"]) if lin.get("tau_s") else None)
-        if band is None or w_mode is None or not band[0] <= w_mode <= band[1]:
-            continue   # freed to shape the fit near the band's edge, but only the band determines a mode
+        if model_band is None or w_mode is None or not model_band[0] <= w_mode <= model_band[1]:
+            continue   # the model's own band (never the measured coherence) leaves it out: not planned
         note = (f"{name} Bode fit (CIFER-style cost {ch.fit.cost:.2f}, the "
                 f"{ch.reference.replace('_', '-')} model's structure) vs its linear eigenvalue")
+        names = ((f"bode_fit.{key}.{mode}.wn_rad_s", "%", ft.fit_wn_pct),
+                 (f"bode_fit.{key}.{mode}.zeta", "-", ft.fit_zeta_abs)) if "wn_error_pct" in d \
+            else ((f"bode_fit.{key}.{mode}.tau_s", "%", ft.fit_tau_pct),)
+        if band is None or d["fitted"].get("fixed") or not band[0] <= w_mode <= band[1]:
+            why = (f"the mode at {w_mode:.3g} rad/s lies outside the compared band "
+                   + (f"{band[0]:.3g}-{band[1]:.3g} rad/s" if band else "(none)")
+                   + f" (gamma^2 >= {ft.coherence_band:g}): the fit holds it at the model's value")
+            checks += [not_judged_check(n, "frequency", u, why, tolerance=t, note=note)
+                       for n, u, t in names]
+            continue
         if "wn_error_pct" in d:
             checks.append(Check(f"bode_fit.{key}.{mode}.wn_rad_s", "frequency",
                                 abs(d["wn_error_pct"]), ft.fit_wn_pct, "%",

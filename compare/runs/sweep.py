@@ -37,10 +37,10 @@ from rq4verify.linear.flying_qualities import MODES as FQ_MODES
 from rq4verify.linear.flying_qualities import (DEFAULT_CATEGORY, AircraftClass, assess, check_category,
                                                resolve_class)
 
-from ..checks import check_margin
+from ..checks import Verdict, check_margin
 from .executor import ExecutorSpec, run_tasks
-from .points import (MODE_QUANTITIES, STATUS_ERROR, STATUS_MISMATCH, STATUS_NO_TRIM, STATUS_VALIDATED,
-                     ModeValues, PointResult, PointStore, PointTask, TrimValues, package_version,
+from .points import (MODE_QUANTITIES, STATUS_ERROR, STATUS_MISMATCH, STATUS_NO_TRIM, STATUS_NOT_JUDGED,
+                     STATUS_OUTSIDE_ENVELOPE, STATUS_VALIDATED, STATUSES, UNJUDGED_STATUSES, ModeValues, PointResult, PointStore, PointTask, TrimValues, package_version,
                      point_key)
 from .ranges import MAX_POINTS
 from .source import AircraftSource
@@ -123,16 +123,25 @@ def compute_point(task: PointTask) -> PointResult:
         if lm is None or lin is None:
             return result(status=STATUS_MISMATCH, reason="only one side trims: " + "; ".join(reasons),
                           **sides)
+        outside = "; ".join(task.aircraft.data_envelope.violations(
+            condition.altitude_m, condition.speed_mps, lm.trim.alpha_rad))
         modes, trims = _agreement_checks(lm, lin, task.aircraft, condition)
         checks = modes + trims
-        failed = [c for c in checks if not c.passed]
-        worst = max(checks, key=check_margin)
+        verdict = Verdict.of(checks)
+        judged = [c for c in checks if c.status != "not_judged"]
+        worst = max(judged or checks, key=check_margin)
         values = [c.value for c in modes if c.value is not None]
-        reason = "; ".join(f"{c.name} {c.value if c.value is None else f'{c.value:.3g}'} {c.unit} "
-                           f"> {c.tolerance:g} {c.unit}" for c in failed)
-        return result(status=STATUS_MISMATCH if failed else STATUS_VALIDATED, reason=reason,
+        reason = "; ".join(c.describe().split(" (")[0] for c in checks if c.status != "passed")
+        status = (STATUS_MISMATCH if verdict.n_failed else STATUS_NOT_JUDGED if verdict.n_not_judged
+                  else STATUS_VALIDATED)
+        if outside:
+            status, reason = STATUS_OUTSIDE_ENVELOPE, "; ".join(
+                [f"outside the data's envelope: {outside}", f"checks {verdict.counts_text()}"]
+                + ([reason] if reason else []))
+        return result(status=status, reason=reason,
                       max_mode_discrepancy_pct=max(values) if values else None,
-                      worst_check=worst.name, n_checks=len(checks), n_failed=len(failed), **sides)
+                      worst_check=worst.name, n_checks=verdict.n_checks, n_failed=verdict.n_failed,
+                      n_not_judged=verdict.n_not_judged, **sides)
     except Rq4VerifyError as exc:
         return result(status=STATUS_ERROR, reason=str(exc))
     except Exception as exc:  # noqa: BLE001 - one bad point must not stop the sweep
@@ -203,16 +212,23 @@ class SweepResult:
 
     def counts(self) -> dict:
         """Number of points per status."""
-        out = {s: 0 for s in (STATUS_VALIDATED, STATUS_MISMATCH, STATUS_NO_TRIM, STATUS_ERROR)}
+        out = {s: 0 for s in STATUSES}
         for p in self.points:
             out[p.status] = out.get(p.status, 0) + 1
         return out
 
     @property
-    def passed(self) -> bool:
-        """No point failed a check or errored (points outside the envelope are fine)."""
+    def verdict(self) -> Verdict:
+        """The points as a verdict: validated passed; mismatch and error failed; not judged and
+        outside the data's envelope not judged; no_trim (neither side trims, they agree) not counted."""
         c = self.counts()
-        return c[STATUS_MISMATCH] == 0 and c[STATUS_ERROR] == 0
+        return Verdict(c[STATUS_VALIDATED], c[STATUS_MISMATCH] + c[STATUS_ERROR],
+                       sum(c[s] for s in UNJUDGED_STATUSES))
+
+    @property
+    def passed(self) -> bool:
+        """No point failed a check or errored, and every trimmed point was judged."""
+        return self.verdict.passed
 
     def to_pandas(self) -> pd.DataFrame:
         """The sweep table (:func:`sweep_table`), with the fixed-gain SAS columns when there is one."""
@@ -228,6 +244,7 @@ class SweepResult:
     def _to_dict(self) -> dict:
         return {"aircraft": self.source.to_dict(), "altitudes_m": list(self.altitudes_m),
                 "speeds_kt": list(self.speeds_kt), "counts": self.counts(), "passed": self.passed,
+                "verdict": self.verdict.to_dict(),
                 "n_points": len(self.points), "n_computed": self.n_computed, "n_reused": self.n_reused,
                 "executor": self.executor.to_dict(), "wall_time_s": self.wall_time_s,
                 "version": package_version(),

@@ -159,6 +159,9 @@ class RunComparison:
         The ``[nrmse]`` class of the linear response's size (None: above every class).
     response_size : dict
         :func:`response_size` of the linear response over the window.
+    not_judged : str
+        Empty when a class holds; otherwise why no channel can be judged, with the size
+        (:meth:`~rq4verify.compare.tolerances.Tolerances.beyond_classes`).
     """
 
     label: str
@@ -174,6 +177,7 @@ class RunComparison:
     input_hold: str = "foh"
     size_class: str | None = None
     response_size: dict = field(default_factory=dict)
+    not_judged: str = ""
 
     def channel(self, name: str) -> ChannelAgreement:
         for c in self.channels:
@@ -205,7 +209,7 @@ class RunComparison:
                 "condition": self.condition_name, "surface": self.surface, "kind": self.kind,
                 "amplitude_deg": self.amplitude_deg, "input_delay_steps": self.input_delay_steps,
                 "input_hold": self.input_hold, "size_class": self.size_class,
-                "response_size": dict(self.response_size), "ok": self.ok, "channels": [c.to_dict() for c in self.channels]}
+                "response_size": dict(self.response_size), "not_judged": self.not_judged, "ok": self.ok, "channels": [c.to_dict() for c in self.channels]}
 
 
 def compare_run(run_history: pd.DataFrame, dt_s: float, inputs: Sequence, model: LinearModel,
@@ -251,11 +255,15 @@ def compare_run(run_history: pd.DataFrame, dt_s: float, inputs: Sequence, model:
         chans.append(channel_agreement(t, lin[col].to_numpy(), run_history[col].to_numpy(), col,
                                        window, cls_tol[col], steady))
     label = f"{first.surface} {first.kind} {amp_deg:g} deg"
+    size = response_size(model, lin, window)
     return RunComparison(label=label, model_label=model_label, condition_name=condition_name,
                          surface=first.surface, kind=first.kind, amplitude_deg=amp_deg,
                          input_delay_steps=input_delay_steps, channels=tuple(chans), linear=lin,
                          nonlinear=run_history, input_hold=input_hold, size_class=cls,
-                         response_size=response_size(model, lin, window))
+                         response_size=size,
+                         not_judged="" if cls is not None else (
+                             tol.beyond_classes(size["speed_rel"], size["angle_rad"])
+                             or "the response leaves every NRMSE class within that class's own window"))
 
 
 def response_size(model: LinearModel, linear: pd.DataFrame, window: Window) -> dict:
