@@ -84,7 +84,7 @@ class Check:
         d["status"] = self.status
         return d
 
-    def describe(self) -> str:
+    def describe(self, note: bool = True) -> str:
         """One line for a person: the name, the verdict with its numbers at the tolerance's
         precision (:func:`format_value`), the reason of a not-judged check, and the note."""
         if self.not_judged:
@@ -93,7 +93,7 @@ class Check:
             op = "<=" if self.passed else ">"
             what = (f"{format_value(self.value, self.tolerance)} {self.unit} {op} "
                     f"{format_value(self.tolerance, self.tolerance)} {self.unit}")
-        return f"{self.name}: {what}" + (f" ({self.note})" if self.note else "")
+        return f"{self.name}: {what}" + (f" ({self.note})" if note and self.note else "")
 
 
 def not_judged_check(name: str, stage: str, unit: str, reason: str, *, value: float | None = None,

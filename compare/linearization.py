@@ -64,6 +64,43 @@ class ElementDifference:
         return dataclasses.asdict(self)
 
 
+@dataclass(frozen=True)
+class ElementCause:
+    """A matrix element and the derivative behind it (:meth:`LinearizationComparison.element_causes`).
+
+    Attributes
+    ----------
+    element : ElementDifference
+    derivative : str or None
+        The derivative with the largest normalized sensitivity S = (C/a) da/dC (None: none moves it).
+    sensitivity : float or None
+        That S [-].
+    implied_change_rel : float or None
+        (ratio - 1) / S: the relative change of the derivative that alone explains the difference [-].
+    """
+
+    element: ElementDifference
+    derivative: str | None
+    sensitivity: float | None
+    implied_change_rel: float | None
+
+    def describe(self) -> str:
+        """``"longitudinal A[q,alpha] ratio 1.1003 <- Cm_alpha (S +1.00: a +10.03 % change of it)"``."""
+        e = self.element
+        ratio = "n/a" if e.ratio is None else f"{e.ratio:.5g}"
+        text = f"{e.system} {e.matrix}[{e.row},{e.column}] ratio {ratio}"
+        if self.derivative is None:
+            return text + " (no derivative of the data file moves it)"
+        why = f"S {self.sensitivity:+.3g}"
+        if self.implied_change_rel is not None:
+            why += f": a {100 * self.implied_change_rel:+.4g} % change of it alone"
+        return f"{text} <- {self.derivative} ({why})"
+
+    def to_dict(self) -> dict:
+        return {"element": self.element.to_dict(), "derivative": self.derivative,
+                "sensitivity": self.sensitivity, "implied_change_rel": self.implied_change_rel}
+
+
 @dataclass(frozen=True, eq=False)
 class LinearizationComparison:
     """Analytic vs JSBSim linearization at one condition.
@@ -84,10 +121,66 @@ class LinearizationComparison:
     modes_altitude: tuple[ModeDifference, ...]
     elements: tuple[ElementDifference, ...]
     method: str
+    #: The aircraft, the condition (JSBSim's atmosphere) and the trim point the analytic model
+    #: was linearized at: what :meth:`element_causes` perturbs (None on a hand-made comparison).
+    aircraft: object = None
+    analytic_condition: object = None
+    analytic_trim_point: object = None
 
     @property
     def ok(self) -> bool:
         return all(m.ok for m in self.modes)
+
+    def element_causes(self, n: int = 4, elements=None) -> list["ElementCause"]:
+        """The worst elements (:meth:`worst_elements`) and the derivative behind each.
+
+        For every derivative C of the data file, the analytic A and B are rebuilt at the same
+        trim state with C moved by 0.1 %: the normalized sensitivity S = (C/a) da/dC of the
+        element a. The derivative with the largest |S| is the one the element is built from
+        (A[q,alpha] <- Cm_alpha); (ratio - 1)/S is the relative change of it that alone would
+        explain the difference (JSBSim's C_m_alpha 10 % larger: ratio 1.1, S 1: +10 %).
+        """
+        if self.aircraft is None:
+            return []
+        from rq4verify.linear.model import build_linear_model, trim_point_at
+
+        worst = list(elements) if elements is not None else self.worst_elements(n)
+        if not worst:
+            return []
+        at, cond, ac = self.analytic_trim_point, self.analytic_condition, self.aircraft
+
+        def matrices(aircraft):
+            tp = trim_point_at(aircraft, cond, at.alpha_rad, at.theta_rad, at.elevator_rad, at.thrust_N)
+            lm = build_linear_model(aircraft, cond, trim=tp)
+            return {"longitudinal": lm.longitudinal, "lateral": lm.lateral}
+
+        def value(sys_map, e):
+            sys = sys_map[e.system]
+            cols = list(sys.state_labels) if e.matrix == "A" else list(sys.input_labels)
+            M = np.asarray(getattr(sys, e.matrix))
+            return float(M[list(sys.state_labels).index(e.row), cols.index(e.column)])
+
+        base = matrices(ac)
+        best = {id(e): (None, 0.0) for e in worst}
+        for key in ac.derivative_keys():
+            c = ac.derivative_value(key)
+            if c == 0.0:
+                continue
+            h = 1e-3
+            moved = matrices(ac.with_derivatives({key: c * (1.0 + h)}))
+            for e in worst:
+                a0 = value(base, e)
+                if a0 == 0.0:
+                    continue
+                sens = (value(moved, e) - a0) / (a0 * h)
+                if abs(sens) > abs(best[id(e)][1]):
+                    best[id(e)] = (key.rsplit(".", 1)[-1], sens)
+        out = []
+        for e in worst:
+            name, sens = best[id(e)]
+            implied = None if (name is None or e.ratio is None or sens == 0.0) else (e.ratio - 1.0) / sens
+            out.append(ElementCause(e, name, sens if name else None, implied))
+        return out
 
     def worst_elements(self, n: int = 8) -> list[ElementDifference]:
         """Elements with the largest |ratio - 1| (among elements above 1e-9 in size)."""
@@ -203,4 +296,5 @@ def compare_with_jsbsim(aircraft: AircraftData, condition: FlightCondition, lin,
         analytic_modes=lm.modes, jsbsim_modes=j_modes,
         analytic_modes_altitude=lm_h.modes, jsbsim_modes_altitude=j_modes_h,
         modes=compare_modes(lm.modes, j_modes), modes_altitude=compare_modes(lm_h.modes, j_modes_h),
-        elements=tuple(elements), method=lin.method)
+        elements=tuple(elements), method=lin.method, aircraft=aircraft, analytic_condition=cond,
+        analytic_trim_point=at)

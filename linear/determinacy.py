@@ -308,8 +308,10 @@ class ModeDeterminacy:
     sign_determined : bool
         False when Re lambda changes sign at a corner of the precision box.
     flipped_by : tuple of str
-        When not determined: the derivatives (bare names), ranked by
-        |d Re lambda/dC| h, whose combined first-order shift exceeds |Re lambda|.
+        When not determined: every derivative (bare name) that alone, moved by its precision
+        towards neutral, changes the sign (evaluated exactly, ties included), ranked by
+        |d Re lambda/dC| h; when no single one does, the leading ones whose combined
+        first-order shift exceeds |Re lambda|.
     first_order_shift_per_s : float
         Sum of |d Re lambda/dC| h over every derivative [1/s].
     re_range_per_s : (float, float)
@@ -352,8 +354,10 @@ class ModeDeterminacy:
             parts.append(f"tau > {1.0 / hi:.4g} s (stable)")
         if lo < 0.0:
             parts.append(f"tau < {1.0 / lo:.4g} s (unstable)")
+        if not parts:
+            parts.append("neutral (1/tau = 0)")
         return (f"sign not determined by the data: 1/tau in [{lo:.3g}, {hi:.3g}] 1/s, i.e. "
-                f"{' or '.join(parts)}; flipped by {', '.join(self.flipped_by)}")
+                f"{' or '.join(parts)}; flipped by {', '.join(self.flipped_by) or 'no single derivative'}")
 
     def to_dict(self) -> dict:
         return {"mode": self.mode, "eigenvalue": [self.eigenvalue.real, self.eigenvalue.imag],
@@ -395,6 +399,29 @@ def _mode_roots(lam0: complex, nominal: np.ndarray, corner: np.ndarray) -> tuple
     if lam0.imag != 0.0:
         own.append(int(np.argmin(np.abs(nominal - np.conj(lam0)))))
     return tuple(complex(corner[match[i]]) for i in own)
+
+
+def _flipped_alone(aircraft, condition, altitude_coupled, mode, lam, nominal, ranked, toward) -> list:
+    """Every derivative that alone, moved by its precision towards neutral, changes the sign of
+    Re lambda (evaluated exactly; ties included: each is tried on its own), in ranked order.
+    Derivatives whose first-order shift is below half of |Re lambda| cannot and are not tried."""
+    r0 = lam.real
+    out = []
+    for r in ranked:
+        if r.re_shift_per_s < 0.5 * abs(r0) or r.dlambda_dC.real == 0.0:
+            continue
+        changes = {r.derivative: r.value + toward * math.copysign(r.precision, r.dlambda_dC.real)}
+        try:
+            clm = _build(aircraft.with_parameters(changes), condition, altitude_coupled)
+        except TrimError:
+            moved = r0 + toward * r.re_shift_per_s   # first order where the corner has no trim
+        else:
+            system = MODE_SYSTEMS[mode]
+            moved = max(z.real for z in _mode_roots(lam, nominal[system],
+                                                    np.linalg.eigvals(_state_matrix(clm, system))))
+        if moved == 0.0 or math.copysign(1.0, moved) != math.copysign(1.0, r0):
+            out.append(r.name)
+    return out
 
 
 def mode_determinacy(aircraft: AircraftData, condition: FlightCondition, altitude_coupled: bool = False,
@@ -439,14 +466,17 @@ def mode_determinacy(aircraft: AircraftData, condition: FlightCondition, altitud
         ranked = sorted(rows, key=lambda r: r.re_shift_per_s, reverse=True)
         flipped = []
         if not determined:
-            acc = 0.0
-            for r in ranked:
-                if r.re_shift_per_s == 0.0:
-                    break
-                flipped.append(r.name)
-                acc += r.re_shift_per_s
-                if acc > abs(r0):
-                    break
+            flipped = _flipped_alone(aircraft, condition, altitude_coupled, mode, lam, nominal, ranked,
+                                     toward)
+            if not flipped:   # no single one does: the leading ones whose combined shift does
+                acc = 0.0
+                for r in ranked:
+                    if r.re_shift_per_s == 0.0:
+                        break
+                    flipped.append(r.name)
+                    acc += r.re_shift_per_s
+                    if acc > abs(r0):
+                        break
         out[mode] = ModeDeterminacy(mode=mode, eigenvalue=lam, sign_determined=determined,
                                     flipped_by=tuple(flipped), first_order_shift_per_s=total,
                                     re_range_per_s=(min(r0, *res), max(r0, *res)),

@@ -7,8 +7,8 @@ Installed with the package (entry point ``pytest11``), so in any project with
     The aircraft data file given by ``--rq4-aircraft FILE`` or the ini option
     ``rq4_aircraft`` (a path relative to the ini file), else the embedded RQ-4A.
 ``rq4_condition`` (session)
-    The named condition ``--rq4-condition NAME`` / ini ``rq4_condition``
-    (default ``mission``) of that data file.
+    The named condition ``--rq4-condition NAME`` / ini ``rq4_condition`` of that data file
+    (default: the file's own reference condition, the RQ-4A's ``mission``).
 ``rq4_jsbsim_root`` (session)
     ``--rq4-jsbsim-root DIR`` / ini ``rq4_jsbsim_root``: a JSBSim root directory
     holding *your* ``aircraft/<name>/<name>.xml``, flown as it is; None when not
@@ -38,7 +38,8 @@ def pytest_addoption(parser):
                     help="aircraft data file (TOML) or packaged aircraft name (navion, nt33a, b747, ...) "
                          "for the rq4_aircraft fixture (default: the embedded RQ-4A)")
     group.addoption("--rq4-condition", metavar="NAME", default=None,
-                    help="named flight condition for rq4_condition (default: mission)")
+                    help="named flight condition for rq4_condition (default: the data file's own "
+                         "reference condition, the RQ-4A's mission)")
     group.addoption("--rq4-jsbsim-root", metavar="DIR", default=None,
                     help="JSBSim root directory with your aircraft XML (default: generated from the data file)")
     parser.addini("rq4_aircraft", "aircraft data file (TOML), relative to the ini file", default=None)
@@ -76,7 +77,8 @@ def rq4_aircraft(pytestconfig):
 def rq4_condition(pytestconfig, rq4_aircraft):
     """The named flight condition under test (FlightCondition)."""
     from rq4verify.linear.flight_condition import FlightCondition
-    return FlightCondition.named(rq4_aircraft, _setting(pytestconfig, "rq4_condition", False) or "mission")
+    return FlightCondition.named(rq4_aircraft, _setting(pytestconfig, "rq4_condition", False)
+                                 or rq4_aircraft.default_condition)
 
 
 @pytest.fixture(scope="session")

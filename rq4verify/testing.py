@@ -91,6 +91,10 @@ def mode_failures(comparison, rtol=None, worst: int = 8) -> str | None:
         flag = "" if d.ok else "  FAIL"
         lines.append(f"{label:<17} {d.mode:<13} {d.quantity:<9} {a:>12} {j:>12} {r:>9} "
                      f"{100 * d.rtol:>6.2f}{flag}")
+    causes = comparison.element_causes(4)
+    if causes:
+        lines.append("worst matrix elements (JSBSim/analytic) and the derivative behind each:")
+        lines += [f"  {c.describe()}" for c in causes]
     return "\n".join(lines)
 
 

@@ -91,6 +91,7 @@ def load_aircraft_arg(args) -> "AircraftData":
 
 def resolve_condition(args, aircraft: "AircraftData") -> "FlightCondition":
     """The FlightCondition the arguments ask for; InputError if they conflict."""
+    from rq4verify.linear.envelope import OUTSIDE_ENVELOPE, OUTSIDE_ENVELOPE_OPTION
     from rq4verify.linear.errors import InputError
     from rq4verify.linear.flight_condition import FlightCondition
 
@@ -107,7 +108,16 @@ def resolve_condition(args, aircraft: "AircraftData") -> "FlightCondition":
         if density is not None:
             cond = FlightCondition.from_isa(cond.altitude_m, cond.speed_kt, density_kg_m3=density,
                                             name=cond.name)
-    return envelope_checked(aircraft, cond, getattr(args, "outside_envelope", False))
+    cond = envelope_checked(aircraft, cond, getattr(args, "outside_envelope", False))
+    if cond.outside_envelope and args.command != "audit":   # the audit reports it as a finding
+        # every output is marked: the text's first line here, --json documents in their condition,
+        # and stderr whatever the format (stdout holds only the JSON document with --json)
+        mark = (f"{OUTSIDE_ENVELOPE.upper()} (allowed by {OUTSIDE_ENVELOPE_OPTION}): condition "
+                f"{cond.name} ({cond.altitude_m:.0f} m, {cond.speed_kt:.0f} kt TAS): {cond.outside_envelope}")
+        if not getattr(args, "json", False):
+            print(mark, flush=True)
+        print(f"rq4-verify {args.command}: warning: {mark}", file=sys.stderr, flush=True)
+    return cond
 
 
 def envelope_checked(aircraft: "AircraftData", cond: "FlightCondition", allowed: bool) -> "FlightCondition":

@@ -532,12 +532,16 @@ def _max_over(idx, arr):
 
 
 def _mode_dict(mode_fit, mode_lin, kind):
+    # cancelled: the linear structure itself (a real pole and zero within bodefit.CANCEL_TOL) holds
+    # the root, whatever was measured: not a check of the channel (runs.stages._bode_checks)
+    cancelled = mode_fit.why.startswith("cancels")
     if kind == "complex":
-        return {"fitted": {"wn_rad_s": mode_fit.wn_rad_s, "zeta": mode_fit.zeta, "fixed": mode_fit.fixed},
+        return {"fitted": {"wn_rad_s": mode_fit.wn_rad_s, "zeta": mode_fit.zeta, "fixed": mode_fit.fixed,
+                           "cancelled": cancelled},
                 "linear": {"wn_rad_s": mode_lin.wn_rad_s, "zeta": mode_lin.zeta},
                 "wn_error_pct": 100.0 * (mode_fit.wn_rad_s / mode_lin.wn_rad_s - 1.0),
                 "zeta_error": mode_fit.zeta - mode_lin.zeta}
-    return {"fitted": {"tau_s": mode_fit.tau_s, "fixed": mode_fit.fixed},
+    return {"fitted": {"tau_s": mode_fit.tau_s, "fixed": mode_fit.fixed, "cancelled": cancelled},
             "linear": {"tau_s": mode_lin.tau_s},
             "tau_error_pct": 100.0 * (mode_fit.tau_s / mode_lin.tau_s - 1.0)}
 

@@ -318,7 +318,7 @@ def summary_lines(result, figure_files: dict) -> list[str]:
     for status, title in (("failed", "Failed"), ("not_judged", "Not judged")):
         these = [k for k in result.checks if k.status == status]
         if these:
-            lines += ["", f"{title}: " + "; ".join(k.describe().split(" (")[0] for k in these)]
+            lines += ["", f"{title}: " + "; ".join(k.describe(note=False) for k in these)]
     n_err = sum(f.severity == "error" for f in result.audit)
     if n_err:
         lines += ["", f"The data-file audit has {n_err} error finding(s): they concern the data source "

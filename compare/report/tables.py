@@ -73,4 +73,7 @@ def format_comparison(cmp) -> str:
     for e in cmp.worst_elements(6):
         lines.append(f"  {e.system}.{e.matrix}[{e.row},{e.column}]: analytic {e.analytic:.6g}, "
                      f"JSBSim {e.jsbsim:.6g}, ratio {e.ratio:.6f}")
+    if not cmp.ok:   # a mode differs: name the derivative behind the worst elements
+        lines.append("the derivative behind each of the worst elements:")
+        lines += [f"  {c.describe()}" for c in cmp.element_causes(4)]
     return "\n".join(lines)

@@ -478,7 +478,7 @@ def run_case(task: CaseTask) -> CaseResult:
         verdict = Verdict.of(checks)
         judged = [c for c in checks if c.status != "not_judged"]
         worst = max(judged or checks, key=check_margin) if checks else None
-        reason = "; ".join(c.describe().split(" (")[0] for c in checks if c.status != "passed")
+        reason = "; ".join(c.describe(note=False) for c in checks if c.status != "passed")
         status = "failed" if verdict.n_failed else "not_judged" if verdict.n_not_judged else "passed"
         if outside:
             status = "outside_data_envelope"

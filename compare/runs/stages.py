@@ -279,8 +279,8 @@ def _bode_checks(name: str, ch, tol: Tolerances) -> list[Check]:
                                 abs(value) <= tol_v, note=where))
     model_band = getattr(ch, "model_band_rad_s", None) or band
     for mode, d in ch.fitted_modes.items():
-        if mode == "spiral":
-            continue   # not a fitted-mode criterion of the issue
+        if mode == "spiral" or d["fitted"].get("cancelled"):
+            continue   # not a fitted-mode criterion; or cancelled by a zero in the model's structure
         # the phugoid is checked like the short period: the elevator fits take the altitude-coupled
         # structure (the height root held below the band), so the fit sees the phugoid the run flies
         lin = d["linear"]

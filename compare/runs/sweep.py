@@ -131,7 +131,7 @@ def compute_point(task: PointTask) -> PointResult:
         judged = [c for c in checks if c.status != "not_judged"]
         worst = max(judged or checks, key=check_margin)
         values = [c.value for c in modes if c.value is not None]
-        reason = "; ".join(c.describe().split(" (")[0] for c in checks if c.status != "passed")
+        reason = "; ".join(c.describe(note=False) for c in checks if c.status != "passed")
         status = (STATUS_MISMATCH if verdict.n_failed else STATUS_NOT_JUDGED if verdict.n_not_judged
                   else STATUS_VALIDATED)
         if outside:
