@@ -303,6 +303,7 @@ def test_http_server_and_unroutable_address_exit_2_on_the_command_line(tmp_path,
         assert "MemoryError" not in proc.stderr.split("(")[0]
 
 
+@pytest.mark.dask
 def test_scheduler_without_workers_is_refused():
     distributed = pytest.importorskip("distributed")
     from rq4verify.compare.runs.executor import probe_scheduler
@@ -344,6 +345,7 @@ def test_trim_in_ground_contact_says_so(rq4a):
 
 # --- 4. two sweeps into one --out -----------------------------------------------------------
 
+@pytest.mark.slow   # issue 22: the fast suite within 3 min on 2 cores
 def test_two_sweeps_into_one_folder_both_finish_with_the_same_table(tmp_path):
     """Each deleted the other's points/.*.tmp mid-write (FileNotFoundError, exit 1); now the
     folder is locked: the second waits, then reuses the first one's points."""
@@ -430,6 +432,7 @@ def test_sigkill_of_the_command_ends_its_workers(tmp_path):
 
 
 @linux_only
+@pytest.mark.slow   # issue 22: the fast suite within 3 min on 2 cores
 def test_sigint_of_a_parallel_sweep_exits_130(tmp_path):
     tmp_dir = tmp_path / "tmp"
     proc = _start(SWEEP_ARGV + ["--out", tmp_path / "out"], tmp_dir)
@@ -552,6 +555,7 @@ def test_disk_full_during_linear_figures_leaves_no_partial_set(tmp_path):
 
 
 @linux_only
+@pytest.mark.slow   # issue 22: the fast suite within 3 min on 2 cores
 def test_disk_full_during_the_sweep_report_keeps_the_previous_report(tmp_path):
     """``sweep`` left sweep.csv without sweep.html."""
     out = tmp_path / "out"
@@ -572,6 +576,7 @@ def test_a_step_that_overflows_the_range_exits_2(tmp_path):
     assert not (tmp_path / "out").exists()
 
 
+@pytest.mark.slow   # issue 22: the fast suite within 3 min on 2 cores
 def test_wrong_typed_point_files_are_recomputed(tmp_path):
     """``"reason": 5`` raised AttributeError on resume; ``"altitude_m": "x"`` reached sweep.csv."""
     out = tmp_path / "out"
@@ -612,6 +617,7 @@ def test_batch_case_rerun_with_fewer_stages_leaves_no_stale_file(tmp_path):
     assert sorted(p.name for p in (out / "cases").iterdir()) == ["m"]
 
 
+@pytest.mark.slow   # issue 22: the fast suite within 3 min on 2 cores
 def test_killed_batch_finishes_by_running_it_again(tmp_path):
     """Batches resume like sweeps: done cases are reused, the table is the uninterrupted one's."""
     cfg = tmp_path / "batch.toml"

@@ -148,6 +148,7 @@ def _check_values(result_or_summary) -> list:
     return [(c["name"], c["value"], c["reference"], c["measured"], c["passed"]) for c in checks]
 
 
+@pytest.mark.slow   # issue 22: the fast suite within 3 min on 2 cores
 def test_records_in_parallel_give_the_same_check_values(rq4a, tmp_path):
     """The time-domain stage's records on one process and on two: identical check values (each
     worker loads the written XML and re-trims before every run; the order does not matter)."""

@@ -265,6 +265,7 @@ def test_sweep_cli_small_grid(tmp_path):
     assert len(pd.read_csv(out / "sweep.csv")) == 4
 
 
+@pytest.mark.slow   # issue 22: the fast suite within 3 min on 2 cores
 def test_sweep_killed_halfway_resumes_without_redoing_points(tmp_path):
     out = tmp_path / "out"
     argv = CLI + ["sweep", "--altitude-m", "3000:15000:1000", "--speed-kt", "250:340:10",

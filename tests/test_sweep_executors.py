@@ -18,6 +18,7 @@ from rq4verify.compare.runs.sweep import run_sweep, sweep_csv
 from rq4verify.linear.errors import InputError
 
 distributed = pytest.importorskip("distributed")
+pytestmark = pytest.mark.dask   # .ci/run runs them after installing the dask extra
 
 GRID = ((3000.0, 10000.0, 15000.0), (240.0, 320.0, 400.0))
 

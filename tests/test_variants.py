@@ -132,8 +132,9 @@ def test_loop_break_output_rate_puts_whole_samples_in_the_period():
 def _run(tmp_path, base, seed, command=("run",)):
     path = _variant_file(tmp_path, base, seed)
     out = tmp_path / "out"
+    # the variant's moved condition is 'mission' (the default is the file's reference condition)
     args = [sys.executable, "-m", "rq4verify.compare.cli", *command, "--aircraft", str(path), "--quiet",
-            "--json"]
+            "--json", "--condition", "mission"]
     if command == ("run",):
         args += ["--jobs", "2", "--out", str(out)]
     p = subprocess.run(args, capture_output=True, text=True, timeout=900)
