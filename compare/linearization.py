@@ -64,6 +64,11 @@ class ElementDifference:
         return dataclasses.asdict(self)
 
 
+#: Elements within this relative difference [-] are not explained (:meth:`element_causes`): the two
+#: linearizations agree to ~3e-6 at the same trim (FGTrim's residual), so 1e-4 is a real difference.
+ELEMENT_CAUSE_MIN_REL = 1e-4
+
+
 @dataclass(frozen=True)
 class ElementCause:
     """A matrix element and the derivative behind it (:meth:`LinearizationComparison.element_causes`).
@@ -93,7 +98,7 @@ class ElementCause:
             return text + " (no derivative of the data file moves it)"
         why = f"S {self.sensitivity:+.3g}"
         if self.implied_change_rel is not None:
-            why += f": a {100 * self.implied_change_rel:+.4g} % change of it alone"
+            why += f": a {100 * self.implied_change_rel:+.2f} % change of it alone"
         return f"{text} <- {self.derivative} ({why})"
 
     def to_dict(self) -> dict:
@@ -144,7 +149,8 @@ class LinearizationComparison:
             return []
         from rq4verify.linear.model import build_linear_model, trim_point_at
 
-        worst = list(elements) if elements is not None else self.worst_elements(n)
+        worst = list(elements) if elements is not None else [
+            e for e in self.worst_elements(n) if abs(e.ratio - 1.0) > ELEMENT_CAUSE_MIN_REL]
         if not worst:
             return []
         at, cond, ac = self.analytic_trim_point, self.analytic_condition, self.aircraft

@@ -56,7 +56,7 @@ def _rtol_table(rtol) -> dict | None:
     return {key: float(rtol) for key in default_tolerances().linearization.mode_rtol}
 
 
-def mode_failures(comparison, rtol=None, worst: int = 8) -> str | None:
+def mode_failures(comparison, rtol=None, worst: int = 8, allow_not_judged: bool = False) -> str | None:
     """The worst-mode table of a :class:`~rq4verify.compare.linearization.LinearizationComparison`,
     or None when every modal quantity is within its tolerance.
 
@@ -72,7 +72,8 @@ def mode_failures(comparison, rtol=None, worst: int = 8) -> str | None:
                 ("altitude-coupled", compare_modes(comparison.analytic_modes_altitude,
                                                    comparison.jsbsim_modes_altitude, table)))
     rows = [(label, d) for label, diffs in sets for d in diffs]
-    if all(d.ok for _, d in rows):
+    unjudged = [(label, d) for label, d in rows if d.analytic is None and d.jsbsim is None]
+    if all(d.ok for _, d in rows) and (allow_not_judged or not unjudged):
         return None
 
     def ratio(d):
@@ -80,7 +81,12 @@ def mode_failures(comparison, rtol=None, worst: int = 8) -> str | None:
 
     rows.sort(key=lambda r: ratio(r[1]), reverse=True)
     c = comparison.condition
-    lines = [f"JSBSim linearization vs the analytic model at {c.altitude_m:.0f} m, {c.speed_kt:.1f} kt TAS "
+    n_nj = len(unjudged)
+    n_fail = sum(not d.ok for _, d in rows)
+    word = "FAIL" if n_fail else "NOT JUDGED"
+    lines = [f"{word}: {len(rows) - n_fail - n_nj} passed, {n_fail} failed, {n_nj} not judged of "
+             f"{len(rows)} mode checks at {c.label}",
+             f"JSBSim linearization vs the analytic model at {c.altitude_m:.0f} m, {c.speed_kt:.1f} kt TAS "
              f"(worst first):",
              f"{'model':<17} {'mode':<13} {'quantity':<9} {'analytic':>12} {'JSBSim':>12} "
              f"{'diff %':>9} {'tol %':>6}"]
@@ -88,7 +94,8 @@ def mode_failures(comparison, rtol=None, worst: int = 8) -> str | None:
         a = "-" if d.analytic is None else f"{d.analytic:.6g}"
         j = "-" if d.jsbsim is None else f"{d.jsbsim:.6g}"
         r = "-" if d.rel_diff is None else f"{100 * d.rel_diff:+.3f}"
-        flag = "" if d.ok else "  FAIL"
+        flag = ("  NOT JUDGED (the mode exists on neither side)" if (d.analytic is None and d.jsbsim is None)
+                else "" if d.ok else "  FAIL")
         lines.append(f"{label:<17} {d.mode:<13} {d.quantity:<9} {a:>12} {j:>12} {r:>9} "
                      f"{100 * d.rtol:>6.2f}{flag}")
     causes = comparison.element_causes(4)
@@ -99,7 +106,7 @@ def mode_failures(comparison, rtol=None, worst: int = 8) -> str | None:
 
 
 def assert_modes_agree(aircraft, condition, rtol=None, *, jsbsim_root=None,
-                       method: str = "central_difference"):
+                       method: str = "central_difference", allow_not_judged: bool = False):
     """JSBSim's linearization has the analytic model's modes, within ``rtol``.
 
     Parameters
@@ -115,6 +122,9 @@ def assert_modes_agree(aircraft, condition, rtol=None, *, jsbsim_root=None,
         generated from ``aircraft`` in a temporary directory).
     method : str
         JSBSim linearization (:func:`rq4verify.nonlinear.linearize.linearize`).
+    allow_not_judged : bool
+        Pass although a modal quantity could not be compared (the mode exists on neither side,
+        e.g. a phugoid split into two real roots); by default that fails the assertion.
 
     Returns
     -------
@@ -130,25 +140,34 @@ def assert_modes_agree(aircraft, condition, rtol=None, *, jsbsim_root=None,
 
     with _jsbsim_dir(jsbsim_root) as (root, write):
         comparison = compare_linearization(aircraft, condition, method=method, root_dir=root, write=write)
-    table = mode_failures(comparison, rtol)
+    table = mode_failures(comparison, rtol, allow_not_judged=allow_not_judged)
     if table is not None:
-        raise AssertionError("modes differ beyond tolerance\n" + table)
+        what = "modes differ beyond tolerance" if table.startswith("FAIL") else "modes cannot be compared"
+        raise AssertionError(what + "\n" + table)
     return comparison
 
 
-def time_response_failures(comparisons, worst: int = 10, skip=()) -> str | None:
-    """The worst-channel table of :class:`~rq4verify.compare.time.metrics.RunComparison` objects
-    (channels in ``skip`` ignored), or None when every checked channel is within its NRMSE tolerance."""
+def time_response_failures(comparisons, worst: int = 10, skip=(), allow_not_judged: bool = False) -> str | None:
+    """The verdict line and worst-channel table of :class:`~rq4verify.compare.time.metrics.RunComparison`
+    objects (channels in ``skip`` ignored), or None when every checked channel is within its NRMSE
+    tolerance. A channel that cannot be judged (a response beyond every NRMSE class) counts against
+    the comparison unless ``allow_not_judged``; its reason and size are listed."""
+    from rq4verify.compare.checks import Verdict
     from rq4verify.compare.report.tables import format_table
+    from rq4verify.compare.runs.stages import nrmse_checks
 
-    bad = [c for cmp in comparisons for c in cmp.channels if c.channel not in skip and c.ok is False]
-    if not bad:
+    checks = [k for cmp in comparisons for k in nrmse_checks(cmp)
+              if k.name.split(".")[2] not in skip]
+    verdict = Verdict.of(checks)
+    if verdict.n_failed == 0 and (verdict.n_not_judged == 0 or allow_not_judged):
         return None
-    return format_table(comparisons, worst_only=worst)
+    lines = [verdict.line("checked channels"), format_table(comparisons, worst_only=worst)]
+    lines += [f"  NOT JUDGED {k.describe(note=False)}" for k in checks if k.status == "not_judged"]
+    return "\n".join(lines)
 
 
 def assert_time_responses_agree(aircraft, condition, amplitude_deg: float = 0.1, *, tolerances=None,
-                                jsbsim_root=None):
+                                jsbsim_root=None, allow_not_judged: bool = False):
     """Steps and ramps on every surface, flown in JSBSim, follow the linear model within the NRMSE tolerances.
 
     The main job's time-domain check: each input flown from JSBSim's trim and
@@ -166,6 +185,9 @@ def assert_time_responses_agree(aircraft, condition, amplitude_deg: float = 0.1,
         Default: the packaged file; ``Tolerances.load(path)`` for yours.
     jsbsim_root : path, optional
         A JSBSim root directory with your aircraft XML, used as it is.
+    allow_not_judged : bool
+        Pass although a channel could not be judged (its response beyond every NRMSE class);
+        by default such a channel fails the assertion, with its reason and size.
 
     Returns
     -------
@@ -182,10 +204,10 @@ def assert_time_responses_agree(aircraft, condition, amplitude_deg: float = 0.1,
     with _jsbsim_dir(jsbsim_root) as (root, write):
         flight = fly_steps(aircraft, condition, amplitude_deg, tolerances, root_dir=root, write=write)
     checked = tuple(c for c in flight.comparisons if c.model_label != "4-state")
-    table = time_response_failures(checked)
+    table = time_response_failures(checked, allow_not_judged=allow_not_judged)
     if table is not None:
-        raise AssertionError(f"time responses differ beyond tolerance ({amplitude_deg:g} deg inputs)\n"
-                             + table)
+        what = "differ beyond tolerance" if table.startswith("FAIL") else "cannot be judged"
+        raise AssertionError(f"time responses {what} ({amplitude_deg:g} deg inputs)\n" + table)
     return checked
 
 

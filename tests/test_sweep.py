@@ -208,7 +208,9 @@ def test_write_sweep_outputs(source, tmp_path):
     df = pd.read_csv(written["csv"])
     assert list(df["altitude_m"]) == [3000.0, 3000.0, 10000.0, 10000.0, 15000.0, 15000.0]
     assert list(df["speed_kt"]) == [200.0, 320.0] * 3
-    assert list(df["status"]) == ["validated", "validated", "no_trim", "validated", "no_trim", "no_trim"]
+    # 3000 m, 200 kt: Mach 0.313, below the RQ-4A data's envelope (0.372 .. 0.651): computed, never validated
+    assert list(df["status"]) == ["outside_data_envelope", "validated", "no_trim", "validated", "no_trim",
+                                  "no_trim"]
     assert {"jsbsim_alpha_deg", "analytic_throttle", "jsbsim_dutch_roll_zeta", "analytic_spiral_tau_s",
             "max_mode_discrepancy_pct", "reason"} <= set(df.columns)
     assert "wall_time_s" not in df.columns
@@ -222,7 +224,11 @@ def test_write_sweep_outputs(source, tmp_path):
     assert html.rstrip().endswith("</html>") and html.count("<img alt=") == 4
     assert html.count("src='data:image/svg+xml;base64,") == 4
     summary = json.loads((tmp_path / "sweep.json").read_text())
-    assert summary["counts"] == {"validated": 3, "mismatch": 0, "no_trim": 3, "error": 0}
+    assert summary["counts"] == {"validated": 2, "mismatch": 0, "no_trim": 3, "error": 0, "not_judged": 0,
+                                 "outside_data_envelope": 1}
+    assert summary["verdict"] == {"n_checks": 3, "n_passed": 2, "n_failed": 0, "n_not_judged": 1,
+                                  "verdict": "NOT JUDGED"}
+    assert "○" in html and "outside the data&#x27;s envelope" in html
     assert not list(tmp_path.glob(".*.tmp"))
 
 

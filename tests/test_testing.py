@@ -38,13 +38,18 @@ def test_modes_fail_with_the_worst_modes_first(rq4a, stiffer_xml):
         assert_modes_agree(rq4a, FlightCondition.named(rq4a, "mission"), jsbsim_root=stiffer_xml)
     lines = str(err.value).splitlines()
     assert lines[0] == "modes differ beyond tolerance"
-    assert lines[3].split()[1] == "short_period" and lines[3].endswith("FAIL")   # the stiffness mode
+    assert lines[1].startswith("FAIL: ") and " not judged of 16 mode checks at mission (10000 m" in lines[1]
+    assert lines[4].split()[1] == "short_period" and lines[4].endswith("FAIL")   # the stiffness mode
+    # issue 22: the worst matrix elements, and the derivative behind each
+    causes = lines[lines.index("worst matrix elements (JSBSim/analytic) and the derivative behind each:") + 1:]
+    qa = next(c for c in causes if "A[q,alpha]" in c)
+    assert "ratio 1.1" in qa and "<- Cm_alpha" in qa and "a +10.0" in qa, qa
 
 
 def test_a_tighter_rtol_is_applied_to_every_mode(rq4a):
     cmp = assert_modes_agree(rq4a, FlightCondition.named(rq4a, "seed"))
     table = mode_failures(cmp, rtol=1e-12)         # tighter than FGTrim's residual: everything fails
-    assert table is not None and table.count("FAIL") == 8
+    assert table is not None and sum(line.endswith("FAIL") for line in table.splitlines()) == 8
 
 
 def test_time_responses_fail_on_a_model_error(rq4a, stiffer_xml):
@@ -52,7 +57,8 @@ def test_time_responses_fail_on_a_model_error(rq4a, stiffer_xml):
         assert_time_responses_agree(rq4a, FlightCondition.named(rq4a, "mission"), jsbsim_root=stiffer_xml)
     text = str(err.value)
     assert text.startswith("time responses differ beyond tolerance (0.1 deg inputs)")
-    assert "elevator" in text.splitlines()[2] and "FAIL" in text      # worst row: an elevator input
+    assert text.splitlines()[1].startswith("FAIL: ") and "checked channels" in text.splitlines()[1]
+    assert "elevator" in text.splitlines()[3] and "FAIL" in text      # worst row: an elevator input
 
 
 def test_time_responses_agree_on_the_generated_model(rq4a):
