@@ -52,7 +52,7 @@ def _rtol_table(rtol) -> dict | None:
     """``rtol`` as {(mode, quantity): relative tolerance}: None (the file's), a number, or a dict."""
     if rtol is None or isinstance(rtol, dict):
         return rtol
-    from rq4verify.compare.tolerances import default_tolerances
+    from rq4verify.compare.verdicts.tolerances import default_tolerances
     return {key: float(rtol) for key in default_tolerances().linearization.mode_rtol}
 
 
@@ -152,9 +152,9 @@ def time_response_failures(comparisons, worst: int = 10, skip=(), allow_not_judg
     objects (channels in ``skip`` ignored), or None when every checked channel is within its NRMSE
     tolerance. A channel that cannot be judged (a response beyond every NRMSE class) counts against
     the comparison unless ``allow_not_judged``; its reason and size are listed."""
-    from rq4verify.compare.checks import Verdict
+    from rq4verify.compare.verdicts.checks import Verdict
     from rq4verify.compare.report.tables import format_table
-    from rq4verify.compare.runs.stages import nrmse_checks
+    from rq4verify.compare.verdicts.stages import nrmse_checks
 
     checks = [k for cmp in comparisons for k in nrmse_checks(cmp)
               if k.name.split(".")[2] not in skip]
@@ -239,7 +239,7 @@ def assert_frequency_responses_agree(aircraft, condition, *, magnitude_db: float
         With the table of the worst channels.
     """
     from rq4verify.compare.frequency.validation import validate
-    from rq4verify.compare.tolerances import default_tolerances
+    from rq4verify.compare.verdicts.tolerances import default_tolerances
 
     ft = default_tolerances().frequency
     mag_tol = ft.magnitude_db if magnitude_db is None else magnitude_db

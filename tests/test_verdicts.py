@@ -16,13 +16,13 @@ import numpy as np
 import pytest
 
 import rq4verify as rq
-from rq4verify.compare.checks import (EXIT_CHECK_FAILED, EXIT_NOT_JUDGED, EXIT_OK, Check, Verdict,
+from rq4verify.compare.verdicts.checks import (EXIT_CHECK_FAILED, EXIT_NOT_JUDGED, EXIT_OK, Check, Verdict,
                                       format_value, not_judged_check)
 from rq4verify.compare.commands._common import verdict_exit
-from rq4verify.compare.runs.stages import nrmse_checks
+from rq4verify.compare.verdicts.stages import nrmse_checks
 from rq4verify.compare.time.metrics import compare_run
 from rq4verify.compare.time.simulation import linear_response
-from rq4verify.compare.tolerances import default_tolerances
+from rq4verify.compare.verdicts.tolerances import default_tolerances
 from rq4verify.linear.model import build_linear_model
 from rq4verify.linear.signals import InputSignal
 

@@ -71,15 +71,15 @@ def add_category_argument(parser: argparse.ArgumentParser) -> None:
 
 def add_jobs_argument(parser: argparse.ArgumentParser, what: str) -> None:
     """``--jobs N`` (default: the usable CPUs, at most 8)."""
-    from ..runs.executor import default_jobs
+    from ..flying.executor import default_jobs
     parser.add_argument("--jobs", type=int, default=None, metavar="N",
                         help=f"local worker processes for the {what} (default {default_jobs()}: "
                              f"the usable CPUs, at most 8; the results do not depend on it)")
 
 
 def jobs_from_args(args) -> int:
-    """``--jobs``, or the default (:func:`rq4verify.compare.runs.executor.default_jobs`)."""
-    from ..runs.executor import default_jobs
+    """``--jobs``, or the default (:func:`rq4verify.compare.flying.executor.default_jobs`)."""
+    from ..flying.executor import default_jobs
     return default_jobs() if args.jobs is None else args.jobs
 
 
@@ -197,9 +197,9 @@ def list_unpassed(checks, file=None) -> None:
 
 def verdict_exit(args, checks, where: str = "", what: str = "checks", *, print_line: bool = True) -> int:
     """Print the verdict line of ``checks`` (not with ``--json``), list the failed and not-judged
-    ones on stderr, and return the exit code (:meth:`~rq4verify.compare.checks.Verdict.exit_code`
+    ones on stderr, and return the exit code (:meth:`~rq4verify.compare.verdicts.checks.Verdict.exit_code`
     with ``--allow-not-judged``)."""
-    from ..checks import Verdict
+    from ..verdicts.checks import Verdict
 
     checks = list(checks)
     verdict = Verdict.of(checks)

@@ -34,7 +34,7 @@ def run(args) -> int:
         cmp = compare_linearization(aircraft, condition, method=args.method, root_dir=tmp)
     if args.out:
         write_json_document(args, cmp.to_dict())
-    from ..runs.stages import mode_checks
+    from ..verdicts.stages import mode_checks
 
     checks = (mode_checks(cmp.analytic_modes, cmp.jsbsim_modes)
               + mode_checks(cmp.analytic_modes_altitude, cmp.jsbsim_modes_altitude,

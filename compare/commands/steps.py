@@ -48,11 +48,11 @@ def run(args) -> int:
     aircraft = load_aircraft_arg(args)
     condition = resolve_condition(args, aircraft)
 
-    from rq4verify.compare.runs.executor import ExecutorSpec
+    from rq4verify.compare.flying.executor import ExecutorSpec
     comparisons = fly_steps(aircraft, condition, args.amplitude_deg,
                             executor=ExecutorSpec(jobs=jobs_from_args(args)), quiet=args.quiet).comparisons
-    from rq4verify.compare.checks import Verdict
-    from rq4verify.compare.runs.stages import nrmse_checks
+    from rq4verify.compare.verdicts.checks import Verdict
+    from rq4verify.compare.verdicts.stages import nrmse_checks
 
     amps = {c.surface: c.amplitude_deg for c in comparisons}
     checks = [k for c in comparisons if c.model_label not in UNCHECKED_MODELS for k in nrmse_checks(c)]

@@ -81,7 +81,7 @@ def _inline(text: str) -> str:
 
 
 def verdict_css(verdict) -> str:
-    """The CSS class of a :class:`~rq4verify.compare.checks.Verdict`: 'pass', 'fail' or 'not_judged'."""
+    """The CSS class of a :class:`~rq4verify.compare.verdicts.checks.Verdict`: 'pass', 'fail' or 'not_judged'."""
     return "fail" if verdict.n_failed else "not_judged" if verdict.n_not_judged else "pass"
 
 

@@ -18,8 +18,8 @@ from rq4verify._io import OutputSet
 
 from rq4verify.linear.envelope import OUTSIDE_ENVELOPE
 
-from ..checks import Verdict, check_margin, format_value
-from ..design import FORCED_AMPLITUDE_REASON
+from ..verdicts.checks import Verdict, check_margin, format_value
+from ..experiments.design import FORCED_AMPLITUDE_REASON
 from ..io import to_jsonable
 from .figures import FIGURE_FORMAT, render_figures, validation_figures
 from .html import LONG_TABLE_ROWS, markdown_page, status_markdown, verdict_css  # noqa: F401 - LONG_TABLE_ROWS named in a docstring

@@ -20,7 +20,7 @@ from rq4verify.linear.sas import LOOP_KINDS
 
 from ..io import to_jsonable
 from .figures import FIGURE_FORMAT, figure_bytes, time_comparison_figure
-from ..checks import Verdict, format_value
+from ..verdicts.checks import Verdict, format_value
 from .html import markdown_page, status_markdown, verdict_css
 
 __all__ = ["sas_markdown", "sas_figures", "write_sas_report", "format_sas_text"]
@@ -45,7 +45,7 @@ def _mode_cells(mode):
 
 
 def sas_markdown(result, heading: str = "##") -> list[str]:
-    """The report section of a :class:`rq4verify.compare.closed_loop.job.SasResult`."""
+    """The report section of a :class:`rq4verify.compare.runs.sas.SasResult`."""
     r = result
     d = r.design.design
     h, hh = heading, heading + "#"

@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 from typing import Sequence
 
-from ..checks import format_value
+from ..verdicts.checks import format_value
 
 __all__ = ["format_table", "format_comparison"]
 
@@ -18,7 +18,7 @@ def format_table(comparisons: Sequence, worst_only: int | None = None,
     Rows beyond their tolerance end in ``FAIL``; those of a comparison whose ``model_label`` is
     in ``unchecked_models`` (shown for comparison, not checked) in ``over tol (not checked)``;
     checked rows of a response beyond every NRMSE class (no tolerance) in ``NOT JUDGED``. NRMSE
-    at the precision of its tolerance (:func:`~rq4verify.compare.checks.format_value`).
+    at the precision of its tolerance (:func:`~rq4verify.compare.verdicts.checks.format_value`).
     """
     lines = [f"{'case':<26} {'model':<17} {'channel':<10} {'NRMSE %':>8} {'tol %':>6} "
              f"{'peak lin':>10} {'peak nl':>10} {'dt_pk s':>8} {'steady err %':>12} "
