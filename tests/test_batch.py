@@ -166,7 +166,8 @@ def test_run_batch_rows_and_reports(tmp_path):
     # a case that does not trim has no report, only its record (so a re-run reuses it)
     assert sorted(p.name for p in (out / "cases" / "stall").iterdir()) == ["case.json"]
     assert (out / "batch.html").read_text().rstrip().endswith("</html>")
-    assert not res.passed and res.counts() == {"passed": 1, "failed": 0, "no_trim": 1, "error": 0}
+    assert not res.passed and res.counts() == {"passed": 1, "failed": 0, "no_trim": 1, "error": 0,
+                                               "not_judged": 0, "outside_data_envelope": 0}
     assert res.n_reused == 0
 
     again = run_batch(cfg, out)            # same configuration, data file and version: nothing runs

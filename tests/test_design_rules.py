@@ -28,9 +28,10 @@ from rq4verify.linear.signals import InputSignal
 TOL = default_tolerances()
 
 
-def _model(name, condition="mission"):
+def _model(name, condition=None):
     ac = load_aircraft(name)
-    return build_linear_model(ac, FlightCondition.named(ac, condition), altitude_coupled=True)
+    return build_linear_model(ac, FlightCondition.named(ac, condition or ac.default_condition),
+                              altitude_coupled=True)
 
 
 @pytest.fixture(scope="module")

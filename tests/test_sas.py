@@ -521,7 +521,7 @@ def test_dutch_roll_goals_out_of_reach_are_reported_not_failed(name, zeta_best, 
     from rq4verify.compare.runs.sas import _design_checks
     from rq4verify.linear.aircraft_data import load_aircraft
     ac = load_aircraft(name)
-    lm = build_linear_model(ac, FlightCondition.named(ac, "mission"))
+    lm = build_linear_model(ac, FlightCondition.named(ac, ac.default_condition))
     res = design_sas(lm, ("yaw",))
     ld = res.loops["yaw"]
     assert not ld.targets_met and ld.requirements_met
@@ -574,7 +574,7 @@ def test_loop_break_settling_from_the_slowest_root_the_return_sees():
     from rq4verify.linear.aircraft_data import load_aircraft
     tol = default_tolerances()
     ac = load_aircraft("b747")
-    cond = FlightCondition.named(ac, "mission")
+    cond = FlightCondition.named(ac, ac.default_condition)
     res = design_sas(build_linear_model(ac, cond))
     lm = build_linear_model(ac, cond, altitude_coupled=True)
     cl = closed_loop_model(lm.longitudinal, lm.lateral, res.design, ac, lm.trim, True)

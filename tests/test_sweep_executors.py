@@ -61,9 +61,9 @@ def test_sweep_tables_identical_on_every_executor(tmp_path, source, cluster):
     assert csv["dask"] == csv["serial"]
     statuses = [line.split(",")[2] for line in csv["serial"].splitlines()[1:]]
     # 400 kt needs more than full thrust at 3 and 10 km; at 15 km 240 and 320 kt need more
-    # than the 20 deg of elevator
+    # than the 20 deg of elevator; 400 kt at 15 km is Mach 0.697, above the data's envelope (0.651)
     assert statuses == ["validated", "validated", "no_trim", "validated", "validated", "no_trim",
-                        "no_trim", "no_trim", "validated"]
+                        "no_trim", "no_trim", "outside_data_envelope"]
 
 
 def test_batch_tables_identical_on_every_executor(tmp_path, cluster):

@@ -123,7 +123,8 @@ def resolve_condition(args, aircraft: "AircraftData") -> "FlightCondition":
 def envelope_checked(aircraft: "AircraftData", cond: "FlightCondition", allowed: bool) -> "FlightCondition":
     """``cond`` inside the data's envelope (Mach, altitude, the analytic trim's alpha); outside it,
     InputError naming the limit and ``--outside-envelope``, or with ``allowed`` the condition
-    marked (:attr:`FlightCondition.outside_envelope`)."""
+    marked (:attr:`FlightCondition.outside_envelope`). A condition without a level trim is
+    returned as it is: the command's trim then fails with its own reason (exit 2 either way)."""
     import dataclasses
 
     from rq4verify.linear.envelope import OUTSIDE_ENVELOPE, OUTSIDE_ENVELOPE_OPTION
@@ -132,8 +133,8 @@ def envelope_checked(aircraft: "AircraftData", cond: "FlightCondition", allowed:
 
     try:
         alpha = trim_level(aircraft, cond).alpha_rad
-    except TrimError:   # the command says so itself, where it trims
-        alpha = None
+    except TrimError:   # no level flight there at all: the command's own trim error says so (exit 2)
+        return cond
     problems = aircraft.data_envelope.violations(cond.altitude_m, cond.speed_mps, alpha)
     if not problems:
         return cond
