@@ -1,8 +1,8 @@
 """A bad ``--aircraft`` file: exit code 2, one line on stderr naming the field, no traceback.
 
 Runs the real command line in a subprocess (``python -m compare.cli``, the
-same entry point as the ``rq4-verify`` script) for every subcommand that
-takes ``--aircraft``, so a new subcommand is covered as soon as it exists.
+same entry point as the ``rq4-verify`` script), and its ``main`` in-process, for every
+subcommand that takes ``--aircraft``, so a new subcommand is covered as soon as it exists.
 """
 
 from __future__ import annotations
@@ -79,16 +79,24 @@ def test_audit_is_discovered():
 
 
 @pytest.mark.parametrize("command", COMMANDS)
-def test_bad_aircraft_file_exits_2_with_one_line(tmp_path, command):
-    for path, expected in _bad_files(tmp_path):
-        proc = _run(command, "--aircraft", str(path))
-        assert proc.returncode == EXIT_BAD_INPUT, (command, path.name, proc.stderr)
-        assert "Traceback" not in proc.stderr, proc.stderr
-        lines = proc.stderr.strip().splitlines()
-        assert len(lines) == 1, proc.stderr
+def test_bad_aircraft_file_exits_2_with_one_line(tmp_path, command, capsys):
+    """The first kind of bad file through the real entry point (a subprocess), the others through
+    the same ``main`` in this process (issue 22: a subprocess costs ~1 s of interpreter and imports,
+    85 of them were a tenth of the fast suite)."""
+    for i, (path, expected) in enumerate(_bad_files(tmp_path)):
+        if i == 0:
+            proc = _run(command, "--aircraft", str(path))
+            code, out, err = proc.returncode, proc.stdout, proc.stderr
+        else:
+            code = main([command, "--aircraft", str(path)])
+            out, err = capsys.readouterr()
+        assert code == EXIT_BAD_INPUT, (command, path.name, err)
+        assert "Traceback" not in err, err
+        lines = err.strip().splitlines()
+        assert len(lines) == 1, err
         assert lines[0].startswith(f"rq4-verify {command}: error: {path}"), lines[0]
         assert expected in lines[0], (expected, lines[0])
-        assert proc.stdout == "", proc.stdout
+        assert out == "", out
 
 
 def test_audit_json_with_bad_file_prints_nothing_on_stdout(tmp_path):

@@ -31,6 +31,23 @@ def _cli(*args, **kw):
                           capture_output=True, text=True, **kw)
 
 
+class _Done:
+    """What an in-process ``rq4-verify`` call returned and printed (the subprocess's fields)."""
+
+    def __init__(self, returncode, stdout, stderr):
+        self.returncode, self.stdout, self.stderr = returncode, stdout, stderr
+
+
+def _main(capsys, *args) -> _Done:
+    """``rq4-verify ARGS`` through :func:`rq4verify.compare.cli.main` in this process (the entry
+    point the console script calls; a subprocess would add ~1 s of interpreter start and imports)."""
+    from rq4verify.compare.cli import main
+    capsys.readouterr()
+    code = main([str(a) for a in args])
+    out, err = capsys.readouterr()
+    return _Done(code, out, err)
+
+
 def _file(tmp_path, name="ac.toml", **replace):
     text = packaged_aircraft_bytes("rq4a").decode()
     for old, new in replace.items():
@@ -84,53 +101,54 @@ def test_the_rq4a_keeps_mission_as_its_default_and_the_navion_names_its_own():
     assert "mission" not in load_aircraft("navion").conditions
 
 
-def test_the_navion_default_run_names_its_condition():
-    proc = _cli("linearize", "--aircraft", "navion")
+def test_the_navion_default_run_names_its_condition(capsys):
+    proc = _main(capsys, "linearize", "--aircraft", "navion")
     assert proc.returncode == 0, proc.stderr
     assert proc.stdout.startswith("condition sea_level: 0 m")
     assert "at sea_level (0 m, 104 kt TAS)" in proc.stdout.splitlines()[-1]
     assert "mission" not in proc.stdout
-    _one_line_exit_2(_cli("linearize", "--aircraft", "navion", "--condition", "mission"),
+    _one_line_exit_2(_main(capsys, "linearize", "--aircraft", "navion", "--condition", "mission"),
                      "no condition named 'mission'", "sea_level")
 
 
-def test_mach_122_rq4a_and_mach_108_747_are_refused_naming_the_limit_and_the_option(tmp_path):
+def test_mach_122_rq4a_and_mach_108_747_are_refused_naming_the_limit_and_the_option(tmp_path, capsys):
     thrust = _file(tmp_path, **{"max_thrust_sl_N = { value = 33800.0": "max_thrust_sl_N = { value = 400000.0"})
     for cmd in ("linear", "trim", "run", "steps", "bode", "sas", "xml", "export", "linearize"):
         extra = ("--out", tmp_path / f"o_{cmd}") if cmd in ("xml", "export", "run") else ()
         if cmd == "export":
             extra = ("--out", tmp_path / "o_export.json")
-        line = _one_line_exit_2(_cli(cmd, "--aircraft", thrust, "--altitude-m", 20000, "--speed-kt", 700,
-                                     *extra), "Mach 1.220 is above the data's envelope 0.372 .. 0.651",
+        run = _cli if cmd == "run" else lambda *a: _main(capsys, *a)   # one through the console entry
+        line = _one_line_exit_2(run(cmd, "--aircraft", thrust, "--altitude-m", 20000, "--speed-kt", 700,
+                                    *extra), "Mach 1.220 is above the data's envelope 0.372 .. 0.651",
                                 "--outside-envelope")
         assert line.startswith(f"rq4-verify {cmd}: error: ")
         assert not (tmp_path / f"o_{cmd}").exists() and not (tmp_path / "o_export.json").exists()
-    _one_line_exit_2(_cli("linearize", "--aircraft", "b747", "--altitude-m", 15000, "--speed-kt", 620),
+    _one_line_exit_2(_main(capsys, "linearize", "--aircraft", "b747", "--altitude-m", 15000, "--speed-kt", 620),
                      "Mach 1.081 is above the data's envelope 0.745 .. 0.838", "--outside-envelope")
 
 
-def test_with_the_option_every_output_is_marked(tmp_path):
+def test_with_the_option_every_output_is_marked(tmp_path, capsys):
     thrust = _file(tmp_path, **{"max_thrust_sl_N = { value = 33800.0": "max_thrust_sl_N = { value = 400000.0"})
     args = ("--aircraft", thrust, "--altitude-m", 20000, "--speed-kt", 700, "--outside-envelope")
     for cmd in ("trim", "linear"):
-        text = _cli(cmd, *args)
+        text = _main(capsys, cmd, *args)
         assert text.returncode == 0, text.stderr
         assert text.stdout.startswith("OUTSIDE THE DATA'S ENVELOPE (allowed by --outside-envelope): "
                                       "condition custom (20000 m, 700 kt TAS): Mach 1.220 is above")
         assert "warning: OUTSIDE THE DATA'S ENVELOPE" in text.stderr
-    js = _cli("trim", *args, "--json")
+    js = _main(capsys, "trim", *args, "--json")
     import json
     doc = json.loads(js.stdout)
     assert "Mach 1.220 is above the data's envelope" in doc["condition"]["outside_envelope"]
     assert "OUTSIDE THE DATA'S ENVELOPE" in js.stderr
 
 
-def test_audit_checks_the_flown_condition(tmp_path):
+def test_audit_checks_the_flown_condition(tmp_path, capsys):
     ac = rq.default_aircraft()
     flown = rq.FlightCondition.from_isa(3000.0, 200.0)        # Mach 0.313, below 0.372
     f = find(audit_aircraft(ac, flown), "envelope.flown_custom")
     assert f.severity == "error" and "Mach 0.313 is below the data's envelope" in f.message
-    proc = _cli("audit", "--altitude-m", 3000, "--speed-kt", 200, "--fail-on", "error")
+    proc = _main(capsys, "audit", "--altitude-m", 3000, "--speed-kt", 200, "--fail-on", "error")
     assert proc.returncode == 1 and "envelope.flown_custom" in proc.stdout
 
 
@@ -168,15 +186,15 @@ def test_sweep_points_outside_the_envelope_have_their_own_status(tmp_path):
 
 # --- physical plausibility -------------------------------------------------------------------
 
-def test_absurd_inertias_exit_2_naming_the_field(tmp_path):
+def test_absurd_inertias_exit_2_naming_the_field(tmp_path, capsys):
     ac = _file(tmp_path, **{"Ixx_kg_m2 = { value = 168907.0": "Ixx_kg_m2 = { value = 1e300",
                             "Iyy_kg_m2 = { value = 45466.0": "Iyy_kg_m2 = { value = 1e300",
                             "Izz_kg_m2 = { value = 210513.0": "Izz_kg_m2 = { value = 1e300"})
     with pytest.raises(DataFileError, match=r"field 'mass.Ixx_kg_m2': radius of gyration sqrt\(I/m\) = "
                                             r"1.033e\+148 m exceeds half the span"):
         load_aircraft(ac)
-    for cmd in ("linear", "audit"):
-        _one_line_exit_2(_cli(cmd, "--aircraft", ac), "field 'mass.Ixx_kg_m2'", "radius of gyration")
+    _one_line_exit_2(_cli("linear", "--aircraft", ac), "field 'mass.Ixx_kg_m2'", "radius of gyration")
+    _one_line_exit_2(_main(capsys, "audit", "--aircraft", ac), "field 'mass.Ixx_kg_m2'", "radius of gyration")
 
 
 def test_wing_loading_and_small_inertias_are_bounded(tmp_path):

@@ -179,7 +179,7 @@ def test_steps_at_5_deg_lists_every_elevator_check_as_not_judged(tmp_path):
     assert not repr_leaks(proc.stdout + proc.stderr)
 
 
-def test_fast_commands_print_no_python_repr(tmp_path):
+def test_fast_commands_print_no_python_repr(tmp_path, capsys):
     """No ``None`` or repr in the text and JSON notes of the commands that need no long JSBSim run."""
     bad = tmp_path / "ac.toml"
     from rq4verify.linear.aircraft_data import packaged_aircraft_bytes
@@ -187,9 +187,10 @@ def test_fast_commands_print_no_python_repr(tmp_path):
                                                                     "Cn_beta = { value = 0.0071"))
     for args in (("linear",), ("linear", "--condition", "seed"), ("audit",), ("trim",),
                  ("linearize", "--aircraft", "navion"), ("linear", "--aircraft", bad)):
-        text = _cli(*args)
-        assert text.returncode == 0, (args, text.stderr[-2000:])
-        js = _cli(*args, "--json")
-        texts = json_texts(json.loads(js.stdout))
-        assert not repr_leaks(text.stdout + text.stderr + "\n".join(texts)), (args, repr_leaks(
-            text.stdout + text.stderr + "\n".join(texts)))
+        from rq4verify.compare.cli import main   # in-process: the console script's entry point
+        capsys.readouterr()
+        assert main([str(a) for a in args]) == 0, (args, capsys.readouterr().err[-2000:])
+        out, err = capsys.readouterr()
+        assert main([str(a) for a in args] + ["--json"]) == 0
+        texts = json_texts(json.loads(capsys.readouterr().out))
+        assert not repr_leaks(out + err + "\n".join(texts)), (args, repr_leaks(out + err + "\n".join(texts)))
