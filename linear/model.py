@@ -52,7 +52,6 @@ import math
 from dataclasses import dataclass, field
 from functools import cached_property
 
-import control as ct
 import numpy as np
 from scipy.optimize import fsolve
 
@@ -330,6 +329,7 @@ def longitudinal_statespace(aircraft: AircraftData, trim: TrimPoint, altitude_co
     Ainv = np.linalg.solve(E, A)
     Binv = np.linalg.solve(E, B)
     states = list(cv.LONGITUDINAL_STATES) + ([cv.ALTITUDE_STATE[0]] if altitude_coupled else [])
+    import control as ct   # here, not at import: the trim alone (the envelope check) needs no python-control
     return ct.ss(Ainv, Binv, np.eye(n), np.zeros((n, 1)), states=states, outputs=states,
                  inputs=list(cv.LONGITUDINAL_INPUTS), name="longitudinal")
 
@@ -367,6 +367,7 @@ def lateral_statespace(aircraft: AircraftData, trim: TrimPoint, include_psi: boo
     Ainv = np.linalg.solve(E, A)
     Binv = np.linalg.solve(E, B)
     states = list(cv.LATERAL_STATES[:n])
+    import control as ct
     return ct.ss(Ainv, Binv, np.eye(n), np.zeros((n, 2)), states=states, outputs=states,
                  inputs=list(cv.LATERAL_INPUTS), name="lateral")
 
