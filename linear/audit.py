@@ -440,8 +440,7 @@ def _plausible(ac: AircraftData) -> list[AuditFinding]:
 def _envelope(ac: AircraftData, flown=None) -> list[AuditFinding]:
     """Every named condition, and the flown one, against the data's envelope (Mach, altitude, the
     analytic trim's alpha): error outside it (the derivatives do not describe the aircraft there)."""
-    from .model import trim_level
-    from .errors import TrimError
+    from .envelope import condition_violations
     from .flight_condition import FlightCondition
 
     env = ac.data_envelope
@@ -451,11 +450,9 @@ def _envelope(ac: AircraftData, flown=None) -> list[AuditFinding]:
         conds.append((f"flown_{flown.name}", flown))
     out = []
     for label, cond in conds:
-        try:
-            alpha = trim_level(ac, cond).alpha_rad
-        except TrimError:
-            alpha = None
-        problems = env.violations(cond.altitude_m, cond.speed_mps, alpha)
+        problems = condition_violations(ac, cond)
+        if problems is None:   # no level trim: Mach and altitude only
+            problems = env.violations(cond.altitude_m, cond.speed_mps)
         out.append(AuditFinding(
             f"envelope.{label}", "error" if problems else "ok", cond.mach,
             f"Mach {env.mach_range[0]:.3f} .. {env.mach_range[1]:.3f}", "-",

@@ -127,16 +127,11 @@ def envelope_checked(aircraft: "AircraftData", cond: "FlightCondition", allowed:
     returned as it is: the command's trim then fails with its own reason (exit 2 either way)."""
     import dataclasses
 
-    from rq4verify.linear.envelope import OUTSIDE_ENVELOPE, OUTSIDE_ENVELOPE_OPTION
-    from rq4verify.linear.errors import InputError, TrimError
-    from rq4verify.linear.model import trim_level
+    from rq4verify.linear.envelope import OUTSIDE_ENVELOPE, OUTSIDE_ENVELOPE_OPTION, condition_violations
+    from rq4verify.linear.errors import InputError
 
-    try:
-        alpha = trim_level(aircraft, cond).alpha_rad
-    except TrimError:   # no level flight there at all: the command's own trim error says so (exit 2)
-        return cond
-    problems = aircraft.data_envelope.violations(cond.altitude_m, cond.speed_mps, alpha)
-    if not problems:
+    problems = condition_violations(aircraft, cond)
+    if not problems:   # inside, or no level flight there at all: the command's trim says so (exit 2)
         return cond
     if not allowed:
         raise InputError(f"condition {cond.name} ({cond.altitude_m:.0f} m, {cond.speed_kt:.0f} kt TAS) "

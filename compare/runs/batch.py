@@ -75,6 +75,7 @@ from rq4verify._tempdirs import TempDir
 from rq4verify.linear.aircraft_data import PACKAGED_AIRCRAFT, AircraftData, check_regular_file
 from rq4verify.linear.conventions import DERIVATIVE_FRAMES
 from rq4verify.linear.errors import ConfigFileError, InputError, Rq4VerifyError, TrimError
+from rq4verify.linear.envelope import condition_violations
 from rq4verify.linear.flight_condition import FlightCondition
 
 from ..verdicts.checks import Verdict, check_margin
@@ -464,7 +465,7 @@ def run_case(task: CaseTask) -> CaseResult:
     t0 = time.perf_counter()
     try:
         condition = case.condition()
-        outside = _outside_envelope(task.aircraft, condition)
+        outside = condition_violations(task.aircraft, condition)   # None: no trim (the run says so)
         if outside:   # run and report it, marked; never a passed case
             condition = dataclasses.replace(condition, outside_envelope="; ".join(outside))
         with TempDir("batch") as tmp:
@@ -500,16 +501,6 @@ def run_case(task: CaseTask) -> CaseResult:
     except Exception as exc:  # noqa: BLE001 - one bad case must not stop the batch
         return CaseResult(case=case, status="error", reason=f"internal error: {type(exc).__name__}: {exc}",
                           wall_time_s=time.perf_counter() - t0)
-
-
-def _outside_envelope(aircraft, condition) -> list[str]:
-    """The limits of the data's envelope ``condition`` crosses (its Mach, altitude, analytic trim alpha)."""
-    from rq4verify.linear.model import trim_level
-    try:
-        alpha = trim_level(aircraft, condition).alpha_rad
-    except TrimError:
-        alpha = None
-    return aircraft.data_envelope.violations(condition.altitude_m, condition.speed_mps, alpha)
 
 
 # ---------------------------------------------------------------------------

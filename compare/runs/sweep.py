@@ -32,6 +32,7 @@ import numpy as np
 from rq4verify._io import output_folder
 from rq4verify._tempdirs import TempDir
 from rq4verify.linear.errors import InputError, Rq4VerifyError, TrimError
+from rq4verify.linear.envelope import condition_violations
 from rq4verify.linear.flight_condition import FlightCondition
 from rq4verify.linear.flying_qualities import MODES as FQ_MODES
 from rq4verify.linear.flying_qualities import (DEFAULT_CATEGORY, AircraftClass, assess, check_category,
@@ -124,8 +125,7 @@ def compute_point(task: PointTask) -> PointResult:
         if lm is None or lin is None:
             return result(status=STATUS_MISMATCH, reason="only one side trims: " + "; ".join(reasons),
                           **sides)
-        outside = "; ".join(task.aircraft.data_envelope.violations(
-            condition.altitude_m, condition.speed_mps, lm.trim.alpha_rad))
+        outside = "; ".join(condition_violations(task.aircraft, condition, lm.trim.alpha_rad))
         modes, trims = _agreement_checks(lm, lin, task.aircraft, condition)
         checks = modes + trims
         verdict = Verdict.of(checks)
