@@ -273,7 +273,7 @@ def sweep_table(points, category: str = DEFAULT_CATEGORY, aircraft_class=None,
     :data:`~rq4verify.linear.flying_qualities.MODES`, 4 = worse than Level 3, blank = not
     assessed; ``analytic_n_alpha_g_per_rad``, ``analytic_cap_per_g_s2``,
     ``analytic_dutch_roll_zeta_wn_rad_s``), then max_mode_discrepancy_pct, worst_check,
-    n_checks, n_failed, reason and key. No wall time: the table of a sweep
+    n_checks, n_failed, n_not_judged, reason and key. No wall time: the table of a sweep
     is the same whoever computed it. ``aircraft_class`` defaults to Class II-L;
     ``flying_qualities`` (``{side: [FlyingQualities or None]}``, as
     :attr:`SweepResult.flying_qualities`) is evaluated when not given.
@@ -305,7 +305,8 @@ def sweep_table(points, category: str = DEFAULT_CATEGORY, aircraft_class=None,
             None if inp is None or inp.dutch_roll_zeta is None
             else inp.dutch_roll_zeta * inp.dutch_roll_wn_rad_s)
         row.update(max_mode_discrepancy_pct=p.max_mode_discrepancy_pct, worst_check=p.worst_check,
-                   n_checks=p.n_checks, n_failed=p.n_failed, reason=p.reason, key=p.key)
+                   n_checks=p.n_checks, n_failed=p.n_failed, n_not_judged=p.n_not_judged,
+                   reason=p.reason, key=p.key)
         rows.append(row)
     import pandas as pd   # here: the sweep's workers start before this process needs pandas
 
