@@ -50,10 +50,9 @@ def test_readme_quickstart_is_two_commands_that_ci_runs_verbatim_first():
 
 def test_readme_states_the_fast_suite_time_and_ci_prints_it():
     text = (ROOT / "README.md").read_text(encoding="utf-8").split("## Quickstart", 1)[1].split("\n## ", 1)[0]
-    m = re.search(r"measured (\d+(?:\.\d+)?) (s|min)", text)
+    m = re.search(r"about (\d+) s on 2 idle cores: measured .* in (\d+) s of CPU", text, re.S)
     assert m, "the Quickstart states the measured time of the fast suite"
-    seconds = float(m.group(1)) * (60 if m.group(2) == "min" else 1)
-    assert seconds <= 180.0
+    assert float(m.group(1)) <= 180.0 and float(m.group(2)) / 2 <= 180.0
     assert "the fast suite) took" in (ROOT / ".ci" / "run").read_text()
 
 
@@ -68,13 +67,20 @@ def test_golden_comparison_ignores_the_last_bit_but_not_a_change():
 
 def _help_texts() -> dict:
     import os
-    os.environ["COLUMNS"] = "10000"     # no line wrapping (argparse breaks lines at hyphens)
     from rq4verify.compare.cli import build_parser
-    parser = build_parser()
-    sub = next(a for a in parser._actions if a.__class__.__name__ == "_SubParsersAction")
-    out = {"rq4-verify": parser.format_help()}
-    for name, p in sub.choices.items():
-        out[name] = p.format_help()
+    saved = os.environ.get("COLUMNS")
+    os.environ["COLUMNS"] = "10000"     # no line wrapping (argparse breaks lines at hyphens)
+    try:
+        parser = build_parser()
+        sub = next(a for a in parser._actions if a.__class__.__name__ == "_SubParsersAction")
+        out = {"rq4-verify": parser.format_help()}
+        for name, p in sub.choices.items():
+            out[name] = p.format_help()
+    finally:
+        if saved is None:
+            os.environ.pop("COLUMNS", None)
+        else:
+            os.environ["COLUMNS"] = saved
     return out
 
 
