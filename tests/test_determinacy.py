@@ -2,6 +2,7 @@
 
 import json
 import math
+import numpy as np
 
 import pytest
 
@@ -150,3 +151,38 @@ def test_a_corner_without_a_level_trim_falls_back_to_first_order(rq4a):
     corner_re = [max(z.real for z in corner) for corner in sp.corners]
     assert any(min(abs(x - f) for f in first_order) < 1e-15 for x in corner_re), corner_re
     assert sp.sign_determined
+
+
+@pytest.mark.parametrize("condition", ["seed", "mission"])
+def test_sign_flipped_by_lists_every_derivative_that_flips_it_alone(rq4a, condition):
+    """Issue 22: ``sign_flipped_by`` stopped at C_nbeta, while C_lbeta, C_nr and CnT_beta each flip
+    the seed spiral alone too. Every derivative in the list, moved alone by its printed precision
+    towards neutral, changes the sign of the spiral root (exact re-trim); no other does."""
+    from rq4verify.linear.determinacy import _build, _mode_roots, _state_matrix
+
+    c = FlightCondition.named(rq4a, condition)
+    det = mode_determinacy(rq4a, c)
+    sp = det["spiral"]
+    assert set(sp.flipped_by) == {"Cn_beta", "Cl_beta", "Cn_r", "CnT_beta"}
+    lam = sp.eigenvalue
+    nominal = np.linalg.eigvals(_state_matrix(_build(rq4a, c, False), "lateral"))
+    toward = 1.0 if lam.real < 0.0 else -1.0
+    for row in det.sensitivities.for_mode("spiral"):
+        if row.precision == 0.0 or row.dlambda_dC.real == 0.0:
+            continue
+        moved = rq4a.with_parameters({row.derivative: row.value + toward * math.copysign(
+            row.precision, row.dlambda_dC.real)})
+        roots = _mode_roots(lam, nominal, np.linalg.eigvals(_state_matrix(_build(moved, c, False), "lateral")))
+        flips = max(z.real for z in roots) * lam.real <= 0.0
+        assert flips == (row.name in sp.flipped_by), (row.name, roots, lam)
+
+
+def test_a_neutral_range_reads_in_words():
+    """Issue 22: Ixx = 1e300 printed '1/tau in [-0, -0] 1/s, i.e. ;' (the loader refuses such a file
+    now; the text says what a neutral range is all the same)."""
+    from rq4verify.linear.determinacy import ModeDeterminacy
+
+    d = ModeDeterminacy("spiral", complex(-0.0, 0.0), False, (), 0.0, (-0.0, 0.0), ((0j,), (0j,)))
+    text = d.describe()
+    assert "i.e. neutral (1/tau = 0)" in text and "flipped by no single derivative" in text
+    assert "i.e. ;" not in text
