@@ -302,20 +302,27 @@ def test_cli_json():
     assert by_check["level_flight_CL"]["value"] == pytest.approx(0.3371, abs=1e-4)
 
 
-def test_cli_text_and_fail_on(tmp_path):
-    proc = _run()
-    assert proc.returncode == 0
-    lines = proc.stdout.splitlines()
+def test_cli_text_and_fail_on(tmp_path, capsys):
+    from rq4verify.compare.cli import main
+
+    def run(*argv):   # in-process (the console script's main): test_cli_json runs the subprocess
+        capsys.readouterr()
+        code = main(["audit", *argv])
+        return code, capsys.readouterr().out
+
+    code, out = run()
+    assert code == 0
+    lines = out.splitlines()
     assert any(line.startswith("ERROR") and "implied_altitude" in line for line in lines)
     assert lines[-1].startswith("summary: ") and "3 error" in lines[-1]
-    assert "OK " not in _run("--hide-ok").stdout
-    assert _run("--fail-on", "error").returncode == 1
-    assert _run("--fail-on", "warning").returncode == 1
+    assert "OK " not in run("--hide-ok")[1]
+    assert run("--fail-on", "error")[0] == 1
+    assert run("--fail-on", "warning")[0] == 1
     doc = copy.deepcopy(RQ4A_DOC)
     doc["reference"]["altitude_m"]["value"] = 3048.0
     path = tmp_path / "consistent.toml"
     path.write_text(dumps(doc), encoding="utf-8")
-    assert _run("--aircraft", str(path), "--fail-on", "error").returncode == 0
+    assert run("--aircraft", str(path), "--fail-on", "error")[0] == 0
 
 
 # --- property: the audit never fails on a file the loader accepts ------------------------
