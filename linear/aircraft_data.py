@@ -133,6 +133,10 @@ class NamedCondition:
     altitude_m: float
     speed_mps: float
     note: str = ""
+    #: Gravity of the condition [m/s^2] from ``gravity_mps2`` (None: standard gravity): a file
+    #: extracted from a simulation on a rotating Earth gives the specific force its level flight
+    #: balances (gravitation less the centrifugal term), so the analytic trim is the simulator's.
+    gravity_mps2: float | None = None
 
     @property
     def speed_kt(self) -> float:
@@ -209,6 +213,10 @@ class Propulsion:
     density_exponent: float
     #: Which of speed_exponent, thrust_offset_m were derived from CT_u, CmT_u.
     derived: tuple[str, ...] = ()
+    #: dT/d(throttle) at the reference condition [N per unit of normalized throttle], from
+    #: ``[propulsion] thrust_per_throttle_N``; None: the linear law's max_thrust_sl_N lapsed to
+    #: the reference (:func:`rq4verify.linear.aero.thrust_per_throttle_N`).
+    thrust_per_throttle_ref_N: float | None = None
 
 
 @dataclass(frozen=True)
@@ -273,6 +281,9 @@ class AircraftData:
     #: :data:`FLYING_QUALITIES_CLASSES`), or None: then
     #: :mod:`rq4verify.linear.flying_qualities` takes a default from the weight.
     flying_qualities_class: str | None = None
+    #: The optional ``[extraction]`` table as read (informational: where derivatives extracted
+    #: from a JSBSim model come from, ``rq4-verify derive``; nothing in the analytic chain reads it).
+    extraction: Mapping = field(default_factory=dict)
     #: Where the derivatives hold (``[envelope]``, else the defaults of
     #: :mod:`rq4verify.linear.envelope`); None only for an AircraftData built by hand.
     envelope: Envelope | None = None
@@ -466,10 +477,12 @@ _CONTROL_DERIVATIVES = {"elevator": ("CD_de", "CL_de", "Cm_de"),
 #: The free-text fields of schema 1 drafts, replaced by the conventions.
 _OLD_SIGN_FIELDS = {f"{surface}_sign": surface for surface in CONTROL_CONVENTIONS}
 _TOP = ("schema_version", "aircraft", "geometry", "mass", "reference", "conditions",
-        "derivatives", "propulsion", "controls", "flying_qualities", "envelope")
+        "derivatives", "propulsion", "controls", "flying_qualities", "envelope", "extraction")
 #: ``[envelope]`` fields: (min, max) pairs of Mach [-], altitude [m], angle of attack [deg].
 _ENVELOPE = (("mach_min", "mach_max"), ("altitude_min_m", "altitude_max_m"),
              ("alpha_min_deg", "alpha_max_deg"))
+#: Optional ``[propulsion]`` key: dT/d(throttle) at the reference condition [N].
+_THROTTLE_KEY = "thrust_per_throttle_N"
 #: Airplane Classes of MIL-F-8785C 1.3 accepted by ``[flying_qualities] class``; the
 #: suffix -L / -C (1.3.1) marks a land- / carrier-based airplane, "II" alone is
 #: read as land-based (see :mod:`rq4verify.linear.flying_qualities`).
@@ -740,6 +753,7 @@ def parse_aircraft(doc: dict, path: str = "<dict>") -> AircraftData:
     controls = _parse_controls(r)
     fq_class = _parse_flying_qualities(r, doc)
     envelope = _parse_envelope(r, doc, reference)
+    extraction = _parse_extraction(r, doc)
     precision = {k: h * (per if _scales_with_angle_unit(k) else 1.0)
                  for k, h in r.file_precision.items()}
     for surface, derivatives in _CONTROL_DERIVATIVES.items():
@@ -754,7 +768,7 @@ def parse_aircraft(doc: dict, path: str = "<dict>") -> AircraftData:
                             lateral=lat, propulsion=propulsion, controls=controls,
                             provenance=r.provenance, source_path=path, derivative_axes=axes,
                             derivative_frame=frame, precision=precision,
-                            flying_qualities_class=fq_class, envelope=envelope)
+                            flying_qualities_class=fq_class, envelope=envelope, extraction=extraction)
     if reference.anchor_condition is not None:
         # fail at load, not at first use: the anchor condition must fly at the
         # reference speed and need the data's C_L within the printing precision
@@ -818,7 +832,7 @@ def _parse_mass(r: _Reader, reference: ReferenceCondition) -> MassProperties:
     derivative frame: JSBSim and the equations of motion need body inertias.
     """
     sec = r.section("mass")
-    r.no_unknown(sec, (*_MASS, "Ixz_convention", "axes"), "mass.")
+    r.no_unknown(sec, (*_MASS, "Ixz_convention", "axes", _TRIANGLE_KEY), "mass.")
     m = {k: r.number(sec, k, "mass.", rule) for k, rule in _MASS.items()}
     conv = r.string(sec, "Ixz_convention", "mass.",
                     choices=("integral_xz_dm", "negative_integral_xz_dm"))
@@ -831,7 +845,10 @@ def _parse_mass(r: _Reader, reference: ReferenceCondition) -> MassProperties:
                                       reference.alpha_rad)
         m.update(b.to_dict())
     mass = MassProperties(**m, file_axes=axes)
-    _check_inertia(r, mass)
+    triangle = sec.get(_TRIANGLE_KEY, True)
+    if not isinstance(triangle, bool):
+        r.fail(f"must be true or false, got {triangle!r}", f"mass.{_TRIANGLE_KEY}")
+    _check_inertia(r, mass, triangle)
     return mass
 
 
@@ -871,13 +888,19 @@ def _parse_conditions(r: _Reader, doc: dict, reference: ReferenceCondition) -> d
             prefix = f"conditions.{cname}."
             if not isinstance(ctab, dict):
                 r.fail("must be a table with altitude_m and speed_kt", f"conditions.{cname}")
-            r.no_unknown(ctab, ("altitude_m", "speed_kt", "note"), prefix)
+            r.no_unknown(ctab, ("altitude_m", "speed_kt", "note", "gravity_mps2"), prefix)
             alt = r.number(ctab, "altitude_m", prefix)
             _check_altitude(r, alt, prefix + "altitude_m")
             spd = r.number(ctab, "speed_kt", prefix, _POSITIVE)
             _check_speed(r, spd, prefix + "speed_kt")
             note = r.string(ctab, "note", prefix, required=False)
-            conditions[cname] = NamedCondition(cname, alt, spd * units.MPS_PER_KT, note)
+            grav = None
+            if "gravity_mps2" in ctab:
+                grav = r.number(ctab, "gravity_mps2", prefix, _POSITIVE)
+                if not 0.9 * units.G0_MPS2 <= grav <= 1.1 * units.G0_MPS2:
+                    r.fail(f"must be within 10 % of standard gravity {units.G0_MPS2} m/s^2 (an Earth "
+                           f"condition), got {grav}", prefix + "gravity_mps2")
+            conditions[cname] = NamedCondition(cname, alt, spd * units.MPS_PER_KT, note, grav)
     conditions.setdefault("reference", NamedCondition(
         "reference", reference.altitude_m, reference.speed_mps, "the data file's reference condition"))
     if anchor is not None and anchor not in conditions:
@@ -998,9 +1021,11 @@ def _parse_propulsion(r: _Reader, reference: ReferenceCondition, geometry: Geome
     provenance says so). Returns the propulsion and the completed derivatives.
     """
     sec = r.section("propulsion")
-    r.no_unknown(sec, _PROPULSION, "propulsion.")
+    r.no_unknown(sec, (*_PROPULSION, _THROTTLE_KEY), "propulsion.")
     pr = {k: r.number(sec, k, "propulsion.", rule if rule != "derived_ok" else _FINITE,
                       derived_ok=(rule == "derived_ok")) for k, rule in _PROPULSION.items()}
+    throttle_N = (r.number(sec, _THROTTLE_KEY, "propulsion.", _POSITIVE) if _THROTTLE_KEY in sec
+                  else None)
     if not abs(pr["thrust_angle_deg"]) <= MAX_THRUST_ANGLE_DEG:
         r.fail(f"must be between -{MAX_THRUST_ANGLE_DEG:.0f} and {MAX_THRUST_ANGLE_DEG:.0f} deg "
                f"(thrust-line inclination to x_b), got {pr['thrust_angle_deg']}",
@@ -1047,7 +1072,8 @@ def _parse_propulsion(r: _Reader, reference: ReferenceCondition, geometry: Geome
     return Propulsion(
         speed_exponent=law.speed_exponent, thrust_offset_m=law.thrust_offset_m,
         thrust_angle_rad=eps, max_thrust_sl_N=pr["max_thrust_sl_N"],
-        density_exponent=pr["density_exponent"], derived=law.derived), lon_vals
+        density_exponent=pr["density_exponent"], derived=law.derived,
+        thrust_per_throttle_ref_N=throttle_N), lon_vals
 
 
 def _parse_controls(r: _Reader) -> Controls:
@@ -1136,6 +1162,29 @@ def _parse_envelope(r: _Reader, doc: dict, reference: ReferenceCondition) -> Env
     return stated
 
 
+def _parse_extraction(r: _Reader, doc: dict) -> dict:
+    """Optional ``[extraction]``: an informational table (strings, numbers, booleans, lists, tables).
+
+    Written by ``rq4-verify derive`` (docs/data-file.md, "[extraction]"); only its strings are
+    checked (printable, one line), since they reach reports.
+    """
+    if "extraction" not in doc:
+        return {}
+    sec = r.section("extraction")
+
+    def check(value, name):
+        if isinstance(value, str):
+            r.check_text(value, name)
+        elif isinstance(value, dict):
+            for k, v in value.items():
+                check(v, f"{name}.{k}")
+        elif isinstance(value, list):
+            for i, v in enumerate(value):
+                check(v, f"{name}[{i}]")
+    check(sec, "extraction")
+    return sec
+
+
 def _is_derived(table: dict, key: str) -> bool:
     """Whether ``table[key]`` is the string "derived" (bare or as a value table)."""
     raw = table.get(key)
@@ -1158,12 +1207,19 @@ def _check_speed(r: _Reader, speed_kt: float, name: str) -> None:
                f"got {speed_kt}", name)
 
 
-def _check_inertia(r: _Reader, mass: MassProperties) -> None:
+#: Optional ``[mass]`` key: false leaves the triangle inequality unchecked (inertias copied from
+#: a simulation model that violates it, e.g. JSBSim's global5000; the equations of motion only
+#: need a positive-definite tensor).
+_TRIANGLE_KEY = "check_triangle_inequality"
+
+
+def _check_inertia(r: _Reader, mass: MassProperties, triangle: bool = True) -> None:
     """Inertia tensor positive definite; principal moments satisfy the triangle inequality.
 
     The diagonal moments are checked first (naming the offending one), then
     the principal moments, which differ only through Ixz (so a failure there
-    names ``mass.Ixz_kg_m2``).
+    names ``mass.Ixz_kg_m2``). ``triangle=False`` (``[mass] check_triangle_inequality =
+    false``) checks positive definiteness only.
     """
     Ixx, Iyy, Izz, Ixz = mass.Ixx_kg_m2, mass.Iyy_kg_m2, mass.Izz_kg_m2, mass.Ixz_kg_m2
     # x-z block [[Ixx, -Ixz], [-Ixz, Izz]] is positive definite iff Ixz^2 < Ixx Izz
@@ -1171,6 +1227,10 @@ def _check_inertia(r: _Reader, mass: MassProperties) -> None:
         r.fail(f"inertia tensor is not positive definite: |Ixz| = {abs(Ixz):.1f} must be below "
                f"sqrt(Ixx Izz) = {math.sqrt(Ixx * Izz):.1f} kg m^2; check Ixz_kg_m2 "
                f"(and its units)", "mass.Ixz_kg_m2")
+    if not triangle:
+        if not min(Ixx, Iyy, Izz) > 0.0:
+            r.fail("inertia tensor is not positive definite", "mass.Ixx_kg_m2")
+        return
     # each moment must not exceed the sum of the other two (rel. 1e-9 slack for rounding)
     diag = {"mass.Ixx_kg_m2": Ixx, "mass.Iyy_kg_m2": Iyy, "mass.Izz_kg_m2": Izz}
     name_max = max(diag, key=diag.get)
