@@ -157,7 +157,7 @@ class LinearizationComparison:
 
         def matrices(aircraft):
             tp = trim_point_at(aircraft, cond, at.alpha_rad, at.theta_rad, at.elevator_rad, at.thrust_N)
-            lm = build_linear_model(aircraft, cond, trim=tp)
+            lm = build_linear_model(aircraft, cond, trim=tp, throttle=True)   # B holds every input
             return {"longitudinal": lm.longitudinal, "lateral": lm.lateral}
 
         def value(sys_map, e):

@@ -89,12 +89,14 @@ PATH = re.compile(r"\b((?:[A-Za-z_][\w.-]*/)+[\w.-]*\w|[\w-]+\.(?:py|toml|md))\b
 
 def test_help_texts_name_only_paths_that_exist():
     """Finding: ``batch --help`` pointed to ``compare/batch.py``."""
+    # what the commands write, or a placeholder of the user's (DIR/aircraft/NAME/NAME.xml)
     known_outputs = ("results", "sweep", "batch", "figures", "histories", "points", "cases", "aircraft",
                      "scripts", "engine")
     for cmd, text in _help_texts().items():
         text = " ".join(text.split())
         for path in PATH.findall(text):
-            if path.startswith(("tcp:", "http")) or path.split("/")[0].split(".")[0] in known_outputs:
+            if (path.startswith(("tcp:", "http", "DIR/")) or "NAME" in path
+                    or path.split("/")[0].split(".")[0] in known_outputs):
                 continue        # what the command writes, or a scheduler address
             if "/" not in path and not path.endswith(".py"):
                 continue        # a bare output name (report.md, sweep.csv, CONFIG.toml)
