@@ -294,10 +294,10 @@ def test_probe_of_an_http_server_and_a_silent_port_is_bounded(http_port, silent_
 
 @pytest.mark.slow
 @pytest.mark.dask
-def test_http_server_and_unroutable_address_exit_2_on_the_command_line(tmp_path, http_port):
-    """The dashboard-like HTTP port, and an address nothing answers (10.255.255.1: a timeout, or
-    on some networks a proxy whose reply is not Dask's protocol -- the '3.07 EiB' allocation)."""
-    for address in (f"tcp://127.0.0.1:{http_port}", "tcp://10.255.255.1:8786"):
+def test_http_server_and_silent_address_exit_2_on_the_command_line(tmp_path, http_port, silent_port):
+    """The dashboard-like HTTP port, and an address that accepts and never answers (a loopback port
+    standing in for an unroutable address: a timeout; the test sends nothing off this machine)."""
+    for address in (f"tcp://127.0.0.1:{http_port}", f"tcp://127.0.0.1:{silent_port}"):
         proc = _sweep_on(address, tmp_path, timeout=120)
         _one_line(proc, "sweep", address)
         assert "MemoryError" not in proc.stderr.split("(")[0]
