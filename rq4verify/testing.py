@@ -38,8 +38,9 @@ from rq4verify.compare.report.tables import format_table
 from rq4verify.compare.runs.bode import validate
 from rq4verify.compare.runs.flights import fly_steps
 from rq4verify.compare.time.steps import UNCHECKED_MODELS
+from rq4verify.compare.verdicts.checks import Verdict
 from rq4verify.compare.verdicts.modes import mode_checks
-from rq4verify.compare.verdicts.time import channel_failures
+from rq4verify.compare.verdicts.time import run_checks
 from rq4verify.compare.verdicts.tolerances import Tolerances, default_tolerances
 
 __all__ = ["assert_modes_agree", "assert_time_responses_agree", "assert_frequency_responses_agree",
@@ -75,12 +76,14 @@ def _tolerances(tolerances, rtol=None):
                       overrides=tuple(tol.overrides) + ("linearization.mode_rtol",))
 
 
-def mode_failures(comparison, tolerances=None, rtol=None, worst: int = 8) -> str | None:
-    """The worst-mode table of a :class:`~rq4verify.compare.linearization.LinearizationComparison`,
-    or None when every modal quantity is within its tolerance.
+def mode_failures(comparison, tolerances=None, rtol=None, worst: int = 8,
+                  allow_not_judged: bool = False) -> str | None:
+    """The verdict line and worst-mode table of a
+    :class:`~rq4verify.compare.linearization.LinearizationComparison`, or None when every modal
+    quantity is within its tolerance (and, unless ``allow_not_judged``, every one was judged).
 
     ``tolerances`` (default: the packaged ones) judge the comparison
-    (:func:`rq4verify.compare.verdicts.modes.linearization_checks`); ``rtol`` replaces their
+    (:func:`rq4verify.compare.verdicts.modes.mode_checks`); ``rtol`` replaces their
     ``[linearization] mode_rtol``: a number for every quantity, or a ``{(mode, quantity): rtol}`` dict.
     """
     tol = _tolerances(tolerances, rtol)
@@ -88,7 +91,8 @@ def mode_failures(comparison, tolerances=None, rtol=None, worst: int = 8) -> str
             ("altitude-coupled", mode_checks(comparison.analytic_modes_altitude, comparison.jsbsim_modes_altitude,
                                              tol)))
     rows = [(label, k) for label, checks in sets for k in checks]
-    if all(k.passed for _, k in rows):
+    verdict = Verdict.of(k for _, k in rows)
+    if verdict.n_failed == 0 and (verdict.n_not_judged == 0 or allow_not_judged):
         return None
 
     def ratio(k):
@@ -96,7 +100,8 @@ def mode_failures(comparison, tolerances=None, rtol=None, worst: int = 8) -> str
 
     rows.sort(key=lambda r: ratio(r[1]), reverse=True)
     c = comparison.condition
-    lines = [f"JSBSim linearization vs the analytic model at {c.altitude_m:.0f} m, {c.speed_kt:.1f} kt TAS "
+    lines = [verdict.line("mode checks", f"at {c.label}"),
+             f"JSBSim linearization vs the analytic model at {c.altitude_m:.0f} m, {c.speed_kt:.1f} kt TAS "
              f"(worst first):",
              f"{'model':<17} {'mode':<13} {'quantity':<9} {'analytic':>12} {'JSBSim':>12} "
              f"{'diff %':>9} {'tol %':>6}"]
@@ -105,13 +110,18 @@ def mode_failures(comparison, tolerances=None, rtol=None, worst: int = 8) -> str
         a = "-" if k.reference is None else f"{k.reference:.6g}"
         j = "-" if k.measured is None else f"{k.measured:.6g}"
         r = "-" if k.value is None else f"{100 * (k.measured / k.reference - 1.0):+.3f}"
-        flag = "" if k.passed else "  FAIL"
+        flag = ("  NOT JUDGED (the mode exists on neither side)" if k.status == "not_judged"
+                else "" if k.passed else "  FAIL")
         lines.append(f"{label:<17} {mode:<13} {q:<9} {a:>12} {j:>12} {r:>9} {k.tolerance:>6.2f}{flag}")
+    causes = comparison.element_causes(4)
+    if causes:
+        lines.append("worst matrix elements (JSBSim/analytic) and the derivative behind each:")
+        lines += [f"  {c.describe()}" for c in causes]
     return "\n".join(lines)
 
 
 def assert_modes_agree(aircraft, condition, rtol=None, *, tolerances=None, jsbsim_root=None,
-                       method: str = "central_difference"):
+                       method: str = "central_difference", allow_not_judged: bool = False):
     """JSBSim's linearization has the analytic model's modes, within ``rtol``.
 
     Parameters
@@ -130,6 +140,9 @@ def assert_modes_agree(aircraft, condition, rtol=None, *, tolerances=None, jsbsi
         generated from ``aircraft`` in a temporary directory).
     method : str
         JSBSim linearization (:func:`rq4verify.nonlinear.linearize.linearize`).
+    allow_not_judged : bool
+        Pass although a modal quantity could not be compared (the mode exists on neither side,
+        e.g. a phugoid split into two real roots); by default that fails the assertion.
 
     Returns
     -------
@@ -143,24 +156,33 @@ def assert_modes_agree(aircraft, condition, rtol=None, *, tolerances=None, jsbsi
     """
     with _jsbsim_dir(jsbsim_root) as (root, write):
         comparison = compare_linearization(aircraft, condition, method=method, root_dir=root, write=write)
-    table = mode_failures(comparison, tolerances, rtol)
+    table = mode_failures(comparison, tolerances, rtol, allow_not_judged=allow_not_judged)
     if table is not None:
-        raise AssertionError("modes differ beyond tolerance\n" + table)
+        what = "modes differ beyond tolerance" if table.startswith("FAIL") else "modes cannot be compared"
+        raise AssertionError(what + "\n" + table)
     return comparison
 
 
-def time_response_failures(comparisons, tolerances=None, worst: int = 10, skip=()) -> str | None:
-    """The worst-channel table of :class:`~rq4verify.compare.time.metrics.RunComparison` objects
-    (channels in ``skip`` ignored), or None when every checked channel is within its NRMSE
-    tolerance in ``tolerances`` (default: the packaged ones)."""
+def time_response_failures(comparisons, tolerances=None, worst: int = 10, skip=(),
+                           allow_not_judged: bool = False) -> str | None:
+    """The verdict line and worst-channel table of :class:`~rq4verify.compare.time.metrics.RunComparison`
+    objects (channels in ``skip`` ignored), or None when every checked channel is within its NRMSE
+    tolerance in ``tolerances`` (default: the packaged ones). A channel that cannot be judged (a
+    response beyond every NRMSE class) counts against the comparison unless ``allow_not_judged``;
+    its reason and size are listed."""
     tol = _tolerances(tolerances)
-    if not channel_failures(comparisons, tol, skip):
+    checks = [k for cmp in comparisons for k in run_checks(cmp, f"{cmp.surface}_{cmp.kind}", tol)
+              if k.name.split(".")[2] not in skip]
+    verdict = Verdict.of(checks)
+    if verdict.n_failed == 0 and (verdict.n_not_judged == 0 or allow_not_judged):
         return None
-    return format_table(comparisons, tol, worst_only=worst)
+    lines = [verdict.line("checked channels"), format_table(comparisons, tol, worst_only=worst)]
+    lines += [f"  NOT JUDGED {k.describe(note=False)}" for k in checks if k.status == "not_judged"]
+    return "\n".join(lines)
 
 
 def assert_time_responses_agree(aircraft, condition, amplitude_deg: float = 0.1, *, tolerances=None,
-                                jsbsim_root=None):
+                                jsbsim_root=None, allow_not_judged: bool = False):
     """Steps and ramps on every surface, flown in JSBSim, follow the linear model within the NRMSE tolerances.
 
     The main job's time-domain check: each input flown from JSBSim's trim and
@@ -179,6 +201,9 @@ def assert_time_responses_agree(aircraft, condition, amplitude_deg: float = 0.1,
         ``rq4_tolerances`` fixture) for yours.
     jsbsim_root : path, optional
         A JSBSim root directory with your aircraft XML, used as it is.
+    allow_not_judged : bool
+        Pass although a channel could not be judged (its response beyond every NRMSE class);
+        by default such a channel fails the assertion, with its reason and size.
 
     Returns
     -------
@@ -194,10 +219,10 @@ def assert_time_responses_agree(aircraft, condition, amplitude_deg: float = 0.1,
     with _jsbsim_dir(jsbsim_root) as (root, write):
         flight = fly_steps(aircraft, condition, amplitude_deg, tolerances=tol, root_dir=root, write=write)
     checked = tuple(c for c in flight.comparisons if c.model_label not in UNCHECKED_MODELS)
-    table = time_response_failures(checked, tol)
+    table = time_response_failures(checked, tol, allow_not_judged=allow_not_judged)
     if table is not None:
-        raise AssertionError(f"time responses differ beyond tolerance ({amplitude_deg:g} deg inputs)\n"
-                             + table)
+        what = "differ beyond tolerance" if table.startswith("FAIL") else "cannot be judged"
+        raise AssertionError(f"time responses {what} ({amplitude_deg:g} deg inputs)\n" + table)
     return checked
 
 

@@ -50,7 +50,8 @@ FLOORS = (
 ANALYSIS = ("rq4verify.compare.time", "rq4verify.compare.frequency", "rq4verify.compare.linearization",
             "rq4verify.compare.jsbsim_linearization")
 #: Circles outside ``compare/`` known and left (each an import inside a function that dodges it).
-KNOWN_CIRCLES = (("rq4verify.linear.aero", "rq4verify.linear.aircraft_data"),)
+KNOWN_CIRCLES = (("rq4verify.linear.aero", "rq4verify.linear.aircraft_data", "rq4verify.linear.envelope",
+                  "rq4verify.linear.model"),)
 
 #: Where an import inside a function is allowed, and the words its comment must hold (on its
 #: line, or on the comment lines just above its block of imports): the command line's modules

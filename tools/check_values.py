@@ -45,7 +45,7 @@ SWEEPS = (
     ("b747_fc3", ["--aircraft", "b747_fc3", "--altitude-m", "0:500:500", "--speed-kt", "290:300:10"]),
 )
 #: The fields of a check that must not move.
-FIELDS = ("value", "tolerance", "passed", "reference", "measured", "unit")
+FIELDS = ("value", "tolerance", "passed", "reference", "measured", "unit", "status", "not_judged")
 
 
 def _cli() -> list[str]:

@@ -4,15 +4,16 @@ from __future__ import annotations
 
 from rq4verify._tempdirs import TempDir
 
-from ._common import (add_aircraft_argument, add_condition_arguments, add_output_arguments,
-                      add_tolerances_argument, jsbsim_spec_from_args, load_aircraft_arg, print_json,
-                      resolve_condition, tolerances_from_args, write_json_document)
+from ._common import (add_aircraft_argument, add_allow_not_judged_argument, add_condition_arguments,
+                      add_output_arguments, add_tolerances_argument, condition_label, jsbsim_spec_from_args,
+                      load_aircraft_arg, print_json, resolve_condition, tolerances_from_args, verdict_exit,
+                      write_json_document)
 
 NAME = "linearize"
 HELP = ("trim and linearize the JSBSim model and compare its modes with the analytic model "
-        "(exit 1 if a mode differs beyond tolerance); with --aircraft jsbsim:NAME: the model "
-        "of the derivatives extracted from it (+FCS feedback) against FGLinearization and its "
-        "reduced rigid-body form, each difference with its measured cause")
+        "(exit 1 if a mode differs beyond tolerance, 3 if a mode cannot be compared); with --aircraft "
+        "jsbsim:NAME: the model of the derivatives extracted from it (+FCS feedback) against "
+        "FGLinearization and its reduced rigid-body form, each difference with its measured cause")
 
 
 def add_arguments(parser):
@@ -23,6 +24,7 @@ def add_arguments(parser):
                         help="JSBSim linearization: our central differences (default), "
                              "FGLinearization with the alpha-dot loop restored, or raw")
     add_tolerances_argument(parser)
+    add_allow_not_judged_argument(parser)
     add_output_arguments(parser)
 
 
@@ -50,7 +52,7 @@ def run(args) -> int:
         print_json(doc)
     else:
         print(format_comparison(cmp, tol))
-    return 0 if passed else 1
+    return verdict_exit(args, checks, f"at {condition_label(condition)}", "mode checks")
 
 
 def jsbsim_comparison(args, spec, tol):

@@ -5,11 +5,15 @@ from __future__ import annotations
 import math
 from typing import Sequence
 
+from ..verdicts.checks import format_value
 from ..verdicts.modes import mode_checks
 from ..verdicts.time import channel_tolerance
 from ..verdicts.tolerances import Tolerances
 
 __all__ = ["format_table", "format_comparison", "tolerances_text"]
+
+#: How a table row states a check's status.
+_STATUS_WORD = {"passed": "PASS", "failed": "FAIL", "not_judged": "NOT JUDGED"}
 
 
 def format_table(comparisons: Sequence, tol: Tolerances, worst_only: int | None = None,
@@ -19,7 +23,9 @@ def format_table(comparisons: Sequence, tol: Tolerances, worst_only: int | None 
     each channel's NRMSE tolerance in ``tol``.
 
     Rows beyond their tolerance end in ``FAIL``; those of a comparison whose ``model_label`` is
-    in ``unchecked_models`` (shown for comparison, not checked) in ``over tol (not checked)``.
+    in ``unchecked_models`` (shown for comparison, not checked) in ``over tol (not checked)``;
+    checked rows of a response beyond every NRMSE class (no tolerance) in ``NOT JUDGED``. NRMSE
+    at the precision of its tolerance (:func:`~rq4verify.compare.verdicts.checks.format_value`).
     """
     lines = [f"{'case':<26} {'model':<17} {'channel':<10} {'NRMSE %':>8} {'tol %':>6} "
              f"{'peak lin':>10} {'peak nl':>10} {'dt_pk s':>8} {'steady err %':>12} "
@@ -30,12 +36,16 @@ def format_table(comparisons: Sequence, tol: Tolerances, worst_only: int | None 
         rows.sort(key=lambda r: r[1].nrmse / (r[2] or 1.0), reverse=True)
         rows = rows[:worst_only]
     for cmp_, c, t in rows:
+        checked = cmp_.model_label not in unchecked_models
         shown = "-" if t is None else f"{100 * t:.1f}"
         ss = "-" if c.steady_error_rel is None else f"{100 * c.steady_error_rel:+.2f}"
-        flag = "" if t is None or c.nrmse <= t else (
-            "  over tol (not checked)" if cmp_.model_label in unchecked_models else "  FAIL")
+        if t is None:
+            flag = "  NOT JUDGED" if checked else ""
+        else:
+            flag = "" if c.nrmse <= t else ("  FAIL" if checked else "  over tol (not checked)")
+        nrmse = format_value(100 * c.nrmse, None if t is None else 100 * t)
         lines.append(f"{cmp_.label:<26} {cmp_.model_label:<17} {c.channel:<10} "
-                     f"{100 * c.nrmse:>8.3f} {shown:>6} {c.peak_linear:>10.4g} "
+                     f"{nrmse:>8} {shown:>6} {c.peak_linear:>10.4g} "
                      f"{c.peak_nonlinear:>10.4g} {c.t_peak_error_s:>8.2f} {ss:>12} "
                      f"{c.window.end_s:>9.1f} {c.window.limited_by}{flag}")
     return "\n".join(lines)
@@ -54,22 +64,28 @@ def format_comparison(cmp, tol: Tolerances) -> str:
              f"JSBSim linearization: {cmp.method}",
              "",
              f"{'mode':<14}{'quantity':<10}{'analytic':>14}{'JSBSim':>14}{'diff %':>10}{'tol %':>8}  verdict"]
+    failed = False
     for label, analytic, jsbsim in (("4-state (constant density)", cmp.analytic_modes, cmp.jsbsim_modes),
                                     ("5-state (altitude-coupled)", cmp.analytic_modes_altitude,
                                      cmp.jsbsim_modes_altitude)):
         lines.append(f"-- {label}")
-        for k in mode_checks(analytic, jsbsim, tol):
+        checks = mode_checks(analytic, jsbsim, tol)
+        failed = failed or any(k.status == "failed" for k in checks)
+        for k in checks:
             mode, q = k.name.split(".")[1:3]
             a = "-" if k.reference is None else f"{k.reference:.6g}"
             j = "-" if k.measured is None else f"{k.measured:.6g}"
             r = "-" if k.value is None else f"{100 * (k.measured / k.reference - 1.0):+.4f}"
             lines.append(f"{mode:<14}{q:<10}{a:>14}{j:>14}{r:>10}{k.tolerance:>8.1f}  "
-                         f"{'PASS' if k.passed else 'FAIL'}")
+                         f"{_STATUS_WORD[k.status]}")
     lines.append("")
     lines.append("largest element ratios (JSBSim/analytic):")
     for e in cmp.worst_elements(6):
         lines.append(f"  {e.system}.{e.matrix}[{e.row},{e.column}]: analytic {e.analytic:.6g}, "
                      f"JSBSim {e.jsbsim:.6g}, ratio {e.ratio:.6f}")
+    if failed:   # a mode differs: name the derivative behind the worst elements
+        lines.append("the derivative behind each of the worst elements:")
+        lines += [f"  {c.describe()}" for c in cmp.element_causes(4)]
     return "\n".join(lines)
 
 

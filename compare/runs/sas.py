@@ -59,6 +59,7 @@ from ..frequency.broken_loop import margin_search_band, measure_broken_loop
 from ..time.metrics import compare_run, excitation_ratios
 from ..time.modefit import fit_roots, match_mode
 from ..time.windows import lateral_duration_s, longitudinal_window
+from ..verdicts.checks import Verdict
 from ..verdicts.frequency import broken_loop_checks
 from ..verdicts.modes import closed_loop_mode_checks, identified_checks
 from ..verdicts.sas import design_checks, level_checks, load_warning_check, written_checks
@@ -213,7 +214,9 @@ class SasResult:
             "flying_qualities": {"before": self.fq_open.mode(mode).level,
                                  "after": self.fq_closed.mode(mode).level,
                                  "after_jsbsim": self.fq_closed_jsbsim.mode(mode).level},
-            "checks_failed": [c.name for c in self.checks if not c.passed and f".{name}." in f".{c.name}."],
+            "checks_failed": [c.name for c in self.checks if c.status == "failed" and f".{name}." in f".{c.name}."],
+            "checks_not_judged": [c.name for c in self.checks
+                                  if c.status == "not_judged" and f".{name}." in f".{c.name}."],
             "goals_not_reachable": [g.to_dict() for g in self.goals_not_reachable if g.loop == name],
         }
 
@@ -230,7 +233,7 @@ class SasResult:
             "aircraft": self.aircraft.name,
             "condition": {"name": c.name, "altitude_m": c.altitude_m, "speed_kt": c.speed_kt},
             "category": self.category, "passed": self.passed,
-            "n_checks": len(self.checks), "n_failed": sum(not k.passed for k in self.checks),
+            **Verdict.of(self.checks).to_dict(),
             "goals_not_reachable": [g.to_dict() for g in self.goals_not_reachable],
             "loops": {n: self.loop_summary(n) for n in self.loops},
             "loop_delay_s": self.loop_delay_s, "loop_delay_note": self.loop_delay_note, "dt_s": self.dt_s,

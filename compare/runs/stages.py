@@ -106,7 +106,7 @@ def time_domain_stage(aircraft, condition, design, flown: dict, trim, tol: Toler
                for m in design.experiments if f"modes/{m}" in flown}
     checks += identified_checks(matches, tol)
     checks += bias_checks(_bias(flown, model_h), tol)
-    classes = sorted({str(c.size_class) for c in checked})
+    classes = sorted({c.size_class or "beyond every class (not judged)" for c in checked})
     if classes != ["small"]:
         notes.append(f"time-domain checks use the response-size classes {', '.join(classes)} of "
                      f"tolerances.toml")

@@ -32,6 +32,7 @@ import numpy as np
 from rq4verify._io import output_folder
 from rq4verify._tempdirs import TempDir
 from rq4verify.linear.errors import InputError, Rq4VerifyError, TrimError
+from rq4verify.linear.envelope import condition_violations
 from rq4verify.linear.flight_condition import FlightCondition
 from rq4verify.linear.flying_qualities import MODES as FQ_MODES
 from rq4verify.linear.flying_qualities import (DEFAULT_CATEGORY, AircraftClass, assess, check_category,
@@ -42,11 +43,12 @@ from rq4verify.linear.model import build_linear_model
 
 from ..flying.executor import ExecutorSpec, run_tasks
 from ..linearization import compare_with_jsbsim
-from ..verdicts.checks import check_margin
+from ..verdicts.checks import Verdict, check_margin
 from ..verdicts.modes import mode_checks, trim_checks
 from ..verdicts.tolerances import Tolerances, default_tolerances
-from .points import (MODE_QUANTITIES, STATUS_ERROR, STATUS_MISMATCH, STATUS_NO_TRIM, STATUS_VALIDATED,
-                     ModeValues, PointResult, PointStore, PointTask, TrimValues, package_version,
+from .points import (MODE_QUANTITIES, STATUS_ERROR, STATUS_MISMATCH, STATUS_NO_TRIM, STATUS_NOT_JUDGED,
+                     STATUS_OUTSIDE_ENVELOPE, STATUS_VALIDATED, STATUSES, UNJUDGED_STATUSES, ModeValues,
+                     PointResult, PointStore, PointTask, TrimValues, package_version,
                      point_key)
 from .ranges import MAX_POINTS
 from .source import AircraftSource
@@ -121,16 +123,24 @@ def compute_point(task: PointTask) -> PointResult:
         if lm is None or lin is None:
             return result(status=STATUS_MISMATCH, reason="only one side trims: " + "; ".join(reasons),
                           **sides)
+        outside = "; ".join(condition_violations(task.aircraft, condition, lm.trim.alpha_rad))
         modes, trims = _agreement_checks(lm, lin, task.aircraft, condition, task.tolerances or default_tolerances())
         checks = modes + trims
-        failed = [c for c in checks if not c.passed]
-        worst = max(checks, key=check_margin)
+        verdict = Verdict.of(checks)
+        judged = [c for c in checks if c.status != "not_judged"]
+        worst = max(judged or checks, key=check_margin)
         values = [c.value for c in modes if c.value is not None]
-        reason = "; ".join(f"{c.name} {c.value if c.value is None else f'{c.value:.3g}'} {c.unit} "
-                           f"> {c.tolerance:g} {c.unit}" for c in failed)
-        return result(status=STATUS_MISMATCH if failed else STATUS_VALIDATED, reason=reason,
+        reason = "; ".join(c.describe(note=False) for c in checks if c.status != "passed")
+        status = (STATUS_MISMATCH if verdict.n_failed else STATUS_NOT_JUDGED if verdict.n_not_judged
+                  else STATUS_VALIDATED)
+        if outside:
+            status, reason = STATUS_OUTSIDE_ENVELOPE, "; ".join(
+                [f"outside the data's envelope: {outside}", f"checks {verdict.counts_text()}"]
+                + ([reason] if reason else []))
+        return result(status=status, reason=reason,
                       max_mode_discrepancy_pct=max(values) if values else None,
-                      worst_check=worst.name, n_checks=len(checks), n_failed=len(failed), **sides)
+                      worst_check=worst.name, n_checks=verdict.n_checks, n_failed=verdict.n_failed,
+                      n_not_judged=verdict.n_not_judged, **sides)
     except Rq4VerifyError as exc:
         return result(status=STATUS_ERROR, reason=str(exc))
     except Exception as exc:  # noqa: BLE001 - one bad point must not stop the sweep
@@ -204,16 +214,23 @@ class SweepResult:
 
     def counts(self) -> dict:
         """Number of points per status."""
-        out = {s: 0 for s in (STATUS_VALIDATED, STATUS_MISMATCH, STATUS_NO_TRIM, STATUS_ERROR)}
+        out = {s: 0 for s in STATUSES}
         for p in self.points:
             out[p.status] = out.get(p.status, 0) + 1
         return out
 
     @property
-    def passed(self) -> bool:
-        """No point failed a check or errored (points outside the envelope are fine)."""
+    def verdict(self) -> Verdict:
+        """The points as a verdict: validated passed; mismatch and error failed; not judged and
+        outside the data's envelope not judged; no_trim (neither side trims, they agree) not counted."""
         c = self.counts()
-        return c[STATUS_MISMATCH] == 0 and c[STATUS_ERROR] == 0
+        return Verdict(c[STATUS_VALIDATED], c[STATUS_MISMATCH] + c[STATUS_ERROR],
+                       sum(c[s] for s in UNJUDGED_STATUSES))
+
+    @property
+    def passed(self) -> bool:
+        """No point failed a check or errored, and every trimmed point was judged."""
+        return self.verdict.passed
 
     def to_pandas(self) -> pd.DataFrame:
         """The sweep table (:func:`sweep_table`), with the fixed-gain SAS columns when there is one."""
@@ -229,6 +246,7 @@ class SweepResult:
     def _to_dict(self) -> dict:
         return {"aircraft": self.source.to_dict(), "altitudes_m": list(self.altitudes_m),
                 "speeds_kt": list(self.speeds_kt), "counts": self.counts(), "passed": self.passed,
+                "verdict": self.verdict.to_dict(),
                 "n_points": len(self.points), "n_computed": self.n_computed, "n_reused": self.n_reused,
                 "executor": self.executor.to_dict(), "wall_time_s": self.wall_time_s,
                 "version": package_version(), "tolerances": None if self.tolerances is None else self.tolerances.provenance(),
@@ -256,7 +274,7 @@ def sweep_table(points, category: str = DEFAULT_CATEGORY, aircraft_class=None,
     :data:`~rq4verify.linear.flying_qualities.MODES`, 4 = worse than Level 3, blank = not
     assessed; ``analytic_n_alpha_g_per_rad``, ``analytic_cap_per_g_s2``,
     ``analytic_dutch_roll_zeta_wn_rad_s``), then max_mode_discrepancy_pct, worst_check,
-    n_checks, n_failed, reason and key. No wall time: the table of a sweep
+    n_checks, n_failed, n_not_judged, reason and key. No wall time: the table of a sweep
     is the same whoever computed it. ``aircraft_class`` defaults to Class II-L;
     ``flying_qualities`` (``{side: [FlyingQualities or None]}``, as
     :attr:`SweepResult.flying_qualities`) is evaluated when not given.
@@ -288,7 +306,8 @@ def sweep_table(points, category: str = DEFAULT_CATEGORY, aircraft_class=None,
             None if inp is None or inp.dutch_roll_zeta is None
             else inp.dutch_roll_zeta * inp.dutch_roll_wn_rad_s)
         row.update(max_mode_discrepancy_pct=p.max_mode_discrepancy_pct, worst_check=p.worst_check,
-                   n_checks=p.n_checks, n_failed=p.n_failed, reason=p.reason, key=p.key)
+                   n_checks=p.n_checks, n_failed=p.n_failed, n_not_judged=p.n_not_judged,
+                   reason=p.reason, key=p.key)
         rows.append(row)
     import pandas as pd   # here: the sweep's workers start before this process needs pandas
 

@@ -238,11 +238,12 @@ def compare_run(run_history: pd.DataFrame, dt_s: float, inputs: Sequence, model:
         chans.append(channel_agreement(t, lin[col].to_numpy(), run_history[col].to_numpy(), col,
                                        window, steady))
     label = f"{first.surface} {first.kind} {amp_deg:g} deg"
+    size = response_size(model, lin, window)
     return RunComparison(label=label, model_label=model_label, condition_name=condition_name,
                          surface=first.surface, kind=first.kind, amplitude_deg=amp_deg,
                          input_delay_steps=input_delay_steps, channels=tuple(chans), linear=lin,
                          nonlinear=run_history, input_hold=input_hold, size_class=cls,
-                         response_size=response_size(model, lin, window))
+                         response_size=size)
 
 
 def response_size(model: LinearModel, linear: pd.DataFrame, window: Window) -> dict:

@@ -14,7 +14,7 @@ altitude-coupled elevator channel, h, without -> with the baseline; AB3, the des
 residual). What is left is the model's own error at the input. Subtracting the run, rather than
 starting the linear reference from FGTrim's residual accelerations, removes the drift however it
 is made up (u', w', q' residuals and their nonlinear growth) and needs no residual read back from
-JSBSim; the closed-loop steps do the same (compare/experiments/closed_loop_time.py). Cost: one no-input run per
+JSBSim; the closed-loop steps do the same (compare/runs/sas.py). Cost: one no-input run per
 record length and worker (two elevator records share one, four lateral records another).
 """
 

@@ -16,7 +16,7 @@ import numpy as np
 
 from ..frequency.broken_loop import crossover_pairs, merge_close
 from ..frequency.validation import BandRules
-from .checks import Check, within
+from .checks import Check, not_judged_check, within
 from .tolerances import Tolerances
 
 __all__ = ["band_rules", "bode_checks", "broken_loop_checks", "FIT_RULES"]
@@ -64,22 +64,38 @@ def bode_checks(name: str, ch, tol: Tolerances) -> list[Check]:
         where += (f"; estimate random error (Bendat & Piersol) <= {ee['max_mag_db']:.2g} dB, "
                   f"{ee['max_phase_deg']:.2g} deg over the band (lines above {ee['limit_db']:g} dB or "
                   f"{ee['limit_deg']:g} deg dropped: {ee['n_dropped']})")
-    checks = [within(f"bode.{key}.max_mag_error_db", "frequency", ch.max_mag_error_db, ft.magnitude_db, "dB",
-                     note=where),
-              within(f"bode.{key}.max_phase_error_deg", "frequency", ch.max_phase_error_deg, ft.phase_deg, "deg",
-                     note=where)]
+    no_band = ("no compared band: no run of lines with gamma^2 >= "
+               f"{ft.coherence_band:g} within {ft.dynamic_range_db:g} dB of the channel's linear peak")
+    checks = []
+    for what, value, limit, unit in (("max_mag_error_db", ch.max_mag_error_db, ft.magnitude_db, "dB"),
+                                     ("max_phase_error_deg", ch.max_phase_error_deg, ft.phase_deg, "deg")):
+        if value is None:
+            checks.append(not_judged_check(f"bode.{key}.{what}", "frequency", unit, no_band,
+                                           tolerance=limit, note=where))
+        else:
+            checks.append(within(f"bode.{key}.{what}", "frequency", value, limit, unit, note=where))
+    model_band = getattr(ch, "model_band_rad_s", None) or band
     for mode, d in ch.fitted_modes.items():
-        if d["fitted"].get("fixed") or mode == "spiral":
-            continue   # held at the linear value, or not a fitted-mode criterion of the issue
+        if mode == "spiral" or d["fitted"].get("cancelled"):
+            continue   # not a fitted-mode criterion; or cancelled by a zero in the model's structure
         # the phugoid is checked like the short period: the elevator fits take the altitude-coupled
         # structure (the height root held below the band), so the fit sees the phugoid the run flies
         lin = d["linear"]
         w_mode = lin.get("wn_rad_s") or (1.0 / abs(lin["tau_s"]) if lin.get("tau_s") else None)
-        if band is None or w_mode is None or not band[0] <= w_mode <= band[1]:
-            continue   # freed to shape the fit near the band's edge, but only the band determines a mode
+        if model_band is None or w_mode is None or not model_band[0] <= w_mode <= model_band[1]:
+            continue   # the model's own band (never the measured coherence) leaves it out: not planned
         note = (f"{name} Bode fit (CIFER-style cost {ch.fit.cost:.2f}, the "
                 f"{ch.reference.replace('_', '-')} model's structure) vs its linear eigenvalue")
-        for q, err, limit, unit in FIT_RULES["pair" if "wn_error_pct" in d else "real"]:
+        rules = FIT_RULES["pair" if "wn_error_pct" in d else "real"]
+        if band is None or d["fitted"].get("fixed") or not band[0] <= w_mode <= band[1]:
+            why = (f"the mode at {w_mode:.3g} rad/s lies outside the compared band "
+                   + (f"{band[0]:.3g}-{band[1]:.3g} rad/s" if band else "(none)")
+                   + f" (gamma^2 >= {ft.coherence_band:g}): the fit holds it at the model's value")
+            checks += [not_judged_check(f"bode_fit.{key}.{mode}.{q}", "frequency", unit, why,
+                                        tolerance=getattr(ft, limit), note=note)
+                       for q, _err, limit, unit in rules]
+            continue
+        for q, err, limit, unit in rules:
             checks.append(within(f"bode_fit.{key}.{mode}.{q}", "frequency", d[err], getattr(ft, limit), unit,
                                  reference=d["linear"][q], measured=d["fitted"][q], note=note))
     return checks
@@ -94,9 +110,9 @@ def broken_loop_checks(res, tol: Tolerances) -> list[Check]:
     out = []
     sel = res.in_band
     if not sel.any():
-        out.append(Check(f"{pre}.coherent_band", stage, None, None, "", False,
-                         note=f"no line with gamma^2 >= {res.coherence_band:g}"))
-        return out
+        why = f"no line of the broken-loop estimate with gamma^2 >= {res.coherence_band:g}"
+        return [not_judged_check(f"{pre}.magnitude_db", stage, "dB", why, tolerance=st.magnitude_db),
+                not_judged_check(f"{pre}.phase_deg", stage, "deg", why, tolerance=st.phase_deg)]
     dm = float(np.max(np.abs(res.magnitude_error_db[sel])))
     dp = float(np.max(np.abs(res.phase_error_deg[sel])))
     band = f"{res.band_rad_s[0]:.3g}-{res.band_rad_s[1]:.3g} rad/s"

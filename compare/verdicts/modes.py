@@ -23,7 +23,7 @@ import math
 from rq4verify.vocabulary import MODE_QUANTITIES
 
 from ..linearization import compare_modes
-from .checks import Check, absolute_check, relative_check, within
+from .checks import Check, absolute_check, not_judged_check, relative_check, within
 from .tolerances import Tolerances
 
 __all__ = ["trim_checks", "mode_checks", "linearization_checks", "closed_loop_mode_checks",
@@ -59,18 +59,23 @@ def trim_checks(analytic_trim, jsbsim_trim, tol: Tolerances, stage: str = "trim"
 
 def mode_checks(analytic, jsbsim, tol: Tolerances, stage: str = "linearization", label: str = "") -> list[Check]:
     """Mode-by-mode relative checks of two :class:`rq4verify.linear.modes.Modes`
-    (``[linearization] mode_rtol``, in its order). A mode missing on both sides passes (nothing
-    to compare: the aircraft has no such mode on either side); on one side, it fails."""
+    (``[linearization] mode_rtol``, in its order). A quantity missing on both sides is not judged
+    (nothing to compare: neither model has such a mode); on one side, it fails."""
     rtol = tol.linearization.mode_rtol
     checks = []
     for d in compare_modes(analytic, jsbsim, list(rtol)):
         r = rtol[d.mode, d.quantity]
         name = f"modes{label}.{d.mode}.{d.quantity}"
         note = "JSBSim linearization vs analytic model at the same trim"
+        if d.analytic is None and d.jsbsim is None:
+            checks.append(not_judged_check(
+                name, stage, "%", f"neither model has a {d.mode.replace('_', ' ')} mode with a "
+                f"{d.quantity} at this condition (its roots are of another kind): nothing to compare",
+                tolerance=r * 100.0, note=note))
+            continue
         if d.rel_diff is None:
             checks.append(Check(name=name, stage=stage, value=None, tolerance=r * 100.0, unit="%",
-                                passed=d.analytic is None and d.jsbsim is None, reference=d.analytic,
-                                measured=d.jsbsim, note=note))
+                                passed=False, reference=d.analytic, measured=d.jsbsim, note=note))
             continue
         checks.append(Check(name=name, stage=stage, value=abs(d.rel_diff) * 100.0, tolerance=r * 100.0, unit="%",
                             passed=bool(abs(d.rel_diff) <= r), reference=d.analytic, measured=d.jsbsim,
@@ -107,6 +112,9 @@ def closed_loop_mode_checks(reference, other, tol: Tolerances, stage: str, label
             vr, vo = _value(r, q), _value(o, q)
             t = spiral_rtol if mode == "spiral" else rtol
             if vr is None and vo is None:
+                out.append(not_judged_check(
+                    name, stage, "%", f"neither closed loop has a {mode.replace('_', ' ')} mode with "
+                    f"a {q} (its roots are of another kind): nothing to compare", tolerance=100 * t))
                 continue
             if vr is None or vo is None:
                 out.append(Check(name, stage, None, 100 * t, "%", False, reference=vr, measured=vo,

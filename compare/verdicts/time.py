@@ -5,8 +5,8 @@ The classes and windows the comparisons are measured with come from the same fil
 sqrt(2 f tol) with f the ``[window] small_angle_fraction`` and tol the class's smallest
 tolerance) and :func:`window_rules` (``[window]``). A channel's check is its NRMSE
 (:class:`~rq4verify.compare.time.metrics.ChannelAgreement`) against ``[nrmse.<class>]
-<channel>``; a response above every class has no tolerance and no check (the run's notes say
-so). Open loop (:func:`run_checks`, the main job's steps and ramps) and closed loop
+<channel>``; a response above every class has no tolerance: its checks are planned but not
+judged, and say why with the size (:func:`beyond_every_class`). Open loop (:func:`run_checks`, the main job's steps and ramps) and closed loop
 (:func:`closed_loop_checks`, the SAS job's steps and doublets) use the same rule.
 """
 
@@ -15,11 +15,11 @@ from __future__ import annotations
 import math
 
 from ..time.windows import SizeClass, WindowRules
-from .checks import Check, within
+from .checks import Check, not_judged_check, within
 from .tolerances import Tolerances
 
-__all__ = ["size_classes", "window_rules", "channel_tolerance", "run_checks", "closed_loop_checks",
-           "channel_failures"]
+__all__ = ["size_classes", "window_rules", "channel_tolerance", "beyond_every_class", "run_checks",
+           "closed_loop_checks", "channel_failures"]
 
 
 def _angle_reason(tol: Tolerances, nrmse_tolerance: float) -> str:
@@ -48,10 +48,22 @@ def channel_tolerance(tol: Tolerances, size_class: str | None, channel: str) -> 
     return tol.nrmse(size_class, channel)
 
 
-def _nrmse_check(name: str, stage: str, cmp, c, tol: Tolerances, note: str) -> Check | None:
+def beyond_every_class(cmp, tol: Tolerances) -> str:
+    """Why the channels of ``cmp`` (a :class:`~rq4verify.compare.time.metrics.RunComparison`)
+    cannot be judged: "" when its response has a size class; otherwise the bounds of the
+    largest class it exceeds, with its size (:meth:`Tolerances.beyond_classes`)."""
+    if cmp.size_class is not None:
+        return ""
+    size = cmp.response_size
+    return (tol.beyond_classes(size.get("speed_rel", 0.0), size.get("angle_rad", 0.0))
+            or "the response leaves every NRMSE class within that class's own window")
+
+
+def _nrmse_check(name: str, stage: str, cmp, c, tol: Tolerances, note: str) -> Check:
     t = channel_tolerance(tol, cmp.size_class, c.channel)
     if t is None:
-        return None
+        return not_judged_check(name, stage, "%", beyond_every_class(cmp, tol) or
+                                "no NRMSE class holds for this response", value=100 * c.nrmse, note=note)
     return within(name, stage, c.nrmse, t, "%", scale=100.0, note=note)
 
 
@@ -60,16 +72,14 @@ def run_checks(cmp, key: str, tol: Tolerances) -> list[Check]:
     ``time.<key>.<channel>.nrmse``."""
     out = []
     for c in cmp.channels:
-        note = (f"{cmp.amplitude_deg:g} deg {cmp.kind} ({cmp.size_class} response: "
+        note = (f"{cmp.amplitude_deg:g} deg {cmp.kind} ({cmp.size_class or 'no class'}: "
                 f"abs(dV/V) {100 * cmp.response_size.get('speed_rel', 0.0):.3g} %, abs(alpha/beta) "
                 f"{math.degrees(cmp.response_size.get('angle_rad', 0.0)):.3g} deg); "
                 f"RMS error / peak-to-peak of the linear "
                 f"({cmp.model_label}, {cmp.input_hold.upper()} + {cmp.input_delay_steps} frame) "
                 f"response over {c.window.start_s:.0f}-{c.window.end_s:.0f} s "
                 f"({c.window.limited_by})")
-        check = _nrmse_check(f"time.{key}.{c.channel}.nrmse", "time_domain", cmp, c, tol, note)
-        if check is not None:
-            out.append(check)
+        out.append(_nrmse_check(f"time.{key}.{c.channel}.nrmse", "time_domain", cmp, c, tol, note))
     return out
 
 
@@ -85,18 +95,19 @@ def closed_loop_checks(comparisons, ratios: dict | None, tol: Tolerances) -> tup
     ratios = ratios or {}
     for i, cmp in enumerate(comparisons):
         for c in cmp.channels:
+            name = f"sas.time.{cmp.surface}.{cmp.kind}.{c.channel}"
+            note = (f"{cmp.label} vs {cmp.model_label}; window {c.window.end_s:.1f} s "
+                    f"({c.window.limited_by})")
             t = channel_tolerance(tol, cmp.size_class, c.channel)
             if t is None:
+                out.append(_nrmse_check(name, "sas_time_domain", cmp, c, tol, note))
                 continue
             r = ratios.get(i, {}).get(c.channel)
             if r is not None and r < t:
                 skipped.append(f"{cmp.surface} {cmp.kind} {c.channel}: moved {r:.2g} x a step's, NRMSE "
                                f"{100 * c.nrmse:.3g} %")
                 continue
-            note = (f"{cmp.label} vs {cmp.model_label}; window {c.window.end_s:.1f} s "
-                    f"({c.window.limited_by})")
-            out.append(within(f"sas.time.{cmp.surface}.{cmp.kind}.{c.channel}", "sas_time_domain", c.nrmse, t,
-                              "%", scale=100.0, note=note))
+            out.append(within(name, "sas_time_domain", c.nrmse, t, "%", scale=100.0, note=note))
     return out, skipped
 
 

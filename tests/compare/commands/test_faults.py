@@ -253,8 +253,10 @@ def _sweep_on(address, tmp_path, **kw):
     ("garbage", "--scheduler 'garbage' is not a Dask scheduler address; give tcp://HOST:PORT"),
     ("tcp://127.0.0.1", "is not a Dask scheduler address"),
     ("tcp://127.0.0.1:99999", "is not a Dask scheduler address"),
-    ("tcp://127.0.0.1:9", "cannot connect to the Dask scheduler at 'tcp://127.0.0.1:9' (Connection refused)"),
-    ("tcp://no-such-host.invalid:8786", "cannot connect to the Dask scheduler"),
+    pytest.param("tcp://127.0.0.1:9", "cannot connect to the Dask scheduler at 'tcp://127.0.0.1:9' "
+                 "(Connection refused)", marks=pytest.mark.dask),
+    pytest.param("tcp://no-such-host.invalid:8786", "cannot connect to the Dask scheduler",
+                 marks=pytest.mark.dask),
 ])
 def test_bad_scheduler_addresses_exit_2_at_once(tmp_path, address, fragment):
     """``--scheduler garbage`` printed the line and then, 20 s later, a Client.__del__ traceback."""
@@ -265,6 +267,7 @@ def test_bad_scheduler_addresses_exit_2_at_once(tmp_path, address, fragment):
     assert not (tmp_path / "out").exists()
 
 
+@pytest.mark.dask
 def test_port_that_accepts_tcp_but_says_nothing_exits_2_within_the_bound(tmp_path, silent_port):
     """It hung with no output (killed at 450 s); now: connect *and* identify within 10 s."""
     from rq4verify.compare.flying.executor import SCHEDULER_TIMEOUT_S
@@ -277,6 +280,7 @@ def test_port_that_accepts_tcp_but_says_nothing_exits_2_within_the_bound(tmp_pat
     assert not (tmp_path / "out").exists()
 
 
+@pytest.mark.dask
 def test_probe_of_an_http_server_and_a_silent_port_is_bounded(http_port, silent_port):
     from rq4verify.compare.flying.executor import probe_scheduler
     from rq4verify.linear.errors import InputError
@@ -289,15 +293,17 @@ def test_probe_of_an_http_server_and_a_silent_port_is_bounded(http_port, silent_
 
 
 @pytest.mark.slow
-def test_http_server_and_unroutable_address_exit_2_on_the_command_line(tmp_path, http_port):
-    """The dashboard-like HTTP port, and an address nothing answers (10.255.255.1: a timeout, or
-    on some networks a proxy whose reply is not Dask's protocol -- the '3.07 EiB' allocation)."""
-    for address in (f"tcp://127.0.0.1:{http_port}", "tcp://10.255.255.1:8786"):
+@pytest.mark.dask
+def test_http_server_and_silent_address_exit_2_on_the_command_line(tmp_path, http_port, silent_port):
+    """The dashboard-like HTTP port, and an address that accepts and never answers (a loopback port
+    standing in for an unroutable address: a timeout; the test sends nothing off this machine)."""
+    for address in (f"tcp://127.0.0.1:{http_port}", f"tcp://127.0.0.1:{silent_port}"):
         proc = _sweep_on(address, tmp_path, timeout=120)
         _one_line(proc, "sweep", address)
         assert "MemoryError" not in proc.stderr.split("(")[0]
 
 
+@pytest.mark.dask
 def test_scheduler_without_workers_is_refused():
     distributed = pytest.importorskip("distributed")
     from rq4verify.compare.flying.executor import probe_scheduler
@@ -339,6 +345,7 @@ def test_trim_in_ground_contact_says_so(rq4a):
 
 # --- 4. two sweeps into one --out -----------------------------------------------------------
 
+@pytest.mark.slow   # issue 22: the fast suite within 3 min on 2 cores
 def test_two_sweeps_into_one_folder_both_finish_with_the_same_table(tmp_path):
     """Each deleted the other's points/.*.tmp mid-write (FileNotFoundError, exit 1); now the
     folder is locked: the second waits, then reuses the first one's points."""
@@ -425,6 +432,7 @@ def test_sigkill_of_the_command_ends_its_workers(tmp_path):
 
 
 @linux_only
+@pytest.mark.slow   # issue 22: the fast suite within 3 min on 2 cores
 def test_sigint_of_a_parallel_sweep_exits_130(tmp_path):
     tmp_dir = tmp_path / "tmp"
     proc = _start(SWEEP_ARGV + ["--out", tmp_path / "out"], tmp_dir)
@@ -547,6 +555,7 @@ def test_disk_full_during_linear_figures_leaves_no_partial_set(tmp_path):
 
 
 @linux_only
+@pytest.mark.slow   # issue 22: the fast suite within 3 min on 2 cores
 def test_disk_full_during_the_sweep_report_keeps_the_previous_report(tmp_path):
     """``sweep`` left sweep.csv without sweep.html."""
     out = tmp_path / "out"
@@ -567,6 +576,7 @@ def test_a_step_that_overflows_the_range_exits_2(tmp_path):
     assert not (tmp_path / "out").exists()
 
 
+@pytest.mark.slow   # issue 22: the fast suite within 3 min on 2 cores
 def test_wrong_typed_point_files_are_recomputed(tmp_path):
     """``"reason": 5`` raised AttributeError on resume; ``"altitude_m": "x"`` reached sweep.csv."""
     out = tmp_path / "out"
@@ -607,6 +617,7 @@ def test_batch_case_rerun_with_fewer_stages_leaves_no_stale_file(tmp_path):
     assert sorted(p.name for p in (out / "cases").iterdir()) == ["m"]
 
 
+@pytest.mark.slow   # issue 22: the fast suite within 3 min on 2 cores
 def test_killed_batch_finishes_by_running_it_again(tmp_path):
     """Batches resume like sweeps: done cases are reused, the table is the uninterrupted one's."""
     cfg = tmp_path / "batch.toml"

@@ -135,6 +135,7 @@ def test_batch_missing_config_exits_2(tmp_path):
     _assert_bad_input(proc, "batch", "absent.toml", "file not found")
 
 
+@pytest.mark.dask
 def test_unreachable_scheduler_exits_2(tmp_path):
     proc = _run("sweep", "--altitude-m", 10000, "--speed-kt", 320, "--scheduler", "tcp://127.0.0.1:9",
                 "--out", tmp_path / "out")
@@ -186,7 +187,7 @@ def test_amplitude_out_of_range_exits_2(tmp_path):
 
 
 def test_steps_takes_the_same_amplitude_limit_as_run(tmp_path):
-    """One limit for every entry point (compare.constants.MAX_AMPLITUDE_DEG, 10 deg)."""
+    """One limit for every entry point (the top of [envelope] amplitudes_deg, 10 deg)."""
     proc = _run("steps", "--amplitude-deg", 12, "--json")
     _assert_bad_input(proc, "steps", "--amplitude-deg 12.0", "at most 10 deg")
 
