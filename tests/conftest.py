@@ -6,6 +6,9 @@ from pathlib import Path
 import pytest
 
 from rq4verify.linear import default_aircraft
+from rq4verify.linear.flight_condition import FlightCondition
+from rq4verify.linear.model import build_linear_model
+from rq4verify.linear.sas_design import design_sas
 
 # the tests mirror the package (tests/linear/, tests/compare/time/, ...); their shared helpers
 # (figure_checks, eom_reference, import_graph, cr2144, test_aircraft_data_writer's TOML writer)
@@ -67,3 +70,16 @@ def pytest_collection_modifyitems(config, items):
     for item in items:
         if "dask" in item.keywords:
             item.add_marker(skip)
+
+
+@pytest.fixture(scope="module")
+def mission_model(rq4a):
+    """The RQ-4A's analytic model at its mission condition."""
+    return build_linear_model(rq4a, FlightCondition.named(rq4a, "mission"))
+
+
+@pytest.fixture(scope="module")
+def mission_design(mission_model):
+    """The SAS designed on :func:`mission_model` (yaw and pitch dampers)."""
+    return design_sas(mission_model)
+

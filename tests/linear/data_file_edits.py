@@ -1,6 +1,6 @@
 """Editable copies of the packaged RQ-4A data file and the edits the loader's tests make of them
 (``set_value``, ``delete``, ``rejects``), shared by tests/linear/test_aircraft_data*.py and
-tests/compare/runs/test_sas.py; the ``doc`` fixture is in tests/linear/conftest.py."""
+tests/linear/test_sas_design.py; the ``doc`` fixture is in tests/linear/conftest.py."""
 
 from __future__ import annotations
 
