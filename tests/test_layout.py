@@ -249,3 +249,20 @@ def test_tests_mirror_the_package():
             continue
         assert (_repo() / rel).is_dir(), f"tests/{rel} mirrors no package folder"
         assert list(d.glob("test_*.py")) or any(c.is_dir() for c in d.iterdir()), f"tests/{rel} is empty"
+
+
+#: Test files allowed above :data:`MAX_TEST_LINES`, and why (each to be split when it is free).
+LONG_TEST_FILES = {
+    "tests/compare/commands/test_faults.py": "issue 23 (hardening) edits it while the rooms move",
+}
+#: A test file holds one topic; past this many lines it is split by topic.
+MAX_TEST_LINES = 500
+
+
+def test_test_files_hold_one_topic():
+    """No test file above 500 lines but the listed ones (split by topic: test_aircraft_data*.py,
+    test_published_*.py, test_frequency_estimates.py and _validation.py, test_sas*.py)."""
+    long = {p.relative_to(_repo()).as_posix(): len(p.read_text(encoding="utf-8").splitlines())
+            for p in (_repo() / "tests").rglob("*.py") if "__pycache__" not in p.parts}
+    over = {k: n for k, n in long.items() if n > MAX_TEST_LINES}
+    assert set(over) <= set(LONG_TEST_FILES), f"test files above {MAX_TEST_LINES} lines: {over}"
