@@ -102,7 +102,7 @@ def _run(argv: list[str], out_dir: Path, name: str) -> dict:
     work.mkdir(parents=True, exist_ok=True)
     proc = subprocess.run(_cli() + argv + ["--json", "--quiet", "--out", str(work / "out")],
                           capture_output=True, text=True, cwd=work)
-    if proc.returncode not in (0, 1):
+    if proc.returncode not in (0, 1, 3):   # 3: no check failed, some not judged
         raise SystemExit(f"rq4-verify {' '.join(argv)} exited {proc.returncode}:\n{proc.stderr}")
     (out_dir / f"{name}.json").write_text(proc.stdout)
     print(f"{name}: exit {proc.returncode}", flush=True)
