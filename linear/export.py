@@ -8,6 +8,11 @@ the analytic trim they are linearized about, their modes and the reduced-order
 mode approximations of :mod:`rq4verify.linear.approximations` beside the full
 model. :func:`render` writes it in one of three formats:
 
+States, inputs and outputs are named with their unit (:data:`rq4verify.vocabulary.MODEL_NAME_OF`:
+``u_mps``, ``alpha_rad``, ``theta_rad``, ``q_rad_s``, ``h_m``, ``beta_rad``, ``p_rad_s``, ``r_rad_s``,
+``phi_rad``, ``psi_rad``; inputs ``elevator_rad``, ``aileron_rad``, ``rudder_rad``, ``throttle``), the
+names the time histories use with the models' SI-and-radian units.
+
 ``json``
     One object: ``models.<name>.{A, B, C, D, states, state_units, inputs,
     input_units, outputs, output_units, modes}``, ``trim``, ``condition``,
@@ -40,7 +45,6 @@ as in :mod:`rq4verify.linear.conventions`. Never imports JSBSim.
 from __future__ import annotations
 
 import io
-import json
 import pprint
 from dataclasses import dataclass
 from pathlib import Path
@@ -48,7 +52,9 @@ from pathlib import Path
 import control as ct
 import numpy as np
 
-from rq4verify._io import atomic_write_bytes, to_jsonable
+from rq4verify._io import atomic_write_bytes
+from rq4verify._text import json_text, mat_text, py_text
+from rq4verify.vocabulary import MODEL_NAME_OF
 
 from . import conventions as cv
 from .aircraft_data import AircraftData
@@ -69,7 +75,9 @@ CONVENTIONS = {
     "states": "perturbations from the trim point; SI units and radians",
     "axes": "body axes: x forward, y right wing, z down; alpha = atan(w/u), beta = asin(v/V); "
             "Euler angles 3-2-1 (psi, theta, phi)",
-    "V": "true airspeed perturbation [m/s] (to first order the stability-axis u)",
+    "names": "every state, input and output named with its SI unit (u_mps, alpha_rad, q_rad_s, "
+             "elevator_rad; throttle [-]), the unit also in the *_units lists",
+    "u_mps": "true airspeed perturbation [m/s] (to first order the stability-axis u)",
     "elevator": "positive trailing edge down (nose-down moment, Cm_de < 0) [rad]",
     "aileron": "positive gives a right-wing-down rolling moment (Cl_da > 0) [rad]",
     "rudder": "positive gives a nose-right yawing moment (Cn_dr > 0) [rad]",
@@ -79,11 +87,12 @@ CONVENTIONS = {
 }
 
 _DESCRIPTIONS = {
-    "longitudinal": "longitudinal, constant density: states (V, alpha, theta, q), inputs elevator "
-                    "[rad] and throttle [-] (thrust per throttle of the data's thrust law)",
-    "longitudinal_altitude": "longitudinal with altitude h and the ISA density gradient: states "
-                             "(V, alpha, theta, q, h), inputs elevator [rad] and throttle [-]",
-    "lateral": "lateral-directional: states (beta, p, r, phi, psi), inputs (aileron, rudder)",
+    "longitudinal": "longitudinal, constant density: states (u_mps, alpha_rad, theta_rad, q_rad_s), "
+                    "inputs elevator_rad and throttle [-] (thrust per throttle of the data's thrust law)",
+    "longitudinal_altitude": "longitudinal with altitude h_m and the ISA density gradient: states "
+                             "(u_mps, alpha_rad, theta_rad, q_rad_s, h_m), inputs elevator_rad and throttle [-]",
+    "lateral": "lateral-directional: states (beta_rad, p_rad_s, r_rad_s, phi_rad, psi_rad), inputs "
+               "(aileron_rad, rudder_rad)",
 }
 
 
@@ -136,14 +145,18 @@ class ExportedStateSpace:
 
     @classmethod
     def from_statespace(cls, name: str, sys: ct.StateSpace, modes: Modes) -> "ExportedStateSpace":
+        """The model of ``sys`` (the analytic model's state names) under the file names of
+        :data:`rq4verify.vocabulary.MODEL_NAME_OF`: the unit in each name (``u_mps``, ``alpha_rad``,
+        ``q_rad_s``, ``elevator_rad``), beside the same unit in the ``*_units`` lists."""
         states, inputs, outputs = (tuple(sys.state_labels), tuple(sys.input_labels),
                                    tuple(sys.output_labels))
+        named = lambda labels: tuple(MODEL_NAME_OF[x] for x in labels)   # noqa: E731
         return cls(name=name, description=_DESCRIPTIONS[name],
                    A=np.array(sys.A, dtype=float), B=np.array(sys.B, dtype=float),
                    C=np.array(sys.C, dtype=float), D=np.array(sys.D, dtype=float),
-                   states=states, state_units=tuple(map(_unit, states)),
-                   inputs=inputs, input_units=tuple(map(_unit, inputs)),
-                   outputs=outputs, output_units=tuple(map(_unit, outputs)), modes=modes)
+                   states=named(states), state_units=tuple(map(_unit, states)),
+                   inputs=named(inputs), input_units=tuple(map(_unit, inputs)),
+                   outputs=named(outputs), output_units=tuple(map(_unit, outputs)), modes=modes)
 
     def to_statespace(self) -> ct.StateSpace:
         """The python-control ``StateSpace`` (named states, inputs and outputs)."""
@@ -198,7 +211,12 @@ class ModelExport:
                 "aircraft_title": self.aircraft_title, "condition": self.condition.to_dict(),
                 "trim": trim, "conventions": dict(CONVENTIONS),
                 "models": {m.name: m.to_dict() for m in self.models},
-                "approximations": [a.to_dict() for a in self.approximations]}
+                "approximations": [_named_states(a.to_dict()) for a in self.approximations]}
+
+
+def _named_states(d: dict) -> dict:
+    """An approximation's dict with its states under the export's names (``alpha_rad``, ``q_rad_s``)."""
+    return {**d, "states": [MODEL_NAME_OF.get(x, x) for x in d.get("states") or ()]}
 
 
 def _generator() -> str:
@@ -239,13 +257,15 @@ def build_export(aircraft: AircraftData, condition: FlightCondition,
 
 # --- formats -------------------------------------------------------------------------
 def _render_json(e: ModelExport) -> bytes:
-    return (json.dumps(to_jsonable(e.to_dict()), indent=1, allow_nan=False) + "\n").encode("utf-8")
+    return (json_text(e.to_dict(), indent=1)).encode("utf-8")
 
 
 # MATLAB: structs from dicts, cell arrays of char from object arrays, NaN for None
 def _mat(obj):
     if obj is None:
         return np.nan
+    if isinstance(obj, str):
+        return mat_text(obj)
     if isinstance(obj, dict):
         return {str(k): _mat(v) for k, v in obj.items()}
     if isinstance(obj, np.ndarray):
@@ -267,12 +287,16 @@ def _mat(obj):
 def _cellstr(names) -> np.ndarray:
     cell = np.empty((len(names), 1), dtype=object)
     for i, n in enumerate(names):
-        cell[i, 0] = str(n)
+        cell[i, 0] = mat_text(n)
     return cell
 
 
+#: Shared with the other .mat writer, ``rq4-verify export --run`` (:mod:`rq4verify.compare.report.run_export`).
+mat_value, mat_cellstr, generator_name = _mat, _cellstr, _generator
+
+
 def _mat_model(m: ExportedStateSpace) -> dict:
-    return {"A": m.A, "B": m.B, "C": m.C, "D": m.D, "Name": m.name, "Description": m.description,
+    return {"A": m.A, "B": m.B, "C": m.C, "D": m.D, "Name": mat_text(m.name), "Description": mat_text(m.description),
             "StateName": _cellstr(m.states), "StateUnit": _cellstr(m.state_units),
             "InputName": _cellstr(m.inputs), "InputUnit": _cellstr(m.input_units),
             "OutputName": _cellstr(m.outputs), "OutputUnit": _cellstr(m.output_units),
@@ -293,7 +317,7 @@ def _render_mat(e: ModelExport) -> bytes:
     d = e.to_dict()
     approximations = {}
     for a in e.approximations:
-        ad = a.to_dict()
+        ad = _named_states(a.to_dict())
         ad["eigenvalues"] = np.array(a.eigenvalues, dtype=complex)
         ad["approximate"]["eigenvalue"] = complex(a.approximate.eigenvalue)
         ad["full"]["eigenvalue"] = complex(a.full.eigenvalue)
@@ -321,8 +345,9 @@ def _render_py(e: ModelExport) -> bytes:
     d = _pyable(e.to_dict())
     models = d["models"]
     c = e.condition
-    title = (f"Linear models of {e.aircraft_title} ({e.aircraft_name}) at {c.altitude_m:g} m, "
-             f"{c.speed_kt:.6g} kt TAS")
+    # data-file text inside the module's string literals: escaped (rq4verify._text.py_text)
+    title = py_text(f"Linear models of {e.aircraft_title} ({e.aircraft_name}) at {c.altitude_m:g} m, "
+                    f"{c.speed_kt:.6g} kt TAS")
     fmt = lambda obj: pprint.pformat(obj, width=100, sort_dicts=False)   # noqa: E731
     text = f'''"""{title}.
 
@@ -342,9 +367,9 @@ repr, so bit-identical to the exported model), MODES, TRIM, CONDITION, APPROXIMA
 from math import inf, nan  # noqa: F401  (a time constant of a neutral root is inf)
 
 SCHEMA = {EXPORT_SCHEMA}
-GENERATOR = {e.generator!r}
-AIRCRAFT = {e.aircraft_name!r}
-AIRCRAFT_TITLE = {e.aircraft_title!r}
+GENERATOR = "{py_text(e.generator)}"
+AIRCRAFT = "{py_text(e.aircraft_name)}"
+AIRCRAFT_TITLE = "{py_text(e.aircraft_title)}"
 
 CONVENTIONS = {fmt(d["conventions"])}
 
@@ -426,11 +451,19 @@ def write_export(export: ModelExport, path: str | Path, fmt: str | None = None) 
     """
     p = Path(path)
     fmt = format_from_path(p, fmt)
+    return write_out_file(p, fmt, lambda: render(export, fmt), "model")
+
+
+def write_out_file(path: Path, fmt: str, data, stem: str) -> Path:
+    """``data()`` (bytes) written to the file ``--out path`` atomically (temporary file + rename);
+    InputError if ``path`` is a directory (the message suggests ``<stem>.<fmt>`` in it) or cannot
+    be written. Shared with ``export --run`` (:mod:`rq4verify.compare.report.run_export`)."""
+    p = Path(path)
     if p.is_dir():
-        raise InputError(f"--out '{p}' is a directory; give a file name (e.g. {p / ('model.' + fmt)})")
-    data = render(export, fmt)
+        raise InputError(f"--out '{p}' is a directory; give a file name (e.g. {p / (stem + '.' + fmt)})")
+    payload = data()
     try:
-        return atomic_write_bytes(p, data)
+        return atomic_write_bytes(p, payload)
     except OSError as exc:
         raise InputError(f"cannot write --out '{p}': {exc.strerror or exc}; choose a writable "
                          f"file") from None

@@ -28,7 +28,7 @@ __all__ = ["SAFE_NAME_PATTERN", "MAX_NAME_LENGTH", "SAFE_NAME_RULE", "name_probl
 #: The characters of a safe name (ASCII only: one character is one byte).
 SAFE_NAME_PATTERN = re.compile(r"[A-Za-z0-9][A-Za-z0-9._=-]*")
 #: Longest safe name [characters]: with the longest prefix/suffix a writer adds
-#: (``<condition>_<input>_<model>.csv`` in ``steps --out``, ``.<name>.XXXXXXXX.tmp``
+#: (``<condition>_<input>_<model>.csv`` in ``steps --out``, ``.rq4verify-tmp-<name>.<16 hex>.tmp``
 #: temporaries) a file name stays below the usual 255-byte limit.
 MAX_NAME_LENGTH = 120
 #: The rule in words, for error messages.
@@ -56,10 +56,14 @@ def _shown(value: str) -> str:
 
 
 def inside(root: str | Path, relative: str | Path) -> Path:
-    """``root / relative``, resolved; InputError if it would leave ``root``.
+    """``root / relative``, resolved; InputError naming it if it would leave ``root``.
 
-    Symbolic links are followed: a link inside ``root`` pointing elsewhere is
-    refused like ``..``.
+    The one output-root guard: every file and folder a command creates, removes or lists
+    under its output folder goes through here first (:mod:`rq4verify._io`: output sets,
+    atomic files, the sweep's points, the batch's case folders, the clean-up of stale
+    temporaries and of stale files). Symbolic links are followed: a link inside ``root``
+    pointing elsewhere is refused like ``..``. ``relative`` may also be an absolute path
+    below ``root``.
     """
     base = Path(root).resolve()
     rel = str(relative)
@@ -67,6 +71,8 @@ def inside(root: str | Path, relative: str | Path) -> Path:
         raise InputError(f"output file name {_shown(rel)} contains a NUL character")
     target = (base / relative).resolve()
     if target != base and base not in target.parents:
-        raise InputError(f"output file '{_shown(rel)}' would be written outside the output folder "
-                         f"'{base}'; names that reach file names must be {SAFE_NAME_RULE}")
+        raise InputError(f"output path '{_shown(rel)}' resolves to '{target}', outside the output folder "
+                         f"'{base}': a name climbs out of it or a symbolic link inside it points "
+                         f"elsewhere; remove the link or choose another --out (names that reach "
+                         f"file names must be {SAFE_NAME_RULE})")
     return target

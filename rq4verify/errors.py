@@ -22,7 +22,23 @@ class _FieldLocated:
 
 
 class DataFileError(_FieldLocated, Rq4VerifyError, ValueError):
-    """An aircraft data file is missing, malformed or physically implausible."""
+    """An aircraft data file is missing, malformed or physically implausible.
+
+    Parameters
+    ----------
+    message : str
+        What is wrong and how to fix it.
+    field_name : str, optional
+        The dotted field of the file (``"mass.Ixx_kg_m2"``), put before the message.
+    path : str, optional
+        The file, put first.
+
+    Examples
+    --------
+    >>> from rq4verify import DataFileError
+    >>> str(DataFileError("must be positive", field_name="mass.mass_kg", path="my.toml"))
+    "my.toml: field 'mass.mass_kg': must be positive"
+    """
 
 
 class InputError(Rq4VerifyError, ValueError):
@@ -30,7 +46,18 @@ class InputError(Rq4VerifyError, ValueError):
 
 
 class ConfigFileError(_FieldLocated, InputError):
-    """A configuration file (batch cases, tolerances) names a bad field; says which and where."""
+    """A configuration file (batch cases, tolerances) names a bad field; says which and where.
+
+    Parameters
+    ----------
+    message : str
+        What is wrong and how to fix it.
+    field_name : str, optional
+        The dotted key of the file (``"cases.0.condition"``), put before the message.
+    path : str, optional
+        The file, put first.
+    """
+
 
 
 class TrimError(Rq4VerifyError, RuntimeError):

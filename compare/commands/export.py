@@ -24,6 +24,11 @@ def add_arguments(parser):
                              "struct per model with ss() property names; scipy.io.loadmat reads "
                              "it) or py (a module of literal values rebuilding "
                              "control.StateSpace objects); default: from the --out suffix")
+    parser.add_argument("--run", metavar="DIR", default=None,
+                        help="instead of the linear models: the time histories, frequency responses "
+                             "and step metrics of the folder 'rq4-verify run --out DIR' wrote, as "
+                             ".json or .mat (one struct per table: columns, units, data); read as "
+                             "CSV and JSON only")
     add_output_arguments(parser, "file to write (atomically); .json, .mat or .py picks the format",
                          out_required=True, out_metavar="FILE")
 
@@ -46,6 +51,8 @@ def run(args) -> int:
     from rq4verify.linear.export import build_export, write_export
 
     fmt = format_from_path(args.out, args.format)     # before any work: a bad name fails fast
+    if args.run is not None:
+        return _run_export(args, fmt)
     spec = jsbsim_spec_from_args(args)
     if spec is not None:
         aircraft, condition, export = _jsbsim_export(args, spec)
@@ -76,6 +83,7 @@ def _jsbsim_export(args, spec):
     from rq4verify.linear.flight_condition import FlightCondition
     from rq4verify.linear.rigid_body import RIGID_BODY_STATES
     from rq4verify.nonlinear.jsbsim_linearization import COMMAND_INPUTS
+    from rq4verify.vocabulary import MODEL_NAME_OF, unit_of
 
     # imported when the command runs, not at the top: keeps --help fast
     from ._common import tolerances_from_args
@@ -88,15 +96,47 @@ def _jsbsim_export(args, spec):
     A9, B9 = lin.rigid_body()
     modes = rigid_body_modes(A9)
     units9 = tuple(lin.state_units[lin.states.index(s)] for s in RIGID_BODY_STATES)
+    # the states under the export's names (u_mps, alpha_rad, ...) where the unit agrees; others as JSBSim's
+    def named(states, units):
+        return tuple(MODEL_NAME_OF[s] if s in MODEL_NAME_OF and unit_of(MODEL_NAME_OF[s]) == u else s
+                     for s, u in zip(states, units))
+
     full = ExportedStateSpace.from_arrays(
         "jsbsim_fglinearization",
         f"JSBSim {spec.label} FGLinearization at the trim: native states {', '.join(lin.native_states)} "
         f"in SI (Vt, Alt in m/s, m; rpm per propeller engine), inputs the normalized commands "
         f"through the model's FCS",
-        lin.A, lin.B, lin.C, lin.D, lin.states, lin.state_units, lin.inputs, lin.input_units, modes)
+        lin.A, lin.B, lin.C, lin.D, named(lin.states, lin.state_units), lin.state_units, lin.inputs,
+        lin.input_units, modes)
     reduced = ExportedStateSpace.from_arrays(
         "jsbsim_rigid_body", "FGLinearization reduced to the rigid-body states (latitude, longitude, "
         "altitude and the rpm states out: their columns are zero), inputs the normalized commands",
-        A9, B9, np.eye(9), np.zeros((9, len(COMMAND_INPUTS))), RIGID_BODY_STATES, units9,
+        A9, B9, np.eye(9), np.zeros((9, len(COMMAND_INPUTS))), named(RIGID_BODY_STATES, units9), units9,
         COMMAND_INPUTS, tuple("-" for _ in COMMAND_INPUTS), modes)
     return aircraft, condition, build_export(aircraft, condition, extra_models=(full, reduced))
+
+
+def _run_export(args, fmt: str) -> int:
+    """``export --run DIR``: a run's tables (:mod:`rq4verify.compare.report.run_export`)."""
+    # imported when the command runs, not at the top: keeps --help fast
+    from rq4verify.compare.report.run_export import RUN_EXPORT_FORMATS, read_run, write_run_export
+    from rq4verify.linear.errors import InputError
+
+    given = [o for o, v in (("--aircraft", args.aircraft), ("--condition", args.condition),
+                            ("--altitude-m", args.altitude_m), ("--speed-kt", args.speed_kt)) if v is not None]
+    if given:
+        raise InputError(f"export --run takes the aircraft and condition of the run; drop {', '.join(given)}")
+    if fmt not in RUN_EXPORT_FORMATS:     # before reading the folder
+        raise InputError(f"export --run writes {' or '.join(RUN_EXPORT_FORMATS)}, not '{fmt}' (a .py "
+                         f"module is for the linear models: export without --run)")
+    run = read_run(args.run)
+    path = write_run_export(run, args.out, fmt)
+    if args.json:
+        print_json({"path": str(path), "file_format": fmt, "time_histories": sorted(run["time_histories"]),
+                    "frequency_responses": sorted(run["frequency_responses"]),
+                    "step_metrics": 0 if run["step_metrics"] is None else len(run["step_metrics"]["data"]["record"])})
+        return 0
+    print(f"{path} ({fmt}): {len(run['time_histories'])} time histories "
+          f"({', '.join(sorted(run['time_histories']))}), {len(run['frequency_responses'])} frequency "
+          f"responses, from {args.run}")
+    return 0

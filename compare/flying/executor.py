@@ -32,15 +32,17 @@ from __future__ import annotations
 import concurrent.futures as cf
 import contextlib
 import importlib
+import itertools
 import multiprocessing
 import os
 import socket
 import sys
+import tempfile
 import time
 from dataclasses import dataclass
 from typing import Callable, Sequence
 
-from rq4verify._shutdown import init_worker
+from rq4verify._shutdown import check_interrupt, init_worker, on_emergency
 from rq4verify.linear.errors import InputError, Rq4VerifyError
 
 #: Largest accepted --jobs.
@@ -141,7 +143,10 @@ def run_tasks(fn: Callable, tasks: Sequence, spec: ExecutorSpec,
     spec : ExecutorSpec
     on_result : callable, optional
         ``on_result(index, result)``, called in this process as each task
-        completes (completion order), e.g. to save it at once.
+        completes (completion order), e.g. to save it at once. What it returns,
+        when not None, is kept and returned in place of the result (a batch case
+        keeps its summary row once its files are written: the parent's memory
+        does not grow with the number of tasks).
     desc : str
         Label of the progress bar.
     quiet : bool
@@ -177,11 +182,11 @@ def run_tasks(fn: Callable, tasks: Sequence, spec: ExecutorSpec,
     bar = progress_bar(sum(w), desc, quiet, unit)
 
     def done(i, res):
-        results[i] = res
-        if on_result is not None:
-            on_result(i, res)
+        kept = on_result(i, res) if on_result is not None else None
+        results[i] = res if kept is None else kept
         if bar is not None:
             bar.update(w[i])
+        check_interrupt()            # a safe point between tasks (rq4verify._shutdown)
 
     try:
         if not tasks:
@@ -194,6 +199,7 @@ def run_tasks(fn: Callable, tasks: Sequence, spec: ExecutorSpec,
             _run_processes(fn, tasks, spec.jobs, done, import_meanwhile)
         else:
             for i, task in enumerate(tasks):
+                check_interrupt()
                 done(i, fn(task))
     finally:
         if bar is not None:
@@ -210,28 +216,79 @@ def _start_method() -> str:
     return "fork" if "fork" in methods else "spawn"
 
 
+#: Seconds between two safe points (:func:`rq4verify._shutdown.check_interrupt`) while the
+#: parent waits for its workers [s].
+SAFE_POINT_S = 0.05
+#: Tasks handed to the pool at a time, per worker: enough to keep every worker busy, few
+#: enough that the parent holds a bounded number of submitted tasks and unread results.
+IN_FLIGHT_PER_JOB = 2
+#: Pools whose workers are alive (ended by a forced exit, :func:`rq4verify._shutdown.on_emergency`).
+_LIVE_POOLS: set = set()
+
+
+#: Seconds a forced exit waits for its workers to end on SIGTERM before it goes [s].
+EMERGENCY_WAIT_S = 0.15
+
+
+def _end_live_pools() -> None:
+    """SIGTERM to every live worker, then up to :data:`EMERGENCY_WAIT_S` for them to end: each
+    removes its temporary folders and exits on its own, if need be after this process is gone
+    (a SIGKILL here would leave their folders: 21 of 128 workers' in a measured forced exit); the
+    kernel repeats the SIGTERM when the parent dies (PR_SET_PDEATHSIG)."""
+    procs = [p for pool in list(_LIVE_POOLS) for p in list((getattr(pool, "_processes", None) or {}).values())]
+    for p in procs:
+        with contextlib.suppress(Exception):
+            p.terminate()
+    deadline = time.monotonic() + EMERGENCY_WAIT_S
+    for p in procs:
+        with contextlib.suppress(Exception):
+            p.join(max(0.0, deadline - time.monotonic()))
+
+
+on_emergency(_end_live_pools)
+
+
 def _run_processes(fn, tasks, jobs, done, import_meanwhile: Sequence[str] = ()) -> None:
     # the task function's module and the ``preload`` modules (JSBSim, numpy, scipy,
     # control) are imported in the parent before the fork, so workers start ready to work
     ctx = multiprocessing.get_context(_start_method())
-    pool = cf.ProcessPoolExecutor(max_workers=min(jobs, len(tasks)), mp_context=ctx,
+    # the temporary folder's name is found here, once, and inherited: tempfile finds it by writing
+    # and removing a probe file, which a SIGTERM in each of 128 starting workers left behind (0 bytes)
+    tempfile.gettempdir()
+    n_workers = min(jobs, len(tasks))
+    pool = cf.ProcessPoolExecutor(max_workers=n_workers, mp_context=ctx,
                                   initializer=init_worker, initargs=(os.getpid(),))
+    _LIVE_POOLS.add(pool)
     try:
-        futures = {pool.submit(fn, t): i for i, t in enumerate(tasks)}
+        todo = iter(enumerate(tasks))
+        futures: dict = {}
+
+        def submit(n: int) -> None:
+            for i, t in itertools.islice(todo, n):
+                futures[pool.submit(fn, t)] = i
+        submit(IN_FLIGHT_PER_JOB * n_workers)
         # the first submit forked every worker (the fork start method starts them all at
         # once), so importing here cannot leave an import lock held in a child
         for name in import_meanwhile:
             importlib.import_module(name)
-        for fut in cf.as_completed(futures):
-            try:
-                res = fut.result()
-            except cf.process.BrokenProcessPool as exc:
-                raise ExecutionError(f"a worker process died ({exc}); re-run the same command "
-                                     f"to finish the remaining tasks") from None
-            done(futures[fut], res)
+        while futures:
+            check_interrupt()        # a safe point every SAFE_POINT_S while the workers compute
+            finished, _ = cf.wait(futures, timeout=SAFE_POINT_S, return_when=cf.FIRST_COMPLETED)
+            for fut in finished:
+                i = futures.pop(fut)
+                try:
+                    res = fut.result()
+                except cf.process.BrokenProcessPool as exc:
+                    raise ExecutionError(f"a worker process died ({exc}); re-run the same command "
+                                         f"to finish the remaining tasks") from None
+                done(i, res)
+                res = None           # nothing of a finished task stays referenced here
+            submit(len(finished))
     except BaseException:   # an error, Ctrl-C or SIGTERM (rq4verify._shutdown.Terminated)
         stop_workers(pool)
         raise
+    finally:
+        _LIVE_POOLS.discard(pool)
     pool.shutdown(wait=True)
 
 
@@ -244,6 +301,14 @@ def stop_workers(pool: cf.ProcessPoolExecutor, grace_s: float = WORKER_GRACE_S) 
     SIGKILL if it is still alive ``grace_s`` [s] later.
     """
     procs = list((getattr(pool, "_processes", None) or {}).values())
+    # Tasks still queued for the dead workers would keep the call queue's feeder thread
+    # writing into a pipe nobody reads (a figure's data fills it), and the exit handlers
+    # join that thread: the command hung at exit after SIGTERM. Nothing queued is wanted now.
+    # Taken before shutdown(), which drops the executor's reference to it (the command hung
+    # so in 1 of 11 random SIGTERMs of run: multiprocessing's exit handler joining the feeder).
+    call_queue = getattr(pool, "_call_queue", None)
+    if call_queue is not None:
+        call_queue.cancel_join_thread()
     pool.shutdown(wait=False, cancel_futures=True)
     for p in procs:
         if p.is_alive():
@@ -254,12 +319,6 @@ def stop_workers(pool: cf.ProcessPoolExecutor, grace_s: float = WORKER_GRACE_S) 
         if p.is_alive():
             p.kill()
             p.join(1.0)
-    # Tasks still queued for the dead workers would keep the call queue's feeder thread
-    # writing into a pipe nobody reads (a figure's data fills it), and the exit handlers
-    # join that thread: the command hung at exit after SIGTERM. Nothing queued is wanted now.
-    call_queue = getattr(pool, "_call_queue", None)
-    if call_queue is not None:
-        call_queue.cancel_join_thread()
 
 
 def parse_scheduler_address(address: str) -> str:
@@ -367,17 +426,26 @@ def _run_dask(fn, tasks, address, done) -> None:
     try:
         futures = client.map(fn, tasks, pure=False)
         index = {f.key: i for i, f in enumerate(futures)}
+        pending = as_completed(futures, loop=client.loop)
+        del futures                  # the finished ones are released below, one by one
         try:
-            for fut in as_completed(futures, loop=client.loop):
+            while not pending.is_empty():
+                if not pending.has_ready():
+                    check_interrupt()    # a safe point while the cluster computes
+                    time.sleep(SAFE_POINT_S)
+                    continue
+                fut = next(pending)
                 try:
                     res = fut.result()
                 except Exception as exc:   # the task function catches its own errors: infrastructure
                     raise ExecutionError(f"Dask task failed ({type(exc).__name__}: {exc}); re-run "
                                          f"the same command to finish the remaining tasks") from None
-                done(index[fut.key], res)
+                done(index.pop(fut.key), res)
+                fut.release()            # the cluster may forget the result
+                fut = res = None
         except BaseException:
             with contextlib.suppress(Exception):
-                client.cancel(futures)
+                client.cancel(list(pending.futures))
             raise
     finally:
         with _quiet_distributed(), contextlib.suppress(Exception):

@@ -7,6 +7,11 @@ the derivative frame, the altitude, the speed, the tolerances in force and the p
 so a re-run of the same sweep loads the points already done and computes only the others; a
 changed data file, other tolerances or a new version recomputes everything. Killing a sweep loses at
 most the points in flight, never a saved one.
+
+A point file holds a digest of its content (:func:`rq4verify._cache.seal`): one
+edited by hand is a miss. The verdict it holds is not taken on reuse: the sweep
+derives it again from the stored trims and modes
+(:func:`rq4verify.compare.runs.sweep.judge_point`).
 """
 
 from __future__ import annotations
@@ -22,10 +27,14 @@ from pathlib import Path
 from rq4verify.linear.aircraft_data import AircraftData
 from rq4verify.linear.flying_qualities import FlyingQualityInputs
 
+from rq4verify._cache import seal, unseal
+from rq4verify._io import to_jsonable
+from rq4verify._names import inside
+from rq4verify._text import json_text
 from rq4verify.vocabulary import MODE_QUANTITIES as VOCABULARY_MODE_QUANTITIES
 from rq4verify.vocabulary import OSCILLATORY_MODES, REAL_MODES
 
-from ..io import atomic_write_text, ensure_dir, to_jsonable
+from ..io import atomic_write_text, ensure_dir
 from ..verdicts.tolerances import Tolerances
 
 __all__ = ["POINT_SCHEMA", "MODE_QUANTITIES", "STATUS_VALIDATED", "STATUS_MISMATCH", "STATUS_NO_TRIM",
@@ -33,8 +42,10 @@ __all__ = ["POINT_SCHEMA", "MODE_QUANTITIES", "STATUS_VALIDATED", "STATUS_MISMAT
            "PointTask", "PointResult", "PointStore"]
 
 #: Version of the point-file layout (part of the key). 2: flying-qualities inputs per side
-#: and the derivative frame; 3: not-judged checks counted, the data's envelope.
-POINT_SCHEMA = 3
+#: and the derivative frame; 3: not-judged checks counted, the data's envelope; 4: the analytic
+#: modes the checks compared (at JSBSim's trim), from which a reused point's verdict is derived
+#: again, and the content digest.
+POINT_SCHEMA = 4
 
 #: Modal quantities tabulated per point: (mode, quantity), the vocabulary's in its order.
 MODE_QUANTITIES = tuple((m, q) for m, qs in VOCABULARY_MODE_QUANTITIES.items() for q in qs)
@@ -164,6 +175,16 @@ class ModeValues:
             values[f"{mode}_{quantity}"] = None if m is None else _finite(getattr(m, quantity))
         return cls(**values)
 
+    def as_modes(self):
+        """The quantities as a :class:`rq4verify.linear.modes.Modes`-like object (``.short_period.zeta``;
+        None where a mode is absent), what :func:`rq4verify.compare.linearization.compare_modes` reads."""
+        from types import SimpleNamespace
+        out = {}
+        for mode, quantity in MODE_QUANTITIES:
+            out.setdefault(mode, {})[quantity] = getattr(self, f"{mode}_{quantity}")
+        return SimpleNamespace(**{m: None if all(v is None for v in q.values()) else SimpleNamespace(**q)
+                                  for m, q in out.items()})
+
     def eigenvalues(self) -> dict[str, list[complex]]:
         """Eigenvalues [1/s] rebuilt from the modal quantities (pairs as +/- imaginary)."""
         out = {}
@@ -220,6 +241,10 @@ class PointResult:
         of each side that did not trim, the failed or not-judged checks, or the envelope's limit.
     analytic_trim, jsbsim_trim : TrimValues or None
     analytic_modes, jsbsim_modes : ModeValues or None
+    compared_modes : ModeValues or None
+        The analytic modes the mode checks compared with JSBSim's: the analytic model
+        linearized at JSBSim's trimmed state and atmosphere
+        (:func:`rq4verify.compare.linearization.compare_with_jsbsim`).
     analytic_fq, jsbsim_fq : FlyingQualityInputs or None
         The flying-qualities criterion inputs of the analytic model and of JSBSim's
         linearization (modes, n/alpha, |phi/beta|); the levels depend on the category
@@ -246,6 +271,7 @@ class PointResult:
     jsbsim_modes: ModeValues | None = None
     analytic_fq: FlyingQualityInputs | None = None
     jsbsim_fq: FlyingQualityInputs | None = None
+    compared_modes: ModeValues | None = None
     max_mode_discrepancy_pct: float | None = None
     worst_check: str = ""
     n_checks: int = 0
@@ -268,7 +294,7 @@ class PointResult:
     def to_dict(self) -> dict:
         d = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
         for name in ("analytic_trim", "jsbsim_trim", "analytic_modes", "jsbsim_modes", "analytic_fq",
-                     "jsbsim_fq"):
+                     "jsbsim_fq", "compared_modes"):
             d[name] = None if d[name] is None else d[name].to_dict()
         d["passed"] = self.passed
         d["schema"] = POINT_SCHEMA
@@ -295,7 +321,7 @@ class PointResult:
             raise ValueError(f"point status {kw['status']!r} is not one of {', '.join(STATUSES)}")
         for name in ("analytic_trim", "jsbsim_trim"):
             kw[name] = TrimValues.from_dict(_fields(kw.get(name), TrimValues, allow_none=False))
-        for name in ("analytic_modes", "jsbsim_modes"):
+        for name in ("analytic_modes", "jsbsim_modes", "compared_modes"):
             kw[name] = ModeValues.from_dict(_fields(kw.get(name), ModeValues, allow_none=True))
         for name in ("analytic_fq", "jsbsim_fq"):
             kw[name] = FlyingQualityInputs.from_dict(kw.get(name))
@@ -310,7 +336,7 @@ UNJUDGED_STATUSES = (STATUS_NOT_JUDGED, STATUS_OUTSIDE_ENVELOPE)
 _REQUIRED = ("key", "altitude_m", "speed_kt", "status")
 _FIELD_TYPES = {"key": str, "altitude_m": "number", "speed_kt": "number", "status": str, "reason": str,
                 "analytic_trim": dict, "jsbsim_trim": dict, "analytic_modes": dict, "jsbsim_modes": dict,
-                "analytic_fq": dict, "jsbsim_fq": dict,
+                "analytic_fq": dict, "jsbsim_fq": dict, "compared_modes": dict,
                 "max_mode_discrepancy_pct": "number?", "worst_check": str, "n_checks": int, "n_failed": int,
                 "n_not_judged": int,
                 "wall_time_s": "number", "aircraft_sha256": str, "version": str}
@@ -346,19 +372,35 @@ def _fields(d: dict | None, cls, allow_none: bool) -> dict | None:
 
 
 class PointStore:
-    """The ``points/`` folder of a sweep: one atomically written JSON per point."""
+    """The ``points/`` folder of a sweep: one atomically written JSON per point.
+
+    Every path goes through the output-root guard (:func:`rq4verify._names.inside`): a
+    ``points`` that is a symbolic link out of the sweep folder is refused (exit 2), not
+    written through.
+    """
 
     def __init__(self, out_dir: str | Path):
-        self.dir = ensure_dir(Path(out_dir) / "points")
+        self.out = Path(out_dir)
+        self.dir = ensure_dir(inside(self.out, "points"))
+
+    def _file(self, name: str) -> Path:
+        return inside(self.out, f"points/{name}")
 
     def path(self, task: PointTask) -> Path:
-        return self.dir / point_filename(task.altitude_m, task.speed_kt, task.key)
+        return self._file(point_filename(task.altitude_m, task.speed_kt, task.key))
 
     def load(self, task: PointTask) -> PointResult | None:
-        """The saved result of ``task``, or None (absent, unreadable or for other inputs)."""
+        """The saved result of ``task``, or None (absent, unreadable, edited -- its content
+        digest does not match, :func:`rq4verify._cache.unseal` -- or for other inputs).
+
+        The status and verdict it holds are not to be trusted: the sweep derives them
+        again from the values (:func:`rq4verify.compare.runs.sweep.judge_point`).
+        """
         p = self.path(task)
         try:
-            d = json.loads(p.read_text(encoding="utf-8"))
+            d = unseal(json.loads(p.read_text(encoding="utf-8")))
+            if d is None:
+                return None
             res = PointResult.from_dict(d)
         except (OSError, ValueError, TypeError, KeyError, RecursionError):
             return None
@@ -368,25 +410,9 @@ class PointStore:
         return res
 
     def save(self, res: PointResult) -> Path:
-        p = self.dir / point_filename(res.altitude_m, res.speed_kt, res.key)
-        text = json.dumps(to_jsonable(res.to_dict()), indent=1, allow_nan=False) + "\n"
+        p = self._file(point_filename(res.altitude_m, res.speed_kt, res.key))
+        text = json_text(seal(to_jsonable(res.to_dict())), indent=1)
         return atomic_write_text(p, text)
-
-    def remove_stale_temporaries(self) -> int:
-        """Delete temporary files left by a killed sweep; returns how many.
-
-        Only safe while holding the folder's lock (:func:`rq4verify._io.output_folder`,
-        taken by :func:`rq4verify.compare.runs.sweep.run_sweep`): another sweep
-        writing into the same folder would lose its file in flight.
-        """
-        n = 0
-        for p in self.dir.glob(".*.tmp"):
-            try:
-                p.unlink()
-                n += 1
-            except OSError:
-                pass
-        return n
 
 
 # ---------------------------------------------------------------------------

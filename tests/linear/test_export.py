@@ -28,6 +28,7 @@ from rq4verify.linear.approximations import mode_approximations
 from rq4verify.linear.flight_condition import FlightCondition
 from rq4verify.linear.model import build_linear_model, dimensional_derivatives, longitudinal_statespace
 from rq4verify.linear.modes import identify_modes
+from rq4verify.vocabulary import MODEL_NAME_OF, unit_of
 
 CONDITIONS = ("mission", "seed")
 MODEL_NAMES = ("longitudinal", "longitudinal_altitude", "lateral")
@@ -59,9 +60,10 @@ def _assert_same_system(sys_rebuilt: ct.StateSpace, sys_ref: ct.StateSpace, unit
     for m in "ABCD":
         np.testing.assert_array_equal(np.asarray(getattr(sys_rebuilt, m)), np.asarray(getattr(sys_ref, m)),
                                       err_msg=f"{m} differs")
-    assert list(sys_rebuilt.state_labels) == list(sys_ref.state_labels)
-    assert list(sys_rebuilt.input_labels) == list(sys_ref.input_labels)
-    assert list(sys_rebuilt.output_labels) == list(sys_ref.output_labels)
+    # the file's names: the model's, with the unit (V -> u_mps, alpha -> alpha_rad, ...)
+    assert list(sys_rebuilt.state_labels) == [MODEL_NAME_OF[x] for x in sys_ref.state_labels]
+    assert list(sys_rebuilt.input_labels) == [MODEL_NAME_OF[x] for x in sys_ref.input_labels]
+    assert list(sys_rebuilt.output_labels) == [MODEL_NAME_OF[x] for x in sys_ref.output_labels]
 
 
 def _assert_modes(lon, lat, ref_model):
@@ -72,9 +74,9 @@ def _assert_modes(lon, lat, ref_model):
         assert abs(other.eigenvalue - mode.eigenvalue) <= 1e-12 * abs(mode.eigenvalue), name
 
 
-UNITS = {"V": "m/s", "alpha": "rad", "theta": "rad", "q": "rad/s", "h": "m", "beta": "rad",
-         "p": "rad/s", "r": "rad/s", "phi": "rad", "psi": "rad", "elevator": "rad", "aileron": "rad",
-         "rudder": "rad", "throttle": "-"}
+UNITS = {"u_mps": "m/s", "alpha_rad": "rad", "theta_rad": "rad", "q_rad_s": "rad/s", "h_m": "m",
+         "beta_rad": "rad", "p_rad_s": "rad/s", "r_rad_s": "rad/s", "phi_rad": "rad", "psi_rad": "rad",
+         "elevator_rad": "rad", "aileron_rad": "rad", "rudder_rad": "rad", "throttle": "-"}
 
 
 @pytest.mark.parametrize("condition", CONDITIONS)
@@ -89,6 +91,7 @@ def test_json_round_trip(tmp_path, models, condition):
         m = d["models"][name]
         for kind in ("state", "input", "output"):
             assert [UNITS[s] for s in m[f"{kind}s"]] == m[f"{kind}_units"]
+            assert [unit_of(s) for s in m[f"{kind}s"]] == m[f"{kind}_units"]     # the unit in the name
         rebuilt[name] = ct.ss(np.array(m["A"]), np.array(m["B"]), np.array(m["C"]), np.array(m["D"]),
                               states=m["states"], inputs=m["inputs"], outputs=m["outputs"])
         _assert_same_system(rebuilt[name], models[condition][name])
@@ -127,8 +130,9 @@ def test_mat_round_trip_through_loadmat(tmp_path, models, condition):
         s = raw[name][0, 0]
         cell = s["StateName"]
         assert cell.dtype == object and cell.shape == (len(models[condition][name].state_labels), 1)
-        assert [c[0] for c in cell[:, 0]] == list(models[condition][name].state_labels)  # char arrays
-        assert [c[0] for c in s["StateUnit"][:, 0]] == [UNITS[x] for x in models[condition][name].state_labels]
+        names = [MODEL_NAME_OF[x] for x in models[condition][name].state_labels]
+        assert [c[0] for c in cell[:, 0]] == names  # char arrays
+        assert [c[0] for c in s["StateUnit"][:, 0]] == [UNITS[x] for x in names]
     S = loadmat(path, simplify_cells=True)
     rebuilt = {}
     for name in MODEL_NAMES:
@@ -147,7 +151,7 @@ def test_mat_round_trip_through_loadmat(tmp_path, models, condition):
     assert S["trim"]["elevator_rad"] == ref.trim.elevator_rad
     assert S["condition"]["speed_mps"] == ref.condition.speed_mps
     ap = S["approximations"]["short_period_2state"]
-    assert list(ap["states"]) == ["alpha", "q"] and ap["A"].shape == (2, 2)
+    assert list(ap["states"]) == ["alpha_rad", "q_rad_s"] and ap["A"].shape == (2, 2)
     assert ap["full"]["eigenvalue"] == ref.modes.short_period.eigenvalue
 
 

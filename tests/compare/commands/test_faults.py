@@ -258,6 +258,7 @@ def _sweep_on(address, tmp_path, **kw):
     pytest.param("tcp://no-such-host.invalid:8786", "cannot connect to the Dask scheduler",
                  marks=pytest.mark.dask),
 ])
+@pytest.mark.slow   # > 3 s of CPU: the fast suite stays within 3 min on 2 cores
 def test_bad_scheduler_addresses_exit_2_at_once(tmp_path, address, fragment):
     """``--scheduler garbage`` printed the line and then, 20 s later, a Client.__del__ traceback."""
     t0 = time.monotonic()
@@ -267,6 +268,7 @@ def test_bad_scheduler_addresses_exit_2_at_once(tmp_path, address, fragment):
     assert not (tmp_path / "out").exists()
 
 
+@pytest.mark.slow   # > 4 s of CPU: the fast suite stays within 3 min on 2 cores
 @pytest.mark.dask
 def test_port_that_accepts_tcp_but_says_nothing_exits_2_within_the_bound(tmp_path, silent_port):
     """It hung with no output (killed at 450 s); now: connect *and* identify within 10 s."""
@@ -280,6 +282,7 @@ def test_port_that_accepts_tcp_but_says_nothing_exits_2_within_the_bound(tmp_pat
     assert not (tmp_path / "out").exists()
 
 
+@pytest.mark.slow   # > 4 s of CPU: the fast suite stays within 3 min on 2 cores
 @pytest.mark.dask
 def test_probe_of_an_http_server_and_a_silent_port_is_bounded(http_port, silent_port):
     from rq4verify.compare.flying.executor import probe_scheduler
@@ -317,6 +320,7 @@ def test_scheduler_without_workers_is_refused():
 
 # --- 3. sea level and below ----------------------------------------------------------------
 
+@pytest.mark.slow   # > 4 s of CPU: the fast suite stays within 3 min on 2 cores
 def test_sweep_from_below_sea_level_to_3000_m_validates(tmp_path):
     """At 0 m and -500 m JSBSim's terrain (at 0 m) and the gear made every point a mismatch;
     the terrain now lies 10 km below the lowest allowed altitude. A leading '-' needs no '='."""
@@ -400,6 +404,7 @@ def _signal(proc, sig, command: str, fragment: str, code: int, kids=()) -> None:
 SWEEP_ARGV = ["sweep", "--altitude-m", "3000:15000:100", "--speed-kt", "200:400:10", "--jobs", "2", "--quiet"]
 
 
+@pytest.mark.slow   # > 4 s of CPU: the fast suite stays within 3 min on 2 cores
 @linux_only
 def test_sigterm_of_a_parallel_sweep(tmp_path):
     """It exited -15 with no message and both workers lived on (140-200 MB each)."""
@@ -416,6 +421,7 @@ def test_sigterm_of_a_parallel_sweep(tmp_path):
         json.loads(p.read_text())                      # every saved point is whole
 
 
+@pytest.mark.slow   # > 4 s of CPU: the fast suite stays within 3 min on 2 cores
 @linux_only
 def test_sigkill_of_the_command_ends_its_workers(tmp_path):
     """The parent's death: the workers get SIGTERM from the kernel (PR_SET_PDEATHSIG), remove
@@ -475,6 +481,7 @@ def test_sigterm_of_the_main_job_leaves_no_temporary_folder(tmp_path):
 
 # --- 6. batch limits before expansion ----------------------------------------------------------
 
+@pytest.mark.slow   # > 3 s of CPU: the fast suite stays within 3 min on 2 cores
 def test_a_huge_batch_product_is_counted_not_expanded(tmp_path):
     """10^8 combinations ended in a MemoryError traceback after 16 s."""
     cfg = tmp_path / "batch.toml"
@@ -516,7 +523,8 @@ def test_control_character_in_the_title_is_refused_by_every_command(tmp_path, ca
 _ENOSPC_RUNNER = textwrap.dedent("""
     import errno, os, sys
     real = os.fsync
-    prefix = "." + os.environ["FULL_FOR"]
+    from rq4verify._io import TEMP_PREFIX
+    prefix = TEMP_PREFIX + os.environ["FULL_FOR"]
     def fsync(fd):
         if os.path.basename(os.readlink(f"/proc/self/fd/{fd}")).startswith(prefix):
             raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
@@ -548,7 +556,7 @@ def test_disk_full_during_linear_figures_leaves_no_partial_set(tmp_path):
     assert _run("linear", "--out", out).returncode == 0
     before = _snapshot(out)
     assert len([k for k in before if k.endswith(".svg")]) == 16 and "linear.json" in before
-    assert len(before) == 17                            # the 16 figures and linear.json (--out)
+    assert len(before) == 18 and ".rq4verify-manifest.json" in before   # 16 figures, linear.json, manifest
     proc = _run_disk_full("response_r_rudder.svg", "linear", "--condition", "seed", "--out", out)
     _one_line(proc, "linear", "No space left on device")
     assert _snapshot(out) == before                     # the previous set, untouched
@@ -647,6 +655,7 @@ def test_killed_batch_finishes_by_running_it_again(tmp_path):
 
 # --- 10. temporary folders -----------------------------------------------------------------------
 
+@pytest.mark.slow   # > 4 s of CPU: the fast suite stays within 3 min on 2 cores
 def test_steps_leaves_no_temporary_folder(tmp_path):
     """Every ``steps`` run left an rq4verify-<name>-XXXX folder (about 120 had built up)."""
     tmp_dir = tmp_path / "tmp"

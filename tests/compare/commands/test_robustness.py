@@ -202,6 +202,7 @@ def test_amplitude_limit_is_the_top_of_the_measured_linearity_envelope():
     assert amplitude_ok(top, tol) and not amplitude_ok(top * 1.001, tol)
 
 
+@pytest.mark.slow   # > 3 s of CPU: the fast suite stays within 3 min on 2 cores
 def test_run_that_diverges_at_large_amplitude_exits_2(tmp_path):
     """Cm_alpha = +3 (statically unstable): a 10 deg step tumbles the aircraft, the linear
     response overflows; the run ends with one line naming the stage, exit 2 and no report."""
