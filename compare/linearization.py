@@ -113,11 +113,35 @@ class ElementCause:
 
 @dataclass(frozen=True, eq=False)
 class LinearizationComparison:
-    """Analytic vs JSBSim linearization at one condition.
+    """Analytic vs JSBSim linearization at one condition: measurements, no verdict
+    (:func:`rq4verify.compare.verdicts.modes.linearization_checks` judges it).
 
-    ``*_altitude`` fields are the altitude-coupled (5-state) longitudinal
-    models on both sides; ``modes`` compares the 4-state (constant-density)
-    models.
+    Parameters
+    ----------
+    condition : FlightCondition
+        The condition asked for.
+    jsbsim_trim : TrimResult
+        FGTrim's state, where both sides are linearized.
+    analytic_trim : TrimPoint
+        The analytic model's own level trim at the condition (for the trim comparison).
+    analytic_modes, jsbsim_modes : Modes
+        The modes of the 4-state (constant-density) models of both sides.
+    analytic_modes_altitude, jsbsim_modes_altitude : Modes
+        The modes of the altitude-coupled (5-state) longitudinal models with the lateral one.
+    modes : tuple of ModeDifference
+        The 4-state models compared mode by mode (:func:`compare_modes`).
+    modes_altitude : tuple of ModeDifference
+        The altitude-coupled models compared.
+    elements : tuple of ElementDifference
+        A and B compared element by element, matched by state and input names.
+    method : str
+        JSBSim's linearization method (:func:`rq4verify.nonlinear.linearize.linearize`).
+    aircraft : AircraftData, optional
+        The data file: what :meth:`element_causes` perturbs (None on a hand-made comparison).
+    analytic_condition : FlightCondition, optional
+        The condition in JSBSim's atmosphere the analytic model was linearized at.
+    analytic_trim_point : TrimPoint, optional
+        JSBSim's trimmed state as an analytic trim point.
     """
 
     condition: FlightCondition
@@ -145,6 +169,20 @@ class LinearizationComparison:
         element a. The derivative with the largest |S| is the one the element is built from
         (A[q,alpha] <- Cm_alpha); (ratio - 1)/S is the relative change of it that alone would
         explain the difference (JSBSim's C_m_alpha 10 % larger: ratio 1.1, S 1: +10 %).
+
+        Parameters
+        ----------
+        n : int
+            How many of the worst elements (those off by more than
+            :data:`ELEMENT_CAUSE_MIN_REL`).
+        elements : sequence of ElementDifference, optional
+            These elements instead of the worst ones.
+
+        Returns
+        -------
+        list of ElementCause
+            Each element with its derivative, its sensitivity S [-] and the implied relative
+            change [-]; empty without :attr:`aircraft`.
         """
         if self.aircraft is None:
             return []
@@ -188,11 +226,30 @@ class LinearizationComparison:
         return out
 
     def worst_elements(self, n: int = 8) -> list[ElementDifference]:
-        """Elements with the largest |ratio - 1| (among elements above 1e-9 in size)."""
+        """The elements with the largest abs(ratio - 1), among elements above 1e-9 in size.
+
+        Parameters
+        ----------
+        n : int
+            How many.
+
+        Returns
+        -------
+        list of ElementDifference
+            Worst first.
+        """
         sized = [e for e in self.elements if e.ratio is not None and abs(e.analytic) > 1e-9]
         return sorted(sized, key=lambda e: abs(e.ratio - 1.0), reverse=True)[:n]
 
     def to_dict(self) -> dict:
+        """The comparison as plain data (``linearize --json``).
+
+        Returns
+        -------
+        dict
+            Condition, method, both trims, both sides' modes and the mode and element
+            comparisons.
+        """
         return {
             "condition": self.condition.to_dict(),
             "method": self.method,
@@ -213,11 +270,20 @@ def _quantity(modes: Modes, mode: str, quantity: str) -> float | None:
 
 
 def compare_modes(analytic: Modes, jsbsim: Modes, quantities=MODE_QUANTITY_PAIRS) -> tuple[ModeDifference, ...]:
-    """Mode-by-mode relative differences (jsbsim / analytic - 1) of ``quantities``
-    (``(mode, quantity)`` pairs, the order of the result; default every one).
+    """Mode-by-mode relative differences (jsbsim / analytic - 1).
 
-    ``rel_diff`` is None where a side lacks the mode, a value is not finite or the analytic
-    one is zero.
+    Parameters
+    ----------
+    analytic, jsbsim : Modes
+        The two sides' modes (:func:`rq4verify.linear.modes.identify_modes`).
+    quantities : sequence of (str, str)
+        ``(mode, quantity)`` pairs, the order of the result; default every one.
+
+    Returns
+    -------
+    tuple of ModeDifference
+        Both values and ``rel_diff`` [-], None where a side lacks the mode, a value is not
+        finite or the analytic one is zero.
     """
     out = []
     for mode, q in quantities:
@@ -252,14 +318,26 @@ def compare_linearization(aircraft: AircraftData, condition: FlightCondition, *,
 
     Parameters
     ----------
+    aircraft : AircraftData
+        The data file.
+    condition : FlightCondition
+        Where JSBSim is trimmed.
     method : str
         :func:`rq4verify.nonlinear.linearize.linearize` method.
+    root_dir : path, optional
+        JSBSim root directory (a temporary one if None).
     match_atmosphere : bool
         Build the analytic model with JSBSim's trim density and gravity
         (default) instead of the nominal ISA ones of ``condition``.
     write : bool
         Generate the JSBSim aircraft from the data file into ``root_dir``
         (default); False linearizes the aircraft XML already there.
+
+    Returns
+    -------
+    LinearizationComparison
+        Both sides linearized at JSBSim's trimmed state, compared mode by mode and element
+        by element.
     """
     from rq4verify.nonlinear.linearize import linearize   # JSBSim side
 

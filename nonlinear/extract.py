@@ -77,10 +77,23 @@ from rq4verify.linear.aircraft_data import AircraftData, parse_aircraft
 from rq4verify.linear.data_file_writer import data_file_text
 from rq4verify.linear.errors import DataFileError, InputError
 
-from .jsbsim_model import JsbsimAircraft, JsbsimTrim, jsbsim_version
+from .jsbsim_model import JsbsimAircraft, JsbsimTrim, UndrivableModelError, jsbsim_version
 
 __all__ = ["STEPS", "BANK_ANGLES_RAD", "Derivative", "ControlMap", "Extraction",
-           "extract_derivatives", "COMMANDS"]
+           "extract_derivatives", "COMMANDS", "OutsideSchemaError"]
+
+
+class OutsideSchemaError(InputError):
+    """The derivatives extracted from a model do not fit the data-file schema; ``field_name``
+    names the field (``propulsion.speed_exponent``)."""
+
+    def __init__(self, message: str, field_name: str | None = None):
+        super().__init__(message)
+        self.field_name = field_name
+
+    def __reduce__(self):   # pickles back from a worker process
+        return (type(self), (str(self), self.field_name))
+
 
 #: Central-difference step h per state [SI]; ``V`` is relative (h = 1e-4 V). See the module docstring.
 STEPS = {"V": 1e-4, "alpha": 1e-4, "beta": 1e-4, "p": 1e-4, "q": 1e-4, "r": 1e-4, "h": 10.0}
@@ -479,7 +492,7 @@ def _extract(model, trim, probe, evaluate) -> Extraction:
     gearing = {}
     for ctl, (cmd, _) in COMMANDS.items():
         if not model.has(cmd):
-            raise InputError(f"{model.spec.label}: its FCS has no command property '{cmd}'; the "
+            raise UndrivableModelError(f"{model.spec.label}: its FCS has no command property '{cmd}'; the "
                              f"{ctl} cannot be driven (FGTrim and FGLinearization use that property)")
         gearing[ctl] = _gearing(probe, evaluate, cmd, surf)
     thr = _throttle(model, probe, evaluate)
@@ -861,9 +874,9 @@ def _assemble(model, trim, s0, held, free, rates, surf, gearing, thr, qbar, S, b
         aircraft = parse_aircraft(tomllib.loads(text), f"{model.spec.label} (extracted)")
     except DataFileError as exc:
         # e.g. a trim with almost no thrust: n = (V/T) dT/dV leaves the thrust law's range
-        raise InputError(f"the derivatives extracted from {model.spec.label} do not fit the data-file "
-                         f"schema ({exc}); measured thrust {prop_info['thrust_N']:.1f} N, dT/dV "
-                         f"{prop_info['dT_dV_N_per_mps']:.4g} N/(m/s)") from None
+        raise OutsideSchemaError(f"the derivatives extracted from {model.spec.label} do not fit the data-file "
+                             f"schema ({exc}); measured thrust {prop_info['thrust_N']:.1f} N, dT/dV "
+                             f"{prop_info['dT_dV_N_per_mps']:.4g} N/(m/s)", exc.field_name) from None
     return dataclasses.replace(ext, aircraft=aircraft, data_file_text=text)
 
 
@@ -947,7 +960,7 @@ def _control_map(model, ctl, cmd, primary, surf, gear, free, s0) -> ControlMap:
     g = {p: float(gear["diff"].value[k]) for k, p in enumerate(props)}
     moved = {p: v for p, v in g.items() if abs(v) > 1e-9}
     if not moved:
-        raise InputError(f"{model.spec.label}: '{cmd}' moves no surface the aerodynamics reads (with the "
+        raise UndrivableModelError(f"{model.spec.label}: '{cmd}' moves no surface the aerodynamics reads (with the "
                          f"FCS at the trim and its trim status set): the {ctl} cannot be driven")
     ip = _COEFFS.index(primary)
     ref = next((p for p in _REFERENCE_SURFACES[ctl] if p in moved), None)

@@ -135,6 +135,12 @@ def load_model(aircraft: AircraftData, root_dir: str | Path | None = None, debug
     integrators : IntegratorSet
         Applied right after loading, which (with its ``<planet>`` element) puts JSBSim's
         defaults back (:mod:`rq4verify.nonlinear.integration`); default: the validation set, AB3.
+
+    Returns
+    -------
+    LoadedModel
+        The FGFDMExec and where it lives; a context manager (leaving the ``with`` block, or
+        :meth:`LoadedModel.close`, removes a temporary root).
     """
     temp = TempDir(aircraft.name) if root_dir is None else None
     root = temp.path if temp is not None else Path(root_dir)

@@ -58,14 +58,51 @@ from .fdm import DEFAULT_DT_S, LogRecorder, recording_log
 from .integration import VALIDATION_INTEGRATORS, IntegratorSet, apply_integrators
 from .trim import TERRAIN_ELEVATION_M, TRIM_TOL_FT_S2, TRIM_TOL_RAD_S2
 
-__all__ = ["JSBSIM_PREFIX", "JsbsimModelSpec", "EngineInfo", "JsbsimAircraft", "JsbsimTrim",
+__all__ = ["JSBSIM_PREFIX", "ModelLoadError", "NoEngineError", "UndrivableModelError", "JsbsimModelSpec", "EngineInfo", "JsbsimAircraft", "JsbsimTrim",
            "InitFile", "InitFileInfo", "describe_initialization_files", "jsbsim_condition", "installed_root", "model_names", "is_jsbsim_aircraft", "resolve_model",
            "load_jsbsim_aircraft", "initialization_files", "condition_from_init_file",
            "trim_jsbsim", "jsbsim_version", "cruise_condition", "check_controls",
-           "describe_initialization_files", "jsbsim_condition"]
+           "describe_initialization_files", "jsbsim_condition", "JsbsimTrimError", "CRUISE_LIFT_COEFFICIENTS"]
 
 #: The prefix of ``--aircraft`` that selects a JSBSim model.
 JSBSIM_PREFIX = "jsbsim:"
+
+
+class ModelLoadError(InputError):
+    """JSBSim does not load the model, or cannot evaluate it once loaded (its reason in one line)."""
+
+
+class NoEngineError(InputError):
+    """The model has no engine: FGTrim's throttle loop and FGLinearization need one."""
+
+
+class UndrivableModelError(InputError):
+    """A command FGTrim and FGLinearization drive is absent or moves nothing; ``prop`` names it
+    (None where the message alone does)."""
+
+    def __init__(self, message: str, prop: str | None = None):
+        super().__init__(message)
+        self.prop = prop
+
+    def __reduce__(self):   # pickles back from a worker process
+        return (type(self), (str(self), self.prop))
+
+
+class JsbsimTrimError(TrimError):
+    """FGTrim found no trim; ``cause`` says why in a few words (for counting failures alike).
+
+    ``cause`` is, first that applies: ``engine not running`` (its running flag 0), ``throttle at
+    its limit``, ``throttle at idle``, ``<command> at its limit``, ``engine running without
+    thrust``, ``gear on the ground``, else FGTrim's own words (``udot doesn't appear to be
+    trimmable``) or ``not converged``.
+    """
+
+    def __init__(self, message: str, cause: str):
+        super().__init__(message)
+        self.cause = cause
+
+    def __reduce__(self):   # pickles back from a worker process
+        return (type(self), (str(self), self.cause))
 
 
 def jsbsim_version() -> str:
@@ -295,11 +332,11 @@ def _define_missing_properties(fdm: jsbsim.FGFDMExec, spec: JsbsimModelSpec) -> 
         except (jsbsim.BaseError, RuntimeError) as exc:
             m = _MISSING.search(str(exc))
             if m is None:
-                raise InputError(f"JSBSim cannot evaluate {spec.label}: {' '.join(str(exc).split())}") from None
+                raise ModelLoadError(f"JSBSim cannot evaluate {spec.label}: {' '.join(str(exc).split())}") from None
             name = m.group(1)
             fdm[name] = 0.0
             created.append(name)
-    raise InputError(f"{spec.label} reads more than {MAX_MISSING_PROPERTIES} properties that JSBSim "
+    raise ModelLoadError(f"{spec.label} reads more than {MAX_MISSING_PROPERTIES} properties that JSBSim "
                      f"does not define (the first: {', '.join(created[:5])})")
 
 
@@ -330,7 +367,7 @@ def load_jsbsim_aircraft(spec: JsbsimModelSpec, dt_s: float = DEFAULT_DT_S,
             rec.records.append((int(jsbsim.LogLevel.ERROR), str(exc)))
     if not ok:
         out.cleanup()
-        raise InputError(f"JSBSim could not load {spec.label}: {_one_line_reason(rec)}")
+        raise ModelLoadError(f"JSBSim could not load {spec.label}: {_one_line_reason(rec)}")
     apply_integrators(fdm, integrators)
     fdm.set_dt(dt_s)
     model = JsbsimAircraft(spec, fdm, rec, dt_s, integrators, out)
@@ -342,7 +379,7 @@ def load_jsbsim_aircraft(spec: JsbsimModelSpec, dt_s: float = DEFAULT_DT_S,
         raise
     if not model.engines:
         model.close()
-        raise InputError(f"{spec.label} has no engine: FGTrim's throttle loop and FGLinearization "
+        raise NoEngineError(f"{spec.label} has no engine: FGTrim's throttle loop and FGLinearization "
                          f"need one (gliders and unpowered bodies are not supported)")
     return model
 
@@ -687,23 +724,36 @@ def set_level_ic(fdm: jsbsim.FGFDMExec, condition: FlightCondition,
     fdm.run_ic()
 
 
-def _diagnose(model: JsbsimAircraft) -> list[str]:
-    """Why a trim failed, as far as the state says: controls at their limit, engines not running."""
+def _diagnose(model: JsbsimAircraft) -> tuple[list[str], str]:
+    """Why a trim failed, as far as the state says: controls at their limit, engines not
+    running; and the first of them in a few words (:attr:`JsbsimTrimError.cause`, "" if none)."""
     fdm = model.fdm
-    out = []
+    out, causes, late = [], [], []
+    for e in _engine_states(model):
+        if not e.running:
+            out.append(f"engine {e.index} ({e.kind}) not running (running flag 0, thrust {e.thrust_N:.0f} N)")
+            causes.append("engine not running")
+        elif not e.thrust_N > 0.0:
+            out.append(f"engine {e.index} ({e.kind}) running without thrust (running flag 1, thrust "
+                       f"{e.thrust_N:.0f} N)")
+            late.append("engine running without thrust")
     thr = [fdm[f"fcs/throttle-cmd-norm[{e.index}]"] for e in model.engines]
     if max(thr) >= 0.999:
         out.append(f"throttle at its limit ({max(thr):.3f}: not enough thrust)")
+        causes.append("throttle at its limit")
     elif min(thr) <= 0.001:
         out.append(f"throttle at idle ({min(thr):.3f}: too much thrust, or drag too low)")
+        causes.append("throttle at idle")
     for p in TRIM_CONTROLS[1:]:
         if model.has(p) and abs(fdm[p]) >= 0.999:
             out.append(f"{p} at its limit ({fdm[p]:+.3f})")
-    for e in _engine_states(model):
-        if not e.running or not e.thrust_N > 0.0:
-            out.append(f"engine {e.index} ({e.kind}) not running (running flag {int(e.running)}, "
-                       f"thrust {e.thrust_N:.0f} N)")
-    return out
+            causes.append(f"{p} at its limit")
+    causes += late      # no thrust at a throttle within its range: after the limits that explain it
+    return out, causes[0] if causes else ""
+
+
+#: FGTrim's own words for an axis it cannot trim (``src/initialization/FGTrim.cpp``).
+_NOT_TRIMMABLE = re.compile(r"(\w+ doesn't appear to be trimmable)")
 
 
 def trim_jsbsim(model: JsbsimAircraft, condition: FlightCondition,
@@ -758,22 +808,24 @@ def _trim_jsbsim(model: JsbsimAircraft, condition: FlightCondition,
     except jsbsim.TrimFailureError as exc:
         said = "; ".join(" ".join(t.split()) for _, t in log.records if t.strip())
         bad = [f"{n} = {fdm[p]:.3g}" for n, p, tol in _ACCEL if not abs(fdm[p]) <= tol]
-        why = _diagnose(model)
-        raise TrimError(f"JSBSim FGTrim failed for {model.spec.label} at {where} ({exc}"
-                        f"{'; ' + said if said else ''}): not converged: "
-                        f"{', '.join(bad) or 'no residual above tolerance'}"
-                        f"{'; ' + '; '.join(why) if why else ''} (alpha {fdm['aero/alpha-deg']:.2f} "
-                        f"deg, throttle {fdm['fcs/throttle-cmd-norm']:.3f})") from None
+        why, cause = _diagnose(model)
+        fgtrim = _NOT_TRIMMABLE.search(said)
+        raise JsbsimTrimError(f"JSBSim FGTrim failed for {model.spec.label} at {where} ({exc}"
+                              f"{'; ' + said if said else ''}): not converged: "
+                              f"{', '.join(bad) or 'no residual above tolerance'}"
+                              f"{'; ' + '; '.join(why) if why else ''} (alpha {fdm['aero/alpha-deg']:.2f} "
+                              f"deg, throttle {fdm['fcs/throttle-cmd-norm']:.3f})",
+                              cause or (fgtrim.group(1) if fgtrim else "not converged")) from None
     fdm.set_dt(model.dt_s)
     not_running = [e for e in _engine_states(model) if not e.running or not e.thrust_N > 0.0]
     if not_running:
-        raise TrimError(f"FGTrim converged for {model.spec.label} at {where} with engine(s) "
-                        f"{', '.join(str(e.index) for e in not_running)} not running "
-                        f"({'; '.join(_diagnose(model))})")
+        raise JsbsimTrimError(f"FGTrim converged for {model.spec.label} at {where} with engine(s) "
+                              f"{', '.join(str(e.index) for e in not_running)} not running "
+                              f"({'; '.join(_diagnose(model)[0])})", _diagnose(model)[1] or "engine not running")
     wow = _on_ground(model)
     if wow:
-        raise TrimError(f"no free-flight trim for {model.spec.label} at {where}: gear unit(s) "
-                        f"{wow} on the ground")
+        raise JsbsimTrimError(f"no free-flight trim for {model.spec.label} at {where}: gear unit(s) "
+                              f"{wow} on the ground", "gear on the ground")
     return read_jsbsim_trim(model, condition, tuple(record))
 
 
@@ -807,8 +859,8 @@ def check_controls(model: JsbsimAircraft) -> None:
         return [fdm[p] for p in watched]
     for cmd in DRIVEN_COMMANDS:
         if not model.has(cmd):
-            raise InputError(f"{model.spec.label} cannot be driven: it has no '{cmd}' (FGTrim and "
-                             f"FGLinearization drive that property)")
+            raise UndrivableModelError(f"{model.spec.label} cannot be driven: it has no '{cmd}' (FGTrim and "
+                                  f"FGLinearization drive that property)", cmd)
         v0 = fdm[cmd]
         base = snapshot()
         fdm[cmd] = v0 + 0.01 if v0 < 0.99 else v0 - 0.01
@@ -816,13 +868,13 @@ def check_controls(model: JsbsimAircraft) -> None:
         fdm[cmd] = v0
         snapshot()
         if base == moved:
-            raise InputError(f"{model.spec.label} cannot be driven: '{cmd}' moves no FCS position "
-                             f"(fcs/*-pos-*) with the FCS at its initial state; its FCS does not "
-                             f"connect that command to a surface")
+            raise UndrivableModelError(f"{model.spec.label} cannot be driven: '{cmd}' moves no FCS position "
+                                  f"(fcs/*-pos-*) with the FCS at its initial state; its FCS does not "
+                                  f"connect that command to a surface", cmd)
     for e in model.engines:
         cmd = f"fcs/throttle-cmd-norm[{e.index}]"
         if not model.has(cmd):
-            raise InputError(f"{model.spec.label} cannot be driven: it has no '{cmd}'")
+            raise UndrivableModelError(f"{model.spec.label} cannot be driven: it has no '{cmd}'", cmd)
 
 
 #: Cruise altitude [m] by engine kind for :func:`cruise_condition`: where each kind usually
@@ -831,29 +883,44 @@ CRUISE_ALTITUDE_M = {"piston": 1500.0, "electric": 1500.0, "turboprop": 5000.0, 
                      "rocket": 9000.0}
 #: Lift coefficient of the cruise condition [-] and the largest Mach number it may need.
 CRUISE_CL, CRUISE_MAX_MACH = 0.4, 0.8
+#: The lift coefficients a cruise condition is tried at, in order, when the one before does not
+#: trim (:func:`cruise_condition`; the fleet table, :mod:`rq4verify.compare.runs.fleet`):
+#: 0.4 first (a typical cruise C_L, inside every model's linear lift range); then slower, 0.6
+#: and 0.8 (the fleet's commonest failure at 0.4 is FGTrim's "udot doesn't appear to be
+#: trimmable" on propeller aircraft: the drag at that speed exceeds the thrust; a slower trim
+#: needs less thrust, and C_L 0.8 stays below a clean wing's C_L,max of about 1.2); last faster,
+#: 0.3 (for models whose tables are built for high-speed flight). Measured on the installed
+#: fleet: the DHC6 fails at 0.4 (171.5 kt at 5000 m: udot not trimmable) and trims at 0.6
+#: (140 kt, throttle 0.89); the f104 trims only at 0.3.
+CRUISE_LIFT_COEFFICIENTS = (CRUISE_CL, 0.6, 0.8, 0.3)
 
 
-def cruise_condition(model: JsbsimAircraft) -> FlightCondition:
+def cruise_condition(model: JsbsimAircraft, lift_coefficient: float = CRUISE_CL) -> FlightCondition:
     """A cruise condition derived from the model itself (for models without an airborne file).
 
     Altitude by the first engine's kind (:data:`CRUISE_ALTITUDE_M`); the true airspeed at which
-    level flight needs C_L = :data:`CRUISE_CL` (a typical cruise lift coefficient, well inside
-    the linear lift range and above the drag bucket's low-speed side), V = sqrt(2 W / (rho S C_L))
-    with the weight and wing area JSBSim loaded, at most Mach :data:`CRUISE_MAX_MACH` (a higher
-    need lowers the altitude in 1 km steps until it fits).
+    level flight needs C_L = ``lift_coefficient`` (default :data:`CRUISE_CL`, a typical cruise
+    lift coefficient, well inside the linear lift range and above the drag bucket's low-speed
+    side; :data:`CRUISE_LIFT_COEFFICIENTS` is the order the fleet table tries them in),
+    V = sqrt(2 W / (rho S C_L)) with the weight and wing area JSBSim loaded, at most Mach
+    :data:`CRUISE_MAX_MACH` (a higher need lowers the altitude in 1 km steps until it fits).
+    The condition is named ``cruise`` (``cruise_cl0.6`` for a C_L other than the default).
     """
+    if not 0.0 < lift_coefficient <= MAX_FLYING_CL:
+        raise InputError(f"cruise lift coefficient {lift_coefficient!r}: give one in (0, {MAX_FLYING_CL}]")
     fdm = model.fdm
     W = fdm["inertia/weight-lbs"] / units.LBF_PER_N
     S = fdm["metrics/Sw-sqft"] / units.SQFT_PER_M2
     h = CRUISE_ALTITUDE_M.get(model.engines[0].kind if model.engines else "turbine", 9000.0)
     while True:
         rho = units.isa_density_kg_m3(h)
-        V = math.sqrt(2.0 * W / (rho * S * CRUISE_CL))
+        V = math.sqrt(2.0 * W / (rho * S * lift_coefficient))
         if V <= CRUISE_MAX_MACH * units.isa_speed_of_sound_mps(h) or h <= 0.0:
             break
         h = max(0.0, h - 1000.0)
+    name = "cruise" if lift_coefficient == CRUISE_CL else f"cruise_cl{lift_coefficient:g}"
     return FlightCondition.from_isa(h, min(V, CRUISE_MAX_MACH * units.isa_speed_of_sound_mps(h))
-                                    * units.KT_PER_MPS, name="cruise")
+                                    * units.KT_PER_MPS, name=name)
 
 
 #: Longest cranking with the starter [s of simulated time] for an engine InitRunning left stopped.

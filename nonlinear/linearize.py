@@ -354,6 +354,11 @@ def linearize(aircraft: AircraftData, condition: FlightCondition, root_dir=None,
 
     Parameters
     ----------
+    aircraft : AircraftData
+        The data file the JSBSim aircraft is generated from (or, ``write=False``, whose
+        name the model already in ``root_dir`` carries).
+    condition : FlightCondition
+        Geometric altitude [m] and true airspeed [m/s]; ISA density.
     root_dir : path, optional
         JSBSim root directory (a temporary one if None).
     method : {"central_difference", "fglinearization", "fglinearization_raw"}
@@ -363,6 +368,19 @@ def linearize(aircraft: AircraftData, condition: FlightCondition, root_dir=None,
         Write the aircraft XML generated from the data file into ``root_dir``
         first (default). False loads the aircraft already there
         (``aircraft/<name>/<name>.xml``), e.g. a JSBSim model of one's own.
+
+    Returns
+    -------
+    Linearization
+        JSBSim's trim, the method, and its longitudinal and lateral state-space models
+        (the analytic model's states, inputs and units).
+
+    Raises
+    ------
+    TrimError
+        FGTrim does not converge at ``condition``.
+    ValueError
+        An unknown ``method``.
     """
     if method not in ("central_difference", "fglinearization", "fglinearization_raw"):
         raise ValueError(f"unknown method {method!r}; use central_difference, fglinearization "

@@ -19,6 +19,7 @@ from typing import Sequence
 import numpy as np
 import pandas as pd
 
+from rq4verify._shutdown import check_interrupt
 from rq4verify.linear import units
 from rq4verify.linear.aircraft_data import AircraftData
 from rq4verify.linear.errors import InputError
@@ -56,7 +57,28 @@ LOGGED = (
 
 @dataclass(frozen=True, eq=False)
 class NonlinearRun:
-    """A nonlinear run: the trim it started from, its inputs, the integrators and the time history."""
+    """A nonlinear run: the trim it started from, its inputs, the integrators and the time history.
+
+    Parameters
+    ----------
+    trim : TrimResult
+        FGTrim's state the run started from.
+    inputs : tuple of InputSignal
+        The inputs flown, as deviations from the trimmed controls.
+    dt_s : float
+        JSBSim's integration step [s].
+    output_rate_hz : float
+        Sample rate of ``history`` [Hz].
+    history : pandas.DataFrame
+        ``t_s`` [s] and the deviations from trim, one column per state with its unit in the
+        name (:data:`rq4verify.linear.signals.HISTORY_COLUMNS`: ``u_mps``, ``alpha_deg``, ...).
+    baseline_subtracted : bool
+        Whether a no-input run of the same length was subtracted (FGTrim's residual drift).
+    integrators : IntegratorSet
+        JSBSim's integration schemes of the run.
+    baseline_reused : bool
+        Whether that no-input run was one already flown on the same Simulator.
+    """
 
     trim: TrimResult
     inputs: tuple
@@ -74,6 +96,13 @@ class NonlinearRun:
         return 2 * n if self.baseline_subtracted and not self.baseline_reused else n
 
     def to_dict(self) -> dict:
+        """The run without its history, as plain data.
+
+        Returns
+        -------
+        dict
+            Trim, inputs, step [s], output rate [Hz], integrators, baseline flag, duration [s].
+        """
         return {"trim": self.trim.to_dict(), "inputs": [i.to_dict() for i in self.inputs],
                 "dt_s": self.dt_s, "output_rate_hz": self.output_rate_hz,
                 "integrators": self.integrators.to_dict(),
@@ -89,10 +118,15 @@ class Simulator:
     so runs are independent and deterministic: a run flown after others is
     bit-identical to the same run on a fresh Simulator (tested).
 
+    With ``root_dir=None`` the aircraft lives in a temporary directory that
+    :meth:`close` (or leaving a ``with`` block) removes.
+
     Parameters
     ----------
     aircraft : AircraftData
+        The data file the JSBSim aircraft is generated from.
     condition : FlightCondition
+        Where it is trimmed (geometric altitude [m], true airspeed [m/s], ISA).
     root_dir : path, optional
         JSBSim root directory (a temporary one if None).
     dt_s : float
@@ -104,8 +138,10 @@ class Simulator:
         first (default); False flies the aircraft already there (as the parallel
         workers of one job do).
 
-    With ``root_dir=None`` the aircraft lives in a temporary directory that
-    :meth:`close` (or leaving a ``with`` block) removes.
+    Raises
+    ------
+    TrimError
+        FGTrim does not converge at ``condition``.
     """
 
     def __init__(self, aircraft: AircraftData, condition: FlightCondition, root_dir=None,
@@ -148,9 +184,29 @@ class Simulator:
             subtract_baseline: bool = False) -> NonlinearRun:
         """Fly ``inputs`` for ``duration_s`` [s]; deviations from trim every 1/output_rate_hz s.
 
-        ``subtract_baseline`` also flies the same time without input and
-        subtracts it, removing the slow drift of the residual trim accelerations (the no-input
-        run is flown once per length and output rate on this Simulator and reused).
+        Parameters
+        ----------
+        inputs : sequence of InputSignal
+            The inputs, as deviations from the trimmed controls (none: a no-input run).
+        duration_s : float
+            Length of the run [s].
+        output_rate_hz : float
+            Sample rate of the history [Hz]; a whole divisor of the integration rate.
+        subtract_baseline : bool
+            Also fly the same time without input and subtract it, removing the slow drift of
+            the residual trim accelerations (the no-input run is flown once per length and
+            output rate on this Simulator and reused).
+
+        Returns
+        -------
+        NonlinearRun
+            The history of deviations from trim, with the trim and the inputs.
+
+        Raises
+        ------
+        InputError
+            A duration that is not positive, an output rate that does not divide the
+            integration rate, or a run that diverged.
         """
         if not duration_s > 0:
             raise InputError(f"duration must be positive, got {duration_s} s")
@@ -258,6 +314,7 @@ class Simulator:
         h_lo_ft, h_hi_ft = (h * units.FT_PER_M for h in ALTITUDE_RANGE_M)
         rows = []
         for k0 in range(0, n_steps + 1, steps_per_sample):
+            check_interrupt()               # a safe point per logged sample (rq4verify._shutdown)
             writes = window_writes.get(k0 // steps_per_sample)
             if writes:
                 for set_value, values in writes:
@@ -313,6 +370,34 @@ def run_nonlinear(aircraft: AircraftData, condition: FlightCondition, inputs: Se
                   duration_s: float, output_rate_hz: float = 20.0, dt_s: float = DEFAULT_DT_S,
                   subtract_baseline: bool = False, root_dir=None,
                   integrators: IntegratorSet = VALIDATION_INTEGRATORS) -> NonlinearRun:
-    """Trim at ``condition`` and fly ``inputs`` (see :meth:`Simulator.run`)."""
+    """Trim at ``condition`` and fly ``inputs`` (see :meth:`Simulator.run`).
+
+    Parameters
+    ----------
+    aircraft : AircraftData
+        The data file the JSBSim aircraft is generated from.
+    condition : FlightCondition
+        Where it is trimmed.
+    inputs : sequence of InputSignal
+        The inputs, as deviations from the trimmed controls.
+    duration_s : float
+        Length of the run [s].
+    output_rate_hz : float
+        Sample rate of the history [Hz].
+    dt_s : float
+        JSBSim's integration step [s].
+    subtract_baseline : bool
+        Subtract a no-input run of the same length.
+    root_dir : path, optional
+        JSBSim root directory (a temporary one, removed afterwards, if None).
+    integrators : IntegratorSet
+        JSBSim's integration schemes (default: the validation set, AB3 on all four).
+
+    Returns
+    -------
+    NonlinearRun
+        As :meth:`Simulator.run`.
+    """
+
     with Simulator(aircraft, condition, root_dir=root_dir, dt_s=dt_s, integrators=integrators) as sim:
         return sim.run(inputs, duration_s, output_rate_hz, subtract_baseline)

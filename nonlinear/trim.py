@@ -146,6 +146,25 @@ def _where(c: FlightCondition) -> str:
     return f"{name}({c.altitude_m:.0f} m, {c.speed_kt:.1f} kt TAS)"
 
 
+#: FGTrim's control pairs of a full trim (``do_trim(1)``): the moment each surface trims and the
+#: derivative that gives the surface that moment (q-dot <-> pitch trim into the elevator, p-dot
+#: <-> aileron, r-dot <-> rudder; see the JSBSim facts of the notes).
+CONTROL_POWERS = (("elevator", "pitching", "longitudinal", "Cm_de"),
+                  ("aileron", "rolling", "lateral", "Cl_da"),
+                  ("rudder", "yawing", "lateral", "Cn_dr"))
+
+
+def zero_control_powers(aircraft: AircraftData) -> list[str]:
+    """One phrase per surface of :data:`CONTROL_POWERS` whose moment derivative is exactly 0,
+    naming the field (``derivatives.lateral.Cn_dr``)."""
+    out = []
+    for surface, moment, group, name in CONTROL_POWERS:
+        if getattr(getattr(aircraft, group), name) == 0.0:
+            out.append(f"field 'derivatives.{group}.{name}' is 0: the {surface} makes no {moment} "
+                       f"moment, and FGTrim trims the {moment} acceleration with the {surface}")
+    return out
+
+
 def precheck(aircraft: AircraftData, condition: FlightCondition) -> None:
     """Reject conditions that cannot trim, with a clear reason (before FGTrim is run).
 
@@ -161,6 +180,9 @@ def precheck(aircraft: AircraftData, condition: FlightCondition) -> None:
     """
     k = aero_constants(aircraft)
     lon = aircraft.longitudinal
+    if lon.Cm_de == 0.0:   # the pitch balance below divides by it; FGTrim could not trim q-dot
+        raise TrimError(f"no level trim at {_where(condition)}: {zero_control_powers(aircraft)[0]}; "
+                        f"give the elevator's pitching-moment derivative")
     V = condition.speed_mps
     qS = condition.dynamic_pressure_Pa * aircraft.geometry.wing_area_m2
     W = aircraft.mass.mass_kg * condition.gravity_mps2
@@ -291,10 +313,11 @@ def trim_fdm(model: LoadedModel, condition: FlightCondition,
             raise TrimError(f"JSBSim FGTrim failed at {_where(condition)} because of ground contact: "
                             f"{contact}; a level trim needs free flight (the terrain is placed by "
                             f"terrain_elevation_m)") from None
+        why = "".join(f"; {z}" for z in zero_control_powers(aircraft))   # the likely cause, named
         raise TrimError(f"JSBSim FGTrim failed at {_where(condition)} ({exc}{said}): not converged: "
                         f"{', '.join(bad) or 'no residual above tolerance, solver gave up'} "
                         f"(alpha {res.alpha_deg:.2f} deg, throttle {res.throttle:.3f}, "
-                        f"elevator {res.elevator_deg:.2f} deg)") from None
+                        f"elevator {res.elevator_deg:.2f} deg){why}") from None
     contact = ground_contact(fdm)
     if contact:   # converged, but the gear carries part of the weight: not a free-flight trim
         raise TrimError(f"no free-flight trim at {_where(condition)}: FGTrim converged with {contact} "
@@ -315,6 +338,7 @@ def trim_in_jsbsim(aircraft: AircraftData, condition: FlightCondition, root_dir=
     Parameters
     ----------
     aircraft : AircraftData
+        The data file the JSBSim aircraft is generated from.
     condition : FlightCondition
         Geometric altitude [m] and true airspeed [m/s]; ISA density.
     root_dir : str or Path, optional
@@ -326,6 +350,8 @@ def trim_in_jsbsim(aircraft: AircraftData, condition: FlightCondition, root_dir=
     Returns
     -------
     TrimResult
+        FGTrim's state: alpha, theta, elevator [rad], throttle, thrust [N], density
+        [kg/m^3], gravity [m/s^2] and the residual accelerations.
 
     Raises
     ------

@@ -40,6 +40,11 @@ def _condition(args, spec):
     return jsbsim_condition(spec, args.condition)
 
 
+def jsbsim_condition_of(args, spec):
+    """The FlightCondition of the arguments (or an initialization file) and where it came from."""
+    return _condition(args, spec)
+
+
 @contextlib.contextmanager
 def jsbsim_session(args, spec):
     """Load ``spec``, resolve the condition (arguments or initialization file) and trim."""

@@ -86,8 +86,12 @@ def _run_jsbsim(args, spec, tol) -> int:
     from rq4verify.compare.verdicts.modes import jsbsim_linearization_checks   # keeps --help fast
 
     ses, cmp = jsbsim_comparison(args, spec, tol)
+    from rq4verify.compare.verdicts.checks import Verdict   # keeps --help fast
+
     checks = jsbsim_linearization_checks(cmp, tol)
-    passed = all(c.passed for c in checks)
+    verdict = Verdict.of(checks)
+    passed = verdict.passed
+    code = verdict.exit_code(getattr(args, "allow_not_judged", False))
     by_name = {c.name: c for c in checks}
     doc = {"condition_source": ses.condition_source, **cmp.to_dict(), "passed": passed,
            "checks": [c.to_dict() for c in checks], "tolerances": tol.provenance()}
@@ -95,7 +99,7 @@ def _run_jsbsim(args, spec, tol) -> int:
         write_json_document(args, doc)
     if args.json:
         print_json(doc)
-        return 0 if passed else 1
+        return code
     t = cmp.trim
     c = t.condition
     lin = cmp.fglinearization
@@ -132,4 +136,8 @@ def _run_jsbsim(args, spec, tol) -> int:
             extra = f"; largest share {at.measured['largest']:.3g}"
         size = f"{at.largest():.2e}" if at.effect else "-"
         print(f"  {at.cause:<38} {size:>9}  {at.description}{extra}")
-    return 0 if passed else 1
+    for k in checks:
+        if k.not_judged:
+            print(f"  not judged: {k.name}: {k.not_judged}")
+    print(verdict.line("mode checks"))
+    return code

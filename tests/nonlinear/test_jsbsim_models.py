@@ -20,7 +20,6 @@ from __future__ import annotations
 import math
 import os
 import tomllib
-import xml.etree.ElementTree as ET
 
 import pytest
 
@@ -51,7 +50,9 @@ def compare_jsbsim_linearization(model, trim, ext, lin):
 
 
 def _passed(cmp) -> bool:
-    return all(c.passed for c in jsbsim_linearization_checks(cmp, TOL))
+    """No mode check failed; a quantity neither model has is not judged (never passed)."""
+    checks = jsbsim_linearization_checks(cmp, TOL)
+    return all(c.passed or "neither model has" in c.not_judged for c in checks)
 
 jsbsim_model = pytest.importorskip("rq4verify.nonlinear.jsbsim_model")
 extract = pytest.importorskip("rq4verify.nonlinear.extract")
@@ -201,6 +202,9 @@ def test_f16_fly_by_wire_within_five_percent_with_its_cause(fleet):
     for a in cmp.agreement:
         assert abs(a.error) <= DYNAMIC_FCS_TOLERANCES[a.quantity], a
     assert _passed(cmp)
+    # its relaxed-stability pitch roots are real on both sides: the short period is not judged
+    not_judged = [c.name for c in jsbsim_linearization_checks(cmp, TOL) if c.not_judged]
+    assert not_judged == ["jsbsim_linearization.short_period.wn_rad_s", "jsbsim_linearization.short_period.zeta"]
 
 
 def test_rigid_body_model_of_the_extraction_matches_fglinearization(fleet):
@@ -294,15 +298,9 @@ def test_model_that_does_not_load_says_why(tmp_path, capsys):
     assert "metrics" in err and len(err.strip().splitlines()) == 1
 
 
-def test_model_whose_controls_cannot_be_driven_names_the_property(rq4a, tmp_path):
+def test_model_whose_controls_cannot_be_driven_names_the_property(rq4a, undrivable_root):
     """The generated RQ-4A without its pitch channel: pitch trim moves nothing."""
-    write_aircraft(rq4a, tmp_path)
-    path = tmp_path / "aircraft" / "rq4a" / "rq4a.xml"
-    tree = ET.parse(path)
-    fcs = tree.getroot().find("flight_control")
-    fcs.remove(next(ch for ch in fcs.findall("channel") if ch.get("name") == "Pitch"))
-    tree.write(path)
-    spec = jsbsim_model.resolve_model("jsbsim:rq4a", tmp_path)
+    spec = jsbsim_model.resolve_model("jsbsim:rq4a", undrivable_root)
     with jsbsim_model.load_jsbsim_aircraft(spec) as model:
         with pytest.raises(InputError, match="'fcs/pitch-trim-cmd-norm' moves no FCS position"):
             jsbsim_model.trim_jsbsim(model, FlightCondition.named(rq4a, "mission"))
@@ -352,13 +350,14 @@ def test_linearize_and_export_commands(tmp_path, capsys):
     import json
     d = json.loads(out.read_text())
     fgl = d["models"]["jsbsim_fglinearization"]
-    assert fgl["states"] == ["V", "alpha", "theta", "q", "beta", "phi", "p", "psi", "r", "latitude",
-                             "longitude", "h"]
+    # the export's names (the unit in each) where JSBSim's state is one of ours, JSBSim's otherwise
+    assert fgl["states"] == ["u_mps", "alpha_rad", "theta_rad", "q_rad_s", "beta_rad", "phi_rad", "p_rad_s",
+                             "psi_rad", "r_rad_s", "latitude", "longitude", "h_m"]
     assert fgl["state_units"][0] == "m/s" and fgl["state_units"][-1] == "m"
     assert fgl["inputs"] == ["throttle", "aileron_cmd", "elevator_cmd", "rudder_cmd"]
-    assert d["models"]["longitudinal"]["inputs"] == ["elevator", "throttle"]
-    assert d["models"]["jsbsim_rigid_body"]["states"] == ["V", "alpha", "theta", "q", "beta", "p", "r",
-                                                          "phi", "psi"]
+    assert d["models"]["longitudinal"]["inputs"] == ["elevator_rad", "throttle"]
+    assert d["models"]["jsbsim_rigid_body"]["states"] == ["u_mps", "alpha_rad", "theta_rad", "q_rad_s",
+                                                          "beta_rad", "p_rad_s", "r_rad_s", "phi_rad", "psi_rad"]
 
 
 # --- flying a JSBSim model through its commands -------------------------------------------------
@@ -414,7 +413,7 @@ def test_every_fleet_model_verifies_or_says_why():
             reasons[name] = str(exc)
             continue
         verified.append(name)
-        passed = {c.name: c.passed for c in jsbsim_linearization_checks(cmp, TOL)}
+        passed = {c.name: c.passed or bool(c.not_judged) for c in jsbsim_linearization_checks(cmp, TOL)}
         for a in cmp.agreement:
             assert passed[f"jsbsim_linearization.{a.mode}.{a.quantity}"] or a.cause, (name, a)
     assert {"737", "global5000", "c172x", "f16"} <= set(verified)
