@@ -2,28 +2,65 @@
 
 from __future__ import annotations
 
-import html as _html
-import json
-import math
+from functools import partial
 from pathlib import Path
 
 from rq4verify._io import OutputSet
+from rq4verify._text import html_text, json_text
 
-from ..io import to_jsonable
-from ..runs.batch import BatchResult
-from .html import CSS, SORT_JS, banner_html, short_text, table_html, toc_html, verdict_css
+from ..runs.batch import BatchResult, case_dir_name
+from .html import CSS, SORT_JS, banner_html, frame_table_html, short_text, table_html, toc_html, verdict_css
+from .interactive import PLOTLY_JS, plotly_js_bytes
+from .run_report import write_report
 
-__all__ = ["write_batch"]
+__all__ = ["write_batch", "case_report_writer", "CASE_PLOTLY_SRC"]
+
+#: Where a case's report page (``cases/<id>/report.html``) finds the batch's one ``plotly.min.js``.
+CASE_PLOTLY_SRC = "../" * (case_dir_name("x").count("/") + 1) + PLOTLY_JS
+
+
+def case_report_writer(static: bool = False):
+    """The ``report`` of :func:`rq4verify.compare.runs.batch.run_batch`: each case's report
+    folder, interactive pages sharing the batch folder's ``plotly.min.js`` (written by
+    :func:`write_batch`), or ``static`` pages (picklable: it runs in the workers)."""
+    return partial(write_report, static=static, plotly_src=None if static else CASE_PLOTLY_SRC)
+
+
+def _pages_need_plotly(out_dir: Path, result: BatchResult) -> bool:
+    """Whether a case page of the folder loads the batch's ``plotly.min.js`` (read from the pages:
+    a reused case keeps the page an earlier run wrote)."""
+    for r in result.results:
+        page = out_dir / case_dir_name(r.case.case_id) / "report.html"
+        if page.is_file() and f"src='{CASE_PLOTLY_SRC}'" in page.read_text(encoding="utf-8"):
+            return True
+    return False
 
 
 def write_batch(result: BatchResult, out_dir: str | Path) -> dict:
-    """Write ``batch.csv``, ``batch.json`` and ``batch.html``, all or none; ``{kind: path}``."""
+    """Write ``batch.csv``, ``batch.json``, ``batch.html`` and, when a case page needs it, the one
+    ``plotly.min.js`` the case pages share; all or none.
+
+    Parameters
+    ----------
+    result : BatchResult
+        The finished batch (:func:`rq4verify.compare.runs.batch.run_batch`).
+    out_dir : str or Path
+        The batch folder (the cases' folders are already there).
+
+    Returns
+    -------
+    dict
+        ``{"csv" | "json" | "html" | "plotly": path}`` of what was written.
+    """
     df = result.to_pandas()
     texts = {"csv": ("batch.csv", df.to_csv(index=False, lineterminator="\n")),
-             "json": ("batch.json", json.dumps(to_jsonable(result.to_dict()), indent=2, allow_nan=False) + "\n")}
+             "json": ("batch.json", json_text(result.to_dict()))}
     texts["html"] = ("batch.html", batch_html(result, df))
-    with OutputSet(out_dir) as out:
-        return {kind: out.write_text(name, text) for kind, (name, text) in texts.items()}
+    with OutputSet(out_dir, command="batch", owned=(PLOTLY_JS,)) as out:
+        written = {kind: out.write_text(name, text) for kind, (name, text) in texts.items()}
+        if _pages_need_plotly(Path(out_dir), result):
+            written["plotly"] = out.write_bytes(PLOTLY_JS, plotly_js_bytes())
+        return written
 
 
 def batch_html(result: BatchResult, df) -> str:
@@ -35,7 +72,7 @@ def batch_html(result: BatchResult, df) -> str:
            f"<style>{CSS}td.passed{{color:#176617;font-weight:bold}}td.failed,td.error{{color:#b00;"
            "font-weight:bold}td.no_trim{color:#777}td.not_judged,td.outside_data_envelope{color:#8a5a00;"
            "font-weight:bold}</style></head><body>",
-           f"<h1>rq4-verify batch: {_html.escape(result.config.path)}</h1>",
+           f"<h1>rq4-verify batch: {html_text(result.config.path)}</h1>",
            banner_html(verdict_css(v), f"<b>{v.word}</b> — {len(result.results)} cases: "
                                        f"{c['passed']} passed, {c['failed']} failed, {c['not_judged']} not "
                                        f"judged, {c['outside_data_envelope']} outside the data's envelope, "
@@ -48,30 +85,11 @@ def batch_html(result: BatchResult, df) -> str:
                                for r in bad], cell_classes=lambda i, j: bad[i].status if j == 1 else ""))
     else:
         out.append("<p>Every case passed.</p>")
-    out.append(f"<p>{result.wall_time_s:.1f} s on {_html.escape(result.executor.describe())}; "
+    out.append(f"<p>{result.wall_time_s:.1f} s on {html_text(result.executor.describe())}; "
                f"computed {len(result.results) - result.n_reused}, reused {result.n_reused}.</p>")
     out.append(toc_html([("cases", "Cases (table)")]))
-    rows, classes = [], []
-    for rec in df.to_dict("records"):
-        cells, cls = [], []
-        for k, v in rec.items():
-            if k == "report" and v:
-                cells.append(f"<a href='{_html.escape(v)}'>report</a>")
-                cls.append("")
-                continue
-            if isinstance(v, float):
-                v = "-" if not math.isfinite(v) else f"{v:.4g}"
-            if k == "reason" and v:
-                cells.append(f"<span title='{_html.escape(str(v), quote=True)}'>{_html.escape(short_text(v))}</span>")
-                cls.append("reason")
-                continue
-            cells.append(_html.escape(str(v)))
-            cls.append(rec["status"] if k == "status" else "")
-        rows.append(cells)
-        classes.append(cls)
     out.append("<h2 id='cases'>Cases (table)</h2>")
     out.append("<p>Click a column head to sort; hover a reason for the whole text.</p>")
-    out.append("<div class='scroll'>" + table_html(list(df.columns), rows, sortable=True, raw_cells=True,
-                                                   cell_classes=lambda i, j: classes[i][j]) + "</div>")
+    out.append(frame_table_html(df, long_text=("reason",), links=("report",)))
     out += [SORT_JS, "</body></html>"]
     return "\n".join(out) + "\n"

@@ -25,7 +25,20 @@ from .style import light_minor_ticks, plain_log_ticks, reusable_figure
 
 
 def bode_figure(c: BodeCurves, title: str | None = None) -> plt.Figure:
-    """Magnitude, phase and coherence against log frequency, coherent band shaded."""
+    """Magnitude, phase and coherence against log frequency, coherent band shaded.
+
+    Parameters
+    ----------
+    c : BodeCurves
+        One channel's curves (:func:`rq4verify.compare.frequency.curves.bode_curves`).
+    title : str, optional
+        Default the channel's name.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Three axes: magnitude [dB], phase [deg], coherence [-] against omega [rad/s].
+    """
     fig, (ax_m, ax_p, ax_c) = reusable_figure("bode", lambda: plt.subplots(
         3, 1, sharex=True, figsize=(7.5, 8.5), gridspec_kw={"height_ratios": [3, 3, 1.4]}))
     ok, bad = c.usable, ~c.usable
@@ -72,7 +85,20 @@ def _nichols_axes():
 
 
 def nichols_figure(c: BodeCurves, title: str | None = None) -> plt.Figure:
-    """Magnitude [dB] against phase [deg]; estimate points inside the coherent band filled."""
+    """Magnitude [dB] against phase [deg]; estimate points inside the coherent band filled.
+
+    Parameters
+    ----------
+    c : BodeCurves
+        One channel's curves (:func:`rq4verify.compare.frequency.curves.bode_curves`).
+    title : str, optional
+        Default the channel's name.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The Nichols chart of the linear model(s), the fit and the JSBSim estimate.
+    """
     fig, (ax,) = reusable_figure("nichols", _nichols_axes)
     ax.plot(c.phase_linear_deg, c.magnitude_linear_db, "k-", lw=1.4, label=c.reference_label)
     if c.magnitude_constant_density_db is not None:

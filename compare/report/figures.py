@@ -10,17 +10,30 @@ from __future__ import annotations
 import matplotlib.pyplot as plt
 import numpy as np
 
+from rq4verify._text import figure_text
+
 from .style import axis_label, light_minor_ticks, plain_log_ticks, plain_symlog_ticks, reusable_figure
 
-__all__ = ["mode_map_figure", "bode_nichols_figure", "response_figure", "time_comparison_figure"]
+__all__ = ["mode_map_figure", "bode_nichols_figure", "response_figure", "time_comparison_figure", "margins_figure"]
 
 
 def mode_map_figure(linear_model, comparison, title: str | None = None):
     """s-plane map of analytic and JSBSim eigenvalues.
 
-    ``comparison`` is a :class:`rq4verify.compare.linearization.LinearizationComparison`;
-    ``linear_model`` only names the figure (``title`` instead, if given: the report renders
-    figures in worker processes, and a LinearModel does not pickle).
+    Parameters
+    ----------
+    linear_model : LinearModel or None
+        Only names the figure.
+    comparison : LinearizationComparison
+        The eigenvalues of both sides (:func:`rq4verify.compare.linearization.compare_linearization`).
+    title : str, optional
+        Instead of ``linear_model``'s name (the report renders figures in worker processes,
+        and a LinearModel does not pickle).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Two panels, longitudinal and lateral-directional: real and imaginary parts [1/s].
     """
     fig, axes = plt.subplots(1, 2, figsize=(10, 4.2), constrained_layout=True)
     pairs = (([comparison.analytic_modes, comparison.jsbsim_modes], ("short_period", "phugoid"),
@@ -47,7 +60,7 @@ def mode_map_figure(linear_model, comparison, title: str | None = None):
     fig.legend(handles, labels, loc="outside lower center", ncol=2, fontsize=8, frameon=False)
     if title is None:
         c = linear_model.condition
-        title = f"{linear_model.aircraft.title}: {c.altitude_m:.0f} m, {c.speed_kt:.0f} kt TAS"
+        title = f"{figure_text(linear_model.aircraft.title)}: {c.altitude_m:.0f} m, {c.speed_kt:.0f} kt TAS"
     fig.suptitle(title)
     return fig
 
@@ -107,11 +120,23 @@ def response_figure(name: str, step, ramp, unit: str, t_max_s: float | None = No
 
 
 def time_comparison_figure(comparison):
-    """Linear vs JSBSim histories of a :class:`rq4verify.compare.time.metrics.RunComparison`, one panel a channel."""
+    """Linear vs JSBSim histories of a time comparison, one panel a channel.
+
+    Parameters
+    ----------
+    comparison : RunComparison
+        A run compared channel by channel (:func:`rq4verify.compare.time.metrics.compare_run`).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Each channel's deviation from trim (in its column's unit) against time [s], JSBSim
+        and linear, with the end of the compared window.
+    """
     chans = comparison.channels
 
     def build():
-        fig, axes = plt.subplots(len(chans), 1, figsize=(8, 1.9 * len(chans)), sharex=True)
+        fig, axes = plt.subplots(len(chans), 1, figsize=(7.5, 1.9 * len(chans)), sharex=True)
         return fig, np.atleast_1d(axes)
 
     fig, axes = reusable_figure(("time_comparison", len(chans)), build)
@@ -135,4 +160,42 @@ def time_comparison_figure(comparison):
                bbox_to_anchor=(0.5, 1.0 - 0.32 / h_in))
     # fixed margins: tight_layout draws the figure twice to measure it
     fig.subplots_adjust(left=0.13, right=0.97, top=1.0 - 0.75 / h_in, bottom=0.45 / h_in, hspace=0.45)
+    return fig
+
+
+#: Marker colour and symbol of each check status (the margins figure).
+_STATUS_MARKS = {"passed": ("#2b8a2b", "o"), "failed": ("#c00000", "x")}
+
+
+def margins_figure(rows):
+    """Every check's |value| / tolerance [%] on a log axis, in report order, stages apart.
+
+    ``rows``: :func:`rq4verify.compare.report.gallery.margin_rows` (stage, name, percent or
+    None, status); the dashed line is the tolerance (100 %); not-judged checks are counted in
+    the title.
+    """
+    fig, ax = plt.subplots(figsize=(10, 4.0), constrained_layout=True)
+    for status, (color, marker) in _STATUS_MARKS.items():
+        pts = [(i, max(r[2], 1e-3)) for i, r in enumerate(rows) if r[3] == status and r[2] is not None]
+        if pts:
+            x, y = zip(*pts)
+            ax.plot(x, y, marker, color=color, ms=5, ls="none", label=status)
+    ax.axhline(100.0, color="#c00000", ls="--", lw=1.0, label="tolerance")
+    stages = list(dict.fromkeys(r[0] for r in rows))
+    for s in stages:
+        start = next(i for i, r in enumerate(rows) if r[0] == s)
+        if start:
+            ax.axvline(start - 0.5, color="0.7", lw=0.8)
+        ax.annotate(s.replace("_", " "), (start - 0.4, 1.0), xycoords=("data", "axes fraction"),
+                    va="bottom", fontsize=9)
+    ax.set_yscale("log")
+    plain_log_ticks(ax, "y")
+    ax.set_xlim(-1, max(len(rows), 1))
+    ax.set_xlabel("check (report order)")
+    ax.set_ylabel("|value| / tolerance [%]")
+    ax.grid(True, which="major", alpha=0.3)
+    ax.legend(loc="lower right", fontsize=8)
+    n_nj = sum(r[3] == "not_judged" for r in rows)
+    ax.set_title("Every check against its tolerance" + (f" ({n_nj} not judged, not shown)" if n_nj else ""),
+                 pad=16)
     return fig

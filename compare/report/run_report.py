@@ -1,35 +1,40 @@
-"""Writes the main job's output folder: report.html, report.md, summary.json, CSV, SVG figures.
+"""Writes the main job's output folder: report.html, report.md, summary.json, CSV, SVG figures
+and, for the default interactive page, plotly.min.js.
 
-The figures are drawn here, from the data of the
-:class:`~rq4verify.compare.runs.pipeline.ValidationResult`
-(:func:`rq4verify.compare.report.run_report.validation_figures`). Every file is
+The figures are made here, from the data of the
+:class:`~rq4verify.compare.runs.pipeline.ValidationResult`: drawn as SVG
+(:func:`validation_figures`), or, the time, Bode, Nichols and margins figures of the default
+page, as Plotly specs the browser draws (:func:`interactive_figures`); ``write_report(...,
+static=True)`` draws them all as SVG. Every file is
 written atomically (temporary file + rename), so an interrupted run never
 leaves a half-written report.
 """
 
 from __future__ import annotations
 
-import json
 import math
 from functools import partial
 from pathlib import Path
 
-from rq4verify._io import OutputSet
+from rq4verify._io import MANIFEST, OutputSet
+from rq4verify._text import figure_text, json_text, md_text
 
 from rq4verify.linear.envelope import OUTSIDE_ENVELOPE
 
 from ..verdicts.checks import Verdict, check_margin, format_value
 from ..experiments.amplitudes import FORCED_AMPLITUDE_REASON
-from ..io import to_jsonable
 from .bode_plots import bode_figure, nichols_figure
-from .figures import mode_map_figure, time_comparison_figure
+from .figures import margins_figure, mode_map_figure, time_comparison_figure
+from .gallery import MARGINS_FIGURE, check_data_file, check_figure, data_section_lines, figure_caption, margin_rows
+from .interactive import (PLOTLY_JS, bode_spec, margins_spec, nichols_spec, plotly_js_bytes, spec_json,
+                          time_comparison_spec, transient_window_s)
 from .fq_plots import cap_zeta_figure, dutch_roll_figure
 from .sas_report import sas_figures, sas_markdown
 from .style import FIGURE_FORMAT, render_figures
-from .html import LONG_TABLE_ROWS, markdown_page, status_markdown, verdict_css  # noqa: F401 - LONG_TABLE_ROWS named in a docstring
-from .tables import tolerances_text
+from .html import LONG_TABLE_ROWS, markdown_page, slug, status_markdown, verdict_css  # noqa: F401 - LONG_TABLE_ROWS named in a docstring
+from .tables import mode_summary_cell, step_metrics_markdown, tolerances_text
 
-__all__ = ["markdown_report", "html_report", "write_report"]
+__all__ = ["markdown_report", "html_report", "write_report", "interactive_figures", "validation_figures"]
 
 
 def _fmt(x, nd=5):
@@ -89,7 +94,7 @@ def flying_qualities_markdown(result) -> list[str]:
         return []
     cls = fq.aircraft_class
     lines = ["", f"## Flying qualities ({fq.standard}, Class {cls.name}, Category {fq.category})", "",
-             f"Class {cls.name} ({cls.source}: {cls.reason}). n/α per 8785C 6.2.5: the steady "
+             f"Class {cls.name} ({md_text(cls.source)}: {md_text(cls.reason)}). n/α per 8785C 6.2.5: the steady "
              f"normal acceleration per unit α after an elevator step at constant speed "
              f"(V q_ss / (g α_ss) of the (α, q) model), "
              f"{_fmt(fq.inputs.n_alpha_g_per_rad, 4)} g/rad; the approximation q S C_Lα / W gives "
@@ -270,17 +275,9 @@ def verdict_banner(result) -> list[str]:
     v = result.verdict
     outside = (f" · **{OUTSIDE_ENVELOPE}**: {c.outside_envelope}" if c.outside_envelope else "")
     return [f"**{v.word}** — {v.counts_text()} · condition **{c.name}** ({c.altitude_m:.0f} m, "
-            f"{c.speed_kt:.1f} kt TAS, Mach {c.mach:.3f}){outside} · aircraft **{result.aircraft.name}** · "
+            f"{c.speed_kt:.1f} kt TAS, Mach {c.mach:.3f}){outside} · aircraft **{md_text(result.aircraft.name)}** · "
             f"derivative frame **{result.aircraft.derivative_frame}** · JSBSim integrators **{integ}** · "
             f"amplitude {amplitude_text(result)}"]
-
-
-def _mode_summary_cell(m) -> str:
-    if m is None:
-        return "-"
-    if m.wn_rad_s is not None:
-        return f"ωn {m.wn_rad_s:.4g} rad/s, ζ {m.zeta:.4g}"
-    return f"τ {m.tau_s:.5g} s"
 
 
 def summary_lines(result, figure_files: dict) -> list[str]:
@@ -295,7 +292,7 @@ def summary_lines(result, figure_files: dict) -> list[str]:
             continue
         jm = getattr(result.jsbsim_modes, name, None) if result.jsbsim_modes is not None else None
         im = result.identified_modes.get(name)
-        cell = _mode_summary_cell(m)
+        cell = mode_summary_cell(m)
         if det is not None and name in det.modes and not det[name].sign_determined:
             cell += " (sign not determined by the data)"
         lvl = "-"
@@ -308,10 +305,10 @@ def summary_lines(result, figure_files: dict) -> list[str]:
                 pass
         ident = "-"
         if im is not None:
-            ident = _mode_summary_cell(im.identified)
+            ident = mode_summary_cell(im.identified)
             if abs(im.linear.eigenvalue - m.eigenvalue) > 1e-6 * abs(m.eigenvalue):
-                ident += f" (checked against the altitude-coupled model's {_mode_summary_cell(im.linear)})"
-        lines.append(f"| {name} | {cell} | {_mode_summary_cell(jm)} | {ident} | {lvl} |")
+                ident += f" (checked against the altitude-coupled model's {mode_summary_cell(im.linear)})"
+        lines.append(f"| {name} | {cell} | {mode_summary_cell(jm)} | {ident} | {lvl} |")
     lines += ["", "Worst check of each stage (|value| / tolerance; 100 % is the tolerance):", "",
               "| stage | check | value | tolerance | unit | of tolerance | verdict |",
               "|---|---|---|---|---|---|---|"]
@@ -331,8 +328,14 @@ def summary_lines(result, figure_files: dict) -> list[str]:
                       f"[the audit](#audit-of-the-data-file)."]
     keys = [k for k in KEY_FIGURES if k in figure_files]
     if keys:
-        lines += ["", "<!-- key-figures -->"] + [f"![{k}]({figure_files[k]})" for k in keys]
+        lines += ["", "<!-- key-figures -->"] + [_figure_line(k, figure_files[k]) for k in keys]
+        lines.append("<!-- /key-figures -->")
     return lines
+
+
+def _figure_line(name: str, path) -> str:
+    """A figure in report.md: its file, or (an interactive figure, ``path`` None) a link to it in report.html."""
+    return f"![{name}]({path})" if path else f"[{name} (interactive)](report.html#fig-{slug(name)})"
 
 
 def _checks_by_stage(checks) -> dict:
@@ -342,11 +345,15 @@ def _checks_by_stage(checks) -> dict:
     return out
 
 
-def checks_lines(result) -> list[str]:
-    """Checks grouped by stage: value, tolerance, share of the tolerance; each distinct note once."""
+def checks_lines(result, figures=(), files=()) -> list[str]:
+    """Checks grouped by stage: value, tolerance, share of the tolerance, the figure and the data
+    file behind it (:func:`.gallery.check_figure`, :func:`.gallery.check_data_file`; ``figures``
+    the report's figure names, ``files`` its output files); each distinct note once, folded
+    with its stage's table when that table folds."""
     lines = ["", "## Checks", "",
              f"{len(result.checks)} checks: |value| ≤ tolerance passes; 'of tolerance' is |value| / "
-             f"tolerance. Each stage's notes are listed once and referred to as [n]."]
+             f"tolerance. Each stage's notes are listed once and referred to as [n]; each check links "
+             f"to the figure and the data file that show it."]
     for stage, checks in _checks_by_stage(result.checks).items():
         v = Verdict.of(checks)
         lines += ["", f"### Stage: {STAGE_TITLES.get(stage, stage)}", "",
@@ -355,15 +362,21 @@ def checks_lines(result) -> list[str]:
         for k in checks:
             if k.note:
                 notes.setdefault(k.note, len(notes) + 1)
-        lines += ["", f"<!-- details: {stage}: {len(checks)} checks -->",
-                  "| check | value | tolerance | unit | of tolerance | verdict | note |",
-                  "|---|---|---|---|---|---|---|"]
+        fold = len(checks) > LONG_TABLE_ROWS
+        lines += ["", f"<!-- fold: {stage}: {len(checks)} checks{' and their notes' if notes else ''} -->"
+                  if fold else f"<!-- details: {stage}: {len(checks)} checks -->",
+                  "| check | value | tolerance | unit | of tolerance | verdict | note | figure · data |",
+                  "|---|---|---|---|---|---|---|---|"]
         for k in checks:
+            fig, data = check_figure(k.name, figures), check_data_file(k.name, files)
             lines.append(f"| {k.name} | {format_value(k.value, k.tolerance)} | "
                          f"{format_value(k.tolerance, k.tolerance)} | {k.unit} | "
-                         f"{_pct_of_tol(k)} | {_verdict(k)} | {f'[{notes[k.note]}]' if k.note else ''} |")
+                         f"{_pct_of_tol(k)} | {_verdict(k)} | {f'[{notes[k.note]}]' if k.note else ''} | "
+                         f"[{fig}](#fig-{slug(fig)}) · [{data.rsplit('/', 1)[-1]}]({data}) |")
         if notes:
             lines += [""] + [f"- [{n}] {note}" for note, n in notes.items()]
+        if fold:
+            lines.append("<!-- /fold -->")
     return lines
 
 
@@ -391,22 +404,41 @@ def audit_lines(result) -> list[str]:
              "|---|---|---|---|---|---|---|"]
     for f in shown:
         lines.append(f"| {f.check} | {f.severity} | {_audit_concerns(f, c)} | {_fmt(f.value)} | "
-                     f"{_fmt(f.expected)} | {f.unit} | {f.message} |")
+                     f"{_fmt(f.expected)} | {f.unit} | {md_text(f.message)} |")
     if ok:
         lines += ["", f"<!-- details: {len(ok)} findings with severity ok -->",
                   "| check | value | expected | unit | finding |", "|---|---|---|---|---|"]
         for f in ok:
-            lines.append(f"| {f.check} | {_fmt(f.value)} | {_fmt(f.expected)} | {f.unit} | {f.message} |")
+            lines.append(f"| {f.check} | {_fmt(f.value)} | {_fmt(f.expected)} | {f.unit} | {md_text(f.message)} |")
     return lines
 
 
-def validation_figures(result) -> dict:
+def interactive_figures(result) -> dict:
+    """``{name: Plotly spec}`` (:mod:`.interactive`) of the figures the default page draws in
+    the browser: ``time_<surface>_<kind>`` (opening on :func:`.interactive.transient_window_s`),
+    ``bode_<channel>``, ``nichols_<channel>`` and ``check_margins``; the other figures of
+    :func:`validation_figures` stay SVG."""
+    out = {}
+    modes = result.linear_model.modes
+    for cmp in result.time_comparisons:
+        end = float(cmp.nonlinear["t_s"].iloc[-1]) if len(cmp.nonlinear) else 0.0
+        out[f"time_{cmp.surface}_{cmp.kind}"] = time_comparison_spec(cmp, transient_window_s(modes, cmp.surface, end))
+    for key, curves in result.bode_curves.items():
+        out[f"bode_{key}"] = bode_spec(curves)
+        out[f"nichols_{key}"] = nichols_spec(curves)
+    out[MARGINS_FIGURE] = margins_spec(margin_rows(result.checks))
+    return out
+
+
+def validation_figures(result, interactive: bool = False) -> dict:
     """``{name: draw}`` of every figure of a main-job result, in report order; ``draw()`` returns it.
 
     ``modes`` (the eigenvalue map, when the linearization ran), the flying-qualities charts
     ``flying_qualities_cap_zeta`` and ``flying_qualities_dutch_roll``, ``time_<surface>_<kind>``
     (each checked step and ramp), then ``bode_<channel>`` and ``nichols_<channel>``
-    (each frequency-domain channel). Figures are drawn only when called, one at a
+    (each frequency-domain channel), ``check_margins`` (every check against its tolerance).
+    ``interactive``: without the time, Bode, Nichols and margins figures, which the default page
+    draws in the browser (:func:`interactive_figures`). Figures are drawn only when called, one at a
     time, so writing a report never holds them all; every ``draw`` pickles (a module-level
     function and plain data), so :func:`render_figures` can draw them in worker processes.
     """
@@ -414,7 +446,7 @@ def validation_figures(result) -> dict:
     if result.linearization is not None:
         c = result.condition
         out["modes"] = partial(mode_map_figure, None, result.linearization,
-                               title=f"{result.aircraft.title}: {c.altitude_m:.0f} m, {c.speed_kt:.0f} kt TAS")
+                               title=f"{figure_text(result.aircraft.title)}: {c.altitude_m:.0f} m, {c.speed_kt:.0f} kt TAS")
     fq = result.flying_qualities
     if fq is not None:
         ident = result.identified_flying_qualities
@@ -429,19 +461,27 @@ def validation_figures(result) -> dict:
         out[f"nichols_{key}"] = partial(nichols_figure, curves)
     if getattr(result, "sas", None) is not None:      # the optional sas stage
         out.update(sas_figures(result.sas))
+    if interactive:    # drawn in the browser instead (interactive_figures)
+        out = {k: v for k, v in out.items() if not k.startswith(("time_", "bode_", "nichols_"))}
+    else:
+        out[MARGINS_FIGURE] = partial(margins_figure, margin_rows(result.checks))
     return out
 
 
-def markdown_report(result, figure_files: dict) -> str:
+def markdown_report(result, figure_files: dict, files: dict | None = None) -> str:
     """The report as Markdown: verdict banner and summary first, then the sections in detail.
 
-    The HTML page (:func:`html_report`) is made from these lines: every ``## `` section gets an
+    The HTML page (:func:`html_report`) is made from these lines: every ``"## "`` section gets an
     anchor and a table-of-contents entry, and tables longer than :data:`LONG_TABLE_ROWS` collapse
     (under the text of a ``<!-- details: ... -->`` line before them). A new section goes into the
-    sequence below, as its own ``## `` heading.
+    sequence below, as its own ``"## "`` heading.
+
+    ``figure_files``: ``{name: relative path}`` of the figures (None: an interactive figure,
+    in report.html only); ``files``: ``{relative path: text or bytes or None}`` of every output
+    file, listed in the "Data" section with the columns read from them (None: no such section).
     """
     c = result.condition
-    lines = [f"# rq4-verify validation report: {result.aircraft.title}", ""]
+    lines = [f"# rq4-verify validation report: {md_text(result.aircraft.title)}", ""]
     lines += verdict_banner(result)
     lines += summary_lines(result, figure_files)
     lines += ["", "## Condition and versions", "",
@@ -456,7 +496,7 @@ def markdown_report(result, figure_files: dict) -> str:
               f"**Verdict: {result.verdict.word}** — {result.verdict.counts_text()}.", "",
               "Versions: " + ", ".join(f"{k} {v}" for k, v in result.versions.items()), "",
               tolerances_text(result.tolerances)]
-    lines += checks_lines(result)
+    lines += checks_lines(result, figure_files, files or {})
     t = result.linear_model.trim
     jt = result.jsbsim_trim
     lines += ["", "## Trim", "", "| quantity | analytic | JSBSim |", "|---|---|---|"]
@@ -474,6 +514,7 @@ def markdown_report(result, figure_files: dict) -> str:
     for name in (() if det is None else det.undetermined()):
         lines += ["", f"{name}: {det[name].describe()}."]
     lines += _frame_lines(result)
+    lines += step_metrics_markdown(result.step_metrics)
     lines += flying_qualities_markdown(result)
     if getattr(result, "sas", None) is not None:      # the optional sas stage
         lines += [""] + sas_markdown(result.sas)
@@ -483,26 +524,46 @@ def markdown_report(result, figure_files: dict) -> str:
     lines += experiment_choice_lines(result)
     lines += audit_lines(result)
     if result.notes:
-        lines += ["", "## Notes", ""] + [f"- {n}" for n in result.notes]
+        lines += ["", "## Notes", ""] + [f"- {md_text(n)}" for n in result.notes]
     rest = {k: v for k, v in figure_files.items() if k not in KEY_FIGURES}
     if figure_files:
         lines += ["", "## Figures", ""]
         shown = [k for k in KEY_FIGURES if k in figure_files]
         if shown:
             lines += [f"In the [summary](#summary): {', '.join(shown)}.", ""]
-        for name, fname in rest.items():
-            lines.append(f"![{name}]({fname})")
+        if any(v is None for v in figure_files.values()):
+            lines += ["Interactive figures (time, frequency): drag to zoom, double-click to reset, hover "
+                      "for values, click a legend entry to hide its trace; the time figures open on the "
+                      "fast transient ('whole record' shows all of it). Other figures: a click opens the "
+                      "figure's file full size.", ""]
+        lines += ["<!-- gallery -->"] + [_figure_line(name, fname) for name, fname in rest.items()]
+        lines.append("<!-- /gallery -->")
+    if files is not None:
+        lines += data_section_lines(files)
     lines += ["", "## Stage timings", "", "| stage | wall time [s] |", "|---|---|"]
     lines += [f"| {k} | {v:.2f} |" for k, v in result.timings_s.items()]
     return "\n".join(lines) + "\n"
 
 
-def html_report(result, figures: dict) -> str:
-    """Self-contained HTML (``{name: figure bytes}`` embedded as base64), from :func:`markdown_report`."""
+def html_report(result, figures: dict, plots: dict | None = None, *, files: dict | None = None,
+                script_src: str = PLOTLY_JS, static: bool = False) -> str:
+    """Self-contained HTML (``{name: figure bytes}`` embedded as base64), from :func:`markdown_report`.
+
+    ``plots``: ``{name: Plotly spec}`` of the interactive figures (:func:`interactive_figures`),
+    drawn by the ``plotly.min.js`` at ``script_src`` (relative to the page); ``files``: the
+    output files for the "Data" section; ``static``: a page without any script.
+    """
+    plots = plots or {}
     names = {name: f"figures/{name}.{FIGURE_FORMAT}" for name in figures}
-    md = markdown_report(result, names)
+    names.update({name: None for name in plots})
+    names = {n: names[n] for n in _report_order(result, names)}
+    md = markdown_report(result, names, files)
+    captions = {n: figure_caption(n, result, result.checks, names) for n in names}
     return markdown_page(md, f"rq4-verify: {result.aircraft.title}", figures,
-                         verdict=verdict_css(result.verdict))
+                         verdict=verdict_css(result.verdict), captions=captions,
+                         plots={n: (spec_json(p), p["layout"]["height"]) for n, p in plots.items()},
+                         links={n: v for n, v in names.items() if v}, script_src=script_src,
+                         wide=("modes",), static=static)
 
 
 def _envelope_text(env) -> str:
@@ -517,41 +578,82 @@ def _envelope_text(env) -> str:
 #: write again (figures of stages not run this time, ...) are removed.
 #: ``figures/*.png``: the figures of versions that wrote PNG, removed by a re-run over their folder.
 REPORT_FILES = ("report.html", "report.md", "summary.json", f"figures/*.{FIGURE_FORMAT}", "figures/*.png",
-                "histories/*.csv")
+                "histories/*.csv", PLOTLY_JS)
 
 
 def _history_csv(df) -> str:
     return df.to_csv(index=False)
 
 
-def write_report(result, out_dir: str | Path, *, executor=None, quiet: bool = True) -> dict:
-    """Draw the figures of ``result`` and write the output folder; ``{kind: path}`` of what was written.
+def write_report(result, out_dir: str | Path, *, executor=None, quiet: bool = True, static: bool = False,
+                 plotly_src: str | None = None) -> dict:
+    """Draw the figures of ``result`` and write the output folder.
 
-    ``executor``: where the figures are drawn and the history CSVs formatted, side by side
-    (:func:`rq4verify.compare.report.style.render_figures`; default this process); the workers
-    return bytes and text, this process writes every file. ``quiet``: no progress bar (one per
-    figure or table otherwise, on a terminal only).
+    The page is interactive by default: the time, Bode, Nichols and margins figures are
+    Plotly specs drawn in the browser (:func:`interactive_figures`) by ``plotly.min.js``, copied
+    into the folder, or (``plotly_src``, a path relative to the page) one copy that
+    pages share (a batch's); ``static``: every figure an SVG, a page without any script.
 
     All files or none (:class:`rq4verify._io.OutputSet`): a failure while
     writing leaves the previous report as it was; files of :data:`REPORT_FILES`
     that an earlier run wrote and this one does not are removed.
+
+    Parameters
+    ----------
+    result : ValidationResult
+        The main job's result (:func:`rq4verify.compare.runs.pipeline.run_validation`).
+    out_dir : str or Path
+        The output folder (``report.html``, ``report.md``, ``summary.json``, ``figures/``,
+        the history CSVs).
+    executor : ExecutorSpec, optional
+        Where the figures are drawn and the history CSVs formatted, side by side
+        (:func:`rq4verify.compare.report.style.render_figures`; default this process); the
+        workers return bytes and text, this process writes every file.
+    quiet : bool
+        No progress bar (one per figure or table otherwise, on a terminal only).
+    static : bool
+        Every figure an SVG, no script in the page.
+    plotly_src : str, optional
+        Where the page loads ``plotly.min.js`` from, relative to it (a batch's one copy); None:
+        the library is written into the folder.
+
+    Returns
+    -------
+    dict
+        ``{kind: path}`` of what was written.
     """
     written = {}
-    jobs = dict(validation_figures(result))
+    jobs = dict(validation_figures(result, interactive=not static))
     csv_names = {f"csv:{name}": name for name in result.histories}
     jobs.update({key: partial(_history_csv, result.histories[name]) for key, name in csv_names.items()})
     made = render_figures(jobs, executor, quiet=quiet, desc="rq4-verify report")
+    plots = {} if static else interactive_figures(result)
     figures = {k: v for k, v in made.items() if k not in csv_names}
-    figure_files = {}
-    with OutputSet(out_dir, owned=REPORT_FILES) as out:
-        for name, data in figures.items():
-            p = out.write_bytes(f"figures/{name}.{FIGURE_FORMAT}", data)
-            figure_files[name] = f"figures/{p.name}"
-            written[f"figure:{name}"] = p
-        for key, name in csv_names.items():
-            written[f"history:{name}"] = out.write_text(f"histories/{name}.csv", made[key])
-        written["summary"] = out.write_text(
-            "summary.json", json.dumps(to_jsonable(result.summary()), indent=2, allow_nan=False) + "\n")
-        written["markdown"] = out.write_text("report.md", markdown_report(result, figure_files))
-        written["html"] = out.write_text("report.html", html_report(result, figures))
+    files: dict = {}
+    for name, data in figures.items():
+        files[f"figures/{name}.{FIGURE_FORMAT}"] = data
+    for key, name in csv_names.items():
+        files[f"histories/{name}.csv"] = made[key]
+    files["summary.json"] = json_text(result.summary())
+    if plots and plotly_src is None:
+        files[PLOTLY_JS] = plotly_js_bytes()
+    listed = {**files, "report.md": None, "report.html": None, MANIFEST: None}
+    page = html_report(result, figures, plots, files=listed, script_src=plotly_src or PLOTLY_JS, static=static)
+    with OutputSet(out_dir, owned=REPORT_FILES, command="run") as out:
+        for path, data in files.items():
+            p = out.write_bytes(path, data) if isinstance(data, bytes) else out.write_text(path, data)
+            kind = ("figure:" + p.stem if path.startswith("figures/") else "history:" + p.stem
+                    if path.startswith("histories/") else "summary" if path == "summary.json" else "plotly")
+            written[kind] = p
+        figure_files = {n: f"figures/{n}.{FIGURE_FORMAT}" for n in figures}
+        figure_files.update({n: None for n in plots})
+        names = {n: figure_files[n] for n in _report_order(result, figure_files)}
+        written["markdown"] = out.write_text("report.md", markdown_report(result, names, listed))
+        written["html"] = out.write_text("report.html", page)
     return written
+
+
+def _report_order(result, names) -> list:
+    """Figure names in the report's order (:func:`validation_figures`), then the margins figure."""
+    order = list(validation_figures(result, interactive=False))
+    return sorted(names, key=lambda n: order.index(n) if n in order else len(order))

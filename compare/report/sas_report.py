@@ -9,18 +9,17 @@ time comparisons); :func:`write_sas_report` writes ``report.html`` (self-contain
 
 from __future__ import annotations
 
-import json
 import math
 from functools import partial
 from pathlib import Path
 
 from rq4verify._io import OutputSet
+from rq4verify._text import json_text, md_text
 from rq4verify.linear.flying_qualities import level_text
 from rq4verify.linear.sas import LOOP_KINDS
 from rq4verify.vocabulary import MODES
 
 from .tables import tolerances_text
-from ..io import to_jsonable
 from .figures import time_comparison_figure
 from .sas_plots import closed_loop_modes_figure, nichols_loop_figure, root_locus_figure
 from .style import FIGURE_FORMAT, figure_bytes
@@ -175,8 +174,20 @@ SAS_FILES = ("report.html", "report.md", "sas.json", f"figures/*.{FIGURE_FORMAT}
 
 
 def write_sas_report(result, out_dir: str | Path) -> dict:
-    """Draw the figures and write the SAS folder, all files or none (:class:`rq4verify._io.OutputSet`);
-    ``{kind: path}`` of what was written."""
+    """Draw the figures and write the SAS folder, all files or none (:class:`rq4verify._io.OutputSet`).
+
+    Parameters
+    ----------
+    result : SasResult
+        The SAS job's result (:func:`rq4verify.compare.runs.sas.run_sas`).
+    out_dir : str or Path
+        The output folder.
+
+    Returns
+    -------
+    dict
+        ``{kind: path}`` of what was written.
+    """
     written = {}
     drawn = {name: figure_bytes(draw()) for name, draw in sas_figures(result).items()}
     files = {name: f"figures/{name}.{FIGURE_FORMAT}" for name in drawn}
@@ -184,17 +195,16 @@ def write_sas_report(result, out_dir: str | Path) -> dict:
     v = Verdict.of(result.checks)
     verdict = (f"**Verdict: {v.word}** — {v.counts_text('SAS checks')}; {result.condition.name}, "
                f"{result.condition.altitude_m:.0f} m, {result.condition.speed_kt:.1f} kt TAS.")
-    md = [f"# {title}", "", verdict, ""] + sas_markdown(result) + ["", "## Figures", ""]
+    md = [f"# rq4-verify sas: {md_text(result.aircraft.title)}", "", verdict, ""] + sas_markdown(result) + ["", "## Figures", ""]
     md += [f"![{n}]({f})" for n, f in files.items()]
     md += ["", "## Timings", "", "| step | wall time [s] |", "|---|---|"]
     md += [f"| {k} | {v:.2f} |" for k, v in result.timings_s.items()]
     text = "\n".join(md) + "\n"
     verdict_class = verdict_css(v)
-    with OutputSet(out_dir, owned=SAS_FILES) as out:   # all or none; stale figures removed
+    with OutputSet(out_dir, owned=SAS_FILES, command="sas") as out:   # all or none; stale figures removed
         for name, data in drawn.items():
             written[f"figure:{name}"] = out.write_bytes(files[name], data)
-        written["json"] = out.write_text("sas.json", json.dumps(to_jsonable(result.to_dict()), indent=2,
-                                                                allow_nan=False) + "\n")
+        written["json"] = out.write_text("sas.json", json_text(result.to_dict()))
         written["markdown"] = out.write_text("report.md", text)
         written["html"] = out.write_text("report.html", markdown_page(text, title, drawn, verdict_class))
     return written

@@ -24,6 +24,7 @@ import matplotlib
 import matplotlib.pyplot as plt
 import numpy as np
 
+from rq4verify._text import figure_text
 from rq4verify.vocabulary import MODES_OF_SUBSYSTEM
 
 from ..verdicts.tolerances import default_tolerances
@@ -102,7 +103,7 @@ def mode_map_figure(result):
             n_v = len(result.speeds_kt)
             ax.plot(result.speeds_kt[k % n_v], result.altitudes_m[k // n_v] / 1e3, "o", mfc="none",
                     mec="red", ms=12)
-    fig.suptitle(f"{result.source.aircraft.title}: JSBSim modes over the envelope (ISA, level flight)")
+    fig.suptitle(f"{figure_text(result.source.aircraft.title)}: JSBSim modes over the envelope (ISA, level flight)")
     return fig
 
 
@@ -165,7 +166,7 @@ def root_locus_figure(result, altitudes_m=None):
                    title="altitude (JSBSim markers)", title_fontsize=8)
     fig.colorbar(matplotlib.cm.ScalarMappable(norm=norm, cmap=cmap), cax=fig.add_axes((0.92, 0.22, 0.012, 0.64)),
                  label="true airspeed [kt]")
-    fig.suptitle(f"{result.source.aircraft.title}: root locus across speed")
+    fig.suptitle(f"{figure_text(result.source.aircraft.title)}: root locus across speed")
     return fig
 
 
@@ -192,7 +193,7 @@ def trim_curves_figure(result):
     handles, labels = axes[0].get_legend_handles_labels()
     fig.legend(handles, labels, loc="center left", bbox_to_anchor=(0.875, 0.5), fontsize=8,
                title="altitude\n(— analytic,\n× JSBSim)", title_fontsize=8, frameon=False)
-    fig.suptitle(f"{result.source.aircraft.title}: level-flight trim (ISA)")
+    fig.suptitle(f"{figure_text(result.source.aircraft.title)}: level-flight trim (ISA)")
     return fig
 
 

@@ -2,14 +2,12 @@
 
 from __future__ import annotations
 
-import html as _html
-import json
 import math
 from pathlib import Path
 
 from rq4verify._io import OutputSet
+from rq4verify._text import html_text, json_text
 
-from ..io import to_jsonable
 from ..runs.points import (STATUS_ERROR, STATUS_MISMATCH, STATUS_NO_TRIM, STATUS_NOT_JUDGED,
                            STATUS_OUTSIDE_ENVELOPE, STATUS_VALIDATED, package_version)
 from ..runs.sweep import SweepResult, sweep_csv
@@ -36,7 +34,16 @@ FIGURE_COSTS = {"mode_maps": 0.84, "level_maps": 0.32, "root_locus": 0.45, "trim
 def write_sweep(result: SweepResult, out_dir: str | Path, *, figures: bool = True, executor=None) -> dict:
     """Write ``sweep.csv``, ``sweep.json``, ``sweep.html`` and ``figures/*.svg``, all or none.
 
-    ``executor``: local processes to draw the figures on (default this process).
+    Parameters
+    ----------
+    result : SweepResult
+        The finished sweep (:func:`rq4verify.compare.runs.sweep.run_sweep`).
+    out_dir : str or Path
+        The sweep folder (its ``points/`` stay).
+    figures : bool
+        Draw the figures (False: the table and the page only).
+    executor : ExecutorSpec, optional
+        Local processes to draw the figures on (default this process).
 
     Returns
     -------
@@ -46,10 +53,9 @@ def write_sweep(result: SweepResult, out_dir: str | Path, *, figures: bool = Tru
     drawn = {}
     if figures:
         drawn = render_figures(sweep_figures(result), executor, costs=FIGURE_COSTS)
-    with OutputSet(out_dir, owned=SWEEP_FILES) as out:   # all or none; stale figures removed
+    with OutputSet(out_dir, owned=SWEEP_FILES, command="sweep") as out:   # all or none; stale figures removed
         written = {"csv": out.write_text("sweep.csv", sweep_csv(result)),
-                   "json": out.write_text("sweep.json", json.dumps(to_jsonable(result.to_dict()), indent=2,
-                                                                   allow_nan=False) + "\n")}
+                   "json": out.write_text("sweep.json", json_text(result.to_dict()))}
         for name, data in drawn.items():
             written[f"figure:{name}"] = out.write_bytes(f"figures/{name}.{FIGURE_FORMAT}", data)
         written["html"] = out.write_text("sweep.html", sweep_html(result, drawn, CSS))
@@ -63,7 +69,7 @@ def _cell(v) -> str:
         return "yes" if v else "no"
     if isinstance(v, float):
         return f"{v:.5g}"
-    return _html.escape(str(v))
+    return html_text(str(v))
 
 
 _STATUS_MARK = {STATUS_VALIDATED: "✓", STATUS_MISMATCH: "✗", STATUS_NO_TRIM: "·", STATUS_ERROR: "!",
@@ -77,7 +83,7 @@ def _status_grid(result: SweepResult) -> str:
     rows, classes = [], []
     for i, h in reversed(list(enumerate(result.altitudes_m))):
         pts = result.points[i * n_v:(i + 1) * n_v]
-        rows.append([f"{h:g}"] + [f"<span title='{_html.escape(p.status + (': ' + p.reason if p.reason else ''), quote=True)}'>"
+        rows.append([f"{h:g}"] + [f"<span title='{html_text(p.status + (': ' + p.reason if p.reason else ''))}'>"
                                   f"{_STATUS_MARK.get(p.status, '?')}</span>" for p in pts])
         classes.append([""] + [p.status for p in pts])
     return table_html(header, rows, cell_classes=lambda i, j: classes[i][j], raw_cells=True)
@@ -97,18 +103,18 @@ def sweep_html(result: SweepResult, figures: dict, css: str = "") -> str:
     sections += [(f"fig-{slug(n)}", n.replace("_", " ")) for n in figures]
     sections += [("points", "Points (table)")]
     out = ["<!doctype html><html><head><meta charset='utf-8'>",
-           f"<title>rq4-verify sweep: {_html.escape(src.aircraft.title)}</title><style>{css}"
+           f"<title>rq4-verify sweep: {html_text(src.aircraft.title)}</title><style>{css}"
            "td.validated{color:#176617}td.mismatch,td.error{color:#b00;font-weight:bold}"
            "td.no_trim{color:#999}td.not_judged,td.outside_data_envelope{color:#8a5a00;font-weight:bold}"
            "</style></head><body>",
-           f"<h1>Trim sweep: {_html.escape(src.aircraft.title)}</h1>",
+           f"<h1>Trim sweep: {html_text(src.aircraft.title)}</h1>",
            banner_html(verdict_css(v),
                        f"<b>{v.word}</b> — {len(result.points)} points: "
                        f"{c[STATUS_VALIDATED]} validated, {c[STATUS_MISMATCH]} mismatch, "
                        f"{c[STATUS_NOT_JUDGED]} not judged, {c[STATUS_OUTSIDE_ENVELOPE]} outside the "
                        f"data's envelope, {c[STATUS_NO_TRIM]} no trim, {c[STATUS_ERROR]} error · aircraft "
-                       f"<b>{_html.escape(src.aircraft.name)}</b> · derivative frame "
-                       f"<b>{_html.escape(src.aircraft.derivative_frame)}</b> · "
+                       f"<b>{html_text(src.aircraft.name)}</b> · derivative frame "
+                       f"<b>{html_text(src.aircraft.derivative_frame)}</b> · "
                        f"{min(result.altitudes_m):g}–{max(result.altitudes_m):g} m × "
                        f"{min(result.speeds_kt):g}–{max(result.speeds_kt):g} kt TAS (ISA, level flight)"),
            "<h2 id='summary'>Summary</h2>",
@@ -121,13 +127,13 @@ def sweep_html(result: SweepResult, figures: dict, css: str = "") -> str:
     if worst is not None:
         out.append(f"<p>Largest analytic vs JSBSim mode discrepancy: <b>{worst.max_mode_discrepancy_pct:.3g} %"
                    f"</b> at {worst.altitude_m:g} m, {worst.speed_kt:g} kt.</p>")
-    out.append(f"<p>Data file {_html.escape(src.label)} (sha256 {src.sha256[:16]}…), rq4-verify "
-               f"{_html.escape(package_version())} (this run computed {result.n_computed} points, reused "
-               f"{result.n_reused}, on {_html.escape(result.executor.describe())}, "
+    out.append(f"<p>Data file {html_text(src.label)} (sha256 {src.sha256[:16]}…), rq4-verify "
+               f"{html_text(package_version())} (this run computed {result.n_computed} points, reused "
+               f"{result.n_reused}, on {html_text(result.executor.describe())}, "
                f"{result.wall_time_s:.1f} s).</p>")
     out.append(toc_html(sections[2:]))
     for name, data in figures.items():
-        out.append(f"<h2 id='fig-{slug(name)}'>{_html.escape(name.replace('_', ' '))}</h2>")
+        out.append(f"<h2 id='fig-{slug(name)}'>{html_text(name.replace('_', ' '))}</h2>")
         out.append(figure_html(name, data).replace(f" id='fig-{slug(name)}'", ""))
     cols = list(df.columns)
     rows, classes = [], []
@@ -137,7 +143,7 @@ def sweep_html(result: SweepResult, figures: dict, css: str = "") -> str:
             if isinstance(v, float) and math.isnan(v):
                 v = None
             if k == "reason" and v:
-                cells.append(f"<span title='{_html.escape(str(v), quote=True)}'>{_html.escape(short_text(v))}</span>")
+                cells.append(f"<span title='{html_text(str(v))}'>{html_text(short_text(v))}</span>")
                 cls.append("reason")
                 continue
             cells.append(_cell(v))

@@ -10,7 +10,17 @@ from ..verdicts.modes import mode_checks
 from ..verdicts.time import channel_tolerance
 from ..verdicts.tolerances import Tolerances
 
-__all__ = ["format_table", "format_comparison", "tolerances_text"]
+__all__ = ["format_table", "format_comparison", "tolerances_text", "mode_summary_cell",
+           "step_metrics_markdown"]
+
+
+def mode_summary_cell(m) -> str:
+    """A mode in one table cell: omega and zeta of an oscillatory one, tau of a real one, "-" for none."""
+    if m is None:
+        return "-"
+    if m.wn_rad_s is not None:
+        return f"ωn {m.wn_rad_s:.4g} rad/s, ζ {m.zeta:.4g}"
+    return f"τ {m.tau_s:.5g} s"
 
 #: How a table row states a check's status.
 _STATUS_WORD = {"passed": "PASS", "failed": "FAIL", "not_judged": "NOT JUDGED"}
@@ -100,3 +110,32 @@ def tolerances_text(tol) -> str:
     if over:
         text += "; set by the file: " + ", ".join(f"{k} = {v}" for k, v in over.items())
     return text + "."
+
+
+def _cell(lin, nl, digits: int = 4) -> str:
+    fmt = lambda v: "-" if v is None else f"{v:.{digits}g}"   # noqa: E731
+    return f"{fmt(lin)} / {fmt(nl)}"
+
+
+def step_metrics_markdown(metrics: Sequence) -> list[str]:
+    """The report's step-metric section: one row per step and channel of
+    :class:`~rq4verify.compare.time.stepinfo.StepMetrics`, linear / nonlinear in each cell
+    (python-control ``step_info``; angles in deg, rates in deg/s); empty without steps."""
+    if not metrics:
+        return []
+    lines = ["", "## Step metrics (linear / nonlinear)", "",
+             "python-control `step_info` (MATLAB `stepinfo`) of each step's linear and nonlinear response "
+             "over the channel's small-perturbation window: rise time 10-90 %, settling time into 2 % of "
+             "the final value (the last sample of the window), overshoot in % of it, peak the largest |y|. "
+             "Measured, not checked (the time checks judge the NRMSE).", "",
+             "| step | model | channel | rise time [s] | settling time [s] | overshoot [%] | peak | "
+             "peak time [s] | final value | window [s] |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
+    for m in metrics:
+        a, b = m.linear, m.nonlinear
+        lines.append(f"| {m.record} | {m.model} | {m.channel} | {_cell(a.rise_time_s, b.rise_time_s)} | "
+                     f"{_cell(a.settling_time_s, b.settling_time_s)} | "
+                     f"{_cell(a.overshoot_pct, b.overshoot_pct, 3)} | {_cell(a.peak, b.peak)} [{m.unit}] | "
+                     f"{_cell(a.peak_time_s, b.peak_time_s)} | {_cell(a.steady_state, b.steady_state)} | "
+                     f"{m.window_end_s:.1f} |")
+    return lines

@@ -16,7 +16,6 @@ instability and of each level; the JSBSim agreement), ``jsbsim.csv`` (with
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import matplotlib.pyplot as plt
@@ -25,10 +24,10 @@ import pandas as pd
 from matplotlib.ticker import MaxNLocator
 
 from rq4verify._io import OutputSet
+from rq4verify._text import figure_text, json_text
 from rq4verify.linear.flying_qualities import assess, model_inputs
 from rq4verify.linear.uncertainty import OSCILLATORY, STATUS_OK
 
-from ..io import to_jsonable
 from .style import FIGURE_FORMAT, figure_bytes
 from .fq_plots import cap_zeta_figure, dutch_roll_figure
 
@@ -77,7 +76,7 @@ def mode_histograms_figure(result):
         ax.ticklabel_format(axis="x", useOffset=False)
         ax.tick_params(labelsize=8)
         ax.legend(fontsize=7)
-    fig.suptitle(f"{result.aircraft.title}: {len(result.draws)} draws ({result.spread.describe()}), "
+    fig.suptitle(f"{figure_text(result.aircraft.title)}: {len(result.draws)} draws ({result.spread.describe()}), "
                  f"seed {result.seed}; {result.condition.altitude_m:.0f} m, {result.condition.speed_kt:.1f} kt, "
                  f"{result.aircraft.derivative_frame} frame; {s.n_no_trim} draws without a level trim",
                  fontsize=10)
@@ -115,14 +114,27 @@ UNCERTAINTY_FILES = ("draws.csv", "jsbsim.csv", "uncertainty.json", f"figures/*.
 
 
 def write_uncertainty(result, out_dir: str | Path) -> dict:
-    """Write the output folder of ``result``, all files or none; ``{kind: path}`` of what was written."""
+    """Write the output folder of ``result``, all files or none.
+
+    Parameters
+    ----------
+    result : UncertaintyResult
+        The finished Monte Carlo (:func:`rq4verify.compare.runs.uncertainty.run_uncertainty`).
+    out_dir : str or Path
+        The output folder (``draws.csv``, ``jsbsim.csv``, ``uncertainty.json``, ``figures/``).
+
+    Returns
+    -------
+    dict
+        ``{kind: path}`` of what was written.
+    """
     figures = {name: figure_bytes(draw()) for name, draw in uncertainty_figures(result).items()}
-    with OutputSet(out_dir, owned=UNCERTAINTY_FILES) as out:
+    with OutputSet(out_dir, owned=UNCERTAINTY_FILES, command="uncertainty") as out:
         written = {"csv": out.write_text("draws.csv", result.draws.to_csv(index=False))}
         if result.jsbsim:
             written["jsbsim_csv"] = out.write_text("jsbsim.csv", jsbsim_table(result).to_csv(index=False))
         for name, data in figures.items():     # figure_bytes closed each figure
             written[f"figure:{name}"] = out.write_bytes(f"figures/{name}.{FIGURE_FORMAT}", data)
         written["json"] = out.write_text(
-            "uncertainty.json", json.dumps(to_jsonable(result.to_dict()), indent=2, allow_nan=False) + "\n")
+            "uncertainty.json", json_text(result.to_dict()))
     return written
