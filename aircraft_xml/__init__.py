@@ -29,5 +29,12 @@ def __getattr__(name):
 
 
 def packaged_root() -> Path:
-    """JSBSim root directory of the generated RQ-4A kept as package data."""
+    """JSBSim root directory of the generated RQ-4A kept as package data.
+
+    Returns
+    -------
+    pathlib.Path
+        The folder holding ``aircraft/rq4a/rq4a.xml`` (``tests`` check it matches the generator).
+    """
+
     return Path(str(resources.files("rq4verify.aircraft_xml").joinpath("rq4a")))

@@ -49,6 +49,8 @@ from pathlib import Path
 from rq4verify.linear.errors import InputError
 from rq4verify.linear.sas import LOOP_KINDS, SasDesign, SasLoop
 
+from ._elements import _sub
+
 __all__ = ["SasProperties", "sas_properties", "SENSOR_PROPERTY", "add_sas_channels", "read_sas",
            "sas_summer_inputs"]
 
@@ -87,16 +89,6 @@ def sas_properties(loop: str) -> SasProperties:
                          surface_pos_rad=f"fcs/{kind.surface}-pos-rad")
 
 
-def _num(x: float) -> str:
-    x = float(x)
-    return "0.0" if x == 0.0 else repr(x)
-
-
-def _sub(parent, tag, text=None, **attrib):
-    el = ET.SubElement(parent, tag, {k: str(v) for k, v in attrib.items()})
-    if text is not None:
-        el.text = text if isinstance(text, str) else _num(text)
-    return el
 
 
 def _limit_rad(aircraft, surface: str) -> float:

@@ -13,7 +13,7 @@ aircraft directory is self-contained (``load_model_with_paths(NAME,
 out_dir/"aircraft", ...)`` works with any engine path).
 
 What the XML implements (the model of :mod:`rq4verify.linear.aero`, term by term)
------------------------------------------------------------------------
+---------------------------------------------------------------------------------
 * ``<planet>``: a non-rotating sphere of radius 1000 R_E (WGS84 semimajor
   axis), J2 = 0 and GM = g0 R^2, so that gravity is g0 = 9.80665 m/s^2 at sea
   level and g0 (1 - 2h/R) above it: relative residual 9.6e-7 at 3048 m and
@@ -83,6 +83,8 @@ from rq4verify.linear import units
 from rq4verify.linear.aero import RHO_SEA_LEVEL_KG_M3, aero_constants, lateral_derivatives_in
 from rq4verify.linear.aircraft_data import AircraftData
 from rq4verify.linear.errors import InputError
+
+from ._elements import _sub
 
 #: WGS84 semimajor axis [m]; the planet radius is PLANET_SCALE times it.
 WGS84_A_M = 6378137.0
@@ -186,21 +188,6 @@ def gear_geometry(aircraft: AircraftData) -> GearGeometry:
 def engine_file_name(aircraft: AircraftData) -> str:
     """Base name of the engine file (``<name>_engine``)."""
     return f"{aircraft.name}_engine"
-
-
-def _num(x: float) -> str:
-    """Shortest round-trip text of a float (deterministic across runs)."""
-    x = float(x)
-    if x == 0.0:
-        return "0.0"
-    return repr(x)
-
-
-def _sub(parent: ET.Element, tag: str, text=None, **attrib) -> ET.Element:
-    el = ET.SubElement(parent, tag, {k: str(v) for k, v in attrib.items()})
-    if text is not None:
-        el.text = text if isinstance(text, str) else _num(text)
-    return el
 
 
 def _location(parent: ET.Element, name: str | None, x_m: float, y_m: float, z_m: float,
@@ -558,10 +545,28 @@ def aircraft_element(aircraft: AircraftData, actuator_lag_s: float | None = None
                      planet: bool = True, sas=None) -> ET.Element:
     """The ``<fdm_config>`` tree of the aircraft (see the module docstring).
 
-    ``planet=False`` omits the ``<planet>`` element, leaving JSBSim's default
-    rotating WGS84 Earth (only to measure the effect of Earth rotation).
-    ``sas`` (a :class:`rq4verify.linear.sas.SasDesign`) adds its loops and actuators
-    (:mod:`rq4verify.aircraft_xml.fcs`).
+    Parameters
+    ----------
+    aircraft : AircraftData
+        The validated data file.
+    actuator_lag_s : float, optional
+        First-order actuator time constant [s] of every surface; None connects the
+        commands to the surfaces directly.
+    planet : bool
+        Write the generated non-rotating ``<planet>``; False leaves JSBSim's default
+        rotating WGS84 Earth (only to measure the effect of Earth rotation).
+    sas : rq4verify.linear.sas.SasDesign, optional
+        Adds its loops and actuators (:mod:`rq4verify.aircraft_xml.fcs`).
+
+    Returns
+    -------
+    xml.etree.ElementTree.Element
+        The root ``<fdm_config>`` element.
+
+    Raises
+    ------
+    InputError
+        A lag that is not a positive time, or a lag given beside a SAS design.
     """
     if actuator_lag_s is not None and not (math.isfinite(actuator_lag_s) and actuator_lag_s > 0):
         raise InputError(f"actuator lag must be a positive time constant [s], got {actuator_lag_s!r}")
@@ -590,7 +595,25 @@ def _to_text(el: ET.Element) -> str:
 
 def aircraft_files(aircraft: AircraftData, actuator_lag_s: float | None = None,
                    planet: bool = True, sas=None) -> dict[str, str]:
-    """Relative path -> XML text of every file :func:`write_aircraft` writes."""
+    """The files :func:`write_aircraft` writes, as text.
+
+    Parameters
+    ----------
+    aircraft : AircraftData
+        The validated data file.
+    actuator_lag_s : float, optional
+        As :func:`aircraft_element`.
+    planet : bool
+        As :func:`aircraft_element`.
+    sas : rq4verify.linear.sas.SasDesign, optional
+        As :func:`aircraft_element`.
+
+    Returns
+    -------
+    dict of str to str
+        Relative path (``aircraft/<name>/<name>.xml``, its two engine files) -> XML text.
+    """
+
     name = aircraft.name
     return {
         f"aircraft/{name}/{name}.xml": _to_text(aircraft_element(aircraft, actuator_lag_s, planet, sas)),

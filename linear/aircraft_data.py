@@ -23,10 +23,12 @@ from __future__ import annotations
 
 import dataclasses
 import difflib
+import errno
 import math
+import os
 import re
+import stat
 import tomllib
-import unicodedata
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
@@ -35,6 +37,7 @@ from typing import Mapping
 import numpy as np
 
 from rq4verify._names import SAFE_NAME_RULE, name_problem
+from rq4verify._text import text_problem
 
 from . import units
 from .axes import stability_to_body_inertia
@@ -245,8 +248,37 @@ class Controls:
 class AircraftData:
     """A validated aircraft data file, in SI units and radians.
 
-    Attributes (beyond the sections)
-    --------------------------------
+    Made by :func:`load_aircraft` (or :func:`parse_aircraft`); each field is one table of the
+    file (:doc:`/data-file`).
+
+    Parameters
+    ----------
+    name : str
+        The aircraft's safe name (``[aircraft] name``), used in file and folder names.
+    title : str
+        Its human-readable title.
+    geometry : Geometry
+        Wing area [m^2], mean chord [m], span [m] and the optional length [m].
+    mass : MassProperties
+        Mass [kg] and body-axis inertias [kg m^2] (Ixz = +integral(x z dm)).
+    reference : ReferenceCondition
+        The condition the derivatives were taken at: altitude [m], speed [m/s], alpha_ref
+        [rad], C_L, C_D.
+    conditions : mapping of str to NamedCondition
+        The ``[conditions.NAME]`` tables (altitude [m], true airspeed [m/s]).
+    longitudinal : LongitudinalDerivatives
+        The longitudinal derivatives [1/rad; rates hatted, c/2V].
+    lateral : LateralDerivatives
+        The lateral-directional derivatives [1/rad; rates hatted, b/2V].
+    propulsion : Propulsion
+        The thrust law: speed and density exponents, offset [m], thrust angle [rad], maximum
+        sea-level thrust [N].
+    controls : Controls
+        Surface limits [rad], the source's sign conventions, the actuator lag [s].
+    provenance : mapping of str to Provenance
+        Where each value comes from (source, table, page), keyed by dotted field name.
+    source_path : str
+        The file it was read from ('' when built from a dict).
     derivative_axes : {"stability", "body"}
         Axes of the lateral derivatives at alpha_ref, as given in the file.
     derivative_frame : {"stability", "body_fixed"}
@@ -260,6 +292,16 @@ class AircraftData:
         units], keyed by its dotted field name
         (``"derivatives.lateral.Cn_beta"``): half a unit of the last printed
         digit of the file's text, or the value table's ``precision``.
+    flying_qualities_class : str or None
+        MIL-F-8785C airplane Class from ``[flying_qualities] class`` (one of
+        :data:`FLYING_QUALITIES_CLASSES`), or None: then
+        :mod:`rq4verify.linear.flying_qualities` takes a default from the weight.
+    extraction : mapping
+        The optional ``[extraction]`` table as read (informational: where derivatives
+        extracted from a JSBSim model come from, ``rq4-verify derive``).
+    envelope : Envelope or None
+        Where the derivatives hold (``[envelope]``, else the defaults of
+        :mod:`rq4verify.linear.envelope`); None only for an AircraftData built by hand.
     """
 
     name: str
@@ -311,7 +353,23 @@ class AircraftData:
         return "reference"
 
     def condition(self, name: str) -> NamedCondition:
-        """The named condition ``name``; DataFileError listing the known ones if absent."""
+        """The named condition ``name``.
+
+        Parameters
+        ----------
+        name : str
+            A key of :attr:`conditions` (``"mission"``, ``"seed"``, ``"reference"``).
+
+        Returns
+        -------
+        NamedCondition
+            Its altitude [m] and true airspeed [m/s].
+
+        Raises
+        ------
+        DataFileError
+            No such condition; the message lists the known ones.
+        """
         try:
             return self.conditions[name]
         except KeyError:
@@ -321,6 +379,13 @@ class AircraftData:
                                 field_name=f"conditions.{name}", path=self.source_path) from None
 
     def to_dict(self) -> dict:
+        """The aircraft as plain JSON-ready data.
+
+        Returns
+        -------
+        dict
+            Every field, nested tables as dicts, the envelope resolved (:attr:`data_envelope`).
+        """
         out = dataclasses.asdict(self)
         out["provenance"] = {k: v.to_dict() for k, v in self.provenance.items()}
         out["conditions"] = {k: dataclasses.asdict(v) for k, v in self.conditions.items()}
@@ -331,10 +396,24 @@ class AircraftData:
     def with_derivatives(self, changes: Mapping[str, float]) -> "AircraftData":
         """This aircraft with some derivatives replaced (internal units, per rad).
 
-        ``changes`` maps dotted names (``"derivatives.lateral.Cn_beta"``, as in
-        :attr:`precision`) or bare field names (``"Cn_beta"``) to new values.
         A thrust law derived from CT_u or CmT_u (``propulsion.derived``) is
         derived again, as the loader would from a file with those values.
+
+        Parameters
+        ----------
+        changes : mapping of str to float
+            Dotted names (``"derivatives.lateral.Cn_beta"``, as in :attr:`precision`) or bare
+            field names (``"Cn_beta"``) to new values [1/rad, internal units].
+
+        Returns
+        -------
+        AircraftData
+            A new aircraft; this one is unchanged.
+
+        Raises
+        ------
+        KeyError
+            A name that is no derivative.
         """
         # shallow copies of the two flat tables (dataclasses.asdict deep-copies: 5x slower,
         # and a Monte Carlo calls this once per draw)
@@ -360,7 +439,18 @@ class AircraftData:
                                    lateral=LateralDerivatives(**lat), propulsion=prop)
 
     def derivative_value(self, key: str) -> float:
-        """A derivative by dotted or bare name [1/rad, internal units]."""
+        """A derivative by dotted or bare name.
+
+        Parameters
+        ----------
+        key : str
+            ``"derivatives.lateral.Cn_beta"`` or ``"Cn_beta"``.
+
+        Returns
+        -------
+        float
+            Its value [1/rad, internal units].
+        """
         name = key.rsplit(".", 1)[-1]
         for group in (self.longitudinal, self.lateral):
             if hasattr(group, name):
@@ -368,7 +458,13 @@ class AircraftData:
         raise KeyError(f"no derivative named {key!r}")
 
     def derivative_keys(self) -> tuple[str, ...]:
-        """Dotted names of every derivative, in data-file order (longitudinal, then lateral)."""
+        """Dotted names of every derivative, in data-file order (longitudinal, then lateral).
+
+        Returns
+        -------
+        tuple of str
+            ``("derivatives.longitudinal.CL_alpha", ...)``.
+        """
         return (tuple(f"derivatives.longitudinal.{f.name}" for f in dataclasses.fields(self.longitudinal))
                 + tuple(f"derivatives.lateral.{f.name}" for f in dataclasses.fields(self.lateral)))
 
@@ -379,6 +475,16 @@ class AircraftData:
         ``"reference.CL"`` (the force model's C_L at alpha_ref: with
         ``reference.anchor_condition`` the anchored value, not the printed one),
         ``"reference.CD"``, or a derivative (dotted or bare, :meth:`derivative_value`).
+
+        Parameters
+        ----------
+        key : str
+            The parameter's dotted name.
+
+        Returns
+        -------
+        float
+            Its value (SI; derivatives per rad).
         """
         group, _, name = key.rpartition(".")
         if group == "mass":
@@ -401,6 +507,16 @@ class AircraftData:
         (``reference.anchor_condition``, C_L = W/(q S) at that condition) is
         first fixed at its anchored value, so that a heavier aircraft trims at a
         higher alpha instead of carrying a larger C_L at alpha_ref.
+
+        Parameters
+        ----------
+        changes : mapping of str to float
+            :meth:`parameter_value` keys to new values (SI; derivatives per rad).
+
+        Returns
+        -------
+        AircraftData
+            A new aircraft; this one is unchanged.
         """
         derivatives, mass, reference = {}, {}, {}
         for key, value in changes.items():
@@ -424,7 +540,17 @@ class AircraftData:
         return aircraft.with_derivatives(derivatives)
 
     def with_derivative_frame(self, frame: str | None) -> "AircraftData":
-        """This aircraft with ``derivative_frame`` replaced (``None``: unchanged).
+        """This aircraft with ``derivative_frame`` replaced.
+
+        Parameters
+        ----------
+        frame : {"stability", "body_fixed"} or None
+            The new frame (:mod:`rq4verify.linear.conventions`); None keeps this one.
+
+        Returns
+        -------
+        AircraftData
+            This aircraft when the frame does not change, else a copy with the new frame.
 
         Raises
         ------
@@ -539,16 +665,17 @@ class _Reader:
         return value
 
     def check_text(self, value: str, name: str) -> None:
-        """Reject control characters (and the XML non-characters U+FFFE, U+FFFF) in a string.
+        """Reject the characters of the Unicode categories Cc, Cf, Zl, Zp (and the non-characters
+        U+FFFE, U+FFFF) in a string (:func:`rq4verify._text.text_problem`).
 
-        Strings reach one-line messages, reports and the JSBSim XML, where a
-        control character would break the line or make the XML malformed.
+        Strings reach one-line messages, reports and the JSBSim XML, where a control
+        character, a line or paragraph separator would break the line or make the XML
+        malformed, and an invisible format character (a bidirectional override, a
+        zero-width space) would make the text display otherwise than it reads.
         """
-        for c in value:
-            if unicodedata.category(c) == "Cc" or c in "\ufffe\uffff":
-                kind = "a control character" if unicodedata.category(c) == "Cc" else "not a character"
-                self.fail(f"contains U+{ord(c):04X} ({kind}); remove it: strings must be printable "
-                          f"text on one line", name)
+        problem = text_problem(value)
+        if problem:
+            self.fail(problem, name)
 
     def no_unknown(self, table: dict, allowed, prefix: str, hints: Mapping[str, str] | None = None):
         for key in table:
@@ -680,6 +807,7 @@ def load_aircraft(path: str | Path | None = None) -> AircraftData:
     Returns
     -------
     AircraftData
+        The validated data, SI units and radians inside.
 
     Raises
     ------
@@ -687,18 +815,27 @@ def load_aircraft(path: str | Path | None = None) -> AircraftData:
         The file is missing, not TOML, or a field is missing, mistyped,
         unknown, out of range or physically implausible.
     """
+    return load_aircraft_with_bytes(path)[0]
+
+
+def load_aircraft_with_bytes(path: str | Path | None = None) -> tuple[AircraftData, bytes]:
+    """:func:`load_aircraft`, and the exact bytes it parsed.
+
+    The file is read once: a cache keyed by the hash of these bytes
+    (:class:`rq4verify.compare.runs.source.AircraftSource`) holds results computed from
+    exactly them, even if the file is replaced meanwhile.
+    """
     packaged = packaged_aircraft_name(path)
     if packaged is not None:
-        text = packaged_aircraft_bytes(packaged).decode("utf-8")
+        data = packaged_aircraft_bytes(packaged)
         shown = f"{packaged} (embedded)"
     else:
-        p = Path(path)
-        shown = str(p)
-        check_regular_file(p, shown, "a TOML aircraft data file", DataFileError)
-        try:
-            text = p.read_text(encoding="utf-8-sig")   # a UTF-8 byte-order mark is allowed
-        except (OSError, UnicodeDecodeError) as exc:
-            raise DataFileError(f"cannot read file ({exc})", path=shown) from None
+        shown = str(path)
+        data = read_regular_file(Path(path), shown, "a TOML aircraft data file", DataFileError)
+    try:
+        text = data.decode("utf-8-sig")   # a UTF-8 byte-order mark is allowed
+    except UnicodeDecodeError as exc:
+        raise DataFileError(f"cannot read file ({exc})", path=shown) from None
     try:
         # floats keep their text: the printed precision of every derivative comes from it
         doc = tomllib.loads(text, parse_float=_PrintedFloat)
@@ -707,23 +844,70 @@ def load_aircraft(path: str | Path | None = None) -> AircraftData:
     except RecursionError:
         raise DataFileError("not valid TOML for a data file: arrays or tables nested too "
                             "deeply", path=shown) from None
-    return parse_aircraft(doc, shown)
+    return parse_aircraft(doc, shown), data
+
+
+def read_regular_file(p: Path, shown: str, what: str, error) -> bytes:
+    """The bytes of the regular file ``p``, read once (:func:`check_regular_file`'s errors
+    otherwise; opened without blocking and checked again once open, so a FIFO put in its
+    place meanwhile is not waited on)."""
+    check_regular_file(p, shown, what, error)
+    try:
+        fd = os.open(p, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_CLOEXEC", 0))
+    except OSError as exc:
+        raise error(f"cannot read file ({exc.strerror or exc})", path=shown) from None
+    with os.fdopen(fd, "rb") as fh:
+        if not stat.S_ISREG(os.fstat(fd).st_mode):
+            raise error(f"is not a regular file (a device, FIFO or socket); give the path of {what}",
+                        path=shown)
+        try:
+            return fh.read()
+        except OSError as exc:
+            raise error(f"cannot read file ({exc.strerror or exc})", path=shown) from None
 
 
 def check_regular_file(p: Path, shown: str, what: str, error) -> None:
-    """``error(..., path=shown)`` unless ``p`` is a regular file (a FIFO is never opened)."""
-    if p.is_file():
+    """``error(..., path=shown)`` unless ``p`` is a regular file (a FIFO is never opened).
+
+    Says what it is instead: a directory, a device, FIFO or socket, a loop of symbolic
+    links, a symbolic link to nothing, unreadable, or not there.
+    """
+    try:
+        st = os.stat(p)
+    except OSError as exc:
+        if exc.errno == errno.ELOOP:
+            raise error(f"is a loop of symbolic links; give the path of {what}", path=shown) from None
+        if exc.errno == errno.ENOENT and os.path.lexists(p):
+            raise error(f"is a symbolic link to '{os.readlink(p)}', which does not exist; give the "
+                        f"path of {what}", path=shown) from None
+        if exc.errno in (errno.ENOENT, errno.ENOTDIR):
+            raise error(f"file not found; give the path of {what}", path=shown) from None
+        raise error(f"cannot read file ({exc.strerror or exc}); give the path of {what}",
+                    path=shown) from None
+    if stat.S_ISREG(st.st_mode):
         return
-    if p.is_dir():
+    if stat.S_ISDIR(st.st_mode):
         raise error(f"is a directory; give the path of {what}", path=shown)
-    if p.exists():
-        raise error(f"is not a regular file (a device, FIFO or socket); give the path of {what}",
-                    path=shown)
-    raise error(f"file not found; give the path of {what}", path=shown)
+    raise error(f"is not a regular file (a device, FIFO or socket); give the path of {what}",
+                path=shown)
 
 
 def default_aircraft() -> AircraftData:
-    """The embedded RQ-4A Global Hawk data set."""
+    """The embedded RQ-4A Global Hawk data set.
+
+    Returns
+    -------
+    AircraftData
+        ``load_aircraft(None)``: ``linear/data/rq4a.toml``.
+
+    Examples
+    --------
+    >>> import rq4verify as rq
+    >>> aircraft = rq.default_aircraft()
+    >>> aircraft.name, round(aircraft.geometry.span_m, 2)
+    ('rq4a', 35.42)
+    """
+
     return load_aircraft(None)
 
 
@@ -1051,7 +1235,7 @@ def _parse_propulsion(r: _Reader, reference: ReferenceCondition, geometry: Geome
         r.fail(f"thrust speed exponent {n:.4g} is outside {lo} .. {hi}; {how}",
                "propulsion.speed_exponent")
     if pr["thrust_offset_m"] is None and abs(n - 2.0) < 1e-6:
-        r.fail("cannot be derived: with speed_exponent = 2 (CT_u = 0) the thrust moment "
+        r.fail("cannot be derived: with speed_exponent = 2 (derivatives.longitudinal.CT_u = 0) the thrust moment "
                "does not change with speed, so CmT_u carries no information on the "
                "thrust line; give thrust_offset_m [m] explicitly", "propulsion.thrust_offset_m")
     law = thrust_law(reference, geometry, eps, n, pr["thrust_offset_m"], lon_vals["CT_u"],

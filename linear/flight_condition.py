@@ -20,7 +20,7 @@ SPEED_RANGE_KT = (0.0, 2000.0)
 class FlightCondition:
     """A steady, level flight condition.
 
-    Attributes
+    Parameters
     ----------
     altitude_m : float
         Geometric altitude [m] (ISA evaluated at the geopotential altitude).
@@ -51,7 +51,38 @@ class FlightCondition:
     @classmethod
     def from_isa(cls, altitude_m: float, speed_kt: float, density_kg_m3: float | None = None,
                  name: str = "custom", gravity_mps2: float = units.G0_MPS2) -> "FlightCondition":
-        """Condition at a geometric altitude [m] and true airspeed [kt]."""
+        """Condition at a geometric altitude [m] and true airspeed [kt].
+
+        Parameters
+        ----------
+        altitude_m : float
+            Geometric altitude [m], within :data:`ALTITUDE_RANGE_M`.
+        speed_kt : float
+            True airspeed [kt], within :data:`SPEED_RANGE_KT`.
+        density_kg_m3 : float, optional
+            Air density [kg/m^3]; default the ISA value at the geopotential altitude.
+        name : str
+            The condition's name in outputs.
+        gravity_mps2 : float
+            Gravitational acceleration [m/s^2] of the linear model.
+
+        Returns
+        -------
+        FlightCondition
+            The condition, ``density_is_isa`` True unless a density was given.
+
+        Raises
+        ------
+        InputError
+            A value that is not finite or is out of range (exit 2 on the command line).
+
+        Examples
+        --------
+        >>> from rq4verify import FlightCondition
+        >>> c = FlightCondition.from_isa(10000.0, 320.0)
+        >>> round(c.density_kg_m3, 4), round(c.speed_mps, 2)
+        (0.4135, 164.62)
+        """
         for label, value in (("altitude_m", altitude_m), ("speed_kt", speed_kt)):
             if not isinstance(value, (int, float)) or not math.isfinite(value):
                 raise InputError(f"{label} must be a finite number, got {value!r}")
@@ -80,7 +111,20 @@ class FlightCondition:
 
     @classmethod
     def named(cls, aircraft, name: str) -> "FlightCondition":
-        """A named condition of the data file (``mission``, ``seed``, ...) with ISA density."""
+        """A named condition of the data file (``mission``, ``seed``, ...) with ISA density.
+
+        Parameters
+        ----------
+        aircraft : AircraftData
+            The data file that names the condition.
+        name : str
+            A ``[conditions.NAME]`` of it, or ``"reference"``.
+
+        Returns
+        -------
+        FlightCondition
+            At the condition's altitude and speed, ISA density, its gravity if it states one.
+        """
         c = aircraft.condition(name)
         gravity = getattr(c, "gravity_mps2", None)
         return cls.from_isa(c.altitude_m, c.speed_kt, name=name,
@@ -102,6 +146,13 @@ class FlightCondition:
         return self.speed_mps / units.isa_speed_of_sound_mps(self.altitude_m)
 
     def to_dict(self) -> dict:
+        """The condition as plain data.
+
+        Returns
+        -------
+        dict
+            The fields, and ``speed_kt``, ``dynamic_pressure_Pa`` and ``mach``.
+        """
         d = dataclasses.asdict(self)
         d["speed_kt"] = self.speed_kt
         d["dynamic_pressure_Pa"] = self.dynamic_pressure_Pa

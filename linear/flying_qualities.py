@@ -734,17 +734,22 @@ class ModeLevel:
 class FlyingQualities:
     """MIL-F-8785C levels of every mode at one condition.
 
-    Attributes
+    Parameters
     ----------
     standard : str
+        The standard the criteria file states (``"MIL-F-8785C"``).
     aircraft_class : AircraftClass
+        The airplane Class (I-IV) and where it came from (the data file or the weight).
     category : str
         Flight Phase Category A, B or C.
     inputs : FlyingQualityInputs
+        The modal values judged (omega [rad/s], zeta, tau [s], n/alpha [g/rad], CAP).
     modes : tuple of ModeLevel
-        In :data:`MODES` order.
+        The level of each mode, in :data:`MODES` order.
     n_alpha_definition : str
+        How n/alpha was computed (8785C 6.2.5, steady-state normal acceleration per alpha).
     notes : tuple of str
+        What the levels do not cover, in words.
     """
 
     standard: str
@@ -756,16 +761,46 @@ class FlyingQualities:
     notes: tuple = ()
 
     def mode(self, name: str) -> ModeLevel:
+        """The level of one mode.
+
+        Parameters
+        ----------
+        name : str
+            One of :data:`MODES` (``"short_period"``, ``"dutch_roll"``, ...).
+
+        Returns
+        -------
+        ModeLevel
+            Its level, the governing criterion and the values against the bounds.
+
+        Raises
+        ------
+        KeyError
+            No such mode.
+        """
         for m in self.modes:
             if m.mode == name:
                 return m
         raise KeyError(name)
 
     def levels(self) -> dict:
-        """``{mode: level}``."""
+        """The level of every mode.
+
+        Returns
+        -------
+        dict
+            ``{mode: level}``, levels 1-3, 4 for worse than Level 3.
+        """
         return {m.mode: m.level for m in self.modes}
 
     def to_dict(self) -> dict:
+        """The levels as plain data (``summary.json``'s ``flying_qualities``).
+
+        Returns
+        -------
+        dict
+            Standard, class and its source, category, inputs and ``{mode: level table}``.
+        """
         return {"standard": self.standard, "class": self.aircraft_class.name,
                 "class_source": self.aircraft_class.source, "class_reason": self.aircraft_class.reason,
                 "category": self.category, "source": self.inputs.source,
@@ -1015,10 +1050,26 @@ def flying_qualities(linear_model, category: str = DEFAULT_CATEGORY,
                      criteria: Criteria | None = None) -> FlyingQualities:
     """MIL-F-8785C levels of a :class:`rq4verify.linear.model.LinearModel`.
 
-    The Class defaults to :func:`resolve_class` of the model's aircraft.
+    Parameters
+    ----------
+    linear_model : LinearModel
+        The analytic model at one condition.
+    category : str
+        MIL-F-8785C Flight Phase Category A, B or C.
+    aircraft_class : AircraftClass, optional
+        Default :func:`resolve_class` of the model's aircraft (its data file's
+        ``[flying_qualities] class``, else from the weight).
+    criteria : Criteria, optional
+        Default: the packaged ``linear/data/mil_f_8785c.toml``.
+
+    Returns
+    -------
+    FlyingQualities
+        The level of every mode.
 
     Examples
     --------
+    >>> from rq4verify.linear.flying_qualities import flying_qualities
     >>> from rq4verify.linear import default_aircraft
     >>> from rq4verify.linear.flight_condition import FlightCondition
     >>> from rq4verify.linear.model import build_linear_model

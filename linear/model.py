@@ -55,6 +55,8 @@ from functools import cached_property
 import numpy as np
 from scipy.optimize import fsolve
 
+from rq4verify._display import MODE_COLUMNS, frame, html_table, mode_rows, result_html
+
 from . import conventions as cv
 from .aero import (AeroConstants, aero_constants, body_lateral_derivatives, max_thrust_N, thrust_factor,
                    thrust_per_throttle_N)
@@ -121,6 +123,18 @@ def trim_analytic(aircraft: AircraftData, condition: FlightCondition) -> TrimPoi
     Solves lift + thrust lift = weight, thrust = drag and zero pitching moment
     for alpha, elevator and thrust.
 
+    Parameters
+    ----------
+    aircraft : AircraftData
+        The data file.
+    condition : FlightCondition
+        Altitude [m], true airspeed [m/s], density [kg/m^3], gravity [m/s^2].
+
+    Returns
+    -------
+    TrimPoint
+        alpha, theta, elevator [rad], thrust [N], throttle [-], C_L, C_D at the trim.
+
     Raises
     ------
     TrimError
@@ -154,8 +168,11 @@ def trim_analytic(aircraft: AircraftData, condition: FlightCondition) -> TrimPoi
     # fsolve may stop short of xtol ("not making good progress") at a point that
     # already solves the equations to rounding: judge by the residual itself
     # (relative to the weight and W c: 1e-9 is 1e-4 N for the RQ-4A)
+    # an elevator without pitching moment (a data file's Cm_de = 0) trims with its lift alone
+    why = ("; field 'derivatives.longitudinal.Cm_de' is 0: the elevator makes no pitching moment, "
+           "only lift" if ac.longitudinal.Cm_de == 0.0 else "")
     if max(abs(r) for r in residual(sol)) > 1e-9:
-        raise TrimError(f"analytic level trim did not converge at {where}: {msg}")
+        raise TrimError(f"analytic level trim did not converge at {where}: {msg}{why}")
     alpha, de, thrust_kN = sol
     T = thrust_kN * 1e3
     CL, CD, Cm = _coefficients(ac, k, alpha, V, de)
@@ -164,7 +181,7 @@ def trim_analytic(aircraft: AircraftData, condition: FlightCondition) -> TrimPoi
                         f"(C_L = {CL:.3f}), outside -5..20 deg")
     if abs(de) > ac.controls.elevator_limit_rad:
         raise TrimError(f"no level trim at {where}: needs elevator {math.degrees(de):.1f} deg, "
-                        f"beyond the +/-{math.degrees(ac.controls.elevator_limit_rad):.0f} deg limit")
+                        f"beyond the +/-{math.degrees(ac.controls.elevator_limit_rad):.0f} deg limit{why}")
     t_max = max_thrust_N(ac, V, condition.density_kg_m3)
     if T <= 0.0 or T > t_max:
         raise TrimError(f"no level trim at {where}: needs thrust {T / 1e3:.1f} kN, available "
@@ -390,15 +407,33 @@ def lateral_statespace(aircraft: AircraftData, trim: TrimPoint, include_psi: boo
 class LinearModel:
     """Longitudinal and lateral-directional models of an aircraft at one trim.
 
-    Attributes
+    Made by :func:`build_linear_model` (or :func:`reference_model`).
+
+    Parameters
     ----------
     aircraft : AircraftData
+        The data the model is built from.
     trim : TrimPoint
+        The trim it is linearized at (alpha, theta, elevator [rad], thrust [N]).
     longitudinal : control.StateSpace
         States (V, alpha, theta, q) [m/s, rad, rad, rad/s] (+ h [m] when
         altitude-coupled), input elevator [rad].
     lateral : control.StateSpace
-        States (beta, p, r, phi, psi), inputs (aileron, rudder) [rad].
+        States (beta, p, r, phi, psi) [rad, rad/s, rad/s, rad, rad], inputs (aileron,
+        rudder) [rad].
+    altitude_coupled : bool
+        Whether the longitudinal model carries the altitude state h with the ISA density
+        gradient (the phugoid of a 6-DOF run through the atmosphere).
+
+    Examples
+    --------
+    >>> import rq4verify as rq
+    >>> aircraft = rq.default_aircraft()
+    >>> model = rq.build_linear_model(aircraft, rq.FlightCondition.named(aircraft, "mission"))
+    >>> model.longitudinal.state_labels
+    ['V', 'alpha', 'theta', 'q']
+    >>> round(model.modes.short_period.wn_rad_s, 3), round(model.modes.short_period.zeta, 4)
+    (4.944, 0.1812)
     """
 
     aircraft: AircraftData
@@ -418,18 +453,76 @@ class LinearModel:
         return identify_modes(self.longitudinal, self.lateral)
 
     def transfer_function(self, output: str, input: str, units: str = "si") -> ct.TransferFunction:
-        """Transfer function ``output/input``; see :func:`rq4verify.linear.transfer.transfer_function`."""
+        """Transfer function ``output/input`` (:func:`rq4verify.linear.transfer.transfer_function`).
+
+        Parameters
+        ----------
+        output : str
+            ``u`` (= V), ``alpha``, ``theta``, ``q``, ``h`` (altitude-coupled model),
+            ``beta``, ``p``, ``r``, ``phi``, ``psi``.
+        input : str
+            ``elevator``, ``aileron`` or ``rudder``.
+        units : {"si", "report"}
+            ``si``: output in m/s, rad, rad/s, m per rad of input. ``report``: per degree of
+            input with angles in deg, rates in deg/s, speed in m/s.
+
+        Returns
+        -------
+        control.TransferFunction
+            The single-input, single-output transfer function.
+        """
         from .transfer import transfer_function
         return transfer_function(self, output, input, units=units)
 
     def factored(self, output: str, input: str):
-        """Factored form of ``output/input`` in report units (:class:`rq4verify.linear.transfer.FactoredTF`)."""
+        """Factored form of ``output/input`` in report units, as the seed report prints it.
+
+        Parameters
+        ----------
+        output : str
+            As :meth:`transfer_function`.
+        input : str
+            ``elevator``, ``aileron`` or ``rudder``.
+
+        Returns
+        -------
+        FactoredTF
+            Gain, time constants [s] and second-order factors (omega [rad/s], zeta) of
+            :class:`rq4verify.linear.transfer.FactoredTF`, per degree of input.
+        """
         from .transfer import factor
         return factor(self.transfer_function(output, input, units="report"), output, input)
 
     def to_dict(self) -> dict:
+        """The model's condition, trim and modes as plain data.
+
+        Returns
+        -------
+        dict
+            ``{"condition", "trim", "modes"}``, each a dict.
+        """
         return {"condition": self.condition.to_dict(), "trim": self.trim.to_dict(),
                 "modes": self.modes.to_dict()}
+
+    def to_dataframe(self):
+        """The modes, one row each.
+
+        Returns
+        -------
+        pandas.DataFrame
+            Columns :data:`rq4verify._display.MODE_COLUMNS`: eigenvalue [1/s], wn [rad/s], zeta,
+            tau [s], period [s], times to half and to double [s].
+        """
+        return frame(mode_rows(self.modes), MODE_COLUMNS)
+
+    def _repr_html_(self) -> str:
+        t = self.trim
+        trim = [{"alpha_deg": t.alpha_deg, "elevator_deg": t.elevator_deg, "throttle": t.throttle,
+                 "thrust_N": t.thrust_N, "CL": t.CL, "CD": t.CD}]
+        kind = "altitude-coupled " if self.altitude_coupled else ""
+        return result_html(f"{kind}linear model of {self.aircraft.title} at {self.condition.label}", None,
+                           [("Trim (analytic)", html_table(trim)),
+                            ("Modes", html_table(mode_rows(self.modes), MODE_COLUMNS))])
 
 
 def build_linear_model(aircraft: AircraftData, condition: FlightCondition,
@@ -439,12 +532,29 @@ def build_linear_model(aircraft: AircraftData, condition: FlightCondition,
 
     Parameters
     ----------
+    aircraft : AircraftData
+        The data file (:func:`~rq4verify.linear.aircraft_data.load_aircraft`).
+    condition : FlightCondition
+        Altitude [m], true airspeed [m/s], density [kg/m^3].
+    altitude_coupled : bool
+        Add the altitude state h [m] with the ISA density gradient to the longitudinal model.
     trim : TrimPoint, optional
         Use this trim instead of the analytic one (e.g. one carried over from
         JSBSim); it must be a level trim of the same model.
     throttle : bool
         Give the longitudinal model the input ``throttle`` [-] after ``elevator``
         (:func:`longitudinal_statespace`).
+
+    Returns
+    -------
+    LinearModel
+        The two state-space models (python-control, named states and inputs), the trim and
+        the modes.
+
+    Raises
+    ------
+    TrimError
+        The model does not trim at ``condition`` (:func:`trim_analytic`).
     """
     trim = trim or trim_analytic(aircraft, condition)
     return LinearModel(aircraft=aircraft, trim=trim,
@@ -480,6 +590,21 @@ def reference_trim(aircraft: AircraftData, condition: FlightCondition) -> TrimPo
 
 def reference_model(aircraft: AircraftData, condition: FlightCondition,
                     altitude_coupled: bool = False) -> LinearModel:
-    """The report's small-perturbation model at ``condition`` (see :func:`reference_trim`)."""
+    """The report's small-perturbation model at ``condition`` (see :func:`reference_trim`).
+
+    Parameters
+    ----------
+    aircraft : AircraftData
+        The data file.
+    condition : FlightCondition
+        Where the model is evaluated (density and speed; gravity is implied by the data).
+    altitude_coupled : bool
+        Add the altitude state h [m].
+
+    Returns
+    -------
+    LinearModel
+        Linearized at the data's reference point, not at a trim of the force model.
+    """
     return build_linear_model(aircraft, condition, altitude_coupled,
                               trim=reference_trim(aircraft, condition))

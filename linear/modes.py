@@ -14,6 +14,8 @@ from dataclasses import dataclass
 import control as ct
 import numpy as np
 
+from rq4verify.vocabulary import MODEL_NAME_OF
+
 
 @dataclass(frozen=True)
 class Mode:
@@ -121,7 +123,8 @@ def identify_modes(longitudinal: ct.StateSpace, lateral: ct.StateSpace) -> Modes
         ph = Mode.from_eigenvalue("phugoid", pairs[0])
     height = Mode.from_eigenvalue("height", reals[-1]) if len(reals) % 2 == 1 else None
 
-    lat_eig = np.linalg.eigvals(_reduced_a(lateral, ("psi",)))
+    # psi by the model's name or the export's (rq4verify.vocabulary.MODEL_NAME_OF)
+    lat_eig = np.linalg.eigvals(_reduced_a(lateral, ("psi", MODEL_NAME_OF["psi"])))
     pairs, reals = _pairs_and_reals(lat_eig)
     dr = Mode.from_eigenvalue("dutch_roll", pairs[0]) if pairs else None
     roll = Mode.from_eigenvalue("roll", reals[0]) if len(reals) >= 2 else None

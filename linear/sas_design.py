@@ -18,7 +18,7 @@ Method (per loop, the loops already designed closed; roll, then yaw, then pitch)
    target is lost is the same in both directions, 20 log10(K_hi / K) dB.
 
 Targets (:class:`SasTargets`)
-----------------------------
+-----------------------------
 * Dutch roll (yaw damper): zeta_d >= 0.4, zeta_d wn_d >= 0.35 rad/s, and wn_d no
   lower than the Level 1 minimum of MIL-F-8785C Table VI for the aircraft's Class
   and Category (0.4 rad/s for Classes II/III; 1.0 for I/IV in Categories A, C). The
@@ -63,7 +63,7 @@ from .sas import (AIRFRAME_PARTICIPATION_MIN, LOOP_KINDS, airframe_participation
 __all__ = ["SasTargets", "TargetCheck", "Level1Check", "LoopDesign", "SasDesignResult",
            "WASHOUT_SEPARATION", "SEARCH_DECADES", "SEARCH_POINTS", "design_sas",
            "washout_time_constant", "level1_check", "GoalShortfall", "LocusBest", "GOAL_SOURCE", "target_checks", "closed_loop_inputs",
-           "closed_loop_flying_qualities", "closed_loop_n_alpha_g_per_rad"]
+           "closed_loop_flying_qualities"]
 
 #: Washout corner = wn_d / WASHOUT_SEPARATION (module docstring).
 WASHOUT_SEPARATION = 5.0
@@ -79,13 +79,22 @@ BISECTION_STEPS = 40
 class SasTargets:
     """Design targets of the loops (module docstring for where they come from).
 
-    Attributes
+    Parameters
     ----------
     dutch_roll_zeta_min : float
+        Least Dutch-roll damping ratio [-] of the yaw damper.
     dutch_roll_zeta_wn_min_rad_s : float
+        Least zeta_d wn_d [rad/s] of the yaw damper.
     short_period_zeta_min, short_period_zeta_max : float
+        Band of the short-period damping ratio [-] of the pitch damper.
     roll_tau_fraction : float
-        tau_R closed loop <= this fraction of tau_R open loop.
+        tau_R closed loop <= this fraction of tau_R open loop [-] (roll damper).
+
+    Raises
+    ------
+    InputError
+        A target that is not a positive number, an empty short-period band, a roll fraction
+        of 1 or more.
     """
 
     dutch_roll_zeta_min: float = 0.4
@@ -105,6 +114,13 @@ class SasTargets:
             raise InputError("SAS target roll_tau_fraction must be below 1 (a roll damper shortens tau_R)")
 
     def to_dict(self) -> dict:
+        """The targets as plain data.
+
+        Returns
+        -------
+        dict
+            ``{field: value}``.
+        """
         return dataclasses.asdict(self)
 
 
@@ -788,23 +804,31 @@ def _level1_limits(category: str, aircraft_class: str):
 class SasDesignResult:
     """A SAS designed on a linear model, with how and against what.
 
-    Attributes
+    Parameters
     ----------
     design : SasDesign
+        The loops (gains, washout time constants [s]), the actuator lag [s] and the delay.
     targets : SasTargets
+        The targets designed for.
     loops : dict
-        loop name -> LoopDesign.
+        loop name -> LoopDesign (the gain search and its root locus).
     closed_loop : ClosedLoopModel
         The model with every loop closed.
     level1 : tuple of Level1Check
+        MIL-F-8785C Level 1 of each mode, all loops closed.
     category : str
+        Flight Phase Category A, B or C.
     aircraft_class : AircraftClass
+        The airplane Class of the Level 1 limits.
+    checks : tuple of TargetCheck
+        Every target of every loop, all loops closed.
+
+    Attributes
+    ----------
     targets_met : bool
         Every target of every loop holds with all loops closed.
     goals_not_reachable : tuple of GoalShortfall
         Design goals the loops' root loci prove out of reach (requirements held).
-    checks : tuple of TargetCheck
-        Every target of every loop, all loops closed.
     """
 
     design: SasDesign
@@ -826,6 +850,13 @@ class SasDesignResult:
         return tuple(g for ld in self.loops.values() for g in ld.goal_shortfalls)
 
     def to_dict(self) -> dict:
+        """The design as plain data (``sas.json``'s ``design``).
+
+        Returns
+        -------
+        dict
+            Design, targets, class and category, the Level 1 checks, the loops and the checks.
+        """
         return {"design": self.design.to_dict(), "targets": self.targets.to_dict(),
                 "category": self.category, "class": self.aircraft_class.name,
                 "targets_met": self.targets_met,
@@ -862,7 +893,9 @@ def design_sas(linear_model, loops: Sequence[str] = ("yaw", "pitch"), targets: S
     linear_model : rq4verify.linear.model.LinearModel
         The open-loop model (4-state longitudinal: the flying-qualities model).
     loops : sequence of {"yaw", "pitch", "roll"}
+        The loops to design, in any order (designed roll, then yaw, then pitch).
     targets : SasTargets, optional
+        Default ``SasTargets()`` (the module docstring's targets).
     category : {"A", "B", "C"}
         Flight Phase Category of the Level 1 limits and checks (MIL-F-8785C 1.4).
     actuator_time_constant_s : float, optional
@@ -878,6 +911,16 @@ def design_sas(linear_model, loops: Sequence[str] = ("yaw", "pitch"), targets: S
         a requirement's boundary, where a closed loop differing by 3e-7 changes level (a generated
         RQ-4A variant: CAP 3.59999997 against Level 1's 3.6, JSBSim 3.6000010, Level 2). The
         verification passes its closed-loop agreement tolerance.
+
+    Returns
+    -------
+    SasDesignResult
+        The gains, the closed-loop model and every target checked.
+
+    Raises
+    ------
+    InputError
+        An unknown or repeated loop, an unknown category.
     """
     targets = targets or SasTargets()
     category = check_category(category)

@@ -267,6 +267,7 @@ def mode_sensitivities(aircraft: AircraftData, condition: FlightCondition,
     aircraft : AircraftData
         In the derivative frame to analyse.
     condition : FlightCondition
+        Where the analytic model is trimmed and linearized.
     parameters : sequence of str, optional
         Dotted names (:func:`~rq4verify.linear.determinacy.sensitivity_parameters`, the
         default: every derivative, mass property and reference coefficient).
@@ -278,6 +279,8 @@ def mode_sensitivities(aircraft: AircraftData, condition: FlightCondition,
     Returns
     -------
     ModeSensitivities
+        Per mode, its eigenvalue and the parameters ranked by normalized sensitivity
+        (C/lambda) d lambda/dC [-].
     """
     if sensitivities is None:
         from .determinacy import eigenvalue_sensitivities, sensitivity_parameters

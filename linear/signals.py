@@ -26,7 +26,8 @@ from rq4verify.vocabulary import COLUMN_OF_STATE, HISTORY_COLUMNS, OUTPUT_STATE,
 
 from .errors import InputError
 
-__all__ = ["SURFACES", "SUBSYSTEM_OF_SURFACE", "STATE_COLUMNS", "HISTORY_COLUMNS", "InputSignal",
+__all__ = ["SURFACES", "SUBSYSTEM_OF_SURFACE", "STATE_COLUMNS", "HISTORY_COLUMNS", "InputSignal", "ThrottleInput",
+           "THROTTLE", "THROTTLE_COLUMN",
            "column_of", "si_factor", "divisor_output_rate_hz"]
 
 # SURFACES, SUBSYSTEM_OF_SURFACE and HISTORY_COLUMNS: the vocabulary's (rq4verify.vocabulary).
@@ -58,9 +59,10 @@ def divisor_output_rate_hz(dt_s: float, wanted_hz: float) -> float:
 class InputSignal:
     """A control input on one surface, as a deviation from trim.
 
-    Attributes
+    Parameters
     ----------
     surface : {"elevator", "aileron", "rudder"}
+        The surface deflected (sign conventions: :mod:`rq4verify.linear.conventions`).
     kind : {"step", "ramp", "doublet", "sampled"}
         ``ramp`` is the report's saturated ramp: 0 -> amplitude over
         ``ramp_time_s``, then held. ``doublet``: +amplitude for ``width_s``,
@@ -74,6 +76,18 @@ class InputSignal:
         Ramp duration and doublet half-width [s].
     times_s, values_rad : tuple
         Samples of a ``sampled`` input [s], [rad].
+
+    Raises
+    ------
+    InputError
+        An unknown surface or kind, a ramp without duration, mismatched samples.
+
+    Examples
+    --------
+    >>> from rq4verify import InputSignal
+    >>> step = InputSignal.from_degrees("elevator", "step", 0.1)
+    >>> round(step.amplitude_rad, 6), step.value_rad(-1.0), round(step.value_rad(5.0), 6)
+    (0.001745, 0.0, 0.001745)
     """
 
     surface: str
@@ -96,7 +110,18 @@ class InputSignal:
             raise InputError("a sampled input needs matching times_s and values_rad (at least 2)")
 
     def value_rad(self, t_s):
-        """Deflection deviation [rad] at time(s) ``t_s`` [s]."""
+        """Deflection deviation at time(s) ``t_s``.
+
+        Parameters
+        ----------
+        t_s : float or array_like
+            Time [s] from the start of the record.
+
+        Returns
+        -------
+        float or numpy.ndarray
+            The deviation from trim [rad], a float for a scalar ``t_s``.
+        """
         t = np.asarray(t_s, dtype=float) - self.start_s
         a = self.amplitude_rad
         if self.kind == "step":
@@ -112,10 +137,77 @@ class InputSignal:
 
     @classmethod
     def from_degrees(cls, surface: str, kind: str = "step", amplitude_deg: float = 1.0, **kw):
-        """The same input with its amplitude given in [deg]."""
+        """The same input with its amplitude given in [deg].
+
+        Parameters
+        ----------
+        surface : {"elevator", "aileron", "rudder"}
+            The surface deflected.
+        kind : {"step", "ramp", "doublet", "sampled"}
+            The shape (see the class).
+        amplitude_deg : float
+            Step height / ramp plateau / doublet amplitude [deg].
+        **kw : dict
+            The other fields (``start_s``, ``ramp_time_s``, ``width_s``, ...).
+
+        Returns
+        -------
+        InputSignal
+            With ``amplitude_rad`` = radians(``amplitude_deg``).
+        """
         return cls(surface=surface, kind=kind, amplitude_rad=math.radians(amplitude_deg), **kw)
 
     def to_dict(self) -> dict:
+        """The input as plain data.
+
+        Returns
+        -------
+        dict
+            The fields, and ``amplitude_deg``.
+        """
         d = dataclasses.asdict(self)
         d["amplitude_deg"] = math.degrees(self.amplitude_rad)
         return d
+
+
+#: The throttle as an input name (the longitudinal models' ``throttle`` input) and its history column:
+#: the deviation of the normalized throttle command from the trim [-].
+THROTTLE = "throttle"
+THROTTLE_COLUMN = "throttle_norm"
+
+
+@dataclass(frozen=True)
+class ThrottleInput:
+    """A throttle input: the deviation of every engine's normalized throttle command from the trim [-].
+
+    The throttle is not a surface: its value is a share of the command's 0..1 range, not an angle
+    (the longitudinal models' ``throttle`` input, :func:`rq4verify.linear.model.longitudinal_statespace`,
+    dT/d(throttle) of every engine together). ``kind``, ``start_s``, ``ramp_time_s`` and ``width_s``
+    as :class:`InputSignal`'s.
+    """
+
+    kind: str = "step"
+    amplitude: float = 0.01
+    start_s: float = 0.0
+    ramp_time_s: float = 10.0
+    width_s: float = 1.0
+
+    #: The input it drives (the same attribute as :attr:`InputSignal.surface`).
+    surface = THROTTLE
+
+    def __post_init__(self):
+        if self.kind not in ("step", "ramp", "doublet"):
+            raise InputError(f"throttle input kind must be step, ramp or doublet, got '{self.kind}'")
+        if not math.isfinite(self.amplitude) or abs(self.amplitude) > 1.0:
+            raise InputError(f"throttle amplitude must be within -1..1 of the normalized command, got "
+                             f"{self.amplitude}")
+        if self.kind == "ramp" and not self.ramp_time_s > 0:
+            raise InputError("ramp_time_s must be positive")
+
+    def value(self, t_s):
+        """Throttle deviation [-] at time(s) ``t_s`` [s]."""
+        return InputSignal("elevator", self.kind, self.amplitude, self.start_s, self.ramp_time_s,
+                           self.width_s).value_rad(t_s)
+
+    def to_dict(self) -> dict:
+        return {**dataclasses.asdict(self), "surface": THROTTLE}

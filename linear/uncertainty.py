@@ -79,9 +79,11 @@ N_REASONS = 5
 class SpreadModel:
     """How the derivatives are drawn.
 
-    Attributes
+    Parameters
     ----------
     kind : {"printed", "relative"}
+        ``printed``: uniform within each derivative's printed precision; ``relative``:
+        Gaussian, 1-sigma ``relative_sigma`` times the value.
     relative_sigma : float or None
         P of ``relative:P``: the 1-sigma spread as a fraction of each value [-].
     """
@@ -91,7 +93,29 @@ class SpreadModel:
 
     @classmethod
     def parse(cls, text: str) -> "SpreadModel":
-        """``"printed"`` or ``"relative:P"`` (0 < P <= 1); InputError naming --model otherwise."""
+        """The model of a ``--model`` text.
+
+        Parameters
+        ----------
+        text : str
+            ``"printed"`` or ``"relative:P"`` (0 < P <= 1).
+
+        Returns
+        -------
+        SpreadModel
+            The parsed model.
+
+        Raises
+        ------
+        InputError
+            Any other text; the message names ``--model`` and both forms.
+
+        Examples
+        --------
+        >>> from rq4verify import SpreadModel
+        >>> SpreadModel.parse("relative:0.05")
+        SpreadModel(kind='relative', relative_sigma=0.05)
+        """
         t = str(text).strip().lower()
         if t == "printed":
             return cls("printed")
@@ -109,6 +133,13 @@ class SpreadModel:
                          f"precision) or 'relative:P' (Gaussian, 1-sigma P times the value), got {text!r}")
 
     def describe(self) -> str:
+        """The model in words, for the report.
+
+        Returns
+        -------
+        str
+            How a draw is made.
+        """
         if self.kind == "printed":
             return "uniform within each derivative's printed precision (C +/- h, h = half a unit of its last digit)"
         return f"Gaussian, 1-sigma {100.0 * self.relative_sigma:g} % of each derivative's value"
@@ -119,6 +150,13 @@ class SpreadModel:
         return "printed" if self.kind == "printed" else f"relative:{self.relative_sigma:g}"
 
     def to_dict(self) -> dict:
+        """The model as plain data.
+
+        Returns
+        -------
+        dict
+            ``kind``, ``relative_sigma``, ``label`` (the ``--model`` text) and ``description``.
+        """
         return {"kind": self.kind, "relative_sigma": self.relative_sigma, "label": self.label,
                 "description": self.describe()}
 

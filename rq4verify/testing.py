@@ -82,9 +82,27 @@ def mode_failures(comparison, tolerances=None, rtol=None, worst: int = 8,
     :class:`~rq4verify.compare.linearization.LinearizationComparison`, or None when every modal
     quantity is within its tolerance (and, unless ``allow_not_judged``, every one was judged).
 
-    ``tolerances`` (default: the packaged ones) judge the comparison
-    (:func:`rq4verify.compare.verdicts.modes.mode_checks`); ``rtol`` replaces their
-    ``[linearization] mode_rtol``: a number for every quantity, or a ``{(mode, quantity): rtol}`` dict.
+    Parameters
+    ----------
+    comparison : LinearizationComparison
+        JSBSim's linearization against the analytic model
+        (:func:`~rq4verify.compare.linearization.compare_linearization`).
+    tolerances : Tolerances, optional
+        Judge the comparison (:func:`rq4verify.compare.verdicts.modes.mode_checks`);
+        default the packaged ones.
+    rtol : float or dict, optional
+        Replaces their ``[linearization] mode_rtol``: a number for every quantity, or a
+        ``{(mode, quantity): rtol}`` dict [-].
+    worst : int
+        Rows of the table.
+    allow_not_judged : bool
+        Return None although some quantity could not be judged.
+
+    Returns
+    -------
+    str or None
+        The verdict line, the worst quantities first and the matrix elements behind them;
+        None when the comparison passes.
     """
     tol = _tolerances(tolerances, rtol)
     sets = (("4-state", mode_checks(comparison.analytic_modes, comparison.jsbsim_modes, tol)),
@@ -127,7 +145,9 @@ def assert_modes_agree(aircraft, condition, rtol=None, *, tolerances=None, jsbsi
     Parameters
     ----------
     aircraft : AircraftData
+        Your linear data (the ``rq4_aircraft`` fixture).
     condition : FlightCondition
+        Where both sides are trimmed (the ``rq4_condition`` fixture).
     rtol : float or dict, optional
         Relative tolerance of every modal quantity, or ``{(mode, quantity): rtol}``
         (default ``[linearization] mode_rtol`` of ``tolerances.toml``: 0.5 %,
@@ -165,11 +185,30 @@ def assert_modes_agree(aircraft, condition, rtol=None, *, tolerances=None, jsbsi
 
 def time_response_failures(comparisons, tolerances=None, worst: int = 10, skip=(),
                            allow_not_judged: bool = False) -> str | None:
-    """The verdict line and worst-channel table of :class:`~rq4verify.compare.time.metrics.RunComparison`
-    objects (channels in ``skip`` ignored), or None when every checked channel is within its NRMSE
-    tolerance in ``tolerances`` (default: the packaged ones). A channel that cannot be judged (a
-    response beyond every NRMSE class) counts against the comparison unless ``allow_not_judged``;
-    its reason and size are listed."""
+    """The verdict line and worst-channel table of time-response comparisons.
+
+    A channel that cannot be judged (a response beyond every NRMSE class) counts against the
+    comparison unless ``allow_not_judged``; its reason and size are listed.
+
+    Parameters
+    ----------
+    comparisons : iterable of RunComparison
+        Runs compared channel by channel (:func:`~rq4verify.compare.time.metrics.compare_run`).
+    tolerances : Tolerances, optional
+        The NRMSE classes; default the packaged ones.
+    worst : int
+        Rows of the table.
+    skip : collection of str
+        Channels ignored (``"h_m"``, ...).
+    allow_not_judged : bool
+        Return None although some channel could not be judged.
+
+    Returns
+    -------
+    str or None
+        The verdict line and the worst channels; None when every checked channel is within
+        its NRMSE tolerance.
+    """
     tol = _tolerances(tolerances)
     checks = [k for cmp in comparisons for k in run_checks(cmp, f"{cmp.surface}_{cmp.kind}", tol)
               if k.name.split(".")[2] not in skip]
@@ -193,7 +232,9 @@ def assert_time_responses_agree(aircraft, condition, amplitude_deg: float = 0.1,
     Parameters
     ----------
     aircraft : AircraftData
+        Your linear data (the ``rq4_aircraft`` fixture).
     condition : FlightCondition
+        Where both sides are trimmed (the ``rq4_condition`` fixture).
     amplitude_deg : float
         Input amplitude [deg] (0.1: the small-perturbation class, 1 %).
     tolerances : Tolerances, optional
@@ -233,7 +274,9 @@ def assert_frequency_responses_agree(aircraft, condition, *, tolerances=None, ma
     Parameters
     ----------
     aircraft : AircraftData
+        Your linear data (the ``rq4_aircraft`` fixture).
     condition : FlightCondition
+        Where both sides are trimmed (the ``rq4_condition`` fixture).
     tolerances : Tolerances, optional
         Default: the packaged file (or the ``rq4_tolerances`` fixture's).
     magnitude_db, phase_deg : float, optional
@@ -248,6 +291,7 @@ def assert_frequency_responses_agree(aircraft, condition, *, tolerances=None, ma
     Returns
     -------
     BodeValidation
+        The sweeps' estimates, fits and checks, for further assertions.
 
     Raises
     ------

@@ -7,7 +7,7 @@ the identification experiments (:mod:`.experiment`) and the input amplitudes
 (:mod:`.amplitudes`), into one :class:`~rq4verify.compare.experiments.design.ExperimentDesign`.
 
 Integration step (:func:`integration_step`, :func:`frequency_record_step`)
--------------------------------------------------------------------------
+--------------------------------------------------------------------------
 Time-domain and identification records: dt = 1/(120 k), k the smallest integer >= 1 with
 |lambda_max| dt <= :data:`ROOT_STEP_BOUND` (lambda_max the largest-modulus eigenvalue of the
 linear model at the condition): never coarser than JSBSim's default 1/120 s, the step users fly

@@ -58,13 +58,27 @@ def _align(phase, ref_w, ref_phase, w):
 
 
 def bode_curves(channel, linear_model, *, n_points: int = 400, constant_density_model=None) -> BodeCurves:
-    """Curves of a :class:`~rq4verify.compare.frequency.validation.ChannelValidation`.
+    """The Bode curves of one validated channel, for the figures.
 
-    ``linear_model`` is the channel's reference model (altitude-coupled for the
-    elevator); ``constant_density_model``, if given, adds the 4-state model's
-    curve (the report's kind of model). Both carry the channel's input delay
-    (``channel.input_delay_at``: JSBSim's one frame of the record flying each frequency), as in
-    the checks.
+    Parameters
+    ----------
+    channel : ChannelValidation
+        One channel of a :class:`~rq4verify.compare.frequency.validation.BodeValidation`.
+    linear_model : LinearModel
+        The channel's reference model (altitude-coupled for the elevator).
+    n_points : int
+        Frequencies of the linear curves, log-spaced over the estimate's band widened by 2
+        on each side.
+    constant_density_model : LinearModel, optional
+        Adds the 4-state model's curve (the report's kind of model).
+
+    Returns
+    -------
+    BodeCurves
+        Magnitude [dB] and phase [deg] against omega [rad/s] of the linear model(s), the
+        JSBSim estimate with its coherence and the fit; the linear curves carry the channel's
+        input delay (``channel.input_delay_at``: JSBSim's one frame of the record flying each
+        frequency), as in the checks.
     """
     out, inp = channel.name.split("/")
     est = channel.estimate

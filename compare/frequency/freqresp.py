@@ -43,6 +43,7 @@ from scipy import signal as sps
 
 from rq4verify.errors import InputError
 from rq4verify.linear import conventions as cv
+from rq4verify.vocabulary import FREQUENCY_RESPONSE_COLUMNS
 
 _RAD_PER_DEG = math.pi / 180.0
 
@@ -117,9 +118,11 @@ class FrequencyResponseEstimate:
         return [float(self.omega_rad_s[idx[0]]), float(self.omega_rad_s[idx[-1]])]
 
     def to_pandas(self) -> pd.DataFrame:
-        return pd.DataFrame({"omega_rad_s": self.omega_rad_s, "magnitude_db": self.magnitude_db(),
-                             "phase_deg": self.phase_deg(), "coherence": self.coherence,
-                             "random_error": self.random_error, "usable": self.usable})
+        """One row per frequency, the columns :data:`rq4verify.vocabulary.FREQUENCY_RESPONSE_COLUMNS`
+        (omega [rad/s], |H| [dB], phase [deg], coherence, random error [-], usable)."""
+        values = (self.omega_rad_s, self.magnitude_db(), self.phase_deg(), self.coherence,
+                  self.random_error, self.usable)
+        return pd.DataFrame(dict(zip(FREQUENCY_RESPONSE_COLUMNS, values)))
 
     def to_dict(self) -> dict:
         return {"name": self.name, "method": self.method, "n_averages": self.n_averages,

@@ -363,8 +363,32 @@ class ChannelValidation:
 
 @dataclass(frozen=True, eq=False)
 class BodeValidation:
-    """All channels at one flight condition; ``checks`` and ``tolerances`` (the provenance of the
-    tolerances they used) are filled in by the job (:func:`rq4verify.compare.runs.bode.validate`)."""
+    """All channels at one flight condition.
+
+    Parameters
+    ----------
+    condition : FlightCondition
+        Where the sweeps were flown.
+    settings : SweepSettings
+        How they were flown and analysed.
+    bands : dict
+        ``{surface: band}``: the frequency band [rad/s] each surface's records cover.
+    records : dict
+        ``{surface: [record, ...]}``: the multisine records flown (step, length, lines).
+    channels : dict
+        ``{"output/surface": ChannelValidation}``: the H1 estimate, coherence, fit and
+        errors against the linear model.
+    linear : LinearModel
+        The 4-state analytic model at the condition.
+    linear_alt : LinearModel
+        The altitude-coupled analytic model (the elevator channels' reference).
+    rules : BandRules or None
+        Which lines a comparison keeps (coherence, dynamic range, integration error).
+    checks : tuple of Check
+        Filled in by the job (:func:`rq4verify.compare.runs.bode.validate`).
+    tolerances : Tolerances or None
+        The tolerances the checks used (filled in by the job).
+    """
 
     condition: object
     settings: SweepSettings
@@ -378,6 +402,20 @@ class BodeValidation:
     tolerances: object = None   # the Tolerances used (to_dict: their provenance)
 
     def to_dict(self, with_data: bool = False) -> dict:
+        """The validation as plain data (``bode.json``).
+
+        Parameters
+        ----------
+        with_data : bool
+            Include each channel's arrays (frequencies, estimate, coherence), not only its
+            summary.
+
+        Returns
+        -------
+        dict
+            Condition, settings, band rules, checks, the tolerances' provenance, bands,
+            records and channels.
+        """
         return {"condition": self.condition.to_dict(), "settings": self.settings.to_dict(),
                 "band_rules": None if self.rules is None else self.rules.to_dict(),
                 "checks": [c.to_dict() for c in self.checks], "tolerances": None if self.tolerances is None else self.tolerances.provenance(),

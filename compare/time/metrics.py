@@ -133,15 +133,24 @@ def channel_agreement(t_s, linear, nonlinear, channel: str, window: Window,
 class RunComparison:
     """One nonlinear run against one linear model, channel by channel.
 
-    Attributes
+    Parameters
     ----------
     label : str
         e.g. ``elevator step 0.1 deg``.
     model_label : str
         ``4-state``, ``altitude-coupled``, ``report`` ...
+    condition_name : str
+        The condition's name.
+    surface : str
+        The surface of the input (``elevator``, ``aileron``, ``rudder``).
+    kind : str
+        The input's kind (``step``, ``ramp``, ``doublet``).
     amplitude_deg : float
-    channels : tuple of ChannelAgreement
+        The input's amplitude [deg] (the largest of several inputs).
     input_delay_steps : int
+        Frames by which the input acts late in the linear reference.
+    channels : tuple of ChannelAgreement
+        One per output channel: NRMSE, peaks, steady values, window.
     linear, nonlinear : pandas.DataFrame
         The two histories (runner columns).
     input_hold : str
@@ -168,12 +177,37 @@ class RunComparison:
     response_size: dict = field(default_factory=dict)
 
     def channel(self, name: str) -> ChannelAgreement:
+        """One channel's agreement.
+
+        Parameters
+        ----------
+        name : str
+            The history column (``"u_mps"``, ``"alpha_deg"``, ...).
+
+        Returns
+        -------
+        ChannelAgreement
+            Its NRMSE, peaks, steady values and window.
+
+        Raises
+        ------
+        KeyError
+            No such channel in this comparison.
+        """
         for c in self.channels:
             if c.channel == name:
                 return c
         raise KeyError(f"no channel '{name}' in {self.label} ({self.model_label})")
 
     def to_pandas(self) -> pd.DataFrame:
+        """One row per channel.
+
+        Returns
+        -------
+        pandas.DataFrame
+            ``case``, ``model``, the channel's agreement fields, ``window_end_s`` [s] and
+            ``window_limited_by``.
+        """
         rows = []
         for c in self.channels:
             d = c.to_dict()
@@ -183,6 +217,13 @@ class RunComparison:
         return pd.DataFrame(rows)
 
     def to_dict(self) -> dict:
+        """The comparison without its histories, as plain data.
+
+        Returns
+        -------
+        dict
+            Labels, condition, input, class and size, and the channels' agreements.
+        """
         return {"label": self.label, "model": self.model_label,
                 "condition": self.condition_name, "surface": self.surface, "kind": self.kind,
                 "amplitude_deg": self.amplitude_deg, "input_delay_steps": self.input_delay_steps,
@@ -192,7 +233,7 @@ class RunComparison:
 
 def compare_run(run_history: pd.DataFrame, dt_s: float, inputs: Sequence, model: LinearModel,
                 model_label: str, classes: Sequence[SizeClass], rules: WindowRules, *,
-                condition_name: str = "", input_delay_steps: int = 1, windows: dict | None = None,
+                condition_name: str | None = None, input_delay_steps: int = 1, windows: dict | None = None,
                 input_hold: str = "foh") -> RunComparison:
     """Compare a nonlinear history with ``model`` on the input's subsystem.
 
@@ -202,20 +243,42 @@ def compare_run(run_history: pd.DataFrame, dt_s: float, inputs: Sequence, model:
         ``NonlinearRun.history`` (deviations from trim).
     dt_s : float
         The run's integration step [s].
-    inputs : sequence of InputSignal (one subsystem)
+    inputs : sequence of InputSignal
+        The run's inputs, all on one subsystem.
+    model : LinearModel
+        The linear model flown at the run's trim (:func:`~rq4verify.compare.time.simulation.model_at_trim`).
+    model_label : str
+        Its name in tables and check notes (``"4-state"``, ``"altitude-coupled"``, ``"lateral"``).
     classes : sequence of SizeClass
         The response-size classes, strictest first; an unnamed last one bounds the lateral
         window of a response above every class
         (:func:`rq4verify.compare.verdicts.time.size_classes`).
     rules : WindowRules
         The window lengths (:func:`rq4verify.compare.verdicts.time.window_rules`).
+    condition_name : str
+        The condition's name, for the record.
+    input_delay_steps : int
+        Frames by which the input acts late in JSBSim (1: a command is applied in the frame
+        after it is set).
     windows : dict, optional
         {"longitudinal"|"lateral": Window} to use instead of the physics-chosen
         ones (the linearity envelope fixes them across amplitudes).
     input_hold : {"foh", "zoh"}
         Hold of the linear reference: ``run.integrators.input_hold`` of the run
         (first-order for the validation set, AB3; zero-order for JSBSim's Euler defaults).
+    condition_name : str, optional
+        Where the run flew, for titles; default the model's condition
+        (:attr:`~rq4verify.linear.flight_condition.FlightCondition.label`: ``mission (10000 m,
+        320 kt TAS)``).
+
+    Returns
+    -------
+    RunComparison
+        Both histories and, per output channel, the NRMSE over the window, peaks and steady
+        values; no verdict (:func:`rq4verify.compare.verdicts.time.run_checks` judges it).
     """
+    if not condition_name:
+        condition_name = model.condition.label
     inputs = tuple(inputs)
     first = inputs[0]
     amp_deg = max(abs(math.degrees(i.amplitude_rad)) for i in inputs)

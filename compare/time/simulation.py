@@ -48,7 +48,26 @@ __all__ = ["model_at_trim", "linear_response", "subsystem", "steady_value"]
 
 def model_at_trim(aircraft: AircraftData, condition: FlightCondition, density_kg_m3: float,
                   gravity_mps2: float, altitude_coupled: bool = False) -> LinearModel:
-    """The analytic model at ``condition`` with JSBSim's trim density [kg/m^3] and gravity [m/s^2]."""
+    """The analytic model at ``condition`` with JSBSim's trim density and gravity.
+
+    Parameters
+    ----------
+    aircraft : AircraftData
+        The data file.
+    condition : FlightCondition
+        Altitude [m] and true airspeed [m/s] of the trim.
+    density_kg_m3 : float
+        JSBSim's density at its trim [kg/m^3].
+    gravity_mps2 : float
+        JSBSim's gravity at its trim [m/s^2].
+    altitude_coupled : bool
+        Add the altitude state h [m].
+
+    Returns
+    -------
+    LinearModel
+        The analytic trim and model at those values, the model a JSBSim run is compared with.
+    """
     cond = FlightCondition.from_isa(condition.altitude_m, condition.speed_kt,
                                     density_kg_m3=density_kg_m3, name=condition.name,
                                     gravity_mps2=gravity_mps2)
@@ -70,8 +89,9 @@ def linear_response(model: LinearModel, inputs: Sequence, t_s, dt_s: float, *,
     Parameters
     ----------
     model : LinearModel
-    inputs : sequence of nonlinear.runner.InputSignal (or anything with
-        ``surface`` and ``value_rad(t)``), all on one subsystem.
+        The linear model flown.
+    inputs : sequence of InputSignal
+        Anything with ``surface`` and ``value_rad(t)``, all on one subsystem.
     t_s : array_like
         Output times [s], multiples of ``dt_s`` from 0.
     dt_s : float

@@ -39,12 +39,20 @@ STEP_KINDS = ("step", "ramp")
 class StepsFlight:
     """Steps and ramps on every surface from one JSBSim trim, compared with the linear models.
 
-    ``models``: ``{"4-state": ..., "altitude-coupled": ...}`` at JSBSim's trim;
-    ``comparisons``: RunComparison per run and model (elevator runs against both
-    longitudinal models, aileron/rudder runs against the lateral model, labelled
-    ``lateral``); ``checks``: the checked channels' verdicts and ``tolerances`` the
-    provenance of the tolerances they used (filled in by the job,
-    :func:`rq4verify.compare.runs.flights.fly_steps`).
+    Parameters
+    ----------
+    trim : TrimResult
+        JSBSim's trim the runs start from.
+    models : dict
+        ``{"4-state": LinearModel, "altitude-coupled": LinearModel}`` at JSBSim's trim.
+    comparisons : tuple of RunComparison
+        One per run and model (elevator runs against both longitudinal models,
+        aileron/rudder runs against the lateral model, labelled ``lateral``).
+    checks : tuple of Check
+        The checked channels' verdicts (filled in by the job,
+        :func:`rq4verify.compare.runs.flights.fly_steps`).
+    tolerances : Tolerances or None
+        The tolerances they were judged with (filled in by the job).
     """
 
     trim: object

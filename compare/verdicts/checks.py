@@ -37,7 +37,7 @@ EXIT_OK, EXIT_CHECK_FAILED, EXIT_NOT_JUDGED = 0, 1, 3
 class Check:
     """One verified quantity.
 
-    Attributes
+    Parameters
     ----------
     name : str
         Stable identifier, e.g. ``"modes.short_period.wn_rad_s"``.
@@ -60,6 +60,19 @@ class Check:
     not_judged : str
         Empty for a judged check; otherwise why it could not be judged, with the size that put it
         there (then ``passed`` is False and :attr:`status` is ``"not_judged"``).
+
+    Raises
+    ------
+    ValueError
+        A check that is not judged and passed.
+
+    Examples
+    --------
+    >>> from rq4verify import Check
+    >>> k = Check("modes.short_period.wn_rad_s", "linearization", value=0.02, tolerance=0.5,
+    ...           unit="%", passed=True)
+    >>> k.status, k.describe()
+    ('passed', 'modes.short_period.wn_rad_s: 0.020 % <= 0.500 %')
     """
 
     name: str
@@ -83,6 +96,13 @@ class Check:
         return "not_judged" if self.not_judged else "passed" if self.passed else "failed"
 
     def to_dict(self) -> dict:
+        """The check as plain JSON-ready data (``summary.json``'s ``checks``).
+
+        Returns
+        -------
+        dict
+            The fields (a non-finite number as None) and ``status``.
+        """
         d = dataclasses.asdict(self)
         for k, v in d.items():
             if isinstance(v, float) and not math.isfinite(v):
@@ -91,8 +111,19 @@ class Check:
         return d
 
     def describe(self, note: bool = True) -> str:
-        """One line for a person: the name, the verdict with its numbers at the tolerance's
-        precision (:func:`format_value`), the reason of a not-judged check, and the note."""
+        """One line for a person.
+
+        Parameters
+        ----------
+        note : bool
+            Append the note in parentheses.
+
+        Returns
+        -------
+        str
+            The name, the verdict with its numbers at the tolerance's precision
+            (:func:`format_value`) or the reason of a not-judged check, and the note.
+        """
         if self.not_judged:
             what = f"not judged: {self.not_judged}"
         else:
@@ -110,6 +141,21 @@ def not_judged_check(name: str, stage: str, unit: str, reason: str, *, value: fl
         raise ValueError(f"check {name}: a not-judged check needs its reason")
     return Check(name=name, stage=stage, value=value, tolerance=tolerance, unit=unit, passed=False,
                  reference=reference, measured=measured, note=note, not_judged=reason)
+
+
+def check_passes(value: float | None, tolerance: float | None) -> bool:
+    """The verdict of a judged check from its values alone: ``|value| <= tolerance``.
+
+    No value, no tolerance or a non-finite value fails (a check that could not be judged says
+    so in :attr:`Check.not_judged` instead). What a reused batch case's checks are judged by
+    (:mod:`rq4verify.compare.runs.batch`): a stored ``passed`` is never taken;
+    ``tests/compare/runs/test_cache.py`` checks that every check of a main job follows it (a check scaled for
+    the record, :func:`within`, is judged on its unscaled numbers: the two agree but at a rounding
+    of the scale exactly at the tolerance).
+    """
+    if value is None or tolerance is None:
+        return False
+    return bool(abs(value) <= tolerance)
 
 
 def within(name: str, stage: str, error: float | None, tolerance: float, unit: str, *, scale: float = 1.0,

@@ -84,8 +84,24 @@ def mode_checks(analytic, jsbsim, tol: Tolerances, stage: str = "linearization",
 
 
 def linearization_checks(comparison, tol: Tolerances, stage: str = "linearization") -> list[Check]:
-    """:func:`mode_checks` of a :class:`~rq4verify.compare.linearization.LinearizationComparison`:
-    the constant-density models, then the altitude-coupled ones (``modes_altitude_coupled.*``)."""
+    """:func:`mode_checks` of a linearization comparison, both model pairs.
+
+    Parameters
+    ----------
+    comparison : LinearizationComparison
+        JSBSim's linearization against the analytic model at JSBSim's trim
+        (:func:`~rq4verify.compare.linearization.compare_linearization`).
+    tol : Tolerances
+        ``[linearization] mode_rtol`` and the mode rules.
+    stage : str
+        The stage the checks are filed under.
+
+    Returns
+    -------
+    list of Check
+        The constant-density models' checks, then the altitude-coupled ones
+        (``modes_altitude_coupled.*``); every planned check, judged or not.
+    """
     return (mode_checks(comparison.analytic_modes, comparison.jsbsim_modes, tol, stage)
             + mode_checks(comparison.analytic_modes_altitude, comparison.jsbsim_modes_altitude, tol, stage,
                           label="_altitude_coupled"))
@@ -176,21 +192,29 @@ def bias_checks(bias: dict, tol: Tolerances) -> list[Check]:
 
 
 def jsbsim_linearization_checks(comparison, tol: Tolerances) -> list[Check]:
-    """The extraction's modes against FGLinearization, one check per modal quantity of a
-    :class:`~rq4verify.compare.jsbsim_linearization.JsbsimLinearizationComparison`: relative in omega
-    and tau, absolute in zeta, within ``[jsbsim_linearization]`` (its ``dynamic_fcs_*`` values for an
-    FCS with state). A quantity neither model has passes (nothing to compare)."""
+    """The extraction's modes against FGLinearization, one check per planned modal quantity
+    (:data:`~rq4verify.vocabulary.MODE_QUANTITIES`: omega and zeta of the oscillatory modes, tau of
+    the real ones) of a :class:`~rq4verify.compare.jsbsim_linearization.JsbsimLinearizationComparison`:
+    relative in omega and tau, absolute in zeta, within ``[jsbsim_linearization]`` (its
+    ``dynamic_fcs_*`` values for an FCS with state). The plan depends on the mode names only: a
+    quantity neither model has (e.g. the short period of a relaxed-stability airframe whose pitch
+    roots are real) is not judged, with that reason, never passed; on one side only, it fails."""
     limits = tol.jsbsim_linearization.mode_tolerances(comparison.dynamic_fcs)
+    by = {(a.mode, a.quantity): a for a in comparison.agreement}
     out = []
-    for a in comparison.agreement:
-        unit, scale = JSBSIM_LINEARIZATION_UNITS[a.quantity]
-        name = f"jsbsim_linearization.{a.mode}.{a.quantity}"
-        note = (f"{comparison.model}: extraction (+FCS) vs FGLinearization ({comparison.tolerance_class})"
-                + (f"; measured cause: {a.cause}" if a.cause else ""))
-        if a.extraction is None and a.fglinearization is None:
-            out.append(Check(name, "jsbsim_linearization", None, scale * limits[a.quantity], unit, True,
-                             note=f"{note}; neither model has it"))
-            continue
-        out.append(within(name, "jsbsim_linearization", a.error, limits[a.quantity], unit, scale=scale,
-                          reference=a.fglinearization, measured=a.extraction, note=note))
+    for mode, quantities in MODE_QUANTITIES.items():
+        for q in quantities:
+            unit, scale = JSBSIM_LINEARIZATION_UNITS[q]
+            name = f"jsbsim_linearization.{mode}.{q}"
+            base = f"{comparison.model}: extraction (+FCS) vs FGLinearization ({comparison.tolerance_class})"
+            a = by.get((mode, q))
+            if a is None or (a.extraction is None and a.fglinearization is None):
+                out.append(not_judged_check(
+                    name, "jsbsim_linearization", unit,
+                    f"neither model has a {mode.replace('_', ' ')} mode with a {q} at this trim (its roots "
+                    f"are of another kind): nothing to compare", tolerance=scale * limits[q], note=base))
+                continue
+            note = base + (f"; measured cause: {a.cause}" if a.cause else "")
+            out.append(within(name, "jsbsim_linearization", a.error, limits[q], unit, scale=scale,
+                              reference=a.fglinearization, measured=a.extraction, note=note))
     return out

@@ -28,8 +28,19 @@ def _angle_reason(tol: Tolerances, nrmse_tolerance: float) -> str:
 
 
 def size_classes(tol: Tolerances) -> tuple[SizeClass, ...]:
-    """The response-size classes of ``[nrmse]``, strictest first, and last the unnamed class of
-    a response above them all (its lateral window ends at the ``[envelope] nrmse`` angle bound)."""
+    """The response-size classes a time comparison is measured with.
+
+    Parameters
+    ----------
+    tol : Tolerances
+        Their ``[nrmse]`` and ``[envelope]`` tables.
+
+    Returns
+    -------
+    tuple of SizeClass
+        The classes of ``[nrmse]``, strictest first, and last the unnamed class of a response
+        above them all (its lateral window ends at the ``[envelope] nrmse`` angle bound).
+    """
     out = [SizeClass(name, v_max, tol.small_angle_bound_rad(t_min), _angle_reason(tol, t_min))
            for name, v_max, t_min in tol.nrmse_classes()]
     beyond = tol.envelope.nrmse
@@ -38,7 +49,18 @@ def size_classes(tol: Tolerances) -> tuple[SizeClass, ...]:
 
 
 def window_rules(tol: Tolerances) -> WindowRules:
-    """The comparison windows' lengths (``[window]``)."""
+    """The comparison windows' lengths.
+
+    Parameters
+    ----------
+    tol : Tolerances
+        Their ``[window]`` table.
+
+    Returns
+    -------
+    WindowRules
+        Phugoid and Dutch-roll periods a window spans.
+    """
     return WindowRules(phugoid_periods=tol.window.phugoid_periods,
                        dutch_roll_periods=tol.window.dutch_roll_periods)
 
@@ -68,8 +90,23 @@ def _nrmse_check(name: str, stage: str, cmp, c, tol: Tolerances, note: str) -> C
 
 
 def run_checks(cmp, key: str, tol: Tolerances) -> list[Check]:
-    """One NRMSE check per channel of an open-loop run (:class:`RunComparison`), named
-    ``time.<key>.<channel>.nrmse``."""
+    """One NRMSE check per channel of an open-loop run.
+
+    Parameters
+    ----------
+    cmp : RunComparison
+        The run compared channel by channel (:func:`~rq4verify.compare.time.metrics.compare_run`).
+    key : str
+        ``<surface>_<kind>`` of the check names (``"elevator_step"``).
+    tol : Tolerances
+        The NRMSE classes.
+
+    Returns
+    -------
+    list of Check
+        ``time.<key>.<channel>.nrmse`` [%], one per channel; a channel above every class is
+        not judged, with its reason.
+    """
     out = []
     for c in cmp.channels:
         note = (f"{cmp.amplitude_deg:g} deg {cmp.kind} ({cmp.size_class or 'no class'}: "

@@ -46,7 +46,17 @@ PACKAGED = "compare/data/tolerances.toml"
 
 
 class ToleranceFileError(ConfigFileError):
-    """The tolerances file is missing a key or holds a bad value."""
+    """The tolerances file is missing a key or holds a bad value.
+
+    Parameters
+    ----------
+    message : str
+        What is wrong and how to fix it.
+    field_name : str, optional
+        The dotted key (``"frequency.magnitude_db"``), put before the message.
+    path : str, optional
+        The file, put first.
+    """
 
 
 @dataclass(frozen=True)
@@ -346,7 +356,10 @@ def _parse(text: str, path) -> dict:
 class Tolerances:
     """The parsed ``tolerances.toml`` (see the file for every reason).
 
-    Attributes
+    Made by :meth:`load` or :meth:`load_overrides`; the typed sections are parsed from
+    ``data`` when it is made.
+
+    Parameters
     ----------
     data : dict
         The raw document (:meth:`get` reads any key of it).
@@ -357,10 +370,27 @@ class Tolerances:
         SHA-256 of the bytes of the file read (the override file for :meth:`load_overrides`).
     overrides : tuple of str
         The dotted keys an override file set (empty otherwise).
+
+    Attributes
+    ----------
     trim, linearization, window, identification, gains, envelope, seed_steps,
     frequency, seed_report, sas, jsbsim_linearization
         The typed sections (``[modes]`` is :attr:`identification`,
         ``[seed_tables]`` :attr:`seed_steps`).
+
+    Raises
+    ------
+    ToleranceFileError
+        A section or key missing from ``data``, or a bad value.
+
+    Examples
+    --------
+    >>> from rq4verify import Tolerances
+    >>> tol = Tolerances.load()
+    >>> tol.frequency.magnitude_db, tol.frequency.phase_deg
+    (0.5, 3.0)
+    >>> tol.nrmse("small", "u_mps")
+    0.01
     """
 
     data: dict = field(repr=False)
@@ -392,6 +422,21 @@ class Tolerances:
 
         Every key must be one the packaged file's sections know (a misspelt key would
         otherwise be silently ignored); see :meth:`load_overrides` for a partial file.
+
+        Parameters
+        ----------
+        path : str or Path, optional
+            A whole tolerances file; default the packaged one.
+
+        Returns
+        -------
+        Tolerances
+            Its ``source`` and ``file_sha256`` say which file it was.
+
+        Raises
+        ------
+        ToleranceFileError
+            A missing file, bad TOML, an unknown or missing key, a bad value.
         """
         text, raw = _read(path)
         data = _parse(text, path)
@@ -413,6 +458,25 @@ class Tolerances:
         (``[frequency]\\nmagnitude_db = 0.3``). Every key must exist there and every value be
         a positive finite number (a list of them for ``[envelope] amplitudes_deg``): anything
         else is a :class:`ToleranceFileError` naming the key and the file.
+
+        Parameters
+        ----------
+        path : str or Path
+            The partial file.
+        base : Tolerances, optional
+            What it is merged over; default the packaged tolerances.
+
+        Returns
+        -------
+        Tolerances
+            The merged tolerances; ``overrides`` lists the keys the file set, ``source`` reads
+            ``"<path> over <base source>"``.
+
+        Raises
+        ------
+        ToleranceFileError
+            An unknown key, a table given as a value, a value that is not a positive finite
+            number.
         """
         base = base or default_tolerances()
         text, raw = _read(path)
@@ -439,12 +503,51 @@ class Tolerances:
         return _digest(self.data)
 
     def provenance(self) -> dict:
-        """Which tolerances a result used and where they came from (summary.json, the reports)."""
+        """Which tolerances a result used and where they came from (summary.json, the reports).
+
+        Returns
+        -------
+        dict
+            ``source``, ``file_sha256`` (of the file read), ``sha256`` (of the document in
+            force) and ``overrides`` (``{dotted key: value}`` an override file set).
+        """
         return {"source": self.source, "file_sha256": self.file_sha256, "sha256": self.sha256,
                 "overrides": {k: self.get(*k.split(".")) for k in self.overrides}}
 
+    def digest(self) -> str:
+        """SHA-256 of the whole document (canonical JSON).
+
+        Part of every batch case's key, so a case computed against other tolerances is
+        computed again.
+
+        Returns
+        -------
+        str
+            The hex digest.
+        """
+        import hashlib
+        import json
+        text = json.dumps(self.data, sort_keys=True, separators=(",", ":"), default=str)
+        return hashlib.sha256(text.encode("utf-8")).hexdigest()
+
     def get(self, *keys):
-        """The raw value at ``keys`` (e.g. ``get("window", "phugoid_periods")``)."""
+        """The raw value at ``keys`` (e.g. ``get("window", "phugoid_periods")``).
+
+        Parameters
+        ----------
+        *keys : str
+            The table names and the key, outermost first.
+
+        Returns
+        -------
+        object
+            The value (a number, a list or a table as a dict).
+
+        Raises
+        ------
+        ToleranceFileError
+            No such key.
+        """
         d = self.data
         for k in keys:
             if not isinstance(d, dict) or k not in d:
@@ -454,7 +557,14 @@ class Tolerances:
         return d
 
     def nrmse_classes(self) -> list:
-        """``[(name, speed_rel, smallest tolerance)]`` of ``[nrmse]``, smallest speed_rel first."""
+        """The NRMSE classes of ``[nrmse]``.
+
+        Returns
+        -------
+        list of tuple
+            ``(name, speed_rel [-], smallest tolerance of the class [-])``, smallest speed_rel
+            first.
+        """
         out = []
         for name, c in self.get("nrmse").items():
             tols = [float(v) for k, v in c.items() if k != "speed_rel"]
@@ -462,8 +572,20 @@ class Tolerances:
         return sorted(out, key=lambda x: x[1])
 
     def response_class(self, speed_rel: float, angle_rad: float = 0.0) -> str | None:
-        """Name of the NRMSE class of a linear response with peak |dV/V| ``speed_rel`` [-] and
-        peak |alpha|, |beta| ``angle_rad`` [rad] (None: above every class)."""
+        """The NRMSE class of a linear response of a given size.
+
+        Parameters
+        ----------
+        speed_rel : float
+            Its peak abs(dV/V) [-].
+        angle_rad : float
+            Its peak abs(alpha), abs(beta) [rad].
+
+        Returns
+        -------
+        str or None
+            The strictest class that holds it; None above every class.
+        """
         for name, v_max, t_min in self.nrmse_classes():
             if (abs(speed_rel) <= v_max * (1 + 1e-9)
                     and abs(angle_rad) <= self.small_angle_bound_rad(t_min) * (1 + 1e-9)):
@@ -471,9 +593,20 @@ class Tolerances:
         return None
 
     def beyond_classes(self, speed_rel: float, angle_rad: float = 0.0) -> str:
-        """Why a response of peak |dV/V| ``speed_rel`` [-] and |alpha|, |beta| ``angle_rad`` [rad]
-        has no NRMSE class: the bounds of the largest class it exceeds, with its size ("" when a
-        class holds). The reason of a not-judged time-domain check."""
+        """Why a response has no NRMSE class: the reason of a not-judged time-domain check.
+
+        Parameters
+        ----------
+        speed_rel : float
+            Its peak abs(dV/V) [-].
+        angle_rad : float
+            Its peak abs(alpha), abs(beta) [rad].
+
+        Returns
+        -------
+        str
+            The bounds of the largest class it exceeds, with its size; "" when a class holds.
+        """
         if self.response_class(speed_rel, angle_rad) is not None:
             return ""
         name, v_max, t_min = self.nrmse_classes()[-1]
@@ -488,11 +621,35 @@ class Tolerances:
                 f"tolerance holds at this size; use a smaller input (--amplitude-deg)")
 
     def nrmse(self, cls: str | None, column: str) -> float | None:
-        """NRMSE tolerance [-] of ``column`` in class ``cls`` (None: no class, no tolerance)."""
+        """The NRMSE tolerance of a history column in a class.
+
+        Parameters
+        ----------
+        cls : str or None
+            The class (:meth:`response_class`).
+        column : str
+            The history column (``"u_mps"``, ``"alpha_deg"``, ...).
+
+        Returns
+        -------
+        float or None
+            The tolerance [-] (0.01 = 1 %); None when ``cls`` is None.
+        """
         return None if cls is None else float(self.get("nrmse", cls, column))
 
     def small_angle_bound_rad(self, nrmse_tolerance: float) -> float:
-        """a_max = sqrt(2 f tol) [rad] (see [window] small_angle_fraction)."""
+        """The largest angle a lateral window lets through for an NRMSE tolerance.
+
+        Parameters
+        ----------
+        nrmse_tolerance : float
+            The tolerance [-].
+
+        Returns
+        -------
+        float
+            a_max = sqrt(2 f tol) [rad], f = ``[window] small_angle_fraction``.
+        """
         return math.sqrt(2.0 * self.window.small_angle_fraction * nrmse_tolerance)
 
 
