@@ -3,8 +3,9 @@
 Subcommands live in :mod:`rq4verify.compare.commands` (one module each). Errors a user
 can cause (:class:`rq4verify.linear.errors.Rq4VerifyError`), and those of the
 environment (``OSError``, ``MemoryError``), print one line to stderr and exit
-with code 2; no traceback. SIGTERM/SIGHUP unwind like Ctrl-C
-(:mod:`rq4verify._shutdown`) and exit 128 + the signal number. The command line writes figures to files and never
+with code 2; no traceback. SIGTERM, SIGHUP and Ctrl-C are recorded and acted on at the
+next safe point, where they unwind like an exception (:mod:`rq4verify._shutdown`), and exit
+128 + the signal number. The command line writes figures to files and never
 shows them, so it selects matplotlib's Agg backend before any command runs (the
 library itself never chooses a backend).
 """
@@ -17,7 +18,7 @@ import os
 import pkgutil
 import sys
 
-from rq4verify._shutdown import Terminated, terminating_signals
+from rq4verify._shutdown import Terminated, check_interrupt, terminating_signals
 from rq4verify.linear.errors import Rq4VerifyError
 
 from . import commands
@@ -100,19 +101,26 @@ def _join_negative_values(argv: list[str]) -> list[str]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Run one command; the exit code follows the rule of the README ("Exit codes")."""
-    limit_blas_threads()
-    use_file_backend()
-    parser = build_parser()
-    argv = _join_negative_values(list(sys.argv[1:] if argv is None else argv))
-    args = parser.parse_args(argv)
-    if not getattr(args, "_run", None):
-        parser.print_help(sys.stderr)
-        return EXIT_BAD_INPUT
-    name = f"rq4-verify {args.command}"
-    with terminating_signals():
+    """Run one command; the exit code follows the rule of the README ("Exit codes").
+
+    The signal handlers go in first (:func:`rq4verify._shutdown.terminating_signals`): a
+    SIGTERM while the parser imports the commands is recorded like any other, and one that
+    comes after the command's last safe point still ends it with 143 (its files are whole).
+    """
+    with terminating_signals() as shutdown:
+        limit_blas_threads()
+        use_file_backend()
+        parser = build_parser()
+        argv = _join_negative_values(list(sys.argv[1:] if argv is None else argv))
+        args = parser.parse_args(argv)
+        if not getattr(args, "_run", None):
+            parser.print_help(sys.stderr)
+            return EXIT_BAD_INPUT
+        name = shutdown.label = f"rq4-verify {args.command}"
         try:
-            return int(args._run(args) or 0)
+            code = int(args._run(args) or 0)
+            check_interrupt()
+            return code
         except Rq4VerifyError as exc:
             print(f"{name}: error: {one_line(exc)}", file=sys.stderr)
             return EXIT_BAD_INPUT

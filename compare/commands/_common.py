@@ -8,7 +8,6 @@ by the functions below and by each command's ``run``.
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from typing import TYPE_CHECKING
 
@@ -21,7 +20,7 @@ if TYPE_CHECKING:   # annotations only: importing them pulls in numpy
 
 
 #: Commands that take ``--aircraft jsbsim:NAME`` (a JSBSim model; README, "Any JSBSim aircraft").
-JSBSIM_COMMANDS = ("trim", "derive", "linearize", "linear", "export")
+JSBSIM_COMMANDS = ("trim", "derive", "linearize", "linear", "export", "run")
 
 
 def add_aircraft_argument(parser: argparse.ArgumentParser) -> None:
@@ -69,7 +68,7 @@ CONDITION_HELP = ("a named condition of the data file: 'reference' (its [referen
                   "[reference] altitude and speed (the RQ-4A: mission, 10,000 m, 320 kt TAS; seed is "
                   "10,000 ft, 320 kt TAS, where the report's tables hold); an unknown name lists the "
                   "file's. With --aircraft jsbsim:NAME: one of the model's own airborne "
-                  "initialization files (aircraft/NAME/*.xml, e.g. 737's cruise_init; an unknown "
+                  "initialization files (aircraft/NAME/INIT.xml, e.g. 737's cruise_init; an unknown "
                   "name lists them), default its first airborne one")
 
 
@@ -197,14 +196,16 @@ def envelope_checked(aircraft: "AircraftData", cond: "FlightCondition", allowed:
 
 
 def output_folder(args, path):
-    """``rq4verify._io.output_folder(path)`` saying on stderr when it waits for another command."""
+    """``rq4verify._io.output_folder(path)`` for ``args.command``, saying on stderr when it waits
+    for another command: the folder is refused if it holds another command's results, and the
+    temporaries a killed command left in it are removed."""
     # imported when the command runs, not at the top: keeps --help fast
     from rq4verify._io import output_folder as _folder
 
     def waiting(p):
         print(f"rq4-verify {args.command}: waiting for another rq4-verify command writing into '{p}'",
               file=sys.stderr, flush=True)
-    return _folder(path, on_wait=waiting)
+    return _folder(path, on_wait=waiting, command=args.command)
 
 
 #: The three options of every command, one meaning each (README, "Commands"; tested over all commands).
@@ -229,6 +230,15 @@ def add_output_arguments(parser: argparse.ArgumentParser, out_help: str | None =
     parser.add_argument("--out", metavar=out_metavar, default=out_default, required=out_required,
                         help=out_help)
     parser.add_argument("--quiet", action="store_true", help=QUIET_HELP)
+
+
+STATIC_HELP = ("write the SVG-only report page, without any script (default: the time, Bode and Nichols "
+               "figures are interactive, drawn in the browser by the plotly.min.js written beside the page)")
+
+
+def add_static_argument(parser: argparse.ArgumentParser) -> None:
+    """``--static``: the report page without scripts, every figure an SVG."""
+    parser.add_argument("--static", action="store_true", help=STATIC_HELP)
 
 
 ALLOW_NOT_JUDGED_HELP = ("exit 0 instead of 3 when no check failed but some could not be judged (e.g. a "
@@ -276,19 +286,18 @@ def write_json_document(args, doc, out_dir=None) -> "object":
     from rq4verify._io import OutputSet
 
     # imported when the command runs, not at the top: keeps --help fast
-    from ..io import to_jsonable
-    text = json.dumps(to_jsonable(doc), indent=2, allow_nan=False) + "\n"
+    from rq4verify._text import json_text
+    text = json_text(doc)
     if out_dir is not None:
-        with OutputSet(out_dir, owned=(f"{args.command}.json",)) as out:
+        with OutputSet(out_dir, owned=(f"{args.command}.json",), command=args.command) as out:
             return out.write_text(f"{args.command}.json", text)
     with output_folder(args, args.out) as folder:
-        with OutputSet(folder, owned=(f"{args.command}.json",)) as out:
+        with OutputSet(folder, owned=(f"{args.command}.json",), command=args.command) as out:
             return out.write_text(f"{args.command}.json", text)
 
 
 def print_json(obj) -> None:
     """Print ``obj`` as JSON: complex numbers as [re, im], non-finite floats as null."""
     # imported when the command runs, not at the top: keeps --help fast
-    from ..io import to_jsonable
-    json.dump(to_jsonable(obj), sys.stdout, indent=2, allow_nan=False)
-    sys.stdout.write("\n")
+    from rq4verify._text import json_text
+    sys.stdout.write(json_text(obj))

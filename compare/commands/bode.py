@@ -18,7 +18,6 @@ estimate and Bode/Nichols figures (SVG), atomically.
 
 from __future__ import annotations
 
-import json
 
 from rq4verify.errors import InputError
 
@@ -88,14 +87,15 @@ def write_outputs(validation, out_dir, tol) -> list:
     (:data:`rq4verify.compare.report.style.FIGURE_FORMAT`)."""
     # imported when the command runs, not at the top: keeps --help fast
     from rq4verify.compare.frequency.curves import bode_curves
-    from rq4verify._io import OutputSet, to_jsonable
+    from rq4verify._io import OutputSet
+    from rq4verify._text import json_text
     from rq4verify.compare.report.bode_plots import bode_figure, nichols_figure
     from rq4verify.compare.report.style import FIGURE_FORMAT, figure_bytes
     doc = bode_report(validation, tol)
     for name, ch in validation.channels.items():
         doc[name]["estimate"] = ch.estimate.to_dict()
-    with OutputSet(out_dir) as out:   # all or none; every path checked to stay inside out_dir
-        written = [out.write_text("bode.json", json.dumps(to_jsonable(doc), indent=2, allow_nan=False) + "\n")]
+    with OutputSet(out_dir, command="bode") as out:   # all or none; every path checked to stay inside out_dir
+        written = [out.write_text("bode.json", json_text(doc))]
         for name, ch in validation.channels.items():
             stem = name.replace("/", "_")
             written.append(out.write_text(f"{stem}.csv", ch.estimate.to_pandas().to_csv(index=False)))

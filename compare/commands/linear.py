@@ -92,7 +92,7 @@ def write_figures(aircraft, condition, out_dir) -> list:
              "w_DR": m.dutch_roll and m.dutch_roll.wn_rad_s, "1/tau_R": m.roll and 1.0 / m.roll.tau_s,
              "1/|tau_S|": m.spiral and 1.0 / abs(m.spiral.tau_s)}
     paths = []
-    with OutputSet(out_dir) as out:   # all or none (a full disk leaves no partial set of figures)
+    with OutputSet(out_dir, command="linear") as out:   # all or none (a full disk leaves no partial set of figures)
         for o, i in REPORT_PAIRS:
             tf = lm.transfer_function(o, i, units="report")
             lon = i == "elevator"

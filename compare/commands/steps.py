@@ -34,7 +34,7 @@ def write_outputs(comparisons, out_dir) -> list:
     from rq4verify.compare.report.style import FIGURE_FORMAT, figure_bytes
 
     paths = []
-    with OutputSet(out_dir) as files:   # all or none; every path checked to stay inside out_dir
+    with OutputSet(out_dir, command="steps") as files:   # all or none; every path checked to stay inside out_dir
         for c in comparisons:
             stem = f"{c.condition_name}_{c.label.replace(' ', '_')}_{c.model_label}"
             merged = c.nonlinear.merge(c.linear, on="t_s", suffixes=("", "_linear"))

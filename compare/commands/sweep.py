@@ -27,6 +27,35 @@ def add_executor_arguments(parser) -> None:
                         help="run on the Dask cluster of this scheduler (tcp://host:8786) instead")
 
 
+def add_verify_reused_argument(parser, what: str) -> None:
+    """``--verify-reused N`` (sweep and batch: their caches)."""
+    parser.add_argument("--verify-reused", type=_count, default=0, metavar="N",
+                        help=f"compute N of the reused {what}, drawn at random, again and fail (exit 1) "
+                             f"if one differs from what was stored (default 0; a reused {what[:-1]}'s "
+                             f"verdict is always derived again from its values)")
+
+
+def _count(text: str) -> int:
+    import argparse
+    try:
+        n = int(text)
+    except ValueError:
+        n = -1
+    if n < 0:
+        raise argparse.ArgumentTypeError(f"must be a whole number >= 0, got {text!r}")
+    return n
+
+
+def verification_lines(n_verified: int, failures) -> tuple[str, list[str]]:
+    """The summary's words on ``--verify-reused`` and the stderr lines of the differences."""
+    if not n_verified:
+        return "", []
+    if not failures:
+        return f"; {n_verified} reused computed again: all the same", []
+    return (f"; {n_verified} reused computed again: {len(failures)} DIFFER",
+            [f"  REUSED DIFFERS {f}" for f in failures])
+
+
 #: Below this many grid points the default --jobs is 1. Workers are forked from the command
 #: after it has imported what a point needs (the executor's ``preload``), so starting them costs
 #: tens of milliseconds, about two points' worth (10-20 ms each); measured on 2 shared CPUs,
@@ -58,6 +87,7 @@ def add_arguments(parser):
                              "the file's own reference condition, the RQ-4A's mission)")
     add_tolerances_argument(parser)
     add_executor_arguments(parser)
+    add_verify_reused_argument(parser, "points")
     add_allow_not_judged_argument(parser)
     add_output_arguments(parser, "output folder: sweep.csv, sweep.json (the --json document), sweep.html, "
                                  "figures/ and the resume cache points/ (default ./sweep)",
@@ -90,7 +120,8 @@ def run(args) -> int:
     with output_folder(args, args.out) as out:
         # the report's modules (pandas, the figures) are imported while the workers compute
         result = run_sweep(source, altitudes, speeds, out, tolerances=tol, executor=executor, quiet=args.quiet,
-                           category=args.category, import_meanwhile=REPORT_MODULES)
+                           category=args.category, import_meanwhile=REPORT_MODULES,
+                           verify_reused=args.verify_reused)
         if args.sas is not None:          # fixed-gain SAS columns (compare/runs/fixed_gain.py)
             import dataclasses
 
@@ -114,11 +145,14 @@ def run(args) -> int:
                                                   if not k.startswith("figure:")}})
         return _exit(args, result)
     c = result.counts()
+    verified, differ = verification_lines(result.n_verified, result.verification_failures)
     print(f"{result.verdict.word}: {len(result.points)} points ({len(altitudes)} altitudes x "
           f"{len(speeds)} speeds): {c['validated']} validated, {c['mismatch']} mismatch, "
           f"{c['not_judged']} not judged, {c[STATUS_OUTSIDE_ENVELOPE]} outside the data's envelope, "
           f"{c['no_trim']} no trim, {c['error']} error; computed {result.n_computed}, reused "
-          f"{result.n_reused} ({result.wall_time_s:.1f} s on {executor.describe()})")
+          f"{result.n_reused}{verified} ({result.wall_time_s:.1f} s on {executor.describe()})")
+    for line in differ:
+        print(line, file=sys.stderr)
     print(f"table: {written['csv']}")
     print(f"report: {written['html']}")
     return _exit(args, result)

@@ -48,9 +48,12 @@ expanded.
 Resuming: each finished case is saved as its folder ``cases/<id>/`` (written
 beside, then swapped in, so the folder holds the files of one run only) with
 a record ``case.json`` under a key that hashes the case (data file bytes,
-condition, stages, amplitude), the tolerances in force and the package version. A re-run reuses every
-case whose key is unchanged, so a killed batch finishes by running it again;
-case folders the configuration no longer lists are removed.
+condition, stages, amplitude), the package version and the tolerances. A re-run
+reuses every case whose key is unchanged, so a killed batch finishes by running
+it again; case folders the configuration no longer lists are removed. The record
+holds a digest of its content and of each report file (an edited one is a miss)
+and every check's values, from which a reused case's verdict is derived again
+(:meth:`CaseResult.judged`); ``--verify-reused N`` computes N reused cases again.
 """
 
 from __future__ import annotations
@@ -70,7 +73,10 @@ from typing import Callable
 
 import pandas as pd
 
-from rq4verify._io import OutputSet, output_folder, write_error
+from rq4verify._display import html_table, result_html
+from rq4verify._cache import changed_fields, sample, seal, unseal
+from rq4verify._io import OutputSet, output_folder, replace_folder, to_jsonable
+from rq4verify._text import json_text, text_problem
 from rq4verify._names import SAFE_NAME_RULE, inside, name_problem
 from rq4verify._tempdirs import TempDir
 from rq4verify.linear.aircraft_data import PACKAGED_AIRCRAFT, AircraftData, check_regular_file
@@ -79,12 +85,11 @@ from rq4verify.linear.errors import ConfigFileError, InputError, Rq4VerifyError,
 from rq4verify.linear.envelope import condition_violations
 from rq4verify.linear.flight_condition import FlightCondition
 
-from ..verdicts.checks import Verdict, check_margin
+from ..verdicts.checks import Check, Verdict, check_margin, check_passes
 from ..constants import ALL_STAGES, KNOWN_STAGES
 from ..experiments.amplitudes import amplitude_ok, amplitude_rule
 from ..verdicts.tolerances import Tolerances, default_tolerances
 from .pipeline import run_validation
-from ..io import to_jsonable
 from ..flying.executor import ExecutorSpec, run_tasks
 from .points import package_version
 from .source import AircraftSource
@@ -109,8 +114,11 @@ MAX_CASES = 10000
 CHECKING_STAGES = ("trim", "linearization", "time_domain", "frequency", "sas")
 #: Version of the case-record layout (part of every case key). 2: case reports hold SVG figures and
 #: the frequency records fly per-record steps (a case cached by 1 would mix PNG reports and the
-#: former check values into a new batch under the same package version).
-CASE_SCHEMA = 3   # 3: not-judged checks counted, cases outside the data's envelope
+#: former check values into a new batch under the same package version). 3: not-judged checks
+#: counted, cases outside the data's envelope. 4: the record holds every check's values (the
+#: verdict is derived from them on reuse), the SHA-256 of every report file and a content digest;
+#: the key holds the tolerances' digest.
+CASE_SCHEMA = 4
 #: The record of a finished case, written last into its folder (``cases/<id>/case.json``).
 CASE_RECORD = "case.json"
 
@@ -189,8 +197,21 @@ def _fmt_value(v) -> str:
 
 
 def load_batch_config(path: str | Path, tolerances: Tolerances | None = None) -> BatchConfig:
-    """Read, validate and expand a batch configuration file (the amplitudes against the range of
-    ``tolerances``, default the packaged ones: :func:`rq4verify.compare.experiments.amplitudes.amplitude_ok`).
+    """Read, validate and expand a batch configuration file.
+
+    Parameters
+    ----------
+    path : str or Path
+        The TOML file (``examples/batch.toml`` shows every key).
+    tolerances : Tolerances, optional
+        The amplitudes are checked against their range
+        (:func:`rq4verify.compare.experiments.amplitudes.amplitude_ok`); default the
+        packaged ones.
+
+    Returns
+    -------
+    BatchConfig
+        The cases, expanded (at most 10,000), and the aircraft they fly.
 
     Raises
     ------
@@ -301,17 +322,21 @@ def _make_case(cid, values, where, base_dir: Path, sources, fail, tol: Tolerance
     ac = values.get("aircraft", EMBEDDED_AIRCRAFT)
     if not isinstance(ac, str) or not ac.strip():
         fail(f"must be \"{EMBEDDED_AIRCRAFT}\" or the path of a data file, got {ac!r}", f"{where}.aircraft")
+    problem = text_problem(ac)
+    if problem:
+        fail(problem, f"{where}.aircraft")
     if ac == EMBEDDED_AIRCRAFT:
         src_path = None
     else:
         src_path = Path(ac) if Path(ac).is_absolute() else base_dir / ac
-        if not src_path.is_file():
-            if ac in PACKAGED_AIRCRAFT:        # a packaged aircraft by name (no such file beside)
-                src_path = ac
-            else:
-                fail(f"aircraft data file '{src_path}' not found (paths are relative to the batch "
-                     f"file; packaged aircraft by name: {', '.join(PACKAGED_AIRCRAFT)})",
-                     f"{where}.aircraft")
+        if ac in PACKAGED_AIRCRAFT and not os.path.lexists(src_path):
+            src_path = ac                      # a packaged aircraft by name (no such file beside)
+        else:                                  # a directory, FIFO or link loop says so, not "not found"
+            check_regular_file(src_path, str(src_path), f"an aircraft data file (paths are relative "
+                               f"to the batch file; packaged aircraft by name: "
+                               f"{', '.join(PACKAGED_AIRCRAFT)})",
+                               lambda msg, path: fail(f"aircraft data file '{path}' {msg}",
+                                                      f"{where}.aircraft"))
     key = "embedded" if src_path is None else str(src_path)
     if key not in sources:
         sources[key] = AircraftSource.load(src_path)
@@ -378,7 +403,8 @@ def _make_case(cid, values, where, base_dir: Path, sources, fail, tol: Tolerance
 def case_key(case: BatchCase, version: str | None = None, tolerances_sha256: str | None = None) -> str:
     """Key of a case's result: a hash of everything it depends on (the data file's bytes through
     ``aircraft_sha256``, the condition, stages, amplitude), the tolerances its checks used
-    (:attr:`~rq4verify.compare.verdicts.tolerances.Tolerances.sha256`) and the package version."""
+    (:attr:`~rq4verify.compare.verdicts.tolerances.Tolerances.sha256`: the stored check
+    tolerances were derived from them) and the package version."""
     version = package_version() if version is None else version
     text = json.dumps({"schema": CASE_SCHEMA, "case": case.to_dict(), "version": version,
                        "tolerances_sha256": tolerances_sha256}, sort_keys=True)
@@ -400,6 +426,77 @@ class CaseTask:
 CASE_STATUSES = ("passed", "failed", "no_trim", "error", "not_judged", "outside_data_envelope")
 #: The statuses the batch's verdict counts as not judged.
 UNJUDGED_CASE_STATUSES = ("not_judged", "outside_data_envelope")
+#: The statuses a case without checks may have (its reason says why nothing was checked).
+UNCHECKED_STATUSES = ("no_trim", "error")
+
+
+def _encoded(x):
+    """A float for a JSON record: non-finite ones as the strings 'nan', 'inf', '-inf'."""
+    return x if x is None or math.isfinite(x) else str(float(x))
+
+
+def _decoded(x, what: str):
+    if x is None:
+        return None
+    if isinstance(x, str) and x in ("nan", "inf", "-inf"):
+        return float(x)
+    if isinstance(x, bool) or not isinstance(x, (int, float)):
+        raise ValueError(f"check field '{what}' must be a number, got {x!r}")
+    return float(x)
+
+
+@dataclass(frozen=True)
+class CaseCheck:
+    """One check of a case as its record keeps it: what its verdict is derived from.
+
+    Attributes
+    ----------
+    name, stage, unit : str
+    value, tolerance, reference, measured : float or None
+        As in :class:`rq4verify.compare.verdicts.checks.Check`, in ``unit``.
+    not_judged : str
+        Why the check could not be judged ("" for a judged one).
+    """
+
+    name: str
+    stage: str
+    value: float | None
+    tolerance: float | None
+    unit: str
+    reference: float | None = None
+    measured: float | None = None
+    not_judged: str = ""
+
+    @classmethod
+    def from_check(cls, c) -> "CaseCheck":
+        f = (lambda x: None if x is None else float(x))
+        return cls(c.name, c.stage, f(c.value), f(c.tolerance), c.unit, f(c.reference), f(c.measured),
+                   c.not_judged)
+
+    @property
+    def passed(self) -> bool:
+        """Judged, and :func:`rq4verify.compare.verdicts.checks.check_passes` of the values (never a
+        stored verdict)."""
+        return not self.not_judged and check_passes(self.value, self.tolerance)
+
+    def as_check(self) -> Check:
+        """The :class:`~rq4verify.compare.verdicts.checks.Check` of these values and the derived verdict."""
+        return Check(self.name, self.stage, self.value, self.tolerance, self.unit, self.passed,
+                     self.reference, self.measured, not_judged=self.not_judged)
+
+    def to_record(self) -> dict:
+        return {"name": self.name, "stage": self.stage, "unit": self.unit, "not_judged": self.not_judged,
+                **{k: _encoded(getattr(self, k)) for k in ("value", "tolerance", "reference", "measured")}}
+
+    @classmethod
+    def from_record(cls, d) -> "CaseCheck":
+        if (not isinstance(d, dict) or not all(isinstance(d.get(k), str) for k in ("name", "stage", "unit"))
+                or not isinstance(d.get("not_judged", ""), str)):
+            raise ValueError("a check record needs the strings name, stage, unit and not_judged")
+        return cls(d["name"], d["stage"], _decoded(d.get("value"), "value"),
+                   _decoded(d.get("tolerance"), "tolerance"), d["unit"],
+                   _decoded(d.get("reference"), "reference"), _decoded(d.get("measured"), "measured"),
+                   d.get("not_judged", ""))
 
 
 @dataclass(frozen=True)
@@ -424,6 +521,9 @@ class CaseResult:
         Wall time of the case [s] (of the run that computed it, when reused).
     report_files : tuple of str
         Relative paths of the files of the case's report folder.
+    checks : tuple of CaseCheck
+        The case's checks, from which status, reason, counts and worst check are derived
+        (:meth:`judged`); dropped once the case is saved (the parent keeps the summary row).
     files : dict
         ``{relative path: bytes}`` of those files, carried from the worker to
         the parent (which alone writes, so remote workers need no shared file
@@ -442,10 +542,45 @@ class CaseResult:
     worst_value: float | None = None
     worst_tolerance: float | None = None
     worst_unit: str = ""
-    wall_time_s: float = 0.0
+    wall_time_s: float = dataclasses.field(default=0.0, compare=False)
     report_files: tuple = ()
     files: dict = dataclasses.field(default_factory=dict, compare=False, repr=False)
     reused: bool = dataclasses.field(default=False, compare=False)
+    checks: tuple = dataclasses.field(default=(), repr=False)
+
+    @classmethod
+    def judged(cls, case: BatchCase, checks, status: str = "", reason: str = "", outside: str = "",
+               **kw) -> "CaseResult":
+        """The result of ``case`` with its verdict derived from ``checks`` (a sequence of
+        :class:`CaseCheck`): ``failed`` if one fails, else ``not_judged`` if one could not be
+        judged, else ``passed``; ``outside_data_envelope`` (never passed) when ``outside`` (the
+        data's envelope limits the condition breaks) is given. Without checks, ``status`` must
+        be one of :data:`UNCHECKED_STATUSES` (with its ``reason``); a case that ran and checked
+        nothing is ``failed`` ("no check ran"). ``kw``: the other fields.
+        """
+        checks = tuple(checks)
+        if not checks:
+            if status in UNCHECKED_STATUSES:
+                return cls(case=case, status=status, reason=reason, checks=(), **kw)
+            return cls(case=case, status="failed", reason="no check ran", checks=(), **kw)
+        as_checks = [c.as_check() for c in checks]
+        verdict = Verdict.of(as_checks)
+        judged = [c for c in as_checks if c.status != "not_judged"]
+        worst = max(judged or as_checks, key=check_margin)
+        reason = "; ".join(c.describe(note=False) for c in as_checks if c.status != "passed")
+        status = "failed" if verdict.n_failed else "not_judged" if verdict.n_not_judged else "passed"
+        if outside:
+            status = "outside_data_envelope"
+            reason = "; ".join([f"outside the data's envelope: {outside}",
+                                f"checks {verdict.counts_text()}"] + ([reason] if reason else []))
+        return cls(case=case, status=status, reason=reason, n_checks=verdict.n_checks,
+                   n_failed=verdict.n_failed, n_not_judged=verdict.n_not_judged, worst_check=worst.name,
+                   worst_value=worst.value, worst_tolerance=worst.tolerance, worst_unit=worst.unit,
+                   checks=checks, **kw)
+
+    def row(self) -> "CaseResult":
+        """This result without its files' bytes and checks: the summary row the parent keeps."""
+        return dataclasses.replace(self, files={}, checks=())
 
     @property
     def passed(self) -> bool:
@@ -458,11 +593,17 @@ class CaseResult:
 
     def to_dict(self) -> dict:
         d = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)
-             if f.name not in ("files", "reused")}
+             if f.name not in ("files", "reused", "checks")}
         d["case"] = self.case.to_dict()
         d["passed"] = self.passed
         d["report_files"] = list(self.report_files)
         return d
+
+
+def case_outside_envelope(aircraft: AircraftData, case: BatchCase) -> str:
+    """The limits of the data's envelope the case's condition breaks, joined ("" inside it, or
+    when the condition does not trim: the run says so), :func:`rq4verify.linear.envelope.condition_violations`."""
+    return "; ".join(condition_violations(aircraft, case.condition()) or ())
 
 
 def run_case(task: CaseTask) -> CaseResult:
@@ -471,9 +612,9 @@ def run_case(task: CaseTask) -> CaseResult:
     t0 = time.perf_counter()
     try:
         condition = case.condition()
-        outside = condition_violations(task.aircraft, condition)   # None: no trim (the run says so)
+        outside = case_outside_envelope(task.aircraft, case)
         if outside:   # run and report it, marked; never a passed case
-            condition = dataclasses.replace(condition, outside_envelope="; ".join(outside))
+            condition = dataclasses.replace(condition, outside_envelope=outside)
         with TempDir("batch") as tmp:
             result = run_validation(task.aircraft, condition, Path(tmp) / "work", quiet=True,
                                     tolerances=task.tolerances, amplitude_deg=case.amplitude_deg,
@@ -484,25 +625,11 @@ def run_case(task: CaseTask) -> CaseResult:
                 task.report(result, report_dir)
                 files = {f.relative_to(report_dir).as_posix(): f.read_bytes()
                          for f in sorted(report_dir.rglob("*")) if f.is_file()}
-        checks = list(result.checks)
-        verdict = Verdict.of(checks)
-        judged = [c for c in checks if c.status != "not_judged"]
-        worst = max(judged or checks, key=check_margin) if checks else None
-        reason = "; ".join(c.describe(note=False) for c in checks if c.status != "passed")
-        status = "failed" if verdict.n_failed else "not_judged" if verdict.n_not_judged else "passed"
-        if outside:
-            status = "outside_data_envelope"
-            reason = "; ".join([f"outside the data's envelope: {condition.outside_envelope}",
-                                f"checks {verdict.counts_text()}"] + ([reason] if reason else []))
-        return CaseResult(case=case, status=status, reason=reason,
-                          n_checks=verdict.n_checks, n_failed=verdict.n_failed,
-                          n_not_judged=verdict.n_not_judged,
-                          worst_check="" if worst is None else worst.name,
-                          worst_value=None if worst is None else worst.value,
-                          worst_tolerance=None if worst is None else worst.tolerance,
-                          worst_unit="" if worst is None else worst.unit,
-                          wall_time_s=time.perf_counter() - t0, report_files=tuple(sorted(files)),
-                          files=files)
+        # the verdict from the check values, as on every reuse of the case
+        return CaseResult.judged(case, [CaseCheck.from_check(c) for c in result.checks],
+                                 outside=outside,
+                                 wall_time_s=time.perf_counter() - t0, report_files=tuple(sorted(files)),
+                                 files=files)
     except TrimError as exc:
         return CaseResult(case=case, status="no_trim", reason=str(exc), wall_time_s=time.perf_counter() - t0)
     except Rq4VerifyError as exc:
@@ -515,10 +642,12 @@ def run_case(task: CaseTask) -> CaseResult:
 # ---------------------------------------------------------------------------
 # the case folders: records, swaps, stale folders
 
-_RECORD_TYPES = {"status": str, "reason": str, "n_checks": int, "n_failed": int, "n_not_judged": int,
-                 "worst_check": str,
-                 "worst_value": (float, type(None)), "worst_tolerance": (float, type(None)),
-                 "worst_unit": str, "wall_time_s": float}
+def _file_sha256(path: Path) -> str:
+    h = hashlib.sha256()
+    with open(path, "rb") as fh:
+        for block in iter(lambda: fh.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
 
 
 class CaseStore:
@@ -533,92 +662,117 @@ class CaseStore:
         """``cases/<id>``, checked to stay inside the batch folder."""
         return inside(self.out, case_dir_name(case_id))
 
-    def load(self, case: BatchCase) -> CaseResult | None:
+    def load(self, case: BatchCase, outside: str = "") -> CaseResult | None:
         """The saved result of ``case`` if its key matches and its files are there, else None.
 
-        A record that is not valid JSON, has fields of the wrong type or lists
-        a file that is missing is treated as corrupt: the case is recomputed.
+        ``outside``: the data's envelope limits the case's condition breaks, found again by the
+        caller (:func:`case_outside_envelope`), never read from the record.
+
+        A record that is not valid JSON, whose content digest does not match (edited by
+        hand, :func:`rq4verify._cache.unseal`), has fields of the wrong type, or lists a
+        report file that is missing or whose SHA-256 differs is treated as corrupt: the case
+        is recomputed. The verdict is derived from the stored check values against the
+        current tolerances (:meth:`CaseResult.judged`; the key holds the tolerances'
+        digest): a stored status is never taken.
         """
         d = self.folder(case.case_id)
         try:
-            rec = json.loads((d / CASE_RECORD).read_text(encoding="utf-8"))
-            if not isinstance(rec, dict) or rec.get("key") != case_key(case, tolerances_sha256=self.tolerances_sha256):
+            rec = unseal(json.loads((d / CASE_RECORD).read_text(encoding="utf-8")))
+            if rec is None or rec.get("key") != case_key(case, tolerances_sha256=self.tolerances_sha256):
                 return None
-            kw = {}
-            for name, types in _RECORD_TYPES.items():
-                v = rec[name]
-                if isinstance(v, int) and not isinstance(v, bool) and float in _as_tuple(types):
-                    v = float(v)
-                if isinstance(v, bool) or not isinstance(v, types):
-                    return None
-                kw[name] = v
-            files = rec["report_files"]
-            if (kw["status"] not in CASE_STATUSES or not isinstance(files, list)
-                    or not all(isinstance(f, str) for f in files)):
+            status, reason, wall, digests = rec["status"], rec["reason"], rec["wall_time_s"], rec["report_sha256"]
+            if (not isinstance(status, str) or not isinstance(reason, str) or isinstance(wall, bool)
+                    or not isinstance(wall, (int, float)) or not isinstance(digests, dict)):
                 return None
-            for f in files:
-                if not inside(d, f).is_file():
+            checks = [CaseCheck.from_record(c) for c in rec["checks"]]
+            for f, sha in digests.items():
+                if not isinstance(sha, str) or _file_sha256(inside(d, f)) != sha:
                     return None
-        except (OSError, ValueError, KeyError, TypeError, InputError):
+        except (OSError, ValueError, KeyError, TypeError, InputError, RecursionError):
             return None
-        res = CaseResult(case=case, report_files=tuple(files), reused=True, **kw)
+        if not checks and status not in UNCHECKED_STATUSES:
+            return None                      # a verdict without checks is not taken
+        res = CaseResult.judged(case, checks, status=status, reason=reason, outside=outside,
+                                wall_time_s=float(wall), report_files=tuple(sorted(digests)), reused=True)
         return res if res.cacheable else None
 
     def save(self, res: CaseResult) -> Path:
-        """Write the case's folder beside its place, then swap it in (its old folder goes whole).
+        """Write the case's folder beside its place, then swap it in (its old folder goes whole,
+        :func:`rq4verify._io.replace_folder`).
 
-        The record goes in last: a folder without one (a killed swap) is not
-        reused. The swap is two renames; the old folder is removed after.
+        The record goes in last: a folder without one (a killed swap) is not reused.
         """
-        target = self.folder(res.case.case_id)
-        self.dir.mkdir(parents=True, exist_ok=True)
-        staging = self.dir / f".{res.case.case_id}.new-{os.getpid()}"
-        shutil.rmtree(staging, ignore_errors=True)
-        record = {**res.to_dict(), "key": case_key(res.case, tolerances_sha256=self.tolerances_sha256),
-                  "schema": CASE_SCHEMA}
-        try:
-            with OutputSet(staging) as files:
+        record = seal(to_jsonable({**res.to_dict(), "checks": [c.to_record() for c in res.checks],
+                                   "report_sha256": {rel: hashlib.sha256(data).hexdigest()
+                                                     for rel, data in res.files.items()},
+                                   "key": case_key(res.case, tolerances_sha256=self.tolerances_sha256),
+                                   "schema": CASE_SCHEMA}))
+
+        def fill(staging: Path) -> None:
+            with OutputSet(staging, manifest=False) as files:
                 for rel, data in res.files.items():
                     files.write_bytes(rel, data)
-            with OutputSet(staging) as files:
-                files.write_text(CASE_RECORD, json.dumps(to_jsonable(record), indent=1,
-                                                         allow_nan=False) + "\n")
-            old = self.dir / f".{res.case.case_id}.old-{os.getpid()}"
-            shutil.rmtree(old, ignore_errors=True)
-            if target.exists():
-                os.replace(target, old)
-            os.replace(staging, target)
-        except OSError as exc:
-            shutil.rmtree(staging, ignore_errors=True)
-            raise write_error(target, exc) from None
-        except BaseException:
-            shutil.rmtree(staging, ignore_errors=True)
-            raise
-        shutil.rmtree(old, ignore_errors=True)
-        return target
+            with OutputSet(staging, manifest=False) as files:
+                files.write_text(CASE_RECORD, json_text(record, indent=1))
+        return replace_folder(self.out, case_dir_name(res.case.case_id), fill)
 
     def remove_others(self, keep_ids) -> list[str]:
-        """Remove case folders not in ``keep_ids`` (an earlier configuration's) and leftovers
-        of killed swaps; returns the names removed."""
+        """Remove the case folders of an earlier configuration that this one does not list;
+        returns the names removed.
+
+        Only folders this tool wrote go: those holding a case record (``case.json``, the
+        folder's own list of its files); anything else in ``cases/`` stays. (Staging
+        folders of killed swaps went when the batch took its folder.)
+        """
         keep = set(keep_ids)
         removed = []
-        if not self.dir.is_dir():
+        if not os.path.isdir(inside(self.out, "cases")):
             return removed
-        for d in sorted(self.dir.iterdir()):
-            if d.name in keep or not d.is_dir() or d.is_symlink():
+        for d in sorted(inside(self.out, "cases").iterdir()):
+            if d.name in keep or d.is_symlink() or not d.is_dir() or not _is_case_record(d / CASE_RECORD):
                 continue
-            shutil.rmtree(d, ignore_errors=True)
+            shutil.rmtree(inside(self.out, d), ignore_errors=True)
             removed.append(d.name)
         return removed
 
 
-def _as_tuple(types) -> tuple:
-    return types if isinstance(types, tuple) else (types,)
+def _is_case_record(p: Path) -> bool:
+    """Whether ``p`` is a case record this tool wrote (a JSON object with its key and schema)."""
+    try:
+        rec = json.loads(p.read_text(encoding="utf-8"))
+    except (OSError, ValueError, RecursionError):
+        return False
+    return isinstance(rec, dict) and isinstance(rec.get("key"), str) and "schema" in rec
+
+
+def _row(res: CaseResult | None) -> CaseResult | None:
+    return None if res is None else res.row()
 
 
 @dataclass(frozen=True, eq=False)
 class BatchResult:
-    """A finished batch: the results in configuration order."""
+    """A finished batch: the results in configuration order.
+
+    Parameters
+    ----------
+    config : BatchConfig
+        The configuration run.
+    results : tuple of CaseResult
+        One per case, in configuration order.
+    executor : ExecutorSpec
+        Where the cases ran.
+    wall_time_s : float
+        Wall time of the batch [s].
+    n_reused : int
+        Cases reused from an earlier run of the same folder.
+    tolerances : Tolerances or None
+        The tolerances every case used.
+    n_verified : int
+        Reused cases computed again to check them (``--verify-reused``).
+    verification_failures : tuple of str
+        The reused cases whose recomputation differed from their record (each fails the
+        batch).
+    """
 
     config: BatchConfig
     results: tuple
@@ -626,34 +780,94 @@ class BatchResult:
     wall_time_s: float
     n_reused: int = 0
     tolerances: object = None   # the Tolerances used (to_dict: their provenance)
+    n_verified: int = 0
+    verification_failures: tuple = ()
 
     @property
     def passed(self) -> bool:
-        return all(r.passed for r in self.results)
+        """Every case passed, and every reused case computed again (``--verify-reused``) came
+        out the same."""
+        return all(r.passed for r in self.results) and not self.verification_failures
 
     @property
     def verdict(self) -> Verdict:
         """The cases as a verdict: passed; failed, no_trim and error failed; not judged and outside
-        the data's envelope not judged."""
+        the data's envelope not judged; a reused case whose recomputation differed
+        (``--verify-reused``) counts as one more failure."""
         c = self.counts()
-        return Verdict(c["passed"], c["failed"] + c["no_trim"] + c["error"],
+        return Verdict(c["passed"], c["failed"] + c["no_trim"] + c["error"] + len(self.verification_failures),
                        sum(c[s] for s in UNJUDGED_CASE_STATUSES))
 
     def counts(self) -> dict:
+        """How many cases ended in each status.
+
+        Returns
+        -------
+        dict
+            ``{status: count}`` over :data:`CASE_STATUSES` (``passed``, ``failed``,
+            ``no_trim``, ``error``, ...).
+        """
         out = {s: 0 for s in CASE_STATUSES}
         for r in self.results:
             out[r.status] += 1
         return out
 
     def to_pandas(self, timing: bool = True) -> pd.DataFrame:
-        """The summary table (:func:`batch_table`)."""
+        """The summary table (:func:`batch_table`).
+
+        Parameters
+        ----------
+        timing : bool
+            Keep the ``wall_time_s`` column (False: the table is the same whichever executor
+            ran the batch).
+
+        Returns
+        -------
+        pandas.DataFrame
+            One row per case: id, condition, input set, amplitude, checks, verdict, worst
+            check, time.
+        """
         return batch_table(self.results, timing=timing)
 
+    def to_dataframe(self, timing: bool = True) -> pd.DataFrame:
+        """The summary table.
+
+        Parameters
+        ----------
+        timing : bool
+            Keep the ``wall_time_s`` column.
+
+        Returns
+        -------
+        pandas.DataFrame
+            One row a case (:meth:`to_pandas`).
+        """
+        return self.to_pandas(timing=timing)
+
+    def _repr_html_(self) -> str:
+        cols = ["case_id", "condition", "status", "n_checks", "n_failed", "worst_check", "worst_value",
+                "worst_tolerance", "worst_unit"]
+        order = {"error": 0, "failed": 1, "no_trim": 2}
+        rows = sorted(self.to_pandas(timing=False)[cols].to_dict("records"),
+                      key=lambda r: order.get(r["status"], 9))
+        return result_html(f"rq4-verify batch: {len(self.results)} cases of {self.config.path}", self.verdict,
+                           [("Cases (worst first) and their worst checks", html_table(rows, cols))])
+
     def to_dict(self) -> dict:
+        """The batch as plain data: the document of ``batch.json``.
+
+        Returns
+        -------
+        dict
+            Configuration path, verdict and counts, executor, wall time, reused cases, the
+            package version, the tolerances' provenance and every case.
+        """
         return {"config": self.config.path, "passed": self.passed, "counts": self.counts(),
                 "verdict": self.verdict.to_dict(),
                 "executor": self.executor.to_dict(), "wall_time_s": self.wall_time_s,
-                "n_reused": self.n_reused, "version": package_version(), "tolerances": None if self.tolerances is None else self.tolerances.provenance(),
+                "n_reused": self.n_reused, "n_verified": self.n_verified,
+                "verification_failures": list(self.verification_failures), "version": package_version(),
+                "tolerances": None if self.tolerances is None else self.tolerances.provenance(),
                 "cases": [r.to_dict() for r in self.results]}
 
 
@@ -691,17 +905,22 @@ def batch_table(results, timing: bool = True) -> pd.DataFrame:
 
 def run_batch(config: BatchConfig, out_dir: str | Path, *, tolerances: Tolerances | None = None,
               report: Callable | None = None, executor: ExecutorSpec | None = None,
-              quiet: bool = True) -> BatchResult:
+              quiet: bool = True, verify_reused: int = 0) -> BatchResult:
     """Run every case not already done; write each case's report folder as it completes.
+
+    Each case's files are written as it arrives and only its summary row is kept
+    (:meth:`CaseResult.row`): the command's memory does not grow with the number of cases.
 
     Parameters
     ----------
     config : BatchConfig
+        The cases (:func:`load_batch_config`).
     out_dir : path
         Batch folder: ``cases/<id>/`` per case (:func:`rq4verify.compare.report.batch_report.write_batch`
         writes the table). Locked while the batch runs (:func:`rq4verify._io.output_folder`).
-        Cases whose record matches (same data file, settings and version) are
-        reused; case folders the configuration does not list are removed.
+        Cases whose record matches (same data file, settings, version and tolerances) are
+        reused, their verdicts derived again from their check values; case folders the
+        configuration does not list are removed.
     tolerances : Tolerances, optional
         Every case's tolerances (default: the packaged ones); part of every case's key.
     report : callable, optional
@@ -709,30 +928,55 @@ def run_batch(config: BatchConfig, out_dir: str | Path, *, tolerances: Tolerance
         (:func:`rq4verify.compare.report.run_report.write_report`, what ``rq4-verify batch``
         passes; module level, it is pickled by name); None: no case folder files.
     executor : ExecutorSpec, optional
+        Where the cases run (default: this process); the results do not depend on it.
     quiet : bool
         No progress bar.
+    verify_reused : int
+        Compute this many reused cases, drawn at random (:func:`rq4verify._cache.sample`),
+        again and fail the batch if one differs from its record (the recomputed case is kept).
+
+    Returns
+    -------
+    BatchResult
+        Every case's result, in configuration order; :func:`write_batch
+        <rq4verify.compare.report.batch_report.write_batch>` writes the table.
     """
     tol = tolerances or default_tolerances()
     executor = executor or ExecutorSpec()
-    with output_folder(out_dir) as out:
+    # locked; a folder with another command's results is refused, a killed batch's temporaries go
+    with output_folder(out_dir, command="batch") as out:
         store = CaseStore(out, tol.sha256)
         sources = {s.label: s for s in config.aircraft.values()}
         t0 = time.perf_counter()
-        results: list = [store.load(c) for c in config.cases]
-        todo = [i for i, r in enumerate(results) if r is None]
-        tasks = [CaseTask(case=config.cases[i], aircraft=sources[config.cases[i].aircraft_label].aircraft
-                           .with_derivative_frame(config.cases[i].derivative_frame), tolerances=tol,
-                          report=report)
-                 for i in todo]
+        aircraft = [sources[c.aircraft_label].aircraft.with_derivative_frame(c.derivative_frame)
+                    for c in config.cases]
 
-        def save(j, res: CaseResult):
+        def load(i: int) -> CaseResult | None:   # the envelope found again, never read from the record
+            return store.load(config.cases[i], outside=case_outside_envelope(aircraft[i], config.cases[i]))
+        results: list = [_row(load(i)) for i in range(len(config.cases))]   # the summary rows only
+        reused = [i for i, r in enumerate(results) if r is not None]
+        checked = sample(reused, verify_reused)
+        stored = {i: load(i) for i in checked}                          # with their checks, to compare
+        todo = [i for i, r in enumerate(results) if r is None]
+        work = todo + checked
+        tasks = [CaseTask(case=config.cases[i], aircraft=aircraft[i], tolerances=tol, report=report) for i in work]
+        failures = []
+
+        def save(j, res: CaseResult) -> CaseResult:
+            before = stored.pop(work[j], None)
+            if before is not None:                          # a reused case computed again: the same?
+                changed = changed_fields(before, res)
+                if changed:
+                    failures.append(f"{res.case.case_id}: stored case differs from its recomputation in "
+                                    f"{', '.join(changed)}")
             store.save(res)
+            return res.row()                                # on disk now: keep the summary row
 
         computed = run_tasks(run_case, tasks, executor, on_result=save, desc="rq4-verify batch",
                              quiet=quiet)
-        for i, res in zip(todo, computed):
-            results[i] = dataclasses.replace(res, files={})   # on disk now: drop the bytes
+        for i, res in zip(work, computed):
+            results[i] = res
         store.remove_others(c.case_id for c in config.cases)
         return BatchResult(config=config, results=tuple(results), executor=executor,
-                           wall_time_s=time.perf_counter() - t0, n_reused=len(results) - len(todo),
-                           tolerances=tol)
+                           wall_time_s=time.perf_counter() - t0, n_reused=len(reused),
+                           n_verified=len(checked), verification_failures=tuple(failures), tolerances=tol)

@@ -30,8 +30,11 @@ def validate(aircraft, condition, settings: SweepSettings | None = None, *, tole
     Parameters
     ----------
     aircraft : AircraftData
+        The data file the JSBSim aircraft is generated from.
     condition : FlightCondition
+        Where the sweeps are flown.
     settings : SweepSettings, optional
+        The multisines' band, lines and amplitudes (default ``SweepSettings()``).
     tolerances : Tolerances, optional
         The compared bands and the checks (``BodeValidation.checks``, as the main job's
         frequency stage makes them); default the packaged ones.
@@ -51,6 +54,12 @@ def validate(aircraft, condition, settings: SweepSettings | None = None, *, tole
         Where the records fly (default: this process).
     quiet : bool
         No progress bar.
+
+    Returns
+    -------
+    BodeValidation
+        Per channel the H1 estimate with its coherence, the fit and the linear curves, and
+        the checks.
     """
     tol = tolerances or default_tolerances()
     settings = settings or SweepSettings()

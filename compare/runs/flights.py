@@ -42,9 +42,37 @@ def fly_steps(aircraft: AircraftData, condition: FlightCondition, amplitude_deg:
     before the divergence. The runs fly the
     :class:`~rq4verify.compare.experiments.design.ExperimentDesign`'s step and integrators
     (default: designed from the linear model at ``condition``), on ``executor``
-    (default: this process). ``write=False`` flies the aircraft XML already in
-    ``root_dir`` (a user's own JSBSim aircraft) instead of the one generated from
-    the data file.
+    (default: this process).
+
+    Parameters
+    ----------
+    aircraft : AircraftData
+        The data file the JSBSim aircraft is generated from.
+    condition : FlightCondition
+        Where JSBSim is trimmed.
+    amplitude_deg : float, optional
+        Input amplitude [deg]; None: the design's per-surface amplitudes.
+    tolerances : Tolerances, optional
+        The NRMSE classes and the amplitude range; default the packaged ones.
+    root_dir : path, optional
+        JSBSim root directory (a temporary one if None).
+    output_rate_hz : float
+        Sample rate of the histories [Hz].
+    write : bool
+        Write the aircraft XML generated from the data file (default); False flies the
+        aircraft XML already in ``root_dir`` (a user's own JSBSim aircraft).
+    design : ExperimentDesign, optional
+        Steps, integrators and lengths (default: designed from the linear model at JSBSim's
+        trim).
+    executor : ExecutorSpec, optional
+        Where the records fly (default: this process).
+    quiet : bool
+        No progress bar.
+
+    Returns
+    -------
+    StepsFlight
+        The runs, their comparisons with the models and the checks.
     """
     from rq4verify.nonlinear.trim import trim_in_jsbsim   # JSBSim side: compare/ imports without JSBSim
 

@@ -28,7 +28,9 @@ from typing import Callable
 
 import numpy as np
 
+from rq4verify._shutdown import check_interrupt
 from rq4verify.aircraft_xml import write_aircraft
+from rq4verify._display import CHECK_COLUMNS, check_rows, frame, html_table, mode_rows, result_html, worst_checks
 from rq4verify.errors import Rq4VerifyError
 from rq4verify.linear.aircraft_data import AircraftData
 from rq4verify.linear.audit import audit_aircraft
@@ -48,9 +50,11 @@ from ..experiments.rules import Derived
 from ..flying.executor import ExecutorSpec
 from ..flying.records import FlightSource, RecordFailed, fly_records
 from ..linearization import compare_linearization
+from ..time.stepinfo import step_metrics
 from ..verdicts.checks import Verdict
 from ..verdicts.modes import linearization_checks, trim_checks
 from ..verdicts.tolerances import Tolerances, default_tolerances
+from .plotting import comparison_axes, figure_axes
 from .sas import DEFAULT_LOOPS, run_sas
 from .stages import MAIN_JOB_SWEEP, frequency_stage, time_domain_stage
 
@@ -69,20 +73,25 @@ class StageError(Rq4VerifyError, RuntimeError):
 class ValidationResult:
     """Everything the main job measured (:mod:`rq4verify.compare.report.run_report` writes it).
 
-    Attributes
+    Parameters
     ----------
-    aircraft, condition
+    aircraft : AircraftData
         What was validated.
+    condition : FlightCondition
+        Where.
     checks : tuple of Check
         Every pass/fail check, in stage order.
     audit : tuple of AuditFinding
+        The data-consistency findings (:func:`rq4verify.linear.audit.audit_aircraft`).
     linear_model : LinearModel
         The analytic model at ``condition``, in ``aircraft.derivative_frame``.
     frames : tuple of FrameAnalysis
         The analytic modes and their sign determinacy in both derivative
         frames, the aircraft's first.
-    jsbsim_trim, jsbsim_modes
-        JSBSim's trim and the modes of its linearization (None if not run).
+    jsbsim_trim : TrimResult or None
+        JSBSim's trim (None if not run).
+    jsbsim_modes : Modes or None
+        The modes of JSBSim's linearization (None if not run).
     linearization : LinearizationComparison or None
         Analytic vs JSBSim linearization at JSBSim's trim.
     time_comparisons : tuple of RunComparison
@@ -94,6 +103,7 @@ class ValidationResult:
     timings_s : dict
         Wall time of each stage [s].
     notes : tuple of str
+        What the run did not do, or did differently, in words.
     versions : dict
         Versions of the package and its numerical dependencies.
     flying_qualities : FlyingQualities or None
@@ -161,11 +171,101 @@ class ValidationResult:
         return Verdict.of(self.checks)
 
     @property
+    def step_metrics(self) -> tuple:
+        """:class:`~rq4verify.compare.time.stepinfo.StepMetrics` of every checked step, channel by
+        channel: python-control's ``step_info`` of the linear and the nonlinear response."""
+        return tuple(m for c in self.time_comparisons for m in step_metrics(c))
+
+    @property
     def determinacy(self):
         """:class:`~rq4verify.linear.determinacy.Determinacy` of the aircraft's frame (None if not run)."""
         return self.frames[0].determinacy if self.frames else None
 
+    # --- notebook display and figures -------------------------------------------------
+    def to_dataframe(self):
+        """The checks, one row each.
+
+        Returns
+        -------
+        pandas.DataFrame
+            Columns :data:`rq4verify._display.CHECK_COLUMNS` (name, stage, status, value,
+            tolerance, unit, reference, measured, not_judged, note).
+        """
+        return frame(check_rows(self.checks), CHECK_COLUMNS)
+
+    def modes_dataframe(self):
+        """The analytic modes beside those of JSBSim's linearization.
+
+        Returns
+        -------
+        pandas.DataFrame
+            One row a mode: ``wn_rad_s``, ``zeta``, ``tau_s`` and the same with ``_jsbsim``.
+        """
+        return frame(_modes_side_by_side(self.linear_model.modes, self.jsbsim_modes), _SIDE_BY_SIDE)
+
+    def _repr_html_(self) -> str:
+        worst = worst_checks(self.checks)
+        return result_html(
+            f"rq4-verify: {self.aircraft.title} at {self.condition.label}", self.verdict,
+            [("Worst checks", html_table(check_rows(worst), CHECK_COLUMNS[:6])),
+             ("Modes (analytic, JSBSim linearization)",
+              html_table(_modes_side_by_side(self.linear_model.modes, self.jsbsim_modes), _SIDE_BY_SIDE)),
+             ("Step metrics (step_info, linear / nonlinear)", html_table(
+                 [{"step": m.record, "channel": m.channel, "rise_time_s": m.linear.rise_time_s,
+                   "rise_time_s_nl": m.nonlinear.rise_time_s, "overshoot_pct": m.linear.overshoot_pct,
+                   "overshoot_pct_nl": m.nonlinear.overshoot_pct} for m in self.step_metrics]))])
+
+    def plot_step(self, surface: str, kind: str = "step"):
+        """The JSBSim and linear histories of a step or ramp, one panel a channel, drawn by the
+        report's figure code (:func:`rq4verify.compare.report.figures.time_comparison_figure`).
+
+        Parameters
+        ----------
+        surface : str
+            ``elevator``, ``aileron`` or ``rudder``.
+        kind : str
+            ``step`` or ``ramp``.
+
+        Returns
+        -------
+        numpy.ndarray of matplotlib.axes.Axes
+            One a channel (KeyError naming those there are if the record is not in the result).
+        """
+        return comparison_axes(self.time_comparisons, surface, kind)
+
+    def plot_bode(self, output: str, input: str):
+        """The Bode figure of ``output/input`` of the frequency stage, drawn by the report's figure
+        code (:func:`rq4verify.compare.report.bode_plots.bode_figure`).
+
+        Parameters
+        ----------
+        output : str
+            ``u``, ``alpha``, ``theta``, ``q``, ``p``, ``r`` or ``beta``.
+        input : str
+            ``elevator``, ``aileron`` or ``rudder``.
+
+        Returns
+        -------
+        numpy.ndarray of matplotlib.axes.Axes
+            Magnitude, phase and coherence (KeyError naming the channels there are).
+        """
+        key = f"{output}_{input}"
+        if key not in self.bode_curves:
+            raise KeyError(f"no frequency response {output}/{input} in this result; there are "
+                           f"{', '.join(k.replace('_', '/', 1) for k in self.bode_curves) or 'none (stage frequency not run)'}")
+        return figure_axes("bode_figure", self.bode_curves[key])
+
     def summary(self) -> dict:
+        """The run as plain data: the document of ``summary.json``.
+
+        Returns
+        -------
+        dict
+            Aircraft and derivative frame, condition and envelope, the verdict, every check,
+            the tolerances' provenance, the audit, the analytic and JSBSim trims and modes,
+            flying qualities, sensitivities, the experiment design, the records, executor,
+            timings, notes and versions.
+        """
         c = self.condition
         return {
             "aircraft": self.aircraft.name,
@@ -189,6 +289,7 @@ class ValidationResult:
                 "jsbsim_identified": (None if self.identified_flying_qualities is None
                                       else self.identified_flying_qualities.to_dict())},
             "identified_modes": {k: m.to_dict() for k, m in self.identified_modes.items()},
+            "step_metrics": [m.to_dict() for m in self.step_metrics],
             "sensitivities": (None if self.sensitivities is None
                               else self.sensitivities.to_dict(top=SUMMARY_TOP_DRIVERS)),
             "experiment_design": None if self.design is None else self.design.to_dict(),
@@ -201,6 +302,17 @@ class ValidationResult:
             "versions": dict(self.versions),
             **({} if self.sas is None else {"sas": self.sas.to_dict()}),
         }
+
+
+#: Columns of :meth:`ValidationResult.modes_dataframe`.
+_SIDE_BY_SIDE = ("mode", "wn_rad_s", "wn_rad_s_jsbsim", "zeta", "zeta_jsbsim", "tau_s", "tau_s_jsbsim")
+
+
+def _modes_side_by_side(analytic, jsbsim) -> list[dict]:
+    other = {r["mode"]: r for r in (mode_rows(jsbsim) if jsbsim is not None else [])}
+    return [{"mode": r["mode"], **{k + sfx: src.get(k) for k in ("wn_rad_s", "zeta", "tau_s")
+                                   for sfx, src in (("", r), ("_jsbsim", other.get(r["mode"], {})))}}
+            for r in mode_rows(analytic)]
 
 
 @dataclass(frozen=True, eq=False)
@@ -269,6 +381,7 @@ class _StageRunner:
         """``fn()`` if stage ``name`` is selected or ``always`` (else None)."""
         if name not in self.selected and not always:
             return None
+        check_interrupt()       # a safe point between stages (rq4verify._shutdown)
         t0 = time.perf_counter()
         try:
             with np.errstate(over="raise"):   # an overflow means a diverged response: fail cleanly
@@ -325,7 +438,9 @@ def run_validation(aircraft: AircraftData, condition: FlightCondition, work_dir:
     Parameters
     ----------
     aircraft : AircraftData
+        The data file (:func:`~rq4verify.linear.aircraft_data.load_aircraft`).
     condition : FlightCondition
+        Where to validate, inside the data's envelope (or marked outside it).
     work_dir : path
         Where the JSBSim aircraft is written (``work_dir/jsbsim``).
     tolerances : Tolerances, optional
@@ -348,6 +463,9 @@ def run_validation(aircraft: AircraftData, condition: FlightCondition, work_dir:
         on it.
     category : str
         MIL-F-8785C Flight Phase Category of the flying-qualities levels (A, B, C).
+    sas_loops : tuple of str, optional
+        The loops of the optional ``sas`` stage (``"yaw"``, ``"pitch"``, ``"roll"``;
+        default :data:`rq4verify.compare.runs.sas.DEFAULT_LOOPS`).
     import_meanwhile : tuple of str
         Modules the caller needs afterwards (the report's), imported while local workers fly
         the records (:func:`rq4verify.compare.flying.executor.run_tasks`).

@@ -39,6 +39,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Sequence
 
+from rq4verify._display import CHECK_COLUMNS, check_rows, frame, html_table, result_html, worst_checks
 from rq4verify._tempdirs import TempDir
 from rq4verify.errors import InputError
 from rq4verify.linear.aircraft_data import AircraftData
@@ -65,6 +66,7 @@ from ..verdicts.modes import closed_loop_mode_checks, identified_checks
 from ..verdicts.sas import design_checks, level_checks, load_warning_check, written_checks
 from ..verdicts.time import closed_loop_checks, size_classes, window_rules
 from ..verdicts.tolerances import Tolerances, default_tolerances
+from .plotting import comparison_axes
 
 __all__ = ["SasResult", "run_sas", "parse_loops", "DEFAULT_LOOPS", "analytic_at_trim", "jsbsim_loop_delay_s",
            "fly_closed_loop_runs"]
@@ -115,18 +117,20 @@ def _closed(lm, design: SasDesign):
 class SasResult:
     """Everything the SAS job computed (:func:`run_sas`).
 
-    Attributes
+    Parameters
     ----------
-    aircraft, condition
+    aircraft : AircraftData
+        The aircraft augmented.
+    condition : FlightCondition
+        Where it was designed and flown.
+    category : str
+        MIL-F-8785C Flight Phase Category of the levels (A, B, C).
     design : SasDesignResult
         The design on the analytic model at the condition (with the loop delay).
     loop_delay_s : float
-        The loop delay of the JSBSim runs at ``dt_s`` [s]; ``loop_delay_note`` why.
-    dt_s : float
-        Integration step of the closed-loop time-domain and identification runs [s]
-        (:func:`rq4verify.compare.experiments.closed_loop.closed_loop_step`).
-    tolerances : Tolerances
-        Which tolerances the checks used and where they came from.
+        The loop delay of the JSBSim runs at ``dt_s`` [s].
+    loop_delay_note : str
+        Why the delay is what it is.
     written : SasDesign
         The SAS read back from the generated XML.
     jsbsim_trim : TrimResult
@@ -137,15 +141,23 @@ class SasResult:
     identified : dict
         loop -> ModeMatch (ERA on closed-loop JSBSim doublets).
     time_comparisons : tuple of RunComparison
+        The closed-loop steps and doublets in JSBSim against the analytic closed loop.
     broken_loops : dict
-        loop -> BrokenLoopResult.
+        loop -> BrokenLoopResult (the margins measured with the loop broken in JSBSim).
     fq_open, fq_closed, fq_closed_jsbsim : FlyingQualities
         MIL-F-8785C levels: analytic open loop at the condition, the design's closed loop,
         JSBSim's linearization closed loop.
     checks : tuple of Check
+        Every check of the job (``sas.*``).
     timings_s : dict
+        Wall time of each step [s].
     notes : tuple of str
+        What the result does not cover, in words.
     dt_s : float
+        Integration step of the closed-loop time-domain and identification runs [s]
+        (:func:`rq4verify.compare.experiments.closed_loop.closed_loop_step`).
+    tolerances : Tolerances
+        Which tolerances the checks used and where they came from.
     """
 
     aircraft: AircraftData
@@ -184,7 +196,20 @@ class SasResult:
         return self.design.goals_not_reachable
 
     def loop_summary(self, name: str) -> dict:
-        """Per loop: gain, filter, analytic and JSBSim closed-loop mode, margins, FQ before/after."""
+        """One loop's summary, as plain data (``sas.json``'s ``loops``).
+
+        Parameters
+        ----------
+        name : str
+            The loop (``"yaw"``, ``"pitch"``, ``"roll"``).
+
+        Returns
+        -------
+        dict
+            Gain [rad per rad/s], sensor, surface, washout [s], the mode open loop, analytic
+            and JSBSim closed loop and identified, design and broken-loop margins, the
+            flying-qualities level before and after, its failed and not-judged checks.
+        """
         kind = LOOP_KINDS[name]
         lp = self.design.design.loop(name)
         mode = kind.mode
@@ -221,13 +246,76 @@ class SasResult:
         }
 
     def design_margins(self, name: str):
-        """Exact margins of loop ``name`` of the design's closed loop (the condition's analytic
-        model, the loop delay of the runs) over the search band of the runs' step."""
+        """Exact margins of one loop of the design's closed loop.
+
+        Parameters
+        ----------
+        name : str
+            The loop (``"yaw"``, ``"pitch"``, ``"roll"``).
+
+        Returns
+        -------
+        LoopMargins
+            Gain [dB] and phase [deg] margins of the condition's analytic model with the loop
+            delay of the runs, over the search band of the runs' step
+            (:func:`rq4verify.linear.margins.analytic_margins`).
+        """
         cl = self.design.closed_loop
         lo, hi = margin_search_band(self.dt_s)
         return analytic_margins(lambda w: cl.loop_frequency_response(name, w), lo, hi)
 
+    def to_dataframe(self):
+        """The checks, one row each.
+
+        Returns
+        -------
+        pandas.DataFrame
+            Columns :data:`rq4verify._display.CHECK_COLUMNS`.
+        """
+        return frame(check_rows(self.checks), CHECK_COLUMNS)
+
+    def _repr_html_(self) -> str:
+        loops = []
+        for n in self.loops:
+            d = self.loop_summary(n)
+            row = {"loop": n, "gain_rad_per_rad_s": d["gain_rad_per_rad_s"], "mode": d["mode"]}
+            for side in ("open_loop", "analytic_closed_loop", "jsbsim_closed_loop"):
+                m = d[side] or {}
+                row[f"{side}_zeta"] = m.get("zeta")
+                row[f"{side}_wn_rad_s"] = m.get("wn_rad_s")
+            loops.append(row)
+        return result_html(f"rq4-verify SAS: {self.aircraft.title} at {self.condition.label}",
+                           Verdict.of(self.checks),
+                           [("Worst checks", html_table(check_rows(worst_checks(self.checks)), CHECK_COLUMNS[:6])),
+                            ("Loops and their modes", html_table(loops))])
+
+    def plot_step(self, surface: str, kind: str = "step"):
+        """The closed-loop JSBSim and linear histories on ``surface``, drawn by the report's figure
+        code (:func:`rq4verify.compare.runs.plotting.comparison_axes`).
+
+        Parameters
+        ----------
+        surface : str
+            ``elevator``, ``aileron`` or ``rudder``.
+        kind : str
+            The input's kind (``step``, ``doublet``, ...).
+
+        Returns
+        -------
+        numpy.ndarray of matplotlib.axes.Axes
+            One a channel.
+        """
+        return comparison_axes(self.time_comparisons, surface, kind)
+
     def to_dict(self) -> dict:
+        """The job as plain data: the document of ``sas.json``.
+
+        Returns
+        -------
+        dict
+            Aircraft, condition, verdict, the loops (:meth:`loop_summary`), the loop delay, the
+            design, the checks and the tolerances' provenance.
+        """
         c = self.condition
         return {
             "aircraft": self.aircraft.name,
@@ -306,16 +394,31 @@ def run_sas(aircraft: AircraftData, condition: FlightCondition, loops: Sequence[
 
     Parameters
     ----------
+    aircraft : AircraftData
+        The aircraft to augment.
+    condition : FlightCondition
+        Where the SAS is designed and flown.
     loops : sequence of {"yaw", "pitch", "roll"}
+        The loops to design and verify.
     tolerances : Tolerances, optional
         The checks' tolerances (default: the packaged ones); the result states which.
     category : {"A", "B", "C"}
         MIL-F-8785C Flight Phase Category.
+    targets : SasTargets, optional
+        The design targets (default ``SasTargets()``).
     work_dir : path, optional
         JSBSim root directories are written under it (a temporary directory if None).
+    amplitude_deg : float
+        Amplitude of the closed-loop steps and doublets [deg].
     stages : sequence of str
         Verification stages to run after the design and the XML: ``modes`` (always:
         the JSBSim linearization), ``identified``, ``time_domain``, ``frequency``.
+
+    Returns
+    -------
+    SasResult
+        The design, the written SAS read back, the closed loops on both sides and every
+        check; :func:`rq4verify.compare.report.sas_report.write_sas_report` writes it.
     """
     from rq4verify.nonlinear.fdm import DEFAULT_DT_S, LogRecorder   # JSBSim side: compare/ imports without JSBSim
     from rq4verify.nonlinear.sas import (SasSimulator, airframe_linearization, load_sas_model,  # JSBSim side

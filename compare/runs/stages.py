@@ -11,7 +11,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-import pandas as pd
 
 from ..experiments.plans import BIAS_MODES
 from ..frequency.curves import bode_curves
@@ -129,9 +128,8 @@ def frequency_stage(aircraft, condition, design, flown: dict, bands: dict, tol: 
         ref = v.linear_alt if ch.reference == "altitude_coupled" else v.linear
         curves[key] = bode_curves(ch, ref, constant_density_model=v.linear if ref is not v.linear else None)
         est = ch.estimate
-        histories[f"frequency_response_{key}"] = pd.DataFrame({
-            "omega_rad_s": est.omega_rad_s, "magnitude_db": est.magnitude_db(),
-            "coherence": est.coherence, "usable": est.usable})
+        # the schema of bode --out's tables (rq4verify.vocabulary.FREQUENCY_RESPONSE_COLUMNS)
+        histories[f"frequency_response_{key}"] = est.to_pandas()
     notes = ("elevator channels are compared with the altitude-coupled model: the constant-density "
              "model misses the nonlinear phugoid (density gradient) by a few dB near omega_P",
              "frequency responses are compared with the linear model delayed by one integration "

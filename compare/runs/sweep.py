@@ -21,6 +21,7 @@ Compute and draw apart: :func:`run_sweep` returns a :class:`SweepResult`;
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from dataclasses import dataclass, field
 from functools import cached_property
@@ -29,8 +30,11 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from rq4verify._cache import changed_fields, sample
+from rq4verify._display import html_table, result_html
 from rq4verify._io import output_folder
 from rq4verify._tempdirs import TempDir
+from rq4verify.linear.aircraft_data import AircraftData
 from rq4verify.linear.errors import InputError, Rq4VerifyError, TrimError
 from rq4verify.linear.envelope import condition_violations
 from rq4verify.linear.flight_condition import FlightCondition
@@ -56,19 +60,65 @@ from .source import AircraftSource
 if TYPE_CHECKING:
     import pandas as pd
 
-__all__ = ["SweepResult", "compute_point", "point_flying_qualities", "run_sweep", "sweep_csv",
+__all__ = ["SweepResult", "compute_point", "judge_point", "point_flying_qualities", "run_sweep", "sweep_csv",
            "sweep_table", "sweep_tasks"]
 
 
-def _agreement_checks(lm, lin, aircraft, condition, tol: Tolerances) -> tuple[list, list]:
-    """(mode checks, trim checks) of the main job between the two sides.
+def _compared_modes(lin, aircraft, condition) -> ModeValues:
+    """The analytic modes the main job compares with JSBSim's: the analytic model at JSBSim's
+    trimmed state and atmosphere (:func:`rq4verify.compare.linearization.compare_with_jsbsim`)."""
+    return ModeValues.from_modes(compare_with_jsbsim(aircraft, condition, lin).analytic_modes)
 
-    Modes as :func:`rq4verify.compare.linearization.compare_with_jsbsim` compares them (the
-    analytic model at JSBSim's trimmed state and atmosphere), trims as
-    :func:`rq4verify.compare.verdicts.modes.trim_checks`.
+
+def judge_point(p: PointResult, aircraft: AircraftData, tol: Tolerances) -> PointResult:
+    """``p`` with its verdict derived from its values against the current tolerances.
+
+    The status, the reason (the failed and not-judged checks), the worst check, the check
+    counts and the largest mode discrepancy follow from the trims and modes it holds, by the
+    checks of ``rq4-verify run`` with the tolerances ``tol`` (:func:`rq4verify.compare.verdicts.modes.mode_checks`
+    of the compared modes, :func:`~rq4verify.compare.verdicts.modes.trim_checks`), and whether the
+    point lies outside the data's envelope from ``aircraft`` and the analytic trim's alpha
+    (:func:`rq4verify.linear.envelope.condition_violations`): this is :func:`compute_point`'s
+    verdict and every reused point's -- a stored status is never taken. A point with neither
+    trim keeps its stored ``no_trim`` or ``error`` (and its reason, the trim errors); one with a
+    single trim is a mismatch.
+
+    Raises
+    ------
+    ValueError
+        The values cannot carry the point's status (a point without trims that claims to be
+        validated): the sweep computes it again.
     """
-    cmp = compare_with_jsbsim(aircraft, condition, lin)
-    return mode_checks(cmp.analytic_modes, cmp.jsbsim_modes, tol), trim_checks(lm.trim, lin.trim, tol)
+    none = dict(n_checks=0, n_failed=0, n_not_judged=0, worst_check="", max_mode_discrepancy_pct=None)
+    if p.analytic_trim is None and p.jsbsim_trim is None:
+        if p.status not in (STATUS_NO_TRIM, STATUS_ERROR):
+            raise ValueError(f"a point without a trim cannot be {p.status!r}")
+        return dataclasses.replace(p, **none)
+    if p.analytic_trim is None or p.jsbsim_trim is None:
+        if not p.reason.startswith("only one side trims"):
+            raise ValueError("a point with one trim has the reason of the other side")
+        return dataclasses.replace(p, status=STATUS_MISMATCH, **none)
+    if p.compared_modes is None or p.jsbsim_modes is None:
+        raise ValueError("a point with both trims holds no compared modes")
+    condition = FlightCondition.from_isa(p.altitude_m, p.speed_kt)
+    outside = "; ".join(condition_violations(aircraft, condition, p.analytic_trim.alpha_rad) or ())
+    modes = mode_checks(p.compared_modes.as_modes(), p.jsbsim_modes.as_modes(), tol)
+    checks = modes + trim_checks(p.analytic_trim, p.jsbsim_trim, tol)
+    verdict = Verdict.of(checks)
+    judged = [c for c in checks if c.status != "not_judged"]
+    worst = max(judged or checks, key=check_margin)
+    values = [c.value for c in modes if c.value is not None]
+    reason = "; ".join(c.describe(note=False) for c in checks if c.status != "passed")
+    status = (STATUS_MISMATCH if verdict.n_failed else STATUS_NOT_JUDGED if verdict.n_not_judged
+              else STATUS_VALIDATED)
+    if outside:
+        status, reason = STATUS_OUTSIDE_ENVELOPE, "; ".join(
+            [f"outside the data's envelope: {outside}", f"checks {verdict.counts_text()}"]
+            + ([reason] if reason else []))
+    return dataclasses.replace(p, status=status, reason=reason,
+                               max_mode_discrepancy_pct=max(values) if values else None,
+                               worst_check=worst.name, n_checks=verdict.n_checks, n_failed=verdict.n_failed,
+                               n_not_judged=verdict.n_not_judged)
 
 
 def _jsbsim_fq_inputs(lin, condition):
@@ -123,24 +173,10 @@ def compute_point(task: PointTask) -> PointResult:
         if lm is None or lin is None:
             return result(status=STATUS_MISMATCH, reason="only one side trims: " + "; ".join(reasons),
                           **sides)
-        outside = "; ".join(condition_violations(task.aircraft, condition, lm.trim.alpha_rad))
-        modes, trims = _agreement_checks(lm, lin, task.aircraft, condition, task.tolerances or default_tolerances())
-        checks = modes + trims
-        verdict = Verdict.of(checks)
-        judged = [c for c in checks if c.status != "not_judged"]
-        worst = max(judged or checks, key=check_margin)
-        values = [c.value for c in modes if c.value is not None]
-        reason = "; ".join(c.describe(note=False) for c in checks if c.status != "passed")
-        status = (STATUS_MISMATCH if verdict.n_failed else STATUS_NOT_JUDGED if verdict.n_not_judged
-                  else STATUS_VALIDATED)
-        if outside:
-            status, reason = STATUS_OUTSIDE_ENVELOPE, "; ".join(
-                [f"outside the data's envelope: {outside}", f"checks {verdict.counts_text()}"]
-                + ([reason] if reason else []))
-        return result(status=status, reason=reason,
-                      max_mode_discrepancy_pct=max(values) if values else None,
-                      worst_check=worst.name, n_checks=verdict.n_checks, n_failed=verdict.n_failed,
-                      n_not_judged=verdict.n_not_judged, **sides)
+        # the verdict from the values, as on every reuse of the point
+        return judge_point(result(status=STATUS_VALIDATED, **sides,
+                                  compared_modes=_compared_modes(lin, task.aircraft, condition)),
+                           task.aircraft, task.tolerances or default_tolerances())
     except Rq4VerifyError as exc:
         return result(status=STATUS_ERROR, reason=str(exc))
     except Exception as exc:  # noqa: BLE001 - one bad point must not stop the sweep
@@ -155,16 +191,24 @@ def compute_point(task: PointTask) -> PointResult:
 class SweepResult:
     """A finished sweep.
 
-    Attributes
+    Parameters
     ----------
     source : AircraftSource
+        The data file swept.
     altitudes_m, speeds_kt : tuple of float
         The grid axes [m], [kt].
     points : tuple of PointResult
         Altitude-major, speed-minor: ``points[i * len(speeds_kt) + j]``.
     n_computed, n_reused : int
-        Points computed by this run and loaded from ``points/``.
+        Points computed by this run and loaded from ``points/`` (their verdicts derived
+        again from their values, :func:`judge_point`).
+    n_verified : int
+        Reused points computed again to check them (``--verify-reused``).
+    verification_failures : tuple of str
+        Those whose recomputation differs from the stored point (point and fields): the
+        sweep fails.
     executor : ExecutorSpec
+        Where the points were computed.
     wall_time_s : float
         Wall time of this run [s].
     category : str
@@ -183,6 +227,8 @@ class SweepResult:
     points: tuple
     n_computed: int
     n_reused: int
+    n_verified: int = 0
+    verification_failures: tuple = ()
     executor: ExecutorSpec = field(default_factory=ExecutorSpec)
     wall_time_s: float = 0.0
     category: str = DEFAULT_CATEGORY
@@ -201,7 +247,18 @@ class SweepResult:
                 for side in ("analytic", "jsbsim")}
 
     def levels(self, side: str = "analytic") -> dict:
-        """``{mode: array [altitude, speed]}`` of MIL-F-8785C levels (NaN: no trim, not assessed)."""
+        """The MIL-F-8785C level of every mode over the grid.
+
+        Parameters
+        ----------
+        side : {"analytic", "jsbsim"}
+            The modes of the analytic model or of JSBSim's linearization.
+
+        Returns
+        -------
+        dict
+            ``{mode: array [altitude, speed]}`` of levels (NaN: no trim, not assessed).
+        """
         n_v = len(self.speeds_kt)
         out = {m: np.full((len(self.altitudes_m), n_v), np.nan) for m in FQ_MODES}
         for k, fq in enumerate(self.flying_qualities[side]):
@@ -213,7 +270,13 @@ class SweepResult:
         return out
 
     def counts(self) -> dict:
-        """Number of points per status."""
+        """Number of points per status.
+
+        Returns
+        -------
+        dict
+            ``{status: count}`` (``validated``, ``mismatch``, ``no_trim``, ``error``, ...).
+        """
         out = {s: 0 for s in STATUSES}
         for p in self.points:
             out[p.status] = out.get(p.status, 0) + 1
@@ -222,22 +285,60 @@ class SweepResult:
     @property
     def verdict(self) -> Verdict:
         """The points as a verdict: validated passed; mismatch and error failed; not judged and
-        outside the data's envelope not judged; no_trim (neither side trims, they agree) not counted."""
+        outside the data's envelope not judged; no_trim (neither side trims, they agree) not counted;
+        a reused point whose recomputation differed (``--verify-reused``) counts as one more failure."""
         c = self.counts()
-        return Verdict(c[STATUS_VALIDATED], c[STATUS_MISMATCH] + c[STATUS_ERROR],
+        return Verdict(c[STATUS_VALIDATED], c[STATUS_MISMATCH] + c[STATUS_ERROR] + len(self.verification_failures),
                        sum(c[s] for s in UNJUDGED_STATUSES))
 
     @property
     def passed(self) -> bool:
-        """No point failed a check or errored, and every trimmed point was judged."""
+        """No point failed a check or errored, every trimmed point was judged, and every reused
+        point computed again (``--verify-reused``) came out the same."""
         return self.verdict.passed
 
     def to_pandas(self) -> pd.DataFrame:
-        """The sweep table (:func:`sweep_table`), with the fixed-gain SAS columns when there is one."""
+        """The sweep table (:func:`sweep_table`), with the fixed-gain SAS columns when there is one.
+
+        Returns
+        -------
+        pandas.DataFrame
+            One row per point: altitude [m], speed [kt], status, the trims, the modes of both
+            sides, the levels, the worst check and the reason (``sweep.csv``).
+        """
         df = sweep_table(self.points, self.category, self.aircraft_class, self.flying_qualities)
         return df if self.sas is None else self.sas.merge(df)
 
+    def to_dataframe(self):
+        """The sweep table.
+
+        Returns
+        -------
+        pandas.DataFrame
+            One row a point (:meth:`to_pandas`).
+        """
+        return self.to_pandas()
+
+    def _repr_html_(self) -> str:
+        df = self.to_pandas()
+        cols = [c for c in ("altitude_m", "speed_kt", "status", "worst_check", "max_mode_discrepancy_pct",
+                            "analytic_short_period_wn_rad_s", "jsbsim_short_period_wn_rad_s",
+                            "analytic_dutch_roll_zeta", "jsbsim_dutch_roll_zeta") if c in df.columns]
+        order = {"error": 0, "mismatch": 1, "not_judged": 2, "outside_data_envelope": 3}
+        rows = sorted(df[cols].to_dict("records"), key=lambda r: order.get(r["status"], 9))
+        return result_html(f"rq4-verify sweep: {self.source.aircraft.title}, {len(self.altitudes_m)} altitudes "
+                           f"x {len(self.speeds_kt)} speeds", self.verdict,
+                           [("Points (worst first) and their modes", html_table(rows, cols))])
+
     def to_dict(self) -> dict:
+        """The sweep as plain data: the document of ``sweep.json``.
+
+        Returns
+        -------
+        dict
+            The source, the grid, the counts and verdict, the executor, wall time, version,
+            the tolerances' provenance and the flying-qualities class (and the SAS summary).
+        """
         out = self._to_dict()
         if self.sas is not None:
             out["sas"] = self.sas.summary()
@@ -248,6 +349,7 @@ class SweepResult:
                 "speeds_kt": list(self.speeds_kt), "counts": self.counts(), "passed": self.passed,
                 "verdict": self.verdict.to_dict(),
                 "n_points": len(self.points), "n_computed": self.n_computed, "n_reused": self.n_reused,
+                "n_verified": self.n_verified, "verification_failures": list(self.verification_failures),
                 "executor": self.executor.to_dict(), "wall_time_s": self.wall_time_s,
                 "version": package_version(), "tolerances": None if self.tolerances is None else self.tolerances.provenance(),
                 "flying_qualities": {"standard": "MIL-F-8785C", "category": self.category,
@@ -333,14 +435,26 @@ def sweep_tasks(source: AircraftSource, altitudes_m, speeds_kt, tol: Tolerances)
             for h in altitudes_m for v in speeds_kt]
 
 
+def _judged(res: PointResult | None, aircraft: AircraftData, tol: Tolerances) -> PointResult | None:
+    """A loaded point with its verdict derived again (:func:`judge_point`); None if it cannot be."""
+    if res is None:
+        return None
+    try:
+        return judge_point(res, aircraft, tol)
+    except ValueError:
+        return None
+
+
 def run_sweep(source: AircraftSource, altitudes_m, speeds_kt, out_dir: str | Path, *,
               tolerances: Tolerances | None = None, executor: ExecutorSpec | None = None, quiet: bool = True,
-              category: str = DEFAULT_CATEGORY, import_meanwhile: tuple[str, ...] = ()) -> SweepResult:
+              category: str = DEFAULT_CATEGORY, import_meanwhile: tuple[str, ...] = (),
+              verify_reused: int = 0) -> SweepResult:
     """Compute (or load) every point of the grid, saving each as it completes.
 
     Parameters
     ----------
     source : AircraftSource
+        The data file and the hash of its bytes (:meth:`AircraftSource.load`).
     altitudes_m, speeds_kt : sequence of float
         Grid axes: geometric altitude [m], true airspeed [kt].
     out_dir : path
@@ -359,32 +473,48 @@ def run_sweep(source: AircraftSource, altitudes_m, speeds_kt, out_dir: str | Pat
     import_meanwhile : tuple of str
         Modules the caller needs afterwards (the report's), imported while local workers
         compute the points (:func:`rq4verify.compare.flying.executor.run_tasks`).
+    verify_reused : int
+        Compute this many reused points again, drawn at random (:func:`rq4verify._cache.sample`),
+        and fail the sweep if one differs from its stored self (the recomputed point is kept).
 
     Returns
     -------
     SweepResult
+        Every point in grid order, computed or loaded; :func:`write_sweep
+        <rq4verify.compare.report.sweep_report.write_sweep>` writes the table and the maps.
     """
     tol = tolerances or default_tolerances()
     category = check_category(category)
     executor = executor or ExecutorSpec()
     t0 = time.perf_counter()
     tasks = sweep_tasks(source, tuple(altitudes_m), tuple(speeds_kt), tol)
-    with output_folder(out_dir):   # one sweep at a time in a folder: another one waits here
+    # one sweep at a time in a folder (another one waits here); a folder with another command's
+    # results is refused, the temporaries of a killed sweep are removed
+    with output_folder(out_dir, command="sweep"):
         store = PointStore(out_dir)
-        store.remove_stale_temporaries()
-        results: list = [store.load(t) for t in tasks]
+        # a reused point's verdict is derived again from its values (never the stored one)
+        results: list = [_judged(store.load(t), source.aircraft, tol) for t in tasks]
         todo = [i for i, r in enumerate(results) if r is None]
+        checked = sample([i for i, r in enumerate(results) if r is not None], verify_reused)
+        work, failures = todo + checked, []
 
         def save(j, res):
+            i = work[j]
+            if results[i] is not None:           # a reused point computed again: the same?
+                changed = changed_fields(results[i], res)
+                if changed:
+                    failures.append(f"{res.altitude_m:g} m, {res.speed_kt:g} kt: stored point differs from "
+                                    f"its recomputation in {', '.join(changed)}")
             store.save(res)
 
-        computed = run_tasks(compute_point, [tasks[i] for i in todo], executor, on_result=save,
+        computed = run_tasks(compute_point, [tasks[i] for i in work], executor, on_result=save,
                              preload=POINT_MODULES, desc="rq4-verify sweep", quiet=quiet,
                              import_meanwhile=import_meanwhile)
-        for i, res in zip(todo, computed):
+        for i, res in zip(work, computed):
             results[i] = res
     return SweepResult(source=source, altitudes_m=tuple(altitudes_m), speeds_kt=tuple(speeds_kt),
                        points=tuple(results), n_computed=len(todo), n_reused=len(tasks) - len(todo),
+                       n_verified=len(checked), verification_failures=tuple(failures),
                        executor=executor, wall_time_s=time.perf_counter() - t0, category=category,
                        tolerances=tol)
 

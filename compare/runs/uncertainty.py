@@ -165,23 +165,32 @@ def compute_jsbsim_draw(task: JsbsimDrawTask) -> JsbsimDraw:
 class UncertaintyResult:
     """A finished Monte Carlo.
 
-    Attributes
+    Parameters
     ----------
     aircraft : AircraftData
         The nominal aircraft.
     condition : FlightCondition
+        Where every draw is trimmed and linearized.
     spread : SpreadModel
+        How the derivatives were drawn.
     seed, samples : int
+        The random seed and the number of draws.
     category : str
+        MIL-F-8785C Flight Phase Category of the levels.
     draws : pandas.DataFrame
         One row per draw in draw order (:func:`rq4verify.linear.uncertainty.evaluate_draws`).
     summary : UncertaintySummary
+        Per mode, the spread of its values and levels over the draws.
     nominal : LinearModel
+        The model of the nominal data.
     jsbsim : tuple of JsbsimDraw
         The first K draws checked in JSBSim (empty without ``jsbsim``).
     executor : ExecutorSpec
+        Where the draws were computed.
     wall_time_s, jsbsim_wall_time_s : float
         Wall time of the linear draws and of the JSBSim draws [s].
+    tolerances : Tolerances or None
+        The tolerances the JSBSim draws were judged with.
     """
 
     aircraft: AircraftData
@@ -205,14 +214,27 @@ class UncertaintyResult:
         return all(j.ok for j in self.jsbsim)
 
     def jsbsim_counts(self) -> dict:
+        """How many JSBSim draws ended in each status.
+
+        Returns
+        -------
+        dict
+            ``{status: count}``: ``validated``, ``mismatch``, ``no_trim``, ``error``.
+        """
         out = {s: 0 for s in (STATUS_VALIDATED, STATUS_MISMATCH, STATUS_NO_TRIM, STATUS_ERROR)}
         for j in self.jsbsim:
             out[j.status] = out.get(j.status, 0) + 1
         return out
 
     def jsbsim_worst(self) -> list[dict]:
-        """Per (mode, quantity): the largest |relative difference| over the JSBSim draws, its draw
-        and the tolerance."""
+        """The worst JSBSim draw of each modal quantity.
+
+        Returns
+        -------
+        list of dict
+            Per (mode, quantity): ``mode``, ``quantity``, ``rel_diff`` (the largest abs
+            relative difference over the JSBSim draws [-]), ``rtol`` and ``draw``.
+        """
         worst: dict = {}
         for j in self.jsbsim:
             for m, rtol, _ in j.rows():
@@ -225,6 +247,14 @@ class UncertaintyResult:
         return list(worst.values())
 
     def to_dict(self) -> dict:
+        """The Monte Carlo as plain data: the document of ``uncertainty.json``.
+
+        Returns
+        -------
+        dict
+            The summary, the JSBSim draws (counts, worst, results, wall time), the tolerances'
+            provenance, executor and wall time.
+        """
         return {"aircraft": self.aircraft.name, **self.summary.to_dict(),
                 "jsbsim": {"draws": len(self.jsbsim), "counts": self.jsbsim_counts(),
                            "passed": self.passed, "worst": self.jsbsim_worst(),
@@ -259,8 +289,11 @@ def run_uncertainty(aircraft: AircraftData, condition: FlightCondition, samples:
     aircraft : AircraftData
         The nominal aircraft, in the derivative frame to analyse.
     condition : FlightCondition
+        Where every draw is trimmed and linearized.
     samples : int
+        Number of draws (1 to :data:`MAX_SAMPLES`).
     spread : SpreadModel
+        How the derivatives are drawn (:meth:`SpreadModel.parse`).
     seed : int
         Non-negative; the draws depend only on it and their index.
     tolerances : Tolerances, optional
@@ -273,6 +306,11 @@ def run_uncertainty(aircraft: AircraftData, condition: FlightCondition, samples:
         MIL-F-8785C Flight Phase Category of the levels.
     quiet : bool
         No progress bars.
+
+    Returns
+    -------
+    UncertaintyResult
+        Every draw's modes and levels, their summary, and the JSBSim draws' checks.
 
     Raises
     ------
