@@ -40,7 +40,12 @@ What is measured
    toward 1); also wall / (steps x floor / jobs + start-up), the looser figure earlier
    runs reported as the ratio. A breakdown run of the same
    job first imports the modules the job imported (timed), so that its stage
-   times are computation only.
+   times are computation only. The default page is interactive (issue 25: the time, Bode
+   and Nichols figures drawn in the browser); the same job with ``--static`` (every figure
+   an SVG drawn in Python, as before) is measured beside it. For both, the page's weight
+   (report.html, plus the plotly.min.js it loads) and its load time in headless Chromium at
+   1400 x 900 when one is installed: DOMContentLoaded, load, the first screen's figures
+   drawn, every figure drawn (median of 3).
 4. **--help**: ``rq4-verify --help``, ``run --help``, ``sweep --help`` in fresh
    interpreters (target 0.3 s).
 5. **Sweep 6 x 6**: the README's grid as a whole command (target 2.5 s); and
@@ -50,6 +55,14 @@ What is measured
    precision, seed condition) at ``--jobs 1`` and ``2`` (its own wall time;
    target under 10 s on 2 cores), CPU per draw, and the whole command with
    ``--out`` as a subprocess.
+7. **Batch memory**: ``rq4-verify batch`` over 200 ``modes`` cases as a subprocess (default
+   ``--jobs``): the command's own RSS when 10 cases are done and when all are (issue 23: within
+   20 MB, each case written as it arrives), sampled every 0.1 s (``--batch-cases N``;
+   ``--only-batch`` measures just this and prints it).
+8. **Fleet**: ``rq4-verify fleet --jobs 2`` over the whole installed jsbsim fleet as a
+   subprocess (issue 26: target <= 15 min on 2 cores), then the same command again in the same
+   folder (every model reused: the cost of a re-run); the statuses counted. ``--only-fleet``
+   measures it alone, ``--no-fleet`` skips it.
 
 Full run: 9 interleaved floor/runner rounds, 3 main jobs (+1 for the breakdown),
 7 of each --help, 3 sweeps 6 x 6, sweeps of 64/256/1024 points at --jobs 1 and 2
@@ -470,9 +483,60 @@ exit_process(rc)
 """
 
 
-def bench_main_job(reps: int, breakdown_reps: int) -> dict:
-    """``rq4-verify run --quiet --out <tmp>``: wall, peak RSS, and where the time goes."""
+#: Headless Chromium for the page measurement (skipped without one).
+BROWSERS = ("chromium", "chromium-browser", "google-chrome", "google-chrome-stable")
+
+#: Measures a report page after load: DOMContentLoaded and load [ms from navigation], then the
+#: first screen's interactive figures drawn (``rq4Draw``; Plotly draws synchronously), then all.
+_PAGE_PROBE = """<script>window.addEventListener('load', function () {
+ var n = performance.getEntriesByType('navigation')[0], out = {dcl_ms: n.domContentLoadedEventEnd,
+   load_ms: n.loadEventStart, plots: document.querySelectorAll('div.plot').length};
+ if (window.rq4Draw) {
+   document.querySelectorAll('.keyfigs div.plot').forEach(function (d) { window.rq4Draw(d); });
+   out.first_screen_drawn_ms = performance.now();
+   window.rq4DrawAll(); out.all_drawn_ms = performance.now();
+ } else { out.first_screen_drawn_ms = out.all_drawn_ms = out.load_ms; }
+ var pre = document.createElement('pre'); pre.id = 'rq4-load'; pre.textContent = JSON.stringify(out);
+ document.body.appendChild(pre);});</script>"""
+
+
+def measure_page(out_dir: Path, rounds: int = 3) -> dict:
+    """Weight of ``out_dir``'s report page (report.html, plus plotly.min.js when it loads it) and
+    its load time in headless Chromium at 1400 x 900 (median of ``rounds``; none without a browser)."""
+    page = out_dir / "report.html"
+    lib = out_dir / "plotly.min.js"
+    text = page.read_text(encoding="utf-8")
+    uses_lib = "src='plotly.min.js'" in text
+    out = {"report_html_bytes": page.stat().st_size, "plotly_js_bytes": lib.stat().st_size if uses_lib else 0,
+           "scripts": text.count("<script")}
+    out["page_weight_bytes"] = out["report_html_bytes"] + out["plotly_js_bytes"]
+    browser = next((shutil.which(b) for b in BROWSERS if shutil.which(b)), None)
+    if browser is None:
+        return out
+    probe = out_dir / "probe_load.html"
+    probe.write_text(text.replace("</body>", _PAGE_PROBE + "</body>"), encoding="utf-8")
+    samples = []
+    for _ in range(rounds):
+        r = subprocess.run([browser, "--headless=new", "--no-sandbox", "--disable-gpu", "--hide-scrollbars",
+                            "--window-size=1400,900", "--dump-dom", probe.as_uri()],
+                           capture_output=True, text=True, timeout=300)
+        i = r.stdout.find('<pre id="rq4-load">')
+        if i >= 0:
+            samples.append(json.loads(r.stdout[i + 19:r.stdout.index("</pre>", i)].replace("&quot;", '"')))
+    probe.unlink()
+    if samples:
+        out["load"] = {k: median([s[k] for s in samples]) for k in
+                       ("dcl_ms", "load_ms", "first_screen_drawn_ms", "all_drawn_ms")}
+        out["load"]["rounds"], out["load"]["loadavg"] = len(samples), loadavg()
+        out["load"]["browser"] = Path(browser).name
+    return out
+
+
+def bench_main_job(reps: int, breakdown_reps: int, extra_args: tuple = ()) -> dict:
+    """``rq4-verify run --quiet --out <tmp> [extra_args]``: wall, peak RSS, where the time goes,
+    and the page's weight and load time (:func:`measure_page`, the first run's folder)."""
     runs, replays = [], []
+    page = None
     with tempfile.TemporaryDirectory(prefix="rq4bench-main-") as tmp:
         modules_file = Path(tmp) / "modules.json"
 
@@ -480,7 +544,7 @@ def bench_main_job(reps: int, breakdown_reps: int) -> dict:
             out_dir = Path(tmp) / f"out{i}{'_replay' if replay else ''}"
             tfile = Path(tmp) / f"timing{i}{'_replay' if replay else ''}.json"
             cmd = [sys.executable, "-c", _MAIN_WRAPPER, str(tfile),
-                   str(modules_file) if replay else "-", "run", "--quiet", "--out", str(out_dir)]
+                   str(modules_file) if replay else "-", "run", "--quiet", "--out", str(out_dir), *extra_args]
             r = _timed_subprocess(cmd, cwd=tmp)
             if tfile.exists():
                 t = json.loads(tfile.read_text())
@@ -507,6 +571,8 @@ def bench_main_job(reps: int, breakdown_reps: int) -> dict:
                 runs.append(one(i, False))
             if i < breakdown_reps and modules_file.exists():
                 replays.append(one(i, True))
+        if runs and (Path(tmp) / "out0" / "report.html").is_file():
+            page = measure_page(Path(tmp) / "out0")
         startups = []
         for i in range(max(3, reps)):   # interpreter start + the job's imports, nothing else
             tfile = Path(tmp) / f"startup{i}.json"
@@ -514,9 +580,9 @@ def bench_main_job(reps: int, breakdown_reps: int) -> dict:
                                    "--imports-only"], cwd=tmp)
             startups.append(r["wall_s"])
     wall = median([r["wall_s"] for r in runs])
-    out = {"command": "rq4-verify run --quiet --out <tmp> (compare.cli.console_main in a fresh "
-                      "interpreter, as the console script runs it)",
-           "reps": reps, "runs": runs, "breakdown_runs": replays,
+    out = {"command": "rq4-verify run --quiet --out <tmp>" + "".join(f" {a}" for a in extra_args)
+                      + " (compare.cli.console_main in a fresh interpreter, as the console script runs it)",
+           "reps": reps, "runs": runs, "breakdown_runs": replays, "page": page,
            "wall_s_median": wall, "wall_s_spread": spread([r["wall_s"] for r in runs]),
            "startup_s_median": median(startups), "startup_s_spread": spread(startups),
            "startup_method": "a fresh interpreter importing the modules the job imported, then exiting as "
@@ -829,7 +895,99 @@ def bench_uncertainty(rounds: int, jobs_list=(1, 2)) -> dict:
             "same_result_every_round": len(set(checks)) == 1}
 
 
+# --------------------------------------------------------------------------- 8: fleet
+
+#: ``--jobs`` of the fleet measurement: the 2 cores the target is stated for (issue 26).
+FLEET_JOBS = 2
+
+
+def bench_fleet(jobs: int = FLEET_JOBS) -> dict:
+    """``rq4-verify fleet --jobs 2 --quiet --out <tmp>`` over the whole installed fleet, as a
+    subprocess: a cold run (every model computed; target <= 15 min on 2 cores), then the same
+    command again in the same folder (every model reused: what a re-run costs); the statuses and
+    the reasons counted from its ``fleet.json``."""
+    runs = []
+    with tempfile.TemporaryDirectory(prefix="rq4bench-fleet-") as tmp:
+        out = Path(tmp) / "fleet"
+        for label in ("cold", "rerun"):
+            r = _timed_subprocess(_cli_cmd("fleet", "--jobs", str(jobs), "--quiet", "--out", str(out)), cwd=tmp)
+            r["run"], r["loadavg_after"] = label, loadavg()
+            summary = out / "fleet.json"
+            if summary.exists():
+                d = json.loads(summary.read_text())
+                r.update(internal_wall_s=d.get("wall_time_s"), n_reused=d.get("n_reused"),
+                         counts=d.get("counts"), jsbsim=d.get("jsbsim_version"),
+                         n_models=len(d.get("models", [])),
+                         reasons=[(h["status"], h["reason"], h["n_models"]) for h in d.get("reasons", [])],
+                         model_wall_s={m["model"]["name"]: m["wall_time_s"] for m in d.get("models", [])})
+            runs.append(r)
+    cold, rerun = runs
+    ok = all(r["returncode"] in (0, 1, 3) for r in runs)
+    return {"command": f"rq4-verify fleet --jobs {jobs} --quiet --out <tmp> (twice: cold, then re-run)",
+            "jobs": jobs, "runs": runs, "all_exit_ok": ok,
+            "wall_s": cold["wall_s"] if ok else None, "rerun_wall_s": rerun["wall_s"] if ok else None,
+            "n_models": cold.get("n_models"), "counts": cold.get("counts"), "reasons": cold.get("reasons"),
+            "rerun_reused": rerun.get("n_reused")}
+
+
 # --------------------------------------------------------------------------- table + main
+
+def _rss_mb(pid: int) -> float | None:
+    """Resident set size [MB] of process ``pid`` (/proc/<pid>/status VmRSS), or None."""
+    try:
+        for line in Path(f"/proc/{pid}/status").read_text().splitlines():
+            if line.startswith("VmRSS:"):
+                return int(line.split()[1]) / 1024
+    except OSError:
+        pass
+    return None
+
+
+def bench_batch_rss(n_cases: int = 200, early: int = 10, poll_s: float = 0.1) -> dict:
+    """Parent RSS of ``rq4-verify batch`` over ``n_cases`` ``modes`` cases (issue 23).
+
+    The command runs as a subprocess at its default ``--jobs``; its own process's VmRSS is read
+    every ``poll_s`` s and the finished cases counted (``cases/*/case.json``). Reported: the RSS
+    when ``early`` cases are done, when all are, their difference (target: at most 20 MB, i.e.
+    flat in the number of cases: each case is written as it arrives and the parent keeps its
+    summary row) and the RSS at every tenth of the cases.
+    """
+    speeds = [260 + 4 * k for k in range(20)]
+    altitudes = [6000 + 500 * k for k in range(max(1, n_cases // len(speeds)))]
+    with tempfile.TemporaryDirectory(prefix="rq4bench-batch-") as tmp:
+        cfg = Path(tmp) / "batch.toml"
+        cfg.write_text('[defaults]\ninput_set = "modes"\n[[case]]\nid = "c"\n'
+                       f'altitude_m = {altitudes}\nspeed_kt = {speeds}\n', encoding="utf-8")
+        n = len(altitudes) * len(speeds)
+        out = Path(tmp) / "out"
+        env = dict(os.environ, PYTHONPATH=os.pathsep.join(
+            [str(REPO)] + [q for q in os.environ.get("PYTHONPATH", "").split(os.pathsep) if q]), CI="1")
+        t0 = time.perf_counter()
+        proc = subprocess.Popen(_cli_cmd("batch", str(cfg), "--quiet", "--out", str(out)), env=env,
+                                stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+        trace, at_early, last = [], None, None
+        while proc.poll() is None:
+            rss = _rss_mb(proc.pid)
+            done = len(list(out.glob("cases/*/case.json"))) if out.is_dir() else 0
+            if rss is not None:
+                last = (done, rss)
+                if at_early is None and done >= early:
+                    at_early = (done, rss)
+                if not trace or done >= trace[-1][0] + max(1, n // 10):
+                    trace.append((done, rss))
+            time.sleep(poll_s)
+        err = proc.stderr.read()
+        wall = time.perf_counter() - t0
+    end = last if last is not None else (0, None)
+    delta = None if at_early is None or end[1] is None else end[1] - at_early[1]
+    return {"n_cases": n, "early_cases": early, "returncode": proc.returncode, "wall_s": wall,
+            "rss_at_early_mb": None if at_early is None else at_early[1],
+            "cases_at_early": None if at_early is None else at_early[0],
+            "rss_at_end_mb": end[1], "cases_at_end": end[0], "rss_growth_mb": delta,
+            "trace_cases_rss_mb": trace, "stderr_tail": err[-1000:],
+            "method": f"VmRSS of the command's own process every {poll_s:g} s; cases counted by "
+                      f"their case.json; default --jobs"}
+
 
 def _load_line(res: dict) -> str:
     la = [x[0] for x in (res.get("loadavg_start"), res.get("loadavg_end")) if x]
@@ -886,6 +1044,21 @@ def print_table(res: dict) -> None:
                          f"{ratio['ratio_incl_startup']:.2f}")
         for k, v in sorted(mj.get("parts_s", {}).items(), key=lambda kv: -kv[1]):
             lines.append(f"  {k:<66} {v:7.3f} s {100 * mj['shares'][k]:5.1f} %")
+    st = res.get("main_job_static")
+    if st:
+        ratio = st.get("ratio") or {}
+        lines.append(f"main job --static: wall {st['wall_s_median']:.2f} s (median of {st['reps']})"
+                     + (f"; ratio {ratio['ratio']:.2f} (wall <= {ratio['allowed_wall_s']:.2f} s for 1.5)"
+                        if ratio else ""))
+    for label, m in (("interactive", mj), ("--static", st)):
+        pg = (m or {}).get("page")
+        if pg:
+            ld = pg.get("load") or {}
+            lines.append(f"  page ({label}): report.html {pg['report_html_bytes'] / 1e6:.2f} MB + plotly.min.js "
+                         f"{pg['plotly_js_bytes'] / 1e6:.2f} MB = {pg['page_weight_bytes'] / 1e6:.2f} MB"
+                         + (f"; DOMContentLoaded {ld['dcl_ms']:.0f} ms, load {ld['load_ms']:.0f} ms, first screen "
+                            f"drawn {ld['first_screen_drawn_ms']:.0f} ms, all figures {ld['all_drawn_ms']:.0f} ms "
+                            f"({ld['browser']}, load average {ld['loadavg'][0]:.2f})" if ld else ""))
     hp = res.get("help")
     if hp:
         lines.append("help: " + ", ".join(f"rq4-verify {k} {v['median_s']:.3f} s" for k, v in hp["runs"].items()
@@ -934,7 +1107,23 @@ def print_table(res: dict) -> None:
         lines.append(f"  whole command with --out (figures, CSV, JSON), --jobs 2: {mc['command_wall_s']:.2f} s; "
                      f"P(spiral unstable) {100 * mc['spiral_probability_unstable']:.1f} %, short-period "
                      f"wn band {100 * mc['short_period_wn_band_fraction']:.3f} %")
+    b = res.get("batch_rss")
+    if b and b.get("rss_growth_mb") is not None:
+        lines.append(f"batch ({b['n_cases']} modes cases, default --jobs): parent RSS "
+                     f"{b['rss_at_early_mb']:.1f} MB at {b['cases_at_early']} cases, {b['rss_at_end_mb']:.1f} MB "
+                     f"at {b['cases_at_end']}: +{b['rss_growth_mb']:.1f} MB (target <= 20 MB), {b['wall_s']:.0f} s")
+    fl = res.get("fleet")
+    if fl and fl.get("wall_s") is not None:
+        lines.append(f"fleet ({fl['n_models']} models, --jobs {fl['jobs']}): {fl['wall_s']:.1f} s  target <= 900 s "
+                     f"on 2 cores; re-run {fl['rerun_wall_s']:.1f} s ({fl['rerun_reused']} reused); "
+                     + ", ".join(f"{n} {s}" for s, n in (fl["counts"] or {}).items() if n))
     print("\n".join(lines), flush=True)
+
+
+def _measure_fleet(quick: bool) -> dict:
+    print("fleet ...", file=sys.stderr, flush=True)
+    fl = bench_fleet()
+    return {"fleet": fl, "fleet_wall_s": fl["wall_s"]}
 
 
 def _measure_uncertainty(quick: bool) -> dict:
@@ -952,7 +1141,20 @@ def _parse_args(argv):
     ap.add_argument("--no-sweep", action="store_true", help="skip the sweep measurement")
     ap.add_argument("--no-main-job", action="store_true", help="skip the main-job measurement")
     ap.add_argument("--no-uncertainty", action="store_true", help="skip the uncertainty Monte Carlo")
+    ap.add_argument("--no-batch", action="store_true", help="skip the batch's parent-RSS measurement")
+    ap.add_argument("--batch-cases", type=int, default=200,
+                    help="cases of the batch RSS measurement (default 200; --quick: 40)")
+    ap.add_argument("--only-batch", action="store_true", help="measure only the batch's parent RSS")
+    ap.add_argument("--no-fleet", action="store_true", help="skip the fleet table (the whole installed fleet)")
+    ap.add_argument("--only-fleet", action="store_true", help="measure only the fleet table (printed and written)")
     return ap.parse_args(argv)
+
+
+def _measure_batch(quick: bool, n_cases: int) -> dict:
+    n = min(n_cases, 40) if quick else n_cases
+    print(f"batch parent RSS over {n} cases ...", file=sys.stderr, flush=True)
+    b = bench_batch_rss(n_cases=n)
+    return {"batch_rss": b, "batch_rss_growth_mb": b["rss_growth_mb"]}
 
 
 def _measure_floor_runner(quick: bool) -> dict:
@@ -972,8 +1174,10 @@ def _compile_project() -> None:
 def _measure_main_job(quick: bool) -> dict:
     print("main job ...", file=sys.stderr, flush=True)
     mj = bench_main_job(reps=1 if quick else 3, breakdown_reps=0 if quick else 1)
+    print("main job --static ...", file=sys.stderr, flush=True)
+    static = bench_main_job(reps=1 if quick else 2, breakdown_reps=0, extra_args=("--static",))
     return {"main_job": mj, "main_job_wall_s": mj["wall_s_median"],
-            "main_job_peak_rss_mb": mj["peak_rss_mb_max"]}
+            "main_job_peak_rss_mb": mj["peak_rss_mb_max"], "main_job_static": static}
 
 
 def _measure_help(quick: bool) -> dict:
@@ -1019,7 +1223,8 @@ def _targets(res: dict) -> dict:
     return {"targets": {"runner_overhead_ratio_max": 1.3, "sweep_parallel_efficiency_min": 0.85,
                         "main_job_peak_rss_mb_max": 1024, "main_job_wall_s_max": 8.0,
                         "main_job_ratio_max": 1.5, "help_s_max": 0.3, "sweep_66_wall_s_max": 2.5,
-                        "uncertainty_2000_wall_s_max": 10.0},
+                        "uncertainty_2000_wall_s_max": 10.0, "batch_rss_growth_mb_max": 20.0,
+                        "fleet_wall_s_max": 900.0},
             "targets_met": {
                 "main_job_wall_s": at_most("main_job_wall_s", 8.0),
                 "main_job_ratio": at_most("main_job_ratio", 1.5),
@@ -1030,7 +1235,9 @@ def _targets(res: dict) -> dict:
                                               else res["sweep_parallel_efficiency"] >= 0.85),
                 "main_job_peak_rss_mb": (None if res["main_job_peak_rss_mb"] is None
                                          else res["main_job_peak_rss_mb"] < 1024),
-                "uncertainty_2000_wall_s": None if mc is None else mc <= 10.0}}
+                "uncertainty_2000_wall_s": None if mc is None else mc <= 10.0,
+                "batch_rss_growth_mb": at_most("batch_rss_growth_mb", 20.0),
+                "fleet_wall_s": at_most("fleet_wall_s", 900.0)}}
 
 
 def main(argv=None) -> int:
@@ -1038,6 +1245,23 @@ def main(argv=None) -> int:
     t_start = time.perf_counter()
     res = {"quick": args.quick, "machine": machine_info(), "loadavg_start": loadavg(),
            "started_utc": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())}
+    if args.only_batch:                  # the batch's memory alone (issue 23): printed, not written
+        res.update(_measure_batch(args.quick, args.batch_cases))
+        res["loadavg_end"] = loadavg()
+        print(json.dumps(_finite(res), indent=1))
+        return 0
+    if args.only_fleet:
+        _compile_project()
+        res.update(_measure_fleet(args.quick))
+        res["loadavg_end"] = loadavg()
+        res["bench_wall_s"] = time.perf_counter() - t_start
+        fl = res["fleet"]
+        print(f"fleet ({fl['n_models']} models, --jobs {fl['jobs']}): {fl['wall_s']} s  target <= 900 s; "
+              f"re-run {fl['rerun_wall_s']} s ({fl['rerun_reused']} reused); {fl['counts']}", flush=True)
+        out = Path(args.out)
+        write_json_atomic(out, _finite(res))
+        print(f"wrote {out} in {res['bench_wall_s']:.0f} s", file=sys.stderr)
+        return 0
     res.update(_measure_floor_runner(args.quick))
     _compile_project()
     res.update(_measure_help(args.quick))
@@ -1047,6 +1271,7 @@ def main(argv=None) -> int:
         res.update(_measure_main_job(args.quick))
         res["main_job"]["ratio"] = main_job_ratio(res["main_job"], res["floor_us_per_step"])
         res["main_job_ratio"] = res["main_job"]["ratio"].get("ratio")
+        res["main_job_static"]["ratio"] = main_job_ratio(res["main_job_static"], res["floor_us_per_step"])
     res.update(_measure_sweep_66(args.quick))
     if args.no_sweep:
         res["sweep_parallel_efficiency"] = res["sweep_parallel_efficiency_command"] = None
@@ -1054,6 +1279,10 @@ def main(argv=None) -> int:
         res.update(_measure_sweep(args.quick))
     if not args.no_uncertainty:
         res.update(_measure_uncertainty(args.quick))
+    if not args.no_batch:
+        res.update(_measure_batch(args.quick, args.batch_cases))
+    if not args.no_fleet:
+        res.update(_measure_fleet(args.quick))
     res["loadavg_end"] = loadavg()
     res["bench_wall_s"] = time.perf_counter() - t_start
     res.update(_targets(res))

@@ -83,3 +83,20 @@ def mission_design(mission_model):
     """The SAS designed on :func:`mission_model` (yaw and pitch dampers)."""
     return design_sas(mission_model)
 
+
+
+@pytest.fixture
+def undrivable_root(rq4a, tmp_path):
+    """A JSBSim root holding the generated RQ-4A without its pitch channel: FGTrim's pitch-trim
+    command moves nothing (a model whose controls cannot be driven)."""
+    import xml.etree.ElementTree as ET
+
+    from rq4verify.aircraft_xml import write_aircraft
+
+    write_aircraft(rq4a, tmp_path)
+    path = tmp_path / "aircraft" / "rq4a" / "rq4a.xml"
+    tree = ET.parse(path)
+    fcs = tree.getroot().find("flight_control")
+    fcs.remove(next(ch for ch in fcs.findall("channel") if ch.get("name") == "Pitch"))
+    tree.write(path)
+    return tmp_path

@@ -27,8 +27,9 @@ REPO = Path(__file__).resolve().parents[1]
 #: Rooms on one floor may not import each other.
 FLOORS = (
     ("rq4verify", "rq4verify.errors", "rq4verify.vocabulary"),
-    ("rq4verify._names", "rq4verify._tempdirs"),
-    ("rq4verify._io", "rq4verify._shutdown"),
+    ("rq4verify._names", "rq4verify._tempdirs", "rq4verify._text", "rq4verify._cache"),
+    ("rq4verify._shutdown", "rq4verify._display"),
+    ("rq4verify._io",),
     ("rq4verify.linear",),
     ("rq4verify.aircraft_xml",),
     ("rq4verify.nonlinear",),

@@ -117,6 +117,35 @@ def test_judging_commands_document_exit_3_and_allow_it(command):
     assert "3" in text.split("exit", 1)[1] if "exit" in text else True
 
 
-def test_readme_exit_code_table_has_not_judged():
-    text = (ROOT / "README.md").read_text(encoding="utf-8").split("### Exit codes", 1)[1].split("\n## ", 1)[0]
+def test_cli_reference_exit_code_table_has_not_judged():
+    """The exit codes moved with the Commands section to the command-line page (docs/cli.md)."""
+    text = (ROOT / "docs" / "cli.md").read_text(encoding="utf-8").split("### Exit codes", 1)[1].split("\n## ", 1)[0]
     assert re.search(r"^\| 3 \| .*could not be judged.*--allow-not-judged", text, re.M), text[:2000]
+
+
+def test_ci_builds_the_docs_with_warnings_as_errors_and_runs_their_doctests_after_the_quickstart():
+    """Issue 24, item 4: the documentation is built in CI (``-W``) and its examples run as doctests,
+    from the ``docs`` extra, after the README's two commands; nothing is fetched (no intersphinx)."""
+    ci = ci_commands()
+    docs = [i for i, c in enumerate(ci) if "-m sphinx" in c]
+    assert len(docs) == 2 and min(docs) >= 2, ci
+    assert all(" -W " in ci[i] for i in docs)
+    assert {ci[i].split(" -b ")[1].split()[0] for i in docs} == {"html", "doctest"}
+    install = next(i for i, c in enumerate(ci) if "docs]'" in c)
+    assert 2 <= install < min(docs)
+    conf = (ROOT / "docs" / "conf.py").read_text(encoding="utf-8")
+    assert "intersphinx" not in conf
+    assert "docs = [" in (ROOT / "pyproject.toml").read_text(encoding="utf-8")
+
+
+def test_readme_is_short_and_links_every_docs_page_that_exists():
+    """Issue 24, item 4: the README stays at most 250 lines; the rest lives on the docs pages, and
+    the README links each of them (every relative link it has points to a file that exists)."""
+    text = (ROOT / "README.md").read_text(encoding="utf-8")
+    assert len(text.splitlines()) <= 250
+    links = set(re.findall(r"\]\(([^)#\s]+)(?:#[^)]*)?\)", text))
+    local = {link for link in links if not link.startswith(("http://", "https://"))}
+    assert all((ROOT / link).exists() for link in local), sorted(l for l in local if not (ROOT / l).exists())
+    pages = {f"docs/{p.name}" for p in (ROOT / "docs").glob("*.md") if p.stem not in ("index", "contributing")}
+    assert pages <= local, sorted(pages - local)
+    assert "CONTRIBUTING.md" in local and (ROOT / "CONTRIBUTING.md").is_file()

@@ -80,6 +80,7 @@ def test_frequency_responses_agree_and_fail_with_a_table(rq4a):
         assert_frequency_responses_agree(rq4a, cond, magnitude_db=1e-6, surfaces=("aileron",))
 
 
+@pytest.mark.slow   # > 4 s of CPU: the fast suite stays within 3 min on 2 cores
 def test_plugin_fixtures_read_the_ini_file(tmp_path):
     """The entry-point plugin: rq4_condition from pytest.ini, rq4_simulator trimmed there."""
     (tmp_path / "pytest.ini").write_text("[pytest]\nrq4_condition = seed\n")

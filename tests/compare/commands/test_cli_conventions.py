@@ -35,18 +35,21 @@ SUBPARSERS = _subparsers()
 
 #: argv of each command for the behaviour tests ("{out}" is replaced by a fresh folder or file)
 #: FAST ones take a few seconds each; the others (run, bode, batch, and those that draw or
-#: compute for more than ~10 s on 2 CPUs) are marked slow.
+#: compute for more than ~5 s on 2 CPUs) are marked slow.
 FAST = {
     "audit": [],
     "trim": ["--condition", "seed"],
     "linearize": ["--condition", "seed"],
     "sensitivity": ["--top", "2"],
     "export": ["--out", "{out}/model.json"],
-    "derive": ["--aircraft", "jsbsim:737", "--condition", "cruise_init", "--out", "{out}/737.toml"],
     "xml": ["--out", "{out}/root"],
-    "steps": ["--amplitude-deg", "0.1", "--jobs", "1"],
 }
 SLOW = {
+    # the 737 trims and checks; its flight verification is not run (not judged): exit 3 without
+    # --allow-not-judged
+    "fleet": ["--models", "737", "--allow-not-judged", "--jobs", "1", "--out", "{out}/fleet"],
+    "derive": ["--aircraft", "jsbsim:737", "--condition", "cruise_init", "--out", "{out}/737.toml"],
+    "steps": ["--amplitude-deg", "0.1", "--jobs", "1"],   # 12 s on 2 CPUs
     "linear": ["--condition", "seed"],           # --out draws 16 figures
     "seed": [],
     "uncertainty": ["--samples", "20", "--jobs", "1"],
@@ -128,6 +131,7 @@ def test_conventions_slow_commands(name, tmp_path):
     _check_conventions(name, SLOW[name], tmp_path)
 
 
+@pytest.mark.slow   # > 3 s of CPU: the fast suite stays within 3 min on 2 cores
 def test_steps_that_print_fail_exit_1(tmp_path):
     """At 1 deg the altitude channel leaves its 3 % class (README, linearity envelope): FAIL rows, exit 1."""
     r = _cli(["steps", "--amplitude-deg", "1", "--jobs", "1", "--quiet"])

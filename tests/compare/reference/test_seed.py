@@ -383,6 +383,7 @@ def test_at_10000_m_the_modes_are_very_different(rq4a):
 
 
 # --------------------------------------------------------------------------- CLI
+@pytest.mark.slow   # > 4 s of CPU: the fast suite stays within 3 min on 2 cores
 def test_cli_seed_json(capsys):
     assert cli.main(["seed", "--json"]) == 0
     rows = json.loads(capsys.readouterr().out)
@@ -391,6 +392,7 @@ def test_cli_seed_json(capsys):
     assert {r["verdict"] for r in rows} == {"match", "erratum", "mismatch"}
 
 
+@pytest.mark.slow   # > 4 s of CPU: the fast suite stays within 3 min on 2 cores
 def test_cli_seed_table(capsys):
     assert cli.main(["seed", "--no-notes", "--verdict", "mismatch"]) == 0
     out = capsys.readouterr().out

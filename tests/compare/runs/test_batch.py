@@ -176,6 +176,7 @@ def test_run_batch_rows_and_reports(tmp_path):
     assert again.to_pandas().to_csv(index=False) == res.to_pandas().to_csv(index=False)
 
 
+@pytest.mark.slow   # > 3 s of CPU: the fast suite stays within 3 min on 2 cores
 def test_batch_cli(tmp_path):
     cfg = _cfg(tmp_path, '[[case]]\nid = "mission"\ncondition = "mission"\ninput_set = "modes"\n')
     proc = subprocess.run(CLI + ["batch", str(cfg), "--out", str(tmp_path / "out"), "--jobs", "1"],

@@ -48,10 +48,14 @@ def test_audit_flags_the_altitude_confusion(mission_result):
 
 
 def test_report_files_are_complete(mission_result, tmp_path):
-    (tmp_path / "figures").mkdir()
-    (tmp_path / "figures" / "modes.png").write_bytes(b"\x89PNG\r\n\x1a\n")  # a PNG-era report's figure
+    from rq4verify._io import OutputSet
+    with OutputSet(tmp_path, owned=("figures/*.png",), command="run") as earlier:   # an earlier run's
+        earlier.write_bytes("figures/modes.png", b"\x89PNG\r\n\x1a\n")                # (PNG-era) figure
+    (tmp_path / "figures" / "mine.png").write_bytes(b"\x89PNG\r\n\x1a\n")    # not written by this tool
     written = write_report(mission_result, tmp_path)
-    assert not (tmp_path / "figures" / "modes.png").exists()            # removed as stale
+    assert not (tmp_path / "figures" / "modes.png").exists()            # removed as stale (its manifest)
+    assert (tmp_path / "figures" / "mine.png").exists()                 # never listed: stays
+    (tmp_path / "figures" / "mine.png").unlink()
     summary = json.loads((tmp_path / "summary.json").read_text())
     assert summary["passed"] is True and summary["n_failed"] == 0
     assert {"checks", "audit", "analytic", "jsbsim", "versions", "timings_s"} <= set(summary)
@@ -77,6 +81,7 @@ def test_report_files_are_complete(mission_result, tmp_path):
     assert "## Flying qualities (MIL-F-8785C, Class II-L, Category B)" in (tmp_path / "report.md").read_text()
 
 
+@pytest.mark.slow   # > 3 s of CPU: the fast suite stays within 3 min on 2 cores
 def test_flying_qualities_of_the_identified_modes(rq4a, tmp_path):
     """The time-domain stage identifies the modes in JSBSim runs; judged as the analytic ones.
 

@@ -57,8 +57,9 @@ def test_sas_command_json(condition, tmp_path):
     closed-loop modes, linear and JSBSim margins, the FQ level before/after (issue 15's done).
     Written over a folder with a PNG-era figure: the folder holds this run's files only."""
     import json
-    (tmp_path / "out" / "figures").mkdir(parents=True)
-    (tmp_path / "out" / "figures" / "yaw_nichols.png").write_bytes(b"old")
+    from rq4verify._io import OutputSet
+    with OutputSet(tmp_path / "out", owned=("figures/*.png",), command="sas") as earlier:
+        earlier.write_bytes("figures/yaw_nichols.png", b"old")       # an earlier (PNG-era) run's figure
     proc = subprocess.run([sys.executable, "-m", "rq4verify.compare.cli", "sas", "--condition", condition,
                            "--json", "--out", str(tmp_path / "out")], capture_output=True, text=True,
                           timeout=1800)
@@ -177,6 +178,7 @@ def test_reachable_goals_stay_checks(mission_design):
     assert "sas.design.yaw.dutch_roll.zeta.min" in names and "sas.design.pitch.short_period.zeta.max" in names
 
 
+@pytest.mark.slow   # > 4 s of CPU: the fast suite stays within 3 min on 2 cores
 def test_loop_break_settling_from_the_slowest_root_the_return_sees():
     """747 FC9 pitch loop (altitude-coupled, as the measurement's reference): the closed-loop
     phugoid (tau ~ 482 s) must decay 60 dB before the analysed periods: ln(1000) tau / T

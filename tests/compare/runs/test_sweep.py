@@ -188,11 +188,13 @@ def test_sweep_reuses_saved_points_and_recomputes_corrupt_ones(source, tmp_path)
     assert {f.name: f.stat().st_mtime_ns for f in files} == stamps
 
     files[0].write_text('{"key": "truncated', encoding="utf-8")      # not our writer's doing
-    (tmp_path / "points" / ".stale.json.abc.tmp").write_text("{", encoding="utf-8")
+    # a killed sweep's temporary goes (this tool's prefix); a hidden file of another name stays
+    (tmp_path / "points" / ".rq4verify-tmp-h3000_v300.json.0123456789abcdef.tmp").write_text("{", encoding="utf-8")
+    (tmp_path / "points" / ".someone-else.tmp").write_text("{", encoding="utf-8")
     third = run_sweep(source, alts, speeds, tmp_path)
     assert (third.n_computed, third.n_reused) == (1, 3)
     assert third.points == first.points
-    assert not list((tmp_path / "points").glob(".*.tmp"))
+    assert [p.name for p in (tmp_path / "points").glob(".*.tmp")] == [".someone-else.tmp"]
 
 
 def test_changed_data_file_recomputes(source, tmp_path):
@@ -262,6 +264,7 @@ def test_sweep_flying_qualities_columns_and_maps(rq4a, source, tmp_path):
     assert list(res_a.to_pandas()["analytic_dutch_roll_level"]) == [2, 2]   # zeta wn < 0.35
 
 
+@pytest.mark.slow   # > 3 s of CPU: the fast suite stays within 3 min on 2 cores
 def test_sweep_cli_small_grid(tmp_path):
     out = tmp_path / "out"
     proc = subprocess.run(CLI + ["sweep", "--altitude-m", "3000:10000:7000", "--speed-kt", "250:350:100",

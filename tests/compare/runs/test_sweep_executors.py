@@ -85,6 +85,18 @@ def test_batch_tables_identical_on_every_executor(tmp_path, cluster):
         "grid-altitude_m=15000,")
 
 
+def test_fleet_tables_identical_on_every_executor(tmp_path, cluster):
+    from rq4verify.compare.runs.fleet import fleet_models, run_fleet
+    models = fleet_models(names=["737", "SGS"])
+    tables = {}
+    for name, spec in (("serial", ExecutorSpec()), ("dask", ExecutorSpec(scheduler=cluster.scheduler_address))):
+        res = run_fleet(models, tmp_path / name, executor=spec)
+        tables[name] = res.to_pandas(timing=False).to_csv(index=False)
+        assert (tmp_path / name / "models" / "737" / "model.json").is_file()
+    assert tables["dask"] == tables["serial"]
+    assert [line.split(",")[2] for line in tables["serial"].splitlines()[1:]] == ["not_judged", "no_engine"]
+
+
 def test_unreachable_scheduler_is_an_input_error():
     with pytest.raises(InputError, match="cannot connect to the Dask scheduler at 'tcp://127.0.0.1:9'"):
         connect_dask("tcp://127.0.0.1:9", timeout_s=1.0)

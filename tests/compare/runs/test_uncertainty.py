@@ -211,13 +211,15 @@ def test_output_folder(tmp_path, capsys):
 
 
 def test_rerun_over_a_folder_writes_its_files_and_removes_what_it_no_longer_writes(tmp_path, capsys):
-    """A run without --jsbsim over a folder that held jsbsim.csv and PNG-era figures: all files or
-    none (rq4verify._io.OutputSet), so the folder holds this run's files only; other files stay."""
+    """A run without --jsbsim over a folder where an earlier run wrote jsbsim.csv and PNG-era
+    figures (its manifest lists them): all files or none (rq4verify._io.OutputSet), the earlier
+    run's files it no longer writes are removed; files this tool did not write stay."""
+    from rq4verify._io import OutputSet
     out = tmp_path / "mc"
-    (out / "figures").mkdir(parents=True)
-    (out / "figures" / "mode_histograms.png").write_bytes(b"old")
-    (out / "jsbsim.csv").write_text("draw\n0\n", encoding="utf-8")
-    (out / "notes.txt").write_text("mine", encoding="utf-8")
+    with OutputSet(out, owned=("figures/*.png", "jsbsim.csv"), command="uncertainty") as earlier:
+        earlier.write_bytes("figures/mode_histograms.png", b"old")     # an earlier run's files
+        earlier.write_text("jsbsim.csv", "draw\n0\n")
+    (out / "notes.txt").write_text("mine", encoding="utf-8")           # never written by this tool
     assert main(["uncertainty", "--condition", "seed", "--samples", "40", "--jobs", "1", "--out", str(out),
                  "--quiet"]) == 0
     capsys.readouterr()

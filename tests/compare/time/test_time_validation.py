@@ -170,6 +170,7 @@ def test_lateral_window_bounded_by_small_angles(mission):
 
 
 # ---------------------------------------------------------------- gains
+@pytest.mark.slow   # > 3 s of CPU: the fast suite stays within 3 min on 2 cores
 def test_longitudinal_gains_reach_the_altitude_coupled_steady_state(seed):
     gains = longitudinal_gains(seed.sim, seed.models[False], seed.models[True], TOL.gains.height_time_constants)
     rel = TOL.get("gains", "value_rel")
@@ -249,6 +250,7 @@ def test_four_state_phugoid_is_not_the_nonlinear_one(rq4a, mission):
 
 
 # ---------------------------------------------------------------- envelope
+@pytest.mark.slow   # > 3 s of CPU: the fast suite stays within 3 min on 2 cores
 def test_linearity_envelope(mission):
     points, limits = linearity_envelope(mission.sim, mission.models[True], TOL.envelope.amplitudes_deg,
                                         TOL.envelope.nrmse, size_classes(TOL)[-1], *RULES)

@@ -57,6 +57,7 @@ def test_cli_refuses_an_unknown_key_before_running(tmp_path, capsys):
         assert not (tmp_path / "out").exists()
 
 
+@pytest.mark.slow   # > 3 s of CPU: the fast suite stays within 3 min on 2 cores
 @pytest.mark.jsbsim
 def test_cli_linearize_with_tolerances_changes_the_exit_code(tmp_path):
     mine = tmp_path / "mine.toml"
@@ -88,6 +89,7 @@ def test_cli_run_with_tolerances_changes_the_verdict(tmp_path):
     assert f"Tolerances: {mine} over compare/data/tolerances.toml" in (tmp_path / "tight" / "report.md").read_text()
 
 
+@pytest.mark.slow   # > 3 s of CPU: the fast suite stays within 3 min on 2 cores
 def test_pytest_plugin_takes_the_tolerances_from_the_ini_file(tmp_path):
     (tmp_path / "mine.toml").write_text("[frequency]\nphase_deg = 2.0\n")
     (tmp_path / "pytest.ini").write_text("[pytest]\nrq4_tolerances = mine.toml\n")

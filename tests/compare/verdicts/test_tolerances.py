@@ -114,8 +114,9 @@ def test_no_default_tolerances_below_the_job_entry_points():
     allowed = {"rq4verify.compare.verdicts.tolerances", "rq4verify.compare.commands._common",
                "rq4verify.compare.commands.bode", "rq4verify.compare.commands.run", "rq4verify.compare.commands.xml",
                "rq4verify.compare.report.sweep_plots", "rq4verify.testing", "rq4verify.pytest_plugin"}
-    entry = {"run_validation", "run_sas", "run_sweep", "run_batch", "run_uncertainty", "fly_steps", "validate",
-             "identify_modes_nonlinear", "seed_checks", "load_batch_config", "compute_point", "compute_jsbsim_draw"}
+    entry = {"run_validation", "run_sas", "run_sweep", "run_batch", "run_fleet", "run_uncertainty", "fly_steps", "validate",
+             "identify_modes_nonlinear", "seed_checks", "seed_step_info", "load_batch_config", "compute_point", "compute_jsbsim_draw",
+             "run_jsbsim_validation"}
     for name, path in g.modules().items():
         if not name.startswith("rq4verify.compare") or name in allowed:
             continue
