@@ -26,7 +26,7 @@ import hashlib
 import json
 import random
 
-__all__ = ["DIGEST_KEY", "content_digest", "seal", "unseal", "sample", "changed_fields"]
+__all__ = ["DIGEST_KEY", "content_digest", "seal", "unseal", "sample", "changed_fields", "recomputation_difference"]
 
 #: The key of an entry's digest.
 DIGEST_KEY = "digest"
@@ -69,3 +69,25 @@ def changed_fields(stored, recomputed) -> list[str]:
     import dataclasses
     return [f.name for f in dataclasses.fields(stored)
             if f.compare and getattr(stored, f.name) != getattr(recomputed, f.name)]
+
+
+def recomputation_difference(label: str, what: str, stored, recomputed) -> str | None:
+    """How a reused entry differs from its recomputation (``--verify-reused``), or None.
+
+    Parameters
+    ----------
+    label : str
+        Names the entry (a case id, a model, a sweep point), put first.
+    what : str
+        Its kind (``"case"``, ``"model"``, ``"point"``).
+    stored, recomputed : dataclass
+        The entry as read from the cache and as computed again.
+
+    Returns
+    -------
+    str or None
+        ``"LABEL: stored WHAT differs from its recomputation in F1, F2"`` naming the
+        :func:`changed_fields`; None when there is none.
+    """
+    changed = changed_fields(stored, recomputed)
+    return f"{label}: stored {what} differs from its recomputation in {', '.join(changed)}" if changed else None

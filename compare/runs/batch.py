@@ -74,7 +74,7 @@ from typing import Callable
 import pandas as pd
 
 from rq4verify._display import html_table, result_html
-from rq4verify._cache import changed_fields, sample, seal, unseal
+from rq4verify._cache import recomputation_difference, sample, seal, unseal
 from rq4verify._io import OutputSet, output_folder, replace_folder, to_jsonable
 from rq4verify._text import json_text, text_problem
 from rq4verify._names import SAFE_NAME_RULE, inside, name_problem
@@ -964,11 +964,9 @@ def run_batch(config: BatchConfig, out_dir: str | Path, *, tolerances: Tolerance
 
         def save(j, res: CaseResult) -> CaseResult:
             before = stored.pop(work[j], None)
-            if before is not None:                          # a reused case computed again: the same?
-                changed = changed_fields(before, res)
-                if changed:
-                    failures.append(f"{res.case.case_id}: stored case differs from its recomputation in "
-                                    f"{', '.join(changed)}")
+            # a reused case computed again: the same?
+            if before is not None and (note := recomputation_difference(res.case.case_id, "case", before, res)):
+                failures.append(note)
             store.save(res)
             return res.row()                                # on disk now: keep the summary row
 

@@ -56,7 +56,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from rq4verify._cache import changed_fields, sample, seal, unseal
+from rq4verify._cache import recomputation_difference, sample, seal, unseal
 from rq4verify._io import OutputSet, output_folder, replace_folder
 from rq4verify._names import inside, name_problem
 from rq4verify._text import json_text
@@ -774,11 +774,9 @@ def run_fleet(models, out_dir: str | Path, *, tolerances: Tolerances | None = No
 
         def save(j, res: FleetModelResult) -> None:
             before = stored.pop(work[j], None)
-            if before is not None:                  # a reused model computed again: the same?
-                changed = changed_fields(before, res)
-                if changed:
-                    failures.append(f"{res.model.name}: stored model differs from its recomputation in "
-                                    f"{', '.join(changed)}")
+            # a reused model computed again: the same?
+            if before is not None and (note := recomputation_difference(res.model.name, "model", before, res)):
+                failures.append(note)
             store.save(res)
 
         computed = run_tasks(verify_fleet_model, tasks, executor, on_result=save,

@@ -30,7 +30,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from rq4verify._cache import changed_fields, sample
+from rq4verify._cache import recomputation_difference, sample
 from rq4verify._display import html_table, result_html
 from rq4verify._io import output_folder
 from rq4verify._tempdirs import TempDir
@@ -500,11 +500,10 @@ def run_sweep(source: AircraftSource, altitudes_m, speeds_kt, out_dir: str | Pat
 
         def save(j, res):
             i = work[j]
-            if results[i] is not None:           # a reused point computed again: the same?
-                changed = changed_fields(results[i], res)
-                if changed:
-                    failures.append(f"{res.altitude_m:g} m, {res.speed_kt:g} kt: stored point differs from "
-                                    f"its recomputation in {', '.join(changed)}")
+            label = f"{res.altitude_m:g} m, {res.speed_kt:g} kt"
+            # a reused point computed again: the same?
+            if results[i] is not None and (note := recomputation_difference(label, "point", results[i], res)):
+                failures.append(note)
             store.save(res)
 
         computed = run_tasks(compute_point, [tasks[i] for i in work], executor, on_result=save,
