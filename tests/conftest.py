@@ -12,9 +12,10 @@ from rq4verify.linear.sas_design import design_sas
 
 # the tests mirror the package (tests/linear/, tests/compare/time/, ...); their shared helpers
 # (figure_checks, eom_reference, import_graph, cr2144, test_aircraft_data_writer's TOML writer)
-# are imported by name from any folder
+# are imported by name from any folder, as are the command tests' (test_faults's CLI runner,
+# hardening_cases), so that tests/compare/runs/test_cache.py also runs on its own
 _TESTS = Path(__file__).resolve().parent
-for _p in (_TESTS, _TESTS / "linear"):
+for _p in (_TESTS, _TESTS / "linear", _TESTS / "compare" / "commands"):
     if str(_p) not in sys.path:
         sys.path.insert(0, str(_p))
 
