@@ -107,3 +107,21 @@ def test_sweep_and_batch_results_show_themselves(tmp_path):
     assert list(batch.to_dataframe()["case_id"]) == ["m"]
     page = batch._repr_html_()
     assert "PASS" in page and "worst_check" in page and batch.results[0].worst_check in page
+
+
+@pytest.mark.slow
+@pytest.mark.jsbsim
+def test_sas_result_shows_its_verdict_checks_and_loops(rq4a, tmp_path):
+    from rq4verify.compare.runs.sas import run_sas
+    from rq4verify.linear.flight_condition import FlightCondition
+    sas = run_sas(rq4a, FlightCondition.named(rq4a, "mission"), ("yaw",), work_dir=tmp_path, stages=("modes",))
+    df = sas.to_dataframe()
+    assert list(df.columns) == list(CHECK_COLUMNS) and len(df) == len(sas.checks) > 0
+    page = sas._repr_html_()
+    verdict = "PASS" if all(c.passed for c in sas.checks) else "FAIL"
+    assert verdict in page and "rq4-verify SAS" in page and "mission (10000 m, 320 kt TAS)" in page
+    assert "Loops and their modes" in page and "yaw" in page and "dutch_roll" in page
+    summary = sas.loop_summary("yaw")
+    assert f"{summary['gain_rad_per_rad_s']:.4g}"[:4] in page     # the loop's gain, in its row
+    for c in worst_checks(sas.checks):                               # the worst checks, by name
+        assert c.name in page
