@@ -23,6 +23,7 @@ import pytest
 
 from rq4verify.compare.cli import build_parser
 from rq4verify.compare.commands._common import JSON_HELP, QUIET_HELP
+from test_faults import _main
 
 
 def _subparsers() -> dict:
@@ -101,18 +102,21 @@ def _cli(argv, timeout=900):
 FAIL = re.compile(r"\bFAIL(ED)?\b")
 
 
-def _check_conventions(name, argv, tmp_path):
-    """Text and --json runs: the exit rule, one JSON document, --out's <command>.json."""
+def _check_conventions(name, argv, tmp_path, cli=None):
+    """Text and --json runs: the exit rule, one JSON document, --out's <command>.json.
+
+    ``cli`` runs one argv (default :func:`_cli`, a subprocess: the real entry point)."""
+    cli = cli or _cli
     text_dir, json_dir = tmp_path / "text", tmp_path / "json"
     text_dir.mkdir()
     json_dir.mkdir()
-    text = _cli(_argv(name, argv, text_dir) + ["--quiet"])
+    text = cli(_argv(name, argv, text_dir) + ["--quiet"])
     assert text.returncode in (0, 1), text.stderr
     printed_fail = bool(FAIL.search(text.stdout + text.stderr))
     assert (text.returncode == 1) == printed_fail, (name, text.returncode, text.stdout[-2000:])
     assert text.stdout.strip(), "--quiet must not hide the result"
     extra = [] if "--out" in argv else ["--out", str(json_dir / "out")]
-    js = _cli(_argv(name, argv, json_dir) + ["--json", "--quiet"] + extra)
+    js = cli(_argv(name, argv, json_dir) + ["--json", "--quiet"] + extra)
     assert js.returncode == text.returncode, js.stderr
     doc = json.loads(js.stdout)          # the whole of stdout is one document
     assert doc
@@ -121,8 +125,10 @@ def _check_conventions(name, argv, tmp_path):
 
 
 @pytest.mark.parametrize("name", sorted(FAST))
-def test_conventions_fast_commands(name, tmp_path):
-    _check_conventions(name, FAST[name], tmp_path)
+def test_conventions_fast_commands(name, tmp_path, capsys):
+    """In this process (test_faults's ``_main``: two subprocesses per command were ~15 s of the
+    fast suite each on a slow 2-core machine); the slow commands below run the real entry point."""
+    _check_conventions(name, FAST[name], tmp_path, cli=lambda argv: _main(capsys, *argv))
 
 
 @pytest.mark.slow

@@ -78,25 +78,34 @@ def test_audit_is_discovered():
     assert "audit" in COMMANDS
 
 
+def _assert_one_bad_file_line(command, path, expected, code, out, err):
+    assert code == EXIT_BAD_INPUT, (command, path.name, err)
+    assert "Traceback" not in err, err
+    lines = err.strip().splitlines()
+    assert len(lines) == 1, err
+    assert lines[0].startswith(f"rq4-verify {command}: error: {path}"), lines[0]
+    assert expected in lines[0], (expected, lines[0])
+    assert out == "", out
+
+
 @pytest.mark.parametrize("command", COMMANDS)
 def test_bad_aircraft_file_exits_2_with_one_line(tmp_path, command, capsys):
-    """The first kind of bad file through the real entry point (a subprocess), the others through
-    the same ``main`` in this process (issue 22: a subprocess costs ~1 s of interpreter and imports,
-    85 of them were a tenth of the fast suite)."""
-    for i, (path, expected) in enumerate(_bad_files(tmp_path)):
-        if i == 0:
-            proc = _run(command, "--aircraft", str(path))
-            code, out, err = proc.returncode, proc.stdout, proc.stderr
-        else:
-            code = main([command, "--aircraft", str(path)])
-            out, err = capsys.readouterr()
-        assert code == EXIT_BAD_INPUT, (command, path.name, err)
-        assert "Traceback" not in err, err
-        lines = err.strip().splitlines()
-        assert len(lines) == 1, err
-        assert lines[0].startswith(f"rq4-verify {command}: error: {path}"), lines[0]
-        assert expected in lines[0], (expected, lines[0])
-        assert out == "", out
+    """Every kind of bad file through ``main`` in this process (issue 22: a subprocess costs an
+    interpreter and the numerical imports, 2-5 s a command on 2 cores; the real entry point is
+    :func:`test_bad_aircraft_file_through_the_entry_point`)."""
+    for path, expected in _bad_files(tmp_path):
+        code = main([command, "--aircraft", str(path)])
+        out, err = capsys.readouterr()
+        _assert_one_bad_file_line(command, path, expected, code, out, err)
+
+
+@pytest.mark.slow   # one interpreter per command: > 3 s of CPU each
+@pytest.mark.parametrize("command", COMMANDS)
+def test_bad_aircraft_file_through_the_entry_point(tmp_path, command):
+    """The first kind of bad file through the real entry point (a subprocess per command)."""
+    path, expected = _bad_files(tmp_path)[0]
+    proc = _run(command, "--aircraft", str(path))
+    _assert_one_bad_file_line(command, path, expected, proc.returncode, proc.stdout, proc.stderr)
 
 
 def test_audit_json_with_bad_file_prints_nothing_on_stdout(tmp_path):

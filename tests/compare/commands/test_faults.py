@@ -133,11 +133,11 @@ BAD_NAMES = {"dotdot": "../../esc", "absolute": "/tmp/rq4-abs", "separator": "a/
              "nul": "a\x00b", "control": "a\x1bb", "newline": "a\nb", "long": "x" * 5000, "dot": "."}
 
 
-def test_condition_name_climbing_out_of_out_is_refused(tmp_path):
+def test_condition_name_climbing_out_of_out_is_refused(tmp_path, capsys):
     """The issue's case: ``steps --condition ../../esc --out DIR/a/b`` wrote 16 files into DIR/."""
     f = _data_file(tmp_path, "esc.toml",
                    lambda d: d["conditions"].__setitem__("../../esc", {"altitude_m": 3000.0, "speed_kt": 300.0}))
-    proc = _run("steps", "--aircraft", f, "--condition", "../../esc", "--out", tmp_path / "a" / "b")
+    proc = _main(capsys, "steps", "--aircraft", f, "--condition", "../../esc", "--out", tmp_path / "a" / "b")
     _one_line(proc, "steps", "field 'conditions'", "'../../esc' is not a safe name")
     assert _files(tmp_path) == ["esc.toml"]
 
@@ -578,8 +578,8 @@ def test_disk_full_during_the_sweep_report_keeps_the_previous_report(tmp_path):
     assert not [p for p in out.rglob(".*.tmp")]
 
 
-def test_a_step_that_overflows_the_range_exits_2(tmp_path):
-    proc = _run("sweep", "--altitude-m", "3000:15000:1e-320", "--out", tmp_path / "out")
+def test_a_step_that_overflows_the_range_exits_2(tmp_path, capsys):
+    proc = _main(capsys, "sweep", "--altitude-m", "3000:15000:1e-320", "--out", tmp_path / "out")
     _one_line(proc, "sweep", "--altitude-m '3000:15000:1e-320': more than 20000 values")
     assert not (tmp_path / "out").exists()
 
@@ -694,20 +694,20 @@ def test_library_objects_remove_their_temporary_folders(rq4a):
 
 # --- 11. late failures, and the nits ------------------------------------------------------------
 
-def test_a_5000_character_aircraft_name_fails_at_load(tmp_path):
+def test_a_5000_character_aircraft_name_fails_at_load(tmp_path, capsys):
     """It passed validation and failed later as "choose a writable output directory"."""
     f = _data_file(tmp_path, "long.toml", lambda d: d["aircraft"].__setitem__("name", "x" * 5000))
-    proc = _run("run", "--aircraft", f, "--out", tmp_path / "out")
+    proc = _main(capsys, "run", "--aircraft", f, "--out", tmp_path / "out")
     _one_line(proc, "run", "field 'aircraft.name'", "is 5000 characters long, more than 120")
     assert not (tmp_path / "out").exists()
 
 
-def test_an_expanded_id_too_long_for_a_folder_fails_before_any_case_runs(tmp_path):
+def test_an_expanded_id_too_long_for_a_folder_fails_before_any_case_runs(tmp_path, capsys):
     """An expanded id over 255 bytes failed after running the case."""
     cfg = tmp_path / "batch.toml"
     cfg.write_text(f'[[case]]\nid = "{"k" * 100}"\ninput_set = "modes"\naltitude_m = [3000, 6000]\n'
                    f'speed_kt = [300, 320]\n', encoding="utf-8")
-    proc = _run("batch", cfg, "--out", tmp_path / "out")
+    proc = _main(capsys, "batch", cfg, "--out", tmp_path / "out")
     _one_line(proc, "batch", "field 'case[1].id'", "the expanded id is", "more than 120")
     assert not (tmp_path / "out").exists()
 
@@ -724,9 +724,9 @@ def test_output_files_get_the_umask_mode(tmp_path, umask, mode):
     assert modes == {mode}
 
 
-def test_amplitude_below_the_trim_residual_floor_exits_2(tmp_path):
+def test_amplitude_below_the_trim_residual_floor_exits_2(tmp_path, capsys):
     """``--amplitude-deg 1e-300`` was accepted (NRMSE 1e298 %)."""
-    proc = _run("run", "--amplitude-deg", "1e-300", "--out", tmp_path / "out")
+    proc = _main(capsys, "run", "--amplitude-deg", "1e-300", "--out", tmp_path / "out")
     _one_line(proc, "run", "--amplitude-deg 1e-300 must be at least 0.001 deg")
     assert not (tmp_path / "out").exists()
 
@@ -747,17 +747,17 @@ def test_a_byte_order_mark_is_accepted(tmp_path):
     assert proc.returncode == 0, proc.stderr
 
 
-def test_run_at_a_condition_that_does_not_trim_leaves_no_out(tmp_path):
+def test_run_at_a_condition_that_does_not_trim_leaves_no_out(tmp_path, capsys):
     out = tmp_path / "a" / "out"
-    proc = _run("run", "--altitude-m", 15000, "--speed-kt", 150, "--out", out)
+    proc = _main(capsys, "run", "--altitude-m", 15000, "--speed-kt", 150, "--out", out)
     _one_line(proc, "run", "no level trim at 15000 m, 150.0 kt TAS")
     assert _files(tmp_path) == []
 
 
-def test_a_batch_whose_stages_check_nothing_exits_2(tmp_path):
+def test_a_batch_whose_stages_check_nothing_exits_2(tmp_path, capsys):
     cfg = tmp_path / "batch.toml"
     cfg.write_text('[[case]]\nid = "a"\ncondition = "mission"\nstages = ["audit"]\n', encoding="utf-8")
-    proc = _run("batch", cfg, "--out", tmp_path / "out")
+    proc = _main(capsys, "batch", cfg, "--out", tmp_path / "out")
     _one_line(proc, "batch", "field 'case[1].stages'", "runs no check")
 
 

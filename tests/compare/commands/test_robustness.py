@@ -1,8 +1,11 @@
 """Bad input ends with exit code 2, one line on stderr, no traceback and no half-written file.
 
-Every case runs the real command line in a subprocess (``python -m
-compare.cli``, the ``rq4-verify`` entry point). Malformed data files for every
-``--aircraft`` command (sweep included) are covered by tests/compare/commands/test_cli_errors.py.
+Every case runs the command line's ``main`` in this process (test_faults's ``_main``): a
+subprocess costs an interpreter and the numerical imports, about 5 s a case on a slow 2-core
+machine, and these cases were a sixth of the fast suite. The real entry point (``python -m
+rq4verify.compare.cli``, exit code and stderr of a process) is run once per command by
+tests/compare/commands/test_cli_errors.py, which also covers malformed data files for every
+``--aircraft`` command (sweep included), and by the slow diverging-run case below.
 """
 
 from __future__ import annotations
@@ -18,6 +21,7 @@ from pathlib import Path
 import pytest
 
 from test_aircraft_data_writer import dumps
+from test_faults import _main
 
 CLI = [sys.executable, "-m", "rq4verify.compare.cli"]
 RQ4A_DOC = tomllib.loads(resources.files("rq4verify.linear").joinpath("data/rq4a.toml").read_text(encoding="utf-8"))
@@ -46,20 +50,20 @@ def _files(d: Path) -> list[Path]:
 
 # --- trim failures --------------------------------------------------------------
 
-def test_run_at_a_condition_that_cannot_trim_exits_2(tmp_path):
+def test_run_at_a_condition_that_cannot_trim_exits_2(tmp_path, capsys):
     out = tmp_path / "out"
-    proc = _run("run", "--altitude-m", 15000, "--speed-kt", 150, "--out", out)
+    proc = _main(capsys, "run", "--altitude-m", 15000, "--speed-kt", 150, "--out", out)
     _assert_bad_input(proc, "run", "no level trim at 15000 m, 150.0 kt TAS", "outside -5..20 deg")
     assert _files(out) == []
 
 
-def test_run_beyond_full_thrust_exits_2(tmp_path):
-    proc = _run("run", "--altitude-m", 3000, "--speed-kt", 420, "--out", tmp_path / "out")
+def test_run_beyond_full_thrust_exits_2(tmp_path, capsys):
+    proc = _main(capsys, "run", "--altitude-m", 3000, "--speed-kt", 420, "--out", tmp_path / "out")
     _assert_bad_input(proc, "run", "no level trim at 3000 m, 420.0 kt TAS: needs thrust")
 
 
-def test_trim_command_at_impossible_condition(tmp_path):
-    proc = _run("trim", "--altitude-m", 15000, "--speed-kt", 200)
+def test_trim_command_at_impossible_condition(tmp_path, capsys):
+    proc = _main(capsys, "trim", "--altitude-m", 15000, "--speed-kt", 200)
     _assert_bad_input(proc, "trim", "no level trim", "15000 m, 200.0 kt TAS")
 
 
@@ -74,32 +78,32 @@ def _write_doc(tmp_path, name, edit) -> Path:
 
 
 @pytest.mark.parametrize("command", ["run", "sweep"])
-def test_non_physical_mass_exits_2(tmp_path, command):
+def test_non_physical_mass_exits_2(tmp_path, command, capsys):
     bad = _write_doc(tmp_path, "zero_mass.toml",
                      lambda d: d["mass"]["mass_kg"].__setitem__("value", 0.0))
     out = tmp_path / "out"
-    proc = _run(command, "--aircraft", bad, "--out", out)
+    proc = _main(capsys, command, "--aircraft", bad, "--out", out)
     _assert_bad_input(proc, command, str(bad), "mass.mass_kg")
     assert _files(out) == []
 
 
-def test_incomplete_data_file_exits_2(tmp_path):
+def test_incomplete_data_file_exits_2(tmp_path, capsys):
     bad = _write_doc(tmp_path, "no_lateral.toml", lambda d: d["derivatives"].pop("lateral"))
-    proc = _run("sweep", "--aircraft", bad, "--out", tmp_path / "out")
+    proc = _main(capsys, "sweep", "--aircraft", bad, "--out", tmp_path / "out")
     _assert_bad_input(proc, "sweep", str(bad), "derivatives.lateral")
 
 
-def test_unknown_aircraft_file_exits_2(tmp_path):
-    proc = _run("sweep", "--aircraft", tmp_path / "nope.toml", "--out", tmp_path / "out")
+def test_unknown_aircraft_file_exits_2(tmp_path, capsys):
+    proc = _main(capsys, "sweep", "--aircraft", tmp_path / "nope.toml", "--out", tmp_path / "out")
     _assert_bad_input(proc, "sweep", "nope.toml", "file not found")
 
 
-def test_batch_with_bad_aircraft_file_exits_2(tmp_path):
+def test_batch_with_bad_aircraft_file_exits_2(tmp_path, capsys):
     (tmp_path / "bad.toml").write_text("[mass]\nmass_kg = 'heavy'\n", encoding="utf-8")
     cfg = tmp_path / "batch.toml"
     cfg.write_text('[[case]]\nid = "a"\ncondition = "mission"\naircraft = "bad.toml"\n', encoding="utf-8")
     out = tmp_path / "out"
-    proc = _run("batch", cfg, "--out", out)
+    proc = _main(capsys, "batch", cfg, "--out", out)
     _assert_bad_input(proc, "batch", "bad.toml")
     assert _files(out) == []
 
@@ -116,28 +120,28 @@ def test_batch_with_bad_aircraft_file_exits_2(tmp_path):
     (["--speed-kt", "fast"], "--speed-kt 'fast': not a number"),
     (["--jobs", "0"], "--jobs must be an integer from 1 to 256"),
 ])
-def test_sweep_bad_ranges_exit_2_naming_the_option(tmp_path, args, expected):
+def test_sweep_bad_ranges_exit_2_naming_the_option(tmp_path, args, expected, capsys):
     out = tmp_path / "out"
-    proc = _run("sweep", *args, "--out", out)
+    proc = _main(capsys, "sweep", *args, "--out", out)
     _assert_bad_input(proc, "sweep", expected)
     assert not out.exists()
 
 
-def test_batch_bad_config_exits_2_naming_the_field(tmp_path):
+def test_batch_bad_config_exits_2_naming_the_field(tmp_path, capsys):
     cfg = tmp_path / "batch.toml"
     cfg.write_text('[[case]]\nid = "a"\naltitude_m = 10000\nspeed_kt = -3\n', encoding="utf-8")
-    proc = _run("batch", cfg, "--out", tmp_path / "out")
+    proc = _main(capsys, "batch", cfg, "--out", tmp_path / "out")
     _assert_bad_input(proc, "batch", f"{cfg}: field 'case[1].speed_kt'", "must be positive")
 
 
-def test_batch_missing_config_exits_2(tmp_path):
-    proc = _run("batch", tmp_path / "absent.toml")
+def test_batch_missing_config_exits_2(tmp_path, capsys):
+    proc = _main(capsys, "batch", tmp_path / "absent.toml")
     _assert_bad_input(proc, "batch", "absent.toml", "file not found")
 
 
 @pytest.mark.dask
-def test_unreachable_scheduler_exits_2(tmp_path):
-    proc = _run("sweep", "--altitude-m", 10000, "--speed-kt", 320, "--scheduler", "tcp://127.0.0.1:9",
+def test_unreachable_scheduler_exits_2(tmp_path, capsys):
+    proc = _main(capsys, "sweep", "--altitude-m", 10000, "--speed-kt", 320, "--scheduler", "tcp://127.0.0.1:9",
                 "--out", tmp_path / "out")
     _assert_bad_input(proc, "sweep", "cannot connect to the Dask scheduler at 'tcp://127.0.0.1:9'")
 
@@ -145,21 +149,21 @@ def test_unreachable_scheduler_exits_2(tmp_path):
 # --- unwritable output ----------------------------------------------------------------
 
 @pytest.mark.parametrize("command", ["run", "sweep", "batch"])
-def test_out_in_proc_exits_2(tmp_path, command):
+def test_out_in_proc_exits_2(tmp_path, command, capsys):
     extra = []
     if command == "batch":
         cfg = tmp_path / "batch.toml"
         cfg.write_text('[[case]]\nid = "a"\ncondition = "mission"\ninput_set = "modes"\n', encoding="utf-8")
         extra = [cfg]
-    proc = _run(command, *extra, "--out", "/proc/x")
+    proc = _main(capsys, command, *extra, "--out", "/proc/x")
     _assert_bad_input(proc, command, "cannot create output directory '/proc/x'", "choose a writable --out")
 
 
 @pytest.mark.parametrize("command", ["run", "sweep"])
-def test_out_below_a_file_exits_2(tmp_path, command):
+def test_out_below_a_file_exits_2(tmp_path, command, capsys):
     blocker = tmp_path / "a_file"
     blocker.write_text("not a directory\n", encoding="utf-8")
-    proc = _run(command, "--out", blocker / "sub")
+    proc = _main(capsys, command, "--out", blocker / "sub")
     _assert_bad_input(proc, command, "cannot create output directory", "choose a writable --out")
     assert blocker.read_text() == "not a directory\n"
 
@@ -167,12 +171,12 @@ def test_out_below_a_file_exits_2(tmp_path, command):
 @pytest.mark.skipif(hasattr(os, "geteuid") and os.geteuid() == 0,
                     reason="root writes into read-only directories")
 @pytest.mark.parametrize("command", ["run", "sweep"])
-def test_read_only_out_exits_2(tmp_path, command):
+def test_read_only_out_exits_2(tmp_path, command, capsys):
     ro = tmp_path / "ro"
     ro.mkdir()
     ro.chmod(0o555)
     try:
-        proc = _run(command, "--out", ro)
+        proc = _main(capsys, command, "--out", ro)
         _assert_bad_input(proc, command, "is not writable")
         assert _files(ro) == []
     finally:
@@ -181,18 +185,18 @@ def test_read_only_out_exits_2(tmp_path, command):
 
 # --- large amplitude ---------------------------------------------------------------------
 
-def test_amplitude_out_of_range_exits_2(tmp_path):
-    proc = _run("run", "--amplitude-deg", 30, "--out", tmp_path / "out")
+def test_amplitude_out_of_range_exits_2(tmp_path, capsys):
+    proc = _main(capsys, "run", "--amplitude-deg", 30, "--out", tmp_path / "out")
     _assert_bad_input(proc, "run", "--amplitude-deg 30", "at most 10 deg")
 
 
-def test_steps_takes_the_same_amplitude_limit_as_run(tmp_path):
+def test_steps_takes_the_same_amplitude_limit_as_run(tmp_path, capsys):
     """One limit for every entry point (the top of [envelope] amplitudes_deg, 10 deg)."""
-    proc = _run("steps", "--amplitude-deg", 12, "--json")
+    proc = _main(capsys, "steps", "--amplitude-deg", 12, "--json")
     _assert_bad_input(proc, "steps", "--amplitude-deg 12.0", "at most 10 deg")
 
 
-def test_amplitude_limit_is_the_top_of_the_measured_linearity_envelope():
+def test_amplitude_limit_is_the_top_of_the_measured_linearity_envelope(capsys):
     from rq4verify.compare.experiments.amplitudes import amplitude_ok
     from rq4verify.compare.verdicts.tolerances import Tolerances
 

@@ -24,6 +24,8 @@ from rq4verify.compare.runs import fleet as fl
 from rq4verify.compare.verdicts.tolerances import Tolerances, default_tolerances
 from rq4verify.nonlinear.jsbsim_model import installed_root, jsbsim_version
 
+from test_faults import _main   # the command line in this process
+
 CLI = [sys.executable, "-m", "rq4verify.compare.cli"]
 MODELS = ("737", "SGS", "blank")
 
@@ -173,17 +175,16 @@ def test_reason_histogram_counts_models_by_status_and_cause():
         ("no_engine", "no engine", ("b",))]
 
 
-def test_cli_unknown_model_exits_2_with_the_closest_names(tmp_path):
+def test_cli_unknown_model_exits_2_with_the_closest_names(tmp_path, capsys):
     out = tmp_path / "fleet"
-    p = subprocess.run(CLI + ["fleet", "--models", "737,c172", "--out", str(out)], capture_output=True, text=True)
+    p = _main(capsys, "fleet", "--models", "737,c172", "--out", out)     # in this process: no interpreter
     assert p.returncode == 2, p.stderr
     assert "no JSBSim model 'c172'" in p.stderr and "closest: c172x" in p.stderr
     assert "Traceback" not in p.stderr and not out.exists()      # nothing written
 
 
-def test_cli_root_that_is_not_a_directory_exits_2(tmp_path):
-    p = subprocess.run(CLI + ["fleet", "--jsbsim-root", str(tmp_path / "nowhere"), "--out", str(tmp_path / "o")],
-                       capture_output=True, text=True)
+def test_cli_root_that_is_not_a_directory_exits_2(tmp_path, capsys):
+    p = _main(capsys, "fleet", "--jsbsim-root", tmp_path / "nowhere", "--out", tmp_path / "o")
     assert p.returncode == 2 and "is not a directory" in p.stderr and not (tmp_path / "o").exists()
 
 

@@ -25,6 +25,7 @@ def seed_job(rq4a, tmp_path_factory):
                    stages=("modes", "identified", "frequency"))
 
 
+@pytest.mark.slow   # the module's JSBSim SAS job (modes, doublets, broken-loop multisines): ~20 s of CPU
 def test_seed_closed_loop_modes_in_jsbsim(seed_job):
     """JSBSim's linearization with the XML's FCS: every closed-loop mode within 0.5 % of the
     analytic closed loop (measured ~1e-6); ERA on JSBSim doublets within the identification classes."""
@@ -35,6 +36,7 @@ def test_seed_closed_loop_modes_in_jsbsim(seed_job):
     assert len(ident) == 4 and all(c.passed for c in ident)
 
 
+@pytest.mark.slow   # the same JSBSim SAS job
 def test_seed_margins_linear_vs_jsbsim(seed_job):
     """Broken-loop multisines in JSBSim: L within 0.5 dB and 3 deg of the linear loop over the
     coherent band; every phase margin within 3 deg, gain margin within 0.5 dB, crossover within 2 %."""
