@@ -26,7 +26,9 @@ One shape, as every job: plan -> fly -> analyse -> judge -> result.
    cause (:mod:`rq4verify.compare.verdicts.causes`);
 6. **envelope**: steps at the ``[envelope] amplitudes_deg`` of ``tolerances.toml`` on each surface,
    windows fixed at the designed step's; per surface and channel the largest amplitude at which
-   the 1 % (``[nrmse.small]``) and the 3 % (``[nrmse.one_degree]``) classes still hold.
+   the 1 % (``[nrmse.small]``) and the 3 % (``[nrmse.one_degree]``) classes still hold; and the
+   designed step's mirror image, which measures the part of each response not linear in the
+   input (the ``amplitude`` candidate).
 
 The frequency sweeps of the data-file job are not flown on a JSBSim model yet (``not_run`` says so).
 """
@@ -279,6 +281,7 @@ class _Flown:
     history: object | None
     failure: str = ""
     note: str = ""
+    mirror: object | None = None      # the mirrored step's history (_fly_mirror), with the envelope
 
 
 def _duration_s(surface: str, models: dict, rules) -> float:
@@ -345,6 +348,54 @@ def _fly_step(sim, surface: str, amp_deg: float, duration: float, rate: float):
         return cmd, sim.run([cmd], duration / 4.0, rate, subtract_baseline=True), note, True
 
 
+def _fly_mirror(sim, surface: str, amp_deg: float, run, rate: float):
+    """The designed step's mirror image (``-amp_deg``, matched on the measured surface), flown as long
+    as the designed run was; its history, or None when it diverges first (the ``amplitude`` candidate
+    of :mod:`rq4verify.compare.verdicts.causes`)."""
+    duration = float(run.history["t_s"].iloc[-1])
+    try:
+        c, _, _ = _matched_command(sim, surface, -amp_deg, rate)
+        return sim.run([InputSignal.from_degrees(surface, "step", c)], duration, rate,
+                       subtract_baseline=True).history
+    except InputError:
+        return None
+
+
+def _surface_step_deg(history, surface: str) -> float:
+    """The measured surface step of a run [deg]: its value :data:`PROBE_S` after the step, where
+    :func:`_matched_command` matched it."""
+    return float(np.interp(PROBE_S, history["t_s"].to_numpy(), history[SURFACE_COLUMN[surface]].to_numpy()))
+
+
+def _amplitude_causes(f, c) -> list:
+    """Per channel of comparison ``c``, the part of the response not linear in the input, measured
+    with the mirrored step ``f.mirror`` (:mod:`rq4verify.compare.verdicts.causes`, ``amplitude``):
+    RMS of half the difference of the two responses per degree of measured surface, times the
+    designed step, over the channel's window, against the linear response's peak-to-peak."""
+    if f.mirror is None:
+        return []
+    s_pos, s_neg = _surface_step_deg(f.history, f.surface), _surface_step_deg(f.mirror, f.surface)
+    if not (s_pos * s_neg < 0.0):
+        return []
+    n = min(len(f.history), len(f.mirror))
+    t = f.history["t_s"].to_numpy()[:n]
+    out = []
+    for ch in c.channels:
+        pp = ch.peak_to_peak_linear
+        if not pp or ch.channel not in f.mirror:
+            continue
+        keep = t <= ch.window.end_s + 1e-9
+        pos = f.history[ch.channel].to_numpy()[:n][keep] / s_pos
+        neg = f.mirror[ch.channel].to_numpy()[:n][keep] / s_neg
+        share = float(np.sqrt(np.mean((0.5 * (pos - neg) * s_pos) ** 2)) / pp)
+        out.append(Cause("amplitude", share,
+                         f"the response is not linear in the input: with the mirrored step (measured {f.surface} "
+                         f"{s_neg:+.4g} deg against {s_pos:+.4g} deg), half the difference of the two responses "
+                         f"per degree, zero under superposition, is {100 * share:.2f} % of the linear "
+                         f"peak-to-peak (RMS over the window)", (ch.channel,)))
+    return out
+
+
 def _window_of(run, model, sub: str, classes, rules, shortened: bool):
     """The comparison window of ``sub`` for a flown run: the phugoid window of a longitudinal run
     ends earlier where the NONLINEAR run's bank or sideslip first exceeds the strictest class's
@@ -400,9 +451,11 @@ def _fly(spec, condition, ext, design, models, tol, amplitude_deg, envelope: boo
             c = compare_measured(run.history, dt, cmd, models[sub], label, classes, rules,
                                  condition_name=condition.name, input_hold=run.integrators.input_hold,
                                  windows=_window_of(run, models[sub], sub, classes, rules, short))
-            steps.append(_Flown(surface, cmd, c, run.history, note=note))
             if not envelope:
+                steps.append(_Flown(surface, cmd, c, run.history, note=note))
                 continue
+            steps.append(_Flown(surface, cmd, c, run.history, note=note,
+                                mirror=_fly_mirror(sim, surface, amp, run, rate)))
             windows = {sub: c.channels[0].window}
             pts, stopped = [], ""
             for a in sorted(set(tol.envelope.amplitudes_deg) | {amp}):
@@ -481,6 +534,7 @@ def _judge(model, ext, trim, flown: dict, models: dict, tol: Tolerances, lin_cmp
             cands += _altitude_model_causes(c, lin_cmp)
         cands += _coupling_causes(c, ext, tol)
         cands += _unstable_plant_causes(c, models[sub], sub, lin_cmp)
+        cands += _amplitude_causes(f, c)
         candidates[key] = tuple(cands)
         for k in mine:
             channel = k.name.split(".")[2]

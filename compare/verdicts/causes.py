@@ -24,6 +24,12 @@ account for a failed NRMSE check:
   same bound;
 * ``unstable_plant`` -- an open-loop plant unstable over the window: the share is the plant's
   relative mismatch grown by e^{sigma T}, named on the same bound;
+* ``amplitude`` -- a response that is not linear in the input at the flown size, measured with the
+  designed step's mirror image (the same measured surface step, negative): each response divided by
+  its measured surface step, half their difference is zero under superposition, so its RMS over the
+  window, against the linear response's peak-to-peak, is a part of the error that no linear model
+  can remove (a model that held both steps within less would make that half-difference smaller);
+  named on the same bound;
 * ``coupling`` -- the longitudinal-lateral coupling the decoupled models drop (an asymmetric mass,
   a propeller's moments): the share is the part of the decoupled 9-state model's excess over the
   tolerance that the coupled one (the complete force Jacobian) removes, both driven by the
@@ -48,7 +54,7 @@ __all__ = ["Cause", "CAUSE_KINDS", "REMOVAL_KINDS", "ENGINE_SHARE", "named_cause
 
 #: The kinds of measured candidates, in the order a tie is broken.
 CAUSE_KINDS = ("breakpoint", "mach", "curvature", "fcs_surface", "outside_schema", "altitude_model",
-               "unstable_plant", "coupling", "engine")
+               "unstable_plant", "amplitude", "coupling", "engine")
 #: The kinds whose share is the part of a failed check's excess a measured correction removes.
 REMOVAL_KINDS = ("engine", "coupling")
 #: Share of a failed check's excess a measured correction (the measured thrust; the coupled model)

@@ -59,3 +59,63 @@ def test_run_on_a_model_whose_controls_cannot_be_driven_names_the_property(undri
 def test_run_refuses_the_sas_stage_on_a_jsbsim_model(capsys):
     assert main(["run", "--aircraft", "jsbsim:737", "--sas"]) == EXIT_BAD_INPUT
     assert "does not take --sas" in capsys.readouterr().err
+
+
+def _mirrored(response, steps_deg=(0.5, -0.49), t_end_s=10.0, window_end_s=8.0):
+    """A designed step and its mirror (histories with a measured elevator and a q channel), and a
+    comparison whose q channel has the linear response's peak-to-peak of the designed step."""
+    from types import SimpleNamespace
+
+    import numpy as np
+    import pandas as pd
+
+    from rq4verify.compare.runs.jsbsim_run import _Flown
+    from rq4verify.compare.time.measured import SURFACE_COLUMN
+    from rq4verify.linear.signals import InputSignal
+
+    t = np.arange(0.0, t_end_s, 1.0 / 120.0)
+    runs = [pd.DataFrame({"t_s": t, SURFACE_COLUMN["elevator"]: np.full_like(t, s), "q_dps": response(s, t)})
+            for s in steps_deg]
+    pp = float(np.ptp(response(steps_deg[0], t)[t <= window_end_s]))
+    window = SimpleNamespace(end_s=window_end_s)
+    comparison = SimpleNamespace(channels=[SimpleNamespace(channel="q_dps", peak_to_peak_linear=pp, window=window)])
+    flown = _Flown("elevator", InputSignal.from_degrees("elevator", "step", steps_deg[0]), comparison, runs[0],
+                   mirror=runs[1])
+    return flown, comparison
+
+
+def test_a_response_linear_in_the_input_has_no_amplitude_part():
+    """Superposition: a response proportional to the measured surface step, its mirror matched to 2 %,
+    leaves nothing (the division by each run's own measured step removes the mismatch)."""
+    import numpy as np
+
+    from rq4verify.compare.runs.jsbsim_run import _amplitude_causes
+    flown, c = _mirrored(lambda s, t: s * (1.0 - np.exp(-t)) * np.cos(t))
+    (cause,) = _amplitude_causes(flown, c)
+    assert cause.kind == "amplitude" and cause.channels == ("q_dps",)
+    assert cause.share == pytest.approx(0.0, abs=1e-12)
+
+
+def test_a_quadratic_response_is_measured_as_its_even_part():
+    """y = L s + Q s^2: half the difference per degree, times the step, is Q s^2 (even in s) --
+    measured against the linear response's peak-to-peak over the window, not the record."""
+    import numpy as np
+
+    from rq4verify.compare.runs.jsbsim_run import _amplitude_causes
+    shape = lambda t: 1.0 - np.exp(-t)                       # noqa: E731
+    lin, quad, s = 2.0, 0.4, 0.5
+    flown, c = _mirrored(lambda a, t: lin * a * shape(t) + quad * a * a * shape(t), steps_deg=(s, -s))
+    (cause,) = _amplitude_causes(flown, c)
+    t = np.arange(0.0, 8.0 + 1e-9, 1.0 / 120.0)
+    expected = np.sqrt(np.mean((quad * s * s * shape(t)) ** 2)) / c.channels[0].peak_to_peak_linear
+    assert cause.share == pytest.approx(expected, rel=1e-9)
+    assert f"{100 * expected:.2f} %" in cause.text and "(measured elevator -0.5 deg against +0.5 deg)" in cause.text
+
+
+def test_no_mirror_or_a_mirror_that_did_not_move_gives_no_candidate():
+    import numpy as np
+
+    from rq4verify.compare.runs.jsbsim_run import _Flown, _amplitude_causes
+    flown, c = _mirrored(lambda s, t: s * np.ones_like(t), steps_deg=(0.5, 0.0))
+    assert _amplitude_causes(flown, c) == []
+    assert _amplitude_causes(_Flown("elevator", flown.command, c, flown.history), c) == []

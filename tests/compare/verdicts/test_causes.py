@@ -63,3 +63,14 @@ def test_a_tolerance_in_absolute_units_is_compared_as_it_is():
 ])
 def test_envelope_limit(points, tol, expected):
     assert envelope_limit(points, tol) == expected
+
+
+def test_the_mirrored_steps_part_is_named_on_the_tolerance_bound():
+    """``amplitude``: a part of the error no linear model can remove; named from the tolerance up,
+    like a departure, and ordered after the departures on a tie."""
+    from rq4verify.compare.verdicts.causes import CAUSE_KINDS
+    below = Cause("amplitude", 0.0099, "mirror 0.99 %", ("q_dps",))
+    at = Cause("amplitude", 0.010, "mirror 1.0 %", ("q_dps",))
+    other = Cause("amplitude", 0.5, "mirror on u", ("u_mps",))
+    assert named_causes(_failed(), "q_dps", [below, at, other]) == (at,)
+    assert CAUSE_KINDS.index("breakpoint") < CAUSE_KINDS.index("amplitude") < CAUSE_KINDS.index("engine")
