@@ -160,6 +160,7 @@ def test_figures_have_units_legends_and_log_axes():
     assert "deg" in ax.get_xlabel() and "dB" in ax.get_ylabel() and ax.get_legend() is not None
 
 
+@pytest.mark.slow   # > 3 s of CPU: the fast suite stays within 3 min on 2 cores
 def test_reused_figure_templates_give_the_bytes_of_new_figures():
     """render_figures draws each figure kind into one reused figure per process: the SVG of a
     reused figure equals that of a new one, whatever was drawn into it before (other

@@ -128,9 +128,9 @@ def _cli(*args, cwd):
                           text=True, cwd=cwd, timeout=600)
 
 
-def test_run_command_at_a_condition_that_cannot_trim_exits_2(tmp_path):
-    r = _cli("run", "--quiet", "--altitude-m", "10000", "--speed-kt", "60", "--out",
-             str(tmp_path / "out"), cwd=tmp_path)
+def test_run_command_at_a_condition_that_cannot_trim_exits_2(tmp_path, capsys):
+    from test_faults import _main        # the command line in this process (no interpreter start-up)
+    r = _main(capsys, "run", "--quiet", "--altitude-m", "10000", "--speed-kt", "60", "--out", tmp_path / "out")
     assert r.returncode == 2
     assert "Traceback" not in r.stderr and len(r.stderr.strip().splitlines()) == 1
     assert "C_L" in r.stderr

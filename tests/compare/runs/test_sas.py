@@ -96,6 +96,7 @@ def test_batch_sas_input_set(tmp_path):
     assert cfg.cases[1].stages == ("linear", "sas")
 
 
+@pytest.mark.slow   # > 3 s of CPU: the fast suite stays within 3 min on 2 cores
 def test_fixed_gain_sweep_columns(rq4a):
     """Gains designed at the mission_model condition, held fixed: at the design condition the closed
     loop meets the targets; at 3000 m, 300 kt (about twice the design dynamic pressure) the same
@@ -111,6 +112,7 @@ def test_fixed_gain_sweep_columns(rq4a):
     assert fx.summary()["points_meeting_targets"] >= 1
 
 
+@pytest.mark.slow   # > 3 s of CPU: the fast suite stays within 3 min on 2 cores
 def test_sweep_table_gets_the_sas_columns(rq4a, tmp_path):
     import dataclasses as dc
     from rq4verify.compare.runs.fixed_gain import fixed_gain_sweep

@@ -206,6 +206,7 @@ def test_changed_data_file_recomputes(source, tmp_path):
     assert other.n_computed == 1 and len(list((tmp_path / "points").glob("*.json"))) == 2
 
 
+@pytest.mark.slow   # > 3 s of CPU: the fast suite stays within 3 min on 2 cores
 def test_write_sweep_outputs(source, tmp_path):
     res = run_sweep(source, (3000.0, 10000.0, 15000.0), (200.0, 320.0), tmp_path)
     written = write_sweep(res, tmp_path)
@@ -236,6 +237,7 @@ def test_write_sweep_outputs(source, tmp_path):
     assert not list(tmp_path.glob(".*.tmp"))
 
 
+@pytest.mark.slow   # > 3 s of CPU: the fast suite stays within 3 min on 2 cores
 def test_sweep_flying_qualities_columns_and_maps(rq4a, source, tmp_path):
     """Level columns of both sides match linear.flying_qualities of the model at each point."""
     from rq4verify.linear.flight_condition import FlightCondition
@@ -380,6 +382,7 @@ def test_import_meanwhile_imports_in_the_parent_after_the_workers_forked(jobs, e
     assert out.stdout.strip() == expected
 
 
+@pytest.mark.slow   # > 3 s of CPU: the fast suite stays within 3 min on 2 cores
 def test_the_sweep_reaches_its_workers_without_pandas():
     """What the sweep command imports before its workers start holds no pandas (it is the report's,
     imported while the points are computed: ``import_meanwhile``)."""

@@ -11,7 +11,6 @@ import pandas as pd
 import pytest
 
 from rq4verify.compare.cli import main
-from rq4verify.compare.flying.executor import ExecutorSpec
 from rq4verify.compare.runs.uncertainty import draw_tasks, run_uncertainty
 from rq4verify.linear.errors import InputError
 from rq4verify.linear.flight_condition import FlightCondition
@@ -158,6 +157,7 @@ def test_bad_arguments_exit_2_and_write_nothing(tmp_path, capsys, argv, option):
     assert not out.exists()
 
 
+@pytest.mark.slow   # > 3 s of CPU: the fast suite stays within 3 min on 2 cores
 def test_issue_13_done_when_seed_2000_printed_seed_1(capsys):
     """`uncertainty --condition seed --samples 2000 --model printed --seed 1 --json --jsbsim 20`: the
     spiral's probability of instability strictly between 5 and 95 %, the short period's 5-95 %
@@ -192,6 +192,7 @@ def test_jsbsim_agrees_on_relative_draws_at_the_mission_condition(rq4a):
     assert list(res.draws["short_period_wn_rad_s"]) == pytest.approx(wn, rel=5e-3)
 
 
+@pytest.mark.slow   # > 3 s of CPU: the fast suite stays within 3 min on 2 cores
 def test_output_folder(tmp_path, capsys):
     out = tmp_path / "mc"
     assert main(["uncertainty", "--condition", "mission", "--samples", "120", "--seed", "4", "--jsbsim", "2",
@@ -210,6 +211,7 @@ def test_output_folder(tmp_path, capsys):
     assert not list(out.rglob("*.tmp"))
 
 
+@pytest.mark.slow   # > 3 s of CPU: the fast suite stays within 3 min on 2 cores
 def test_rerun_over_a_folder_writes_its_files_and_removes_what_it_no_longer_writes(tmp_path, capsys):
     """A run without --jsbsim over a folder where an earlier run wrote jsbsim.csv and PNG-era
     figures (its manifest lists them): all files or none (rq4verify._io.OutputSet), the earlier
