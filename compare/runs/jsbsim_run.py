@@ -27,8 +27,9 @@ One shape, as every job: plan -> fly -> analyse -> judge -> result.
 6. **envelope**: steps at the ``[envelope] amplitudes_deg`` of ``tolerances.toml`` on each surface,
    windows fixed at the designed step's; per surface and channel the largest amplitude at which
    the 1 % (``[nrmse.small]``) and the 3 % (``[nrmse.one_degree]``) classes still hold; and the
-   designed step's mirror image, which measures the part of each response not linear in the
-   input (the ``amplitude`` candidate).
+   designed step's mirror image and the same step at a tenth of its size (:data:`SCALED_STEP`),
+   which measure the part of each response, and of the linear model's error, not linear in the
+   input (the ``amplitude`` candidates).
 
 The frequency sweeps of the data-file job are not flown on a JSBSim model yet (``not_run`` says so).
 """
@@ -281,7 +282,8 @@ class _Flown:
     history: object | None
     failure: str = ""
     note: str = ""
-    mirror: object | None = None      # the mirrored step's history (_fly_mirror), with the envelope
+    mirror: object | None = None      # the mirrored step's history (_fly_like), with the envelope
+    scaled: object | None = None      # the RunComparison of the step at 1/SCALED_STEP, with the envelope
 
 
 def _duration_s(surface: str, models: dict, rules) -> float:
@@ -348,13 +350,21 @@ def _fly_step(sim, surface: str, amp_deg: float, duration: float, rate: float):
         return cmd, sim.run([cmd], duration / 4.0, rate, subtract_baseline=True), note, True
 
 
-def _fly_mirror(sim, surface: str, amp_deg: float, run, rate: float):
-    """The designed step's mirror image (``-amp_deg``, matched on the measured surface), flown as long
-    as the designed run was; its history, or None when it diverges first (the ``amplitude`` candidate
-    of :mod:`rq4verify.compare.verdicts.causes`)."""
+#: The designed step is flown again at 1/SCALED_STEP of its size (the ``amplitude`` candidate of
+#: the error's homogeneity): a nonlinear part of order n >= 2 in the input shows in the difference of
+#: the two errors per degree with at least 1 - SCALED_STEP**(1 - n) = 90 % of its size, and a tenth
+#: of the smallest designed step (0.002 deg) still moves the states far above double precision.
+SCALED_STEP = 10.0
+
+
+def _fly_like(sim, surface: str, amp_deg: float, run, rate: float):
+    """A step of ``amp_deg`` (matched on the measured surface) flown as long as the designed ``run``
+    was: the designed step's mirror image (``amp_deg`` its negative) or its scaled copy; its history, or None
+    when it diverges first (the ``amplitude`` candidates of
+    :mod:`rq4verify.compare.verdicts.causes`)."""
     duration = float(run.history["t_s"].iloc[-1])
     try:
-        c, _, _ = _matched_command(sim, surface, -amp_deg, rate)
+        c, _, _ = _matched_command(sim, surface, amp_deg, rate)
         return sim.run([InputSignal.from_degrees(surface, "step", c)], duration, rate,
                        subtract_baseline=True).history
     except InputError:
@@ -368,10 +378,16 @@ def _surface_step_deg(history, surface: str) -> float:
 
 
 def _amplitude_causes(f, c) -> list:
+    """The ``amplitude`` candidates of comparison ``c`` (:mod:`rq4verify.compare.verdicts.causes`):
+    the mirrored step's (:func:`_mirror_causes`) and the scaled step's (:func:`_homogeneity_causes`)."""
+    return _mirror_causes(f, c) + _homogeneity_causes(f, c)
+
+
+def _mirror_causes(f, c) -> list:
     """Per channel of comparison ``c``, the part of the response not linear in the input, measured
-    with the mirrored step ``f.mirror`` (:mod:`rq4verify.compare.verdicts.causes`, ``amplitude``):
-    RMS of half the difference of the two responses per degree of measured surface, times the
-    designed step, over the channel's window, against the linear response's peak-to-peak."""
+    with the mirrored step ``f.mirror``: RMS of half the difference of the two responses per degree
+    of measured surface, times the designed step, over the channel's window, against the linear
+    response's peak-to-peak (zero under superposition: the even part)."""
     if f.mirror is None:
         return []
     s_pos, s_neg = _surface_step_deg(f.history, f.surface), _surface_step_deg(f.mirror, f.surface)
@@ -393,6 +409,45 @@ def _amplitude_causes(f, c) -> list:
                          f"{s_neg:+.4g} deg against {s_pos:+.4g} deg), half the difference of the two responses "
                          f"per degree, zero under superposition, is {100 * share:.2f} % of the linear "
                          f"peak-to-peak (RMS over the window)", (ch.channel,)))
+    return out
+
+
+def _homogeneity_causes(f, c) -> list:
+    """Per channel of comparison ``c``, the part of the linear model's error not proportional to the
+    input, measured with the step flown at 1/:data:`SCALED_STEP` (``f.scaled``, its own comparison
+    with the same model driven by its own measured surfaces): RMS over the channel's window of the
+    difference of the two errors (nonlinear - linear) per degree of measured surface, times the
+    designed step, against the linear response's peak-to-peak.
+
+    A linear model's error is proportional to the input, whatever the model, so this part is one
+    no linear model can remove. Unlike the mirror it also holds the odd parts, and it measures the
+    plant, not the closed loop: where the FCS feeds a state back, the model's own nonlinearity
+    moves the measured surfaces, which the linear reference follows, and the flown response stays
+    nearly proportional while the error does not."""
+    if f.scaled is None:
+        return []
+    big, small = c, f.scaled
+    s_big = _surface_step_deg(big.nonlinear, f.surface)
+    s_small = _surface_step_deg(small.nonlinear, f.surface)
+    if not (s_big * s_small > 0.0):
+        return []
+    n = min(len(big.nonlinear), len(small.nonlinear), len(big.linear), len(small.linear))
+    t = big.nonlinear["t_s"].to_numpy()[:n]
+    out = []
+    for ch in c.channels:
+        pp, col = ch.peak_to_peak_linear, ch.channel
+        if not pp or col not in small.nonlinear or col not in small.linear:
+            continue
+        keep = t <= ch.window.end_s + 1e-9
+        e_big = (big.nonlinear[col].to_numpy()[:n] - big.linear[col].to_numpy()[:n])[keep] / s_big
+        e_small = (small.nonlinear[col].to_numpy()[:n] - small.linear[col].to_numpy()[:n])[keep] / s_small
+        share = float(np.sqrt(np.mean(((e_big - e_small) * s_big) ** 2)) / pp)
+        out.append(Cause("amplitude", share,
+                         f"the linear model's error is not proportional to the input: its error per degree "
+                         f"of measured {f.surface} at {s_big:+.4g} deg and at {s_small:+.4g} deg (the step "
+                         f"at 1/{SCALED_STEP:g}) differs by {100 * share:.2f} % of the linear peak-to-peak "
+                         f"(RMS over the window); a linear model's error is proportional to the input, so "
+                         f"no linear model can remove this part", (col,)))
     return out
 
 
@@ -454,9 +509,13 @@ def _fly(spec, condition, ext, design, models, tol, amplitude_deg, envelope: boo
             if not envelope:
                 steps.append(_Flown(surface, cmd, c, run.history, note=note))
                 continue
-            steps.append(_Flown(surface, cmd, c, run.history, note=note,
-                                mirror=_fly_mirror(sim, surface, amp, run, rate)))
             windows = {sub: c.channels[0].window}
+            small = _fly_like(sim, surface, amp / SCALED_STEP, run, rate)
+            scaled = None if small is None else compare_measured(
+                small, dt, InputSignal.from_degrees(surface, "step", amp / SCALED_STEP), models[sub],
+                "scaled", classes, rules, windows=windows, input_hold=run.integrators.input_hold)
+            steps.append(_Flown(surface, cmd, c, run.history, note=note,
+                                mirror=_fly_like(sim, surface, -amp, run, rate), scaled=scaled))
             pts, stopped = [], ""
             for a in sorted(set(tol.envelope.amplitudes_deg) | {amp}):
                 try:

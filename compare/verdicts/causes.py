@@ -29,7 +29,12 @@ account for a failed NRMSE check:
   its measured surface step, half their difference is zero under superposition, so its RMS over the
   window, against the linear response's peak-to-peak, is a part of the error that no linear model
   can remove (a model that held both steps within less would make that half-difference smaller);
-  named on the same bound;
+  and with the designed step flown at a tenth of its size: the linear model's error divided by the
+  measured surface step is the same at every size for any linear model, so the RMS of the two
+  errors' difference per degree, times the designed step, is a part no linear model can remove.
+  It holds the odd parts the mirror cancels (a term in s|s|) and measures the plant inside a
+  feedback loop, where the FCS turns the airframe's nonlinearity into surface motion the linear
+  reference follows; named on the same bound;
 * ``coupling`` -- the longitudinal-lateral coupling the decoupled models drop (an asymmetric mass,
   a propeller's moments): the share is the part of the decoupled 9-state model's excess over the
   tolerance that the coupled one (the complete force Jacobian) removes, both driven by the

@@ -112,6 +112,78 @@ def test_a_quadratic_response_is_measured_as_its_even_part():
     assert f"{100 * expected:.2f} %" in cause.text and "(measured elevator -0.5 deg against +0.5 deg)" in cause.text
 
 
+def _scaled(nonlinear, linear, steps_deg=(0.1, 0.0101), t_end_s=14.0, window_end_s=12.0):
+    """The designed step and its copy at about a tenth (comparisons with a measured aileron, a
+    nonlinear and a linear p channel), no mirror."""
+    from types import SimpleNamespace
+
+    import numpy as np
+    import pandas as pd
+
+    from rq4verify.compare.runs.jsbsim_run import _Flown
+    from rq4verify.compare.time.measured import SURFACE_COLUMN
+    from rq4verify.linear.signals import InputSignal
+
+    t = np.arange(0.0, t_end_s, 1.0 / 120.0)
+    frames = [(pd.DataFrame({"t_s": t, SURFACE_COLUMN["aileron"]: np.full_like(t, s), "p_dps": nonlinear(s, t)}),
+               pd.DataFrame({"t_s": t, "p_dps": linear(s, t)})) for s in steps_deg]
+    pp = float(np.ptp(linear(steps_deg[0], t)[t <= window_end_s]))
+    window = SimpleNamespace(end_s=window_end_s)
+    channels = [SimpleNamespace(channel="p_dps", peak_to_peak_linear=pp, window=window)]
+    big, small = (SimpleNamespace(channels=channels, nonlinear=n, linear=lin) for n, lin in frames)
+    flown = _Flown("aileron", InputSignal.from_degrees("aileron", "step", steps_deg[0]), big, frames[0][0],
+                   scaled=small)
+    return flown, big
+
+
+def test_a_linear_model_error_is_proportional_and_has_no_homogeneity_part():
+    """A wrong linear model (its gain 5 % off, its time constant 10 % off) against a linear flight:
+    its error per degree is the same at both sizes, so nothing is measured, however large the
+    NRMSE is."""
+    import numpy as np
+
+    from rq4verify.compare.runs.jsbsim_run import _amplitude_causes
+    flown, c = _scaled(lambda s, t: 3.0 * s * (1.0 - np.exp(-t / 0.5)),
+                       lambda s, t: 3.15 * s * (1.0 - np.exp(-t / 0.55)))
+    (cause,) = _amplitude_causes(flown, c)
+    assert cause.kind == "amplitude" and cause.channels == ("p_dps",)
+    assert cause.share == pytest.approx(0.0, abs=1e-12)
+    assert "at +0.1 deg and at +0.0101 deg (the step at 1/10)" in cause.text
+
+
+def test_an_odd_nonlinearity_the_mirror_misses_is_measured_by_the_scaled_step():
+    """y = L s + N s|s| (odd: the mirror's half-difference is zero) against the linear L s: the
+    two errors per degree differ by N (s - s_small), so the share is that times the designed step s,
+    RMS over the window, against the linear peak-to-peak; the mirror measures nothing."""
+    import numpy as np
+
+    from rq4verify.compare.runs.jsbsim_run import _amplitude_causes, _homogeneity_causes
+    shape = lambda t: 1.0 - np.exp(-t)                       # noqa: E731
+    L, N, s, s_small = 2.0, 0.3, 0.1, 0.0101
+    flown, c = _scaled(lambda a, t: (L * a + N * a * abs(a)) * shape(t), lambda a, t: L * a * shape(t),
+                       steps_deg=(s, s_small))
+    (cause,) = _homogeneity_causes(flown, c)
+    t = np.arange(0.0, 12.0 + 1e-9, 1.0 / 120.0)
+    expected = np.sqrt(np.mean((N * (s - s_small) * s * shape(t)) ** 2)) / c.channels[0].peak_to_peak_linear
+    assert cause.share == pytest.approx(expected, rel=1e-9)
+    assert f"{100 * expected:.2f} %" in cause.text
+    mirror = flown.history.assign(p_dps=-flown.history["p_dps"],
+                                  **{"aileron_deg": -flown.history["aileron_deg"]})
+    import dataclasses
+    mirrored = dataclasses.replace(flown, mirror=mirror)
+    shares = {("mirror" if "mirrored" in x.text else "scaled"): x.share for x in _amplitude_causes(mirrored, c)}
+    assert shares["mirror"] == pytest.approx(0.0, abs=1e-12) and shares["scaled"] == pytest.approx(expected)
+
+
+def test_a_scaled_step_that_did_not_move_or_moved_the_other_way_gives_no_candidate():
+    import numpy as np
+
+    from rq4verify.compare.runs.jsbsim_run import _homogeneity_causes
+    for small in (0.0, -0.01):
+        flown, c = _scaled(lambda s, t: s * np.ones_like(t), lambda s, t: s * np.ones_like(t), steps_deg=(0.1, small))
+        assert _homogeneity_causes(flown, c) == []
+
+
 def test_no_mirror_or_a_mirror_that_did_not_move_gives_no_candidate():
     import numpy as np
 
