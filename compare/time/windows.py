@@ -100,8 +100,13 @@ def lateral_window(model: LinearModel, linear: pd.DataFrame, size: SizeClass, ru
 
 
 def lateral_duration_s(model: LinearModel, rules: WindowRules) -> float:
-    """Longest lateral window: ``rules.dutch_roll_periods`` periods [s]."""
-    return rules.dutch_roll_periods * model.modes.dutch_roll.period_s
+    """Longest lateral window: ``rules.dutch_roll_periods`` periods [s]; InputError when the lateral
+    model has no oscillatory Dutch roll (its two roots real: nothing sizes the window)."""
+    dr = model.modes.dutch_roll
+    if dr is None or dr.period_s is None:
+        raise InputError("the lateral model has no Dutch roll to size the window (its two roots are "
+                         "real at this trim)")
+    return rules.dutch_roll_periods * dr.period_s
 
 
 def input_window(model: LinearModel, inp, size: SizeClass, rules: WindowRules, dt_s: float,

@@ -385,3 +385,20 @@ def test_first_order_hold_fits_ab3_better_than_zero_order(mission):
         e = {h: compare_run(run.history, mission.sim.dt_s, [inp], mission.models[True], "x", *RULES,
                             input_hold=h).channel(col).nrmse for h in ("zoh", "foh")}
         assert e["foh"] < e["zoh"], f"{col}: {e}"
+
+
+def test_windows_of_a_model_without_the_oscillatory_mode_that_sizes_them_are_refused():
+    """A trim where the Dutch roll's (or the phugoid's) two roots are real (the fleet's XB-70 at
+    9000 m, 311 kt): nothing sizes the window, an InputError that says so, never an AttributeError."""
+    from types import SimpleNamespace
+
+    from rq4verify.compare.time.windows import WindowRules, lateral_duration_s, longitudinal_window
+    from rq4verify.errors import InputError
+    rules = WindowRules(phugoid_periods=2.0, dutch_roll_periods=6.0)
+    real = SimpleNamespace(modes=SimpleNamespace(dutch_roll=None, phugoid=None))
+    with pytest.raises(InputError, match="no Dutch roll to size the window"):
+        lateral_duration_s(real, rules)
+    with pytest.raises(InputError, match="no oscillatory phugoid"):
+        longitudinal_window(real, rules)
+    dr = SimpleNamespace(period_s=2.5)
+    assert lateral_duration_s(SimpleNamespace(modes=SimpleNamespace(dutch_roll=dr)), rules) == 15.0
