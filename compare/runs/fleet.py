@@ -22,10 +22,12 @@ executor every job shares (:func:`~rq4verify.compare.flying.executor.run_tasks`:
    phugoid, Dutch roll, roll and spiral within ``[jsbsim_linearization]`` of the tolerances
    (:func:`~rq4verify.compare.verdicts.modes.jsbsim_linearization_checks`), each difference with
    its measured cause. Derivatives the data-file schema cannot hold are ``not_extracted``.
-4. **the flight verification** (steps, ramps, doublets and sweeps through the real controls, the
-   linearity envelope): planned for every model that trims. Where it is not available the plan
-   still holds its check, *not judged* (``flight.verification``: "not run"), so a model never
-   passes by leaving it out.
+4. **the flight verification** (:func:`~rq4verify.compare.runs.jsbsim_run.fly_jsbsim_model`, as
+   ``rq4-verify run --aircraft jsbsim:NAME`` flies it): the designed step on each surface command,
+   compared with the extracted bare airframe driven by the measured surfaces, each failed check with
+   its measured causes, and the linearity envelope per surface. A flight that cannot be flown keeps
+   its check, *not judged* (``flight.verification``) with the reason, so a model never passes by
+   leaving it out. The frequency sweeps are not flown on a JSBSim model yet.
 
 A model that trims ends ``passed``, ``failed`` or ``not_judged``, derived from its checks (never
 stored); the others carry their status and reason. The fleet's verdict
@@ -68,6 +70,7 @@ from ..jsbsim_linearization import ModeAgreement, compare_jsbsim_linearization
 from ..verdicts.checks import Check, Verdict, check_margin, check_passes, not_judged_check
 from ..verdicts.modes import jsbsim_linearization_checks
 from ..verdicts.tolerances import Tolerances, default_tolerances
+from .jsbsim_run import fly_jsbsim_model
 from .points import package_version
 
 __all__ = ["FLEET_STATUSES", "VERIFIED_STATUSES", "UNVERIFIED_STATUSES", "FLEET_COLUMNS", "FleetModel",
@@ -80,13 +83,14 @@ VERIFIED_STATUSES = ("passed", "failed", "not_judged")
 UNVERIFIED_STATUSES = ("no_trim", "not_drivable", "no_engine", "not_loaded", "not_extracted", "error")
 FLEET_STATUSES = VERIFIED_STATUSES + UNVERIFIED_STATUSES
 #: Version of the model-record layout (part of every key).
-FLEET_SCHEMA = 1
+FLEET_SCHEMA = 2
 #: The record of a finished model, written last into its folder (``models/<name>/model.json``).
 MODEL_RECORD = "model.json"
-#: The planned flight check while the flight verification is not available.
+#: The flight verification's check, not judged when its steps cannot be flown.
 FLIGHT_CHECK = "flight.verification"
-FLIGHT_NOT_RUN = ("not run: the flight verification through the real controls (steps, ramps, "
-                  "doublets, sweeps, the linearity envelope) is not available in this version")
+#: What the flight verification flies (part of every key: a record of another plan is recomputed).
+FLIGHT_PLAN = ("the designed step on each surface command against the measured-surface model, each "
+               "failed check with its measured causes, and the linearity envelope (compare/runs/jsbsim_run.py)")
 #: The summary table's columns, in order (``fleet.csv``).
 FLEET_COLUMNS = ("model", "title", "status", "cause", "reason", "engines", "condition", "condition_source",
                  "altitude_m", "speed_kt", "conditions_tried", "alpha_deg", "throttle", "fcs_class",
@@ -194,7 +198,7 @@ def model_key(model: FleetModel, tolerances: Tolerances, version: str | None = N
     from rq4verify.nonlinear.jsbsim_model import jsbsim_version   # JSBSim side
     doc = {"model": model.to_dict(), "jsbsim": jsbsim_version(), "version": version or package_version(),
            "rule": _condition_rule(), "tolerances": tolerances.sha256, "schema": FLEET_SCHEMA,
-           "flight": FLIGHT_NOT_RUN}
+           "flight": FLIGHT_PLAN}
     return hashlib.sha256(json.dumps(doc, sort_keys=True).encode()).hexdigest()
 
 
@@ -351,12 +355,16 @@ class FleetModelResult:
     def reason_class(self) -> str:
         """What the histogram counts (:func:`reason_histogram`): the :attr:`cause` of a model
         that stopped; for one that was checked, the checks that failed (``failed``) or were not
-        judged (``not_judged``) by name, "" for one that passed."""
+        judged (``not_judged``) by name, a flight's by its step (``time.elevator_step``: its
+        channels are in the row), "every check passed" for one that passed."""
         if not self.verified:
             return self.cause or self.status
+        if self.status == "passed":
+            return "every check passed"
         want = "failed" if self.status == "failed" else "not_judged"
-        names = sorted(c.name + (" not run" if c.name == FLIGHT_CHECK else "")
-                       for c in self.checks if c.status == want)
+        names = sorted({(".".join(c.name.split(".")[:2]) if c.stage == "time_domain" else c.name)
+                        + (" not run" if c.name == FLIGHT_CHECK else "")
+                        for c in self.checks if c.status == want})
         return ", ".join(names)
 
     @property
@@ -494,9 +502,11 @@ def _commonest_cause(attempts) -> str:
     return max(dict.fromkeys(causes), key=causes.count) if causes else ""
 
 
-def _verify_at_trim(model, trim, tol: Tolerances, times: dict) -> dict:
+def _verify_at_trim(spec, cond, model, trim, tol: Tolerances, times: dict) -> dict:
     """The checks of a trimmed model: the extraction against FGLinearization, then the flight
-    verification (planned, not judged while it is not available)."""
+    verification (:func:`~rq4verify.compare.runs.jsbsim_run.fly_jsbsim_model`: the designed steps,
+    each failed check with its measured cause, and the linearity envelope). A flight that cannot be
+    flown keeps its check, not judged, with the reason."""
     # JSBSim side: extraction and FGLinearization talk to JSBSim
     from rq4verify.nonlinear.extract import extract_derivatives
     from rq4verify.nonlinear.jsbsim_linearization import fglinearization
@@ -512,9 +522,52 @@ def _verify_at_trim(model, trim, tol: Tolerances, times: dict) -> dict:
                                        mode_tolerances=tol.jsbsim_linearization.mode_tolerances(False))
     checks = jsbsim_linearization_checks(cmp, tol)
     times["compare"] = time.perf_counter() - t
-    checks.append(not_judged_check(FLIGHT_CHECK, "flight", "", FLIGHT_NOT_RUN))
-    return {"checks": checks, "agreement": tuple(cmp.agreement), "fcs_class": cmp.tolerance_class,
-            "flight": FLIGHT_NOT_RUN, "envelope": FLIGHT_NOT_RUN}
+    found = {"agreement": tuple(cmp.agreement), "fcs_class": cmp.tolerance_class}
+    t = time.perf_counter()
+    try:
+        flown = fly_jsbsim_model(spec, cond, model, trim, ext, cmp, tolerances=tol)
+    except Rq4VerifyError as exc:
+        reason = f"not run: {exc}"
+        checks.append(not_judged_check(FLIGHT_CHECK, "flight", "", reason))
+        return {"checks": checks, **found, "flight": reason, "envelope": reason}
+    finally:
+        times["flight"] = time.perf_counter() - t
+    time_checks = [c for c in flown.checks if c.stage == "time_domain"]
+    return {"checks": checks + time_checks, **found, "flight": _flight_text(time_checks, flown.causes),
+            "envelope": _envelope_text(flown.envelope)}
+
+
+def _flight_text(checks, causes: dict) -> str:
+    """The flight verification in a few words: the steps' checks counted, how many failed ones
+    carry a measured cause (``causes``: check name -> its named causes), the worst named."""
+    v = Verdict.of(checks)
+    failed = [c for c in checks if c.status == "failed"]
+    text = f"run: {v.n_passed} passed, {v.n_failed} failed, {v.n_not_judged} not judged of {len(checks)}"
+    if not failed:
+        return text
+    n_caused = sum(1 for c in failed if causes.get(c.name))
+    worst = max(failed, key=lambda c: abs(c.value or 0.0) / (c.tolerance or 1.0))
+    kinds = ", ".join(dict.fromkeys(x.kind for x in causes.get(worst.name, ()))) or "no measured cause"
+    return (f"{text}; {n_caused} of {len(failed)} failed with a measured cause; worst "
+            f"{worst.describe(note=False)} ({kinds})")
+
+
+def _envelope_text(entries) -> str:
+    """Per surface the largest flown step at which every channel holds the 1 % and the 3 % class
+    (``-``: not even the smallest)."""
+    by_surface: dict = {}
+    for e in entries:
+        by_surface.setdefault(e.surface, []).append(e)
+    if not by_surface:
+        return "not flown: no surface's steps were compared"
+    parts = []
+    for surface, es in by_surface.items():
+        lim = []
+        for cls in ("1%", "3%"):
+            vals = [e.limits_deg[cls] for e in es]
+            lim.append("-" if any(v is None for v in vals) else f"{min(vals):g} deg")
+        parts.append(f"{surface} 1 % to {lim[0]}, 3 % to {lim[1]}")
+    return "; ".join(parts)
 
 
 def verify_fleet_model(task: FleetTask) -> FleetModelResult:
@@ -558,7 +611,7 @@ def verify_fleet_model(task: FleetTask) -> FleetModelResult:
                 attempts.append(ConditionAttempt(source, cond.name, cond.altitude_m, cond.speed_kt, True))
                 info["attempts"] = tuple(attempts)
                 try:
-                    found = _verify_at_trim(model, trim, task.tolerances, times)
+                    found = _verify_at_trim(spec, cond, model, trim, task.tolerances, times)
                 except OutsideSchemaError as exc:   # the extraction does not fit the data-file schema
                     return row("not_extracted", str(exc), f"{exc.field_name or 'a field'} outside the "
                                f"data-file schema", alpha_deg=trim.alpha_deg, throttle=trim.throttle)

@@ -28,8 +28,9 @@ One shape, as every job: plan -> fly -> analyse -> judge -> result.
    windows fixed at the designed step's; per surface and channel the largest amplitude at which
    the 1 % (``[nrmse.small]``) and the 3 % (``[nrmse.one_degree]``) classes still hold; and the
    designed step's mirror image and the same step at a tenth of its size (:data:`SCALED_STEP`),
-   which measure the part of each response, and of the linear model's error, not linear in the
-   input (the ``amplitude`` candidates).
+   flown for a step with a failed check (with or without the envelope), which measure the part of
+   each response, and of the linear model's error, not linear in the input (the ``amplitude``
+   candidates).
 
 The frequency sweeps of the data-file job are not flown on a JSBSim model yet (``not_run`` says so).
 """
@@ -63,7 +64,7 @@ from ..verdicts.modes import jsbsim_linearization_checks
 from ..verdicts.time import run_checks, size_classes, window_rules
 from ..verdicts.tolerances import Tolerances, default_tolerances
 
-__all__ = ["JsbsimRunResult", "EnvelopeEntry", "run_jsbsim_validation", "FEEDBACK_MODE", "NOT_RUN",
+__all__ = ["JsbsimRunResult", "EnvelopeEntry", "run_jsbsim_validation", "fly_jsbsim_model", "FEEDBACK_MODE", "NOT_RUN",
            "RANGE_PAIRS"]
 
 #: How feedback inside a JSBSim model is treated (the report and summary.json state it).
@@ -233,7 +234,6 @@ def run_jsbsim_validation(spec, condition: FlightCondition, *, condition_source:
     tol = tolerances or default_tolerances()
     if amplitude_deg is not None:
         check_amplitude_deg(amplitude_deg, tol)
-    timings: dict[str, float] = {}
     t0 = time.perf_counter()
     with load_jsbsim_aircraft(spec) as model:
         trim = trim_jsbsim(model, condition)
@@ -241,24 +241,64 @@ def run_jsbsim_validation(spec, condition: FlightCondition, *, condition_source:
         lin = fglinearization(model)
         cmp = compare_jsbsim_linearization(model, trim, ext, lin,
                                            mode_tolerances=tol.jsbsim_linearization.mode_tolerances(False))
-        checks = list(jsbsim_linearization_checks(cmp, tol))
-        timings["extraction"] = time.perf_counter() - t0
-        t0 = time.perf_counter()
-        ac = ext.aircraft
-        cond = trim.effective_condition()
-        at = trim_point_at(ac, cond, trim.alpha_rad, trim.theta_rad, 0.0, trim.thrust_N)
-        models = {"longitudinal": build_linear_model(ac, cond, trim=at, altitude_coupled=True, throttle=True),
-                  "lateral": build_linear_model(ac, cond, trim=at)}
-        design = design_experiments(models["longitudinal"], tol, amplitude_deg=amplitude_deg)
-        timings["design"] = time.perf_counter() - t0
-        t0 = time.perf_counter()
-        flown = _fly(spec, condition, ext, design, models, tol, amplitude_deg, envelope)
-        timings["records"] = time.perf_counter() - t0
-        t0 = time.perf_counter()
-        trim_jsbsim(model, condition)      # the range evaluations start from the trim
-        judged, causes, candidates, slopes = _judge(model, ext, trim, flown, models, tol, cmp)
-        checks += judged
-        timings["causes"] = time.perf_counter() - t0
+        return fly_jsbsim_model(spec, condition, model, trim, ext, cmp, condition_source=condition_source,
+                                tolerances=tol, amplitude_deg=amplitude_deg, envelope=envelope,
+                                timings_s={"extraction": time.perf_counter() - t0})
+
+
+def fly_jsbsim_model(spec, condition: FlightCondition, model, trim, ext, cmp, *, tolerances: Tolerances,
+                     condition_source: str = "", amplitude_deg: float | None = None,
+                     envelope: bool = True, timings_s: dict | None = None) -> JsbsimRunResult:
+    """Steps 2-6 of the module docstring on a model already trimmed, extracted and compared with
+    FGLinearization (the fleet's row, :mod:`rq4verify.compare.runs.fleet`, and
+    :func:`run_jsbsim_validation`).
+
+    Parameters
+    ----------
+    spec : JsbsimModelSpec
+    condition : FlightCondition
+        The trim's condition (the steps are flown from a new trim at it).
+    model : JsbsimAircraft
+        The loaded model, trimmed at ``condition`` (the range evaluations start from its trim).
+    trim : JsbsimTrim
+    ext : Extraction
+    cmp : JsbsimLinearizationComparison
+        The extraction against FGLinearization at ``trim``: its checks come first.
+    tolerances : Tolerances
+        The job's (this function reads no default: its callers start the job).
+    condition_source, amplitude_deg, envelope
+        As :func:`run_jsbsim_validation`.
+    timings_s : dict, optional
+        Stage times already measured [s], kept in the result's.
+
+    Returns
+    -------
+    JsbsimRunResult
+    """
+    # JSBSim side: compare/ imports without JSBSim
+    from rq4verify.nonlinear.jsbsim_model import trim_jsbsim
+
+    tol = tolerances
+    if amplitude_deg is not None:
+        check_amplitude_deg(amplitude_deg, tol)
+    timings = dict(timings_s or {})
+    checks = list(jsbsim_linearization_checks(cmp, tol))
+    t0 = time.perf_counter()
+    ac = ext.aircraft
+    cond = trim.effective_condition()
+    at = trim_point_at(ac, cond, trim.alpha_rad, trim.theta_rad, 0.0, trim.thrust_N)
+    models = {"longitudinal": build_linear_model(ac, cond, trim=at, altitude_coupled=True, throttle=True),
+              "lateral": build_linear_model(ac, cond, trim=at)}
+    design = design_experiments(models["longitudinal"], tol, amplitude_deg=amplitude_deg)
+    timings["design"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    flown = _fly(spec, condition, ext, design, models, tol, amplitude_deg, envelope)
+    timings["records"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    trim_jsbsim(model, condition)      # the range evaluations start from the trim
+    judged, causes, candidates, slopes = _judge(model, ext, trim, flown, models, tol, cmp)
+    checks += judged
+    timings["causes"] = time.perf_counter() - t0
     loops = {k: {s: g for s, g in ext.controls[k].fcs_gain.items() if abs(g) > 1e-9}
              for k in SURFACES}
     feedback = {"mode": FEEDBACK_MODE, "loops": {k: v for k, v in loops.items() if v},
@@ -282,8 +322,8 @@ class _Flown:
     history: object | None
     failure: str = ""
     note: str = ""
-    mirror: object | None = None      # the mirrored step's history (_fly_like), with the envelope
-    scaled: object | None = None      # the RunComparison of the step at 1/SCALED_STEP, with the envelope
+    mirror: object | None = None      # the mirrored step's history (_fly_like), when a check failed
+    scaled: object | None = None      # the RunComparison of the step at 1/SCALED_STEP, when a check failed
 
 
 def _duration_s(surface: str, models: dict, rules) -> float:
@@ -506,16 +546,18 @@ def _fly(spec, condition, ext, design, models, tol, amplitude_deg, envelope: boo
             c = compare_measured(run.history, dt, cmd, models[sub], label, classes, rules,
                                  condition_name=condition.name, input_hold=run.integrators.input_hold,
                                  windows=_window_of(run, models[sub], sub, classes, rules, short))
-            if not envelope:
-                steps.append(_Flown(surface, cmd, c, run.history, note=note))
-                continue
             windows = {sub: c.channels[0].window}
-            small = _fly_like(sim, surface, amp / SCALED_STEP, run, rate)
-            scaled = None if small is None else compare_measured(
-                small, dt, InputSignal.from_degrees(surface, "step", amp / SCALED_STEP), models[sub],
-                "scaled", classes, rules, windows=windows, input_hold=run.integrators.input_hold)
-            steps.append(_Flown(surface, cmd, c, run.history, note=note,
-                                mirror=_fly_like(sim, surface, -amp, run, rate), scaled=scaled))
+            mirror = scaled = None
+            if any(k.status == "failed" for k in run_checks(c, f"{surface}_step", tol)):
+                # the amplitude candidates of a failed check (_amplitude_causes): flown when one fails
+                mirror = _fly_like(sim, surface, -amp, run, rate)
+                small = _fly_like(sim, surface, amp / SCALED_STEP, run, rate)
+                scaled = None if small is None else compare_measured(
+                    small, dt, InputSignal.from_degrees(surface, "step", amp / SCALED_STEP), models[sub],
+                    "scaled", classes, rules, windows=windows, input_hold=run.integrators.input_hold)
+            steps.append(_Flown(surface, cmd, c, run.history, note=note, mirror=mirror, scaled=scaled))
+            if not envelope:
+                continue
             pts, stopped = [], ""
             for a in sorted(set(tol.envelope.amplitudes_deg) | {amp}):
                 try:

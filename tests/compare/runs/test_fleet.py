@@ -1,9 +1,8 @@
 """The fleet table on a few models: rows, reasons, files, resuming, bad input.
 
-The whole installed fleet runs in the slow test of tests/nonlinear/test_jsbsim_models.py and in the
-benchmark (bench/run_bench.py, case ``fleet``); here a JSBSim root of three models copied from the
-installed package: the 737 (an airborne initialization file, trims, extracts), SGS (a glider: no
-engine) and blank (JSBSim does not load it).
+The whole installed fleet runs in the benchmark (bench/run_bench.py, case ``fleet``); here a JSBSim
+root of three models copied from the installed package: the 737 (an airborne initialization file,
+trims, extracts, flies), SGS (a glider: no engine) and blank (JSBSim does not load it).
 """
 
 from __future__ import annotations
@@ -66,25 +65,29 @@ def test_every_model_has_a_row_with_its_status_and_reason(first):
     assert len(modal) == 8 and all(c.passed for c in modal), [c.describe() for c in modal if not c.passed]
     worst, _ = b737.worst_mode()
     assert worst.value <= worst.tolerance
-    # the flight verification and the envelope did not run: not judged, never a pass
-    flight = [c for c in b737.checks if c.name == fl.FLIGHT_CHECK]
-    assert len(flight) == 1 and flight[0].status == "not_judged"
-    assert b737.status == "not_judged" and b737.envelope.startswith("not run")
-    assert res.verdict.n_passed == 0 and res.verdict.n_failed == 0 and res.verdict.n_not_judged == 3
+    # the flight verification: the designed step on each surface, 15 channels, each within 1 %
+    flight = [c for c in b737.checks if c.stage == "time_domain"]
+    assert len(flight) == 15 and all(c.passed for c in flight), [c.describe() for c in flight if not c.passed]
+    assert {c.name.split(".")[1] for c in flight} == {"elevator_step", "aileron_step", "rudder_step"}
+    assert b737.flight == "run: 15 passed, 0 failed, 0 not judged of 15"
+    # the linearity envelope per surface: the largest flown step within 1 % and 3 % on every channel
+    assert [p.split(" 1 % to ")[0] for p in b737.envelope.split("; ")] == ["elevator", "aileron", "rudder"]
+    assert b737.status == "passed" and len(b737.checks) == 23
+    assert res.verdict.n_passed == 1 and res.verdict.n_failed == 0 and res.verdict.n_not_judged == 2
 
 
 def test_table_files_and_the_short_table(first):
     res, out = first
     df = pd.read_csv(out / "fleet.csv")
     assert list(df.columns) == list(fl.FLEET_COLUMNS)
-    assert list(df["model"]) == list(MODELS) and list(df["status"]) == ["not_judged", "no_engine", "not_loaded"]
+    assert list(df["model"]) == list(MODELS) and list(df["status"]) == ["passed", "no_engine", "not_loaded"]
     r737 = df[df["model"] == "737"].iloc[0]
-    assert r737["n_checks"] == r737["n_passed"] + r737["n_not_judged"] and r737["n_not_judged"] == 1
-    assert r737["flight"].startswith("not run") and r737["envelope"].startswith("not run")
+    assert r737["n_checks"] == r737["n_passed"] == 23 and r737["n_not_judged"] == 0
+    assert r737["flight"].startswith("run: 15 passed") and r737["envelope"].startswith("elevator 1 % to ")
     doc = json.loads((out / "fleet.json").read_text())
     assert doc["jsbsim_version"] == jsbsim_version() and doc["counts"]["no_engine"] == 1
     assert {h["reason"]: h["models"] for h in doc["reasons"]} == {
-        "flight.verification not run": ["737"], "no engine": ["SGS"], "JSBSim does not load it": ["blank"]}
+        "every check passed": ["737"], "no engine": ["SGS"], "JSBSim does not load it": ["blank"]}
     md = (out / "fleet.md").read_text()
     assert res.date in md and f"JSBSim {jsbsim_version()}" in md and "3 computed, 0 reused" in md
     assert "| not loaded | JSBSim does not load it | 1 | blank |" in md
@@ -92,6 +95,7 @@ def test_table_files_and_the_short_table(first):
     assert "NOT JUDGED" in page and "no engine" in page and "<table class='sortable'>" in page
 
 
+@pytest.mark.slow   # recomputes the 737 with its flights (11 s each): the fast suite stays within 3 min
 def test_rerun_reuses_what_is_unchanged_and_recomputes_what_changed(first, root, tmp_path):
     res, out = first
     work = tmp_path / "fleet"
@@ -118,6 +122,7 @@ def test_rerun_reuses_what_is_unchanged_and_recomputes_what_changed(first, root,
     assert fl.run_fleet(fl.fleet_models(root), fresh, tolerances=other).n_reused == 0
 
 
+@pytest.mark.slow   # recomputes the 737 with its flights (11 s each): the fast suite stays within 3 min
 def test_a_damaged_or_edited_record_is_computed_again(first, root, tmp_path):
     _, out = first
     work = tmp_path / "fleet"
@@ -132,7 +137,7 @@ def test_a_damaged_or_edited_record_is_computed_again(first, root, tmp_path):
     again = fl.run_fleet(fl.fleet_models(root), work)
     rows = {r.model.name: r for r in again.results}
     assert not rows["SGS"].reused and rows["SGS"].status == "no_engine"
-    assert not rows["737"].reused and rows["737"].status == "not_judged"
+    assert not rows["737"].reused and rows["737"].status == "passed"
     # sealed again (whoever can write the folder can write a matching digest): reused, and the
     # verdict derived from the stored values, never taken from the record
     doc = json.loads(rec.read_text())
@@ -148,6 +153,7 @@ def test_a_damaged_or_edited_record_is_computed_again(first, root, tmp_path):
     assert fourth.verdict.n_failed == 1
 
 
+@pytest.mark.slow   # recomputes the 737 with its flights (11 s each): the fast suite stays within 3 min
 def test_verify_reused_finds_nothing_on_an_untouched_folder(first, root, tmp_path):
     _, out = first
     work = tmp_path / "fleet"
@@ -156,6 +162,7 @@ def test_verify_reused_finds_nothing_on_an_untouched_folder(first, root, tmp_pat
     assert res.n_reused == 3 and res.n_verified == 3 and res.verification_failures == ()
 
 
+@pytest.mark.slow   # recomputes the 737 with its flights (11 s each): the fast suite stays within 3 min
 def test_two_processes_give_the_same_table(first, root, tmp_path):
     res, _ = first
     two = fl.run_fleet(fl.fleet_models(root), tmp_path / "fleet", executor=ExecutorSpec(jobs=2))
@@ -209,3 +216,27 @@ def test_a_subset_run_keeps_the_other_models_records(first, root, tmp_path):
     sub = fl.run_fleet(fl.fleet_models(root, ["SGS"]), work)
     assert [r.model.name for r in sub.results] == ["SGS"] and sub.n_reused == 1
     assert fl.run_fleet(fl.fleet_models(root), work).n_reused == 3    # the 737 and blank were kept
+
+
+def test_flight_text_counts_the_failed_checks_that_carry_a_cause():
+    from rq4verify.compare.verdicts.causes import Cause
+    from rq4verify.compare.verdicts.checks import Check
+    ok = Check("time.elevator_step.q_dps.nrmse", "time_domain", 0.4, 1.0, "%", True)
+    bad = Check("time.elevator_step.h_m.nrmse", "time_domain", 3.7, 1.0, "%", False)
+    worse = Check("time.rudder_step.p_dps.nrmse", "time_domain", 1.9, 0.5, "%", False)
+    causes = {bad.name: (Cause("amplitude", 0.02, "x"), Cause("altitude_model", 0.015, "y"), Cause("amplitude", 0.01, "z"))}
+    text = fl._flight_text([ok, bad, worse], causes)
+    # the worst by its ratio to the tolerance (3.8 against 3.7), without a cause
+    assert text == ("run: 1 passed, 2 failed, 0 not judged of 3; 1 of 2 failed with a measured cause; worst "
+                    "time.rudder_step.p_dps.nrmse: 1.900 % > 0.500 % (no measured cause)")
+    assert fl._flight_text([ok, bad], causes).endswith("1 of 1 failed with a measured cause; worst "
+                                                      "time.elevator_step.h_m.nrmse: 3.70 % > 1.00 % (amplitude, altitude_model)")
+    assert fl._flight_text([ok], {}) == "run: 1 passed, 0 failed, 0 not judged of 1"
+
+
+def test_envelope_text_is_the_smallest_limit_over_a_surfaces_channels():
+    from rq4verify.compare.runs.jsbsim_run import EnvelopeEntry
+    e = lambda s, ch, l1, l3: EnvelopeEntry(s, ch, (0.1, 0.3, 1.0), (0.0, 0.0, 0.0), {"1%": l1, "3%": l3}, {})  # noqa: E731
+    entries = [e("elevator", "q_dps", 0.3, 1.0), e("elevator", "h_m", 0.1, 0.3), e("aileron", "p_dps", None, 0.1)]
+    assert fl._envelope_text(entries) == "elevator 1 % to 0.1 deg, 3 % to 0.3 deg; aileron 1 % to -, 3 % to 0.1 deg"
+    assert fl._envelope_text(()).startswith("not flown")

@@ -94,7 +94,7 @@ def test_fleet_tables_identical_on_every_executor(tmp_path, cluster):
         tables[name] = res.to_pandas(timing=False).to_csv(index=False)
         assert (tmp_path / name / "models" / "737" / "model.json").is_file()
     assert tables["dask"] == tables["serial"]
-    assert [line.split(",")[2] for line in tables["serial"].splitlines()[1:]] == ["not_judged", "no_engine"]
+    assert [line.split(",")[2] for line in tables["serial"].splitlines()[1:]] == ["passed", "no_engine"]
 
 
 def test_unreachable_scheduler_is_an_input_error():
