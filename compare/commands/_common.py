@@ -20,7 +20,7 @@ if TYPE_CHECKING:   # annotations only: importing them pulls in numpy
 
 
 #: Commands that take ``--aircraft jsbsim:NAME`` (a JSBSim model; README, "Any JSBSim aircraft").
-JSBSIM_COMMANDS = ("trim", "derive", "linearize", "linear", "export", "run")
+JSBSIM_COMMANDS = ("trim", "derive", "linearize", "linear", "export", "steps", "run")
 
 
 def add_aircraft_argument(parser: argparse.ArgumentParser) -> None:

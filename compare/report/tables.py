@@ -37,7 +37,10 @@ def format_table(comparisons: Sequence, tol: Tolerances, worst_only: int | None 
     checked rows of a response beyond every NRMSE class (no tolerance) in ``NOT JUDGED``. NRMSE
     at the precision of its tolerance (:func:`~rq4verify.compare.verdicts.checks.format_value`).
     """
-    lines = [f"{'case':<26} {'model':<17} {'channel':<10} {'NRMSE %':>8} {'tol %':>6} "
+    # the columns as wide as their longest entry (a JSBSim model's "(measured surfaces)" labels)
+    cw = max([26] + [len(c.label) for c in comparisons])
+    mw = max([17] + [len(c.model_label) for c in comparisons])
+    lines = [f"{'case':<{cw}} {'model':<{mw}} {'channel':<10} {'NRMSE %':>8} {'tol %':>6} "
              f"{'peak lin':>10} {'peak nl':>10} {'dt_pk s':>8} {'steady err %':>12} "
              f"{'window s':>9} limited by"]
     rows = [(cmp_, c, channel_tolerance(tol, cmp_.size_class, c.channel))
@@ -54,7 +57,7 @@ def format_table(comparisons: Sequence, tol: Tolerances, worst_only: int | None 
         else:
             flag = "" if c.nrmse <= t else ("  FAIL" if checked else "  over tol (not checked)")
         nrmse = format_value(100 * c.nrmse, None if t is None else 100 * t)
-        lines.append(f"{cmp_.label:<26} {cmp_.model_label:<17} {c.channel:<10} "
+        lines.append(f"{cmp_.label:<{cw}} {cmp_.model_label:<{mw}} {c.channel:<10} "
                      f"{nrmse:>8} {shown:>6} {c.peak_linear:>10.4g} "
                      f"{c.peak_nonlinear:>10.4g} {c.t_peak_error_s:>8.2f} {ss:>12} "
                      f"{c.window.end_s:>9.1f} {c.window.limited_by}{flag}")

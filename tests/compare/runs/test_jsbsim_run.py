@@ -61,6 +61,22 @@ def test_run_refuses_the_sas_stage_on_a_jsbsim_model(capsys):
     assert "does not take --sas" in capsys.readouterr().err
 
 
+@pytest.mark.slow
+def test_steps_on_a_jsbsim_model_give_every_failed_channel_its_cause(tmp_path, capsys):
+    """``steps --aircraft jsbsim:c172p --condition reset01``: the designed step on each surface as
+    ``run`` flies it, without the envelope; 15 channels (measured: 11 pass, 4 fail), each failed
+    one with a measured cause (the amplitude candidates are flown for a step that fails), and the
+    histories and figures written."""
+    out = tmp_path / "steps"
+    code = main(["steps", "--aircraft", "jsbsim:c172p", "--condition", "reset01", "--json", "--out", str(out)])
+    doc = json.loads(capsys.readouterr().out)
+    assert code == 1 and doc["n_checks"] == 15 and doc["aircraft"] == "jsbsim:c172p"
+    failed = [c["name"] for c in doc["checks"] if c["status"] == "failed"]
+    assert failed and set(failed) == set(doc["causes"]), (failed, list(doc["causes"]))
+    assert {c["surface"] for c in doc["comparisons"]} == {"elevator", "aileron", "rudder"}
+    assert len(list(out.glob("*.csv"))) == 3 and (out / "steps.json").exists()
+
+
 def _mirrored(response, steps_deg=(0.5, -0.49), t_end_s=10.0, window_end_s=8.0):
     """A designed step and its mirror (histories with a measured elevator and a q channel), and a
     comparison whose q channel has the linear response's peak-to-peak of the designed step."""
