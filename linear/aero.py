@@ -57,7 +57,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from .aircraft_data import AircraftData, LateralDerivatives
+from .aircraft_data import AircraftData, LateralDerivatives, anchored_CL
 from .axes import body_to_stability_lateral, stability_to_body_lateral
 from .units import isa_density_kg_m3
 
@@ -81,42 +81,6 @@ class AeroConstants:
         return asdict(self)
 
 
-#: Largest relative difference between the data's C_L and the level-flight C_L
-#: at the anchor condition that anchoring may absorb (the printing precision of
-#: a 3-decimal C_L of order 0.1 is ~0.3 %).
-ANCHOR_CL_RTOL = 0.01
-
-
-def anchored_CL(aircraft: AircraftData) -> float:
-    """C_L at alpha_ref of the force model [-].
-
-    Without ``reference.anchor_condition`` this is the data's C_L. With it,
-    C_L = W/(q S) - C_D tan(alpha_ref + thrust_angle) at that condition (ISA
-    density, standard gravity), so that the condition is an exact level trim at
-    alpha_ref with zero elevator. The data's C_L must agree within
-    :data:`ANCHOR_CL_RTOL`.
-    """
-    import math
-
-    from .errors import DataFileError
-    from .units import G0_MPS2
-
-    ref = aircraft.reference
-    if ref.anchor_condition is None:
-        return ref.CL
-    c = aircraft.condition(ref.anchor_condition)
-    qS = 0.5 * isa_density_kg_m3(c.altitude_m) * c.speed_mps**2 * aircraft.geometry.wing_area_m2
-    cl = (aircraft.mass.mass_kg * G0_MPS2 / qS
-          - ref.CD * math.tan(ref.alpha_rad + aircraft.propulsion.thrust_angle_rad))
-    if abs(cl - ref.CL) > ANCHOR_CL_RTOL * abs(ref.CL):
-        raise DataFileError(f"level flight at condition '{ref.anchor_condition}' needs C_L = {cl:.4f}, "
-                            f"not {ref.CL} within {ANCHOR_CL_RTOL:.0%}; remove anchor_condition or fix "
-                            f"the condition", field_name="reference.anchor_condition",
-                            path=aircraft.source_path)
-    if abs(c.speed_mps - ref.speed_mps) > 1e-9 * ref.speed_mps:
-        raise DataFileError("the anchor condition must fly at the reference speed",
-                            field_name="reference.anchor_condition", path=aircraft.source_path)
-    return cl
 
 
 def aero_constants(aircraft: AircraftData) -> AeroConstants:

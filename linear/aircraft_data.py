@@ -493,7 +493,6 @@ class AircraftData:
         if group == "reference":
             _check_parameter(name, REFERENCE_PARAMETERS, key)
             if name == "CL":
-                from .aero import anchored_CL   # aero imports this module
                 return float(anchored_CL(self))
             return float(getattr(self.reference, name))
         return self.derivative_value(key)
@@ -956,9 +955,41 @@ def parse_aircraft(doc: dict, path: str = "<dict>") -> AircraftData:
     if reference.anchor_condition is not None:
         # fail at load, not at first use: the anchor condition must fly at the
         # reference speed and need the data's C_L within the printing precision
-        from .aero import anchored_CL   # aero imports this module
         anchored_CL(aircraft)
     return aircraft
+
+
+#: Largest relative difference between the data's C_L and the level-flight C_L
+#: at the anchor condition that anchoring may absorb (the printing precision of
+#: a 3-decimal C_L of order 0.1 is ~0.3 %).
+ANCHOR_CL_RTOL = 0.01
+
+
+def anchored_CL(aircraft: "AircraftData") -> float:
+    """C_L at alpha_ref of the force model [-].
+
+    Without ``reference.anchor_condition`` this is the data's C_L. With it,
+    C_L = W/(q S) - C_D tan(alpha_ref + thrust_angle) at that condition (ISA
+    density, standard gravity), so that the condition is an exact level trim at
+    alpha_ref with zero elevator. The data's C_L must agree within
+    :data:`ANCHOR_CL_RTOL`.
+    """
+    ref = aircraft.reference
+    if ref.anchor_condition is None:
+        return ref.CL
+    c = aircraft.condition(ref.anchor_condition)
+    qS = 0.5 * units.isa_density_kg_m3(c.altitude_m) * c.speed_mps**2 * aircraft.geometry.wing_area_m2
+    cl = (aircraft.mass.mass_kg * units.G0_MPS2 / qS
+          - ref.CD * math.tan(ref.alpha_rad + aircraft.propulsion.thrust_angle_rad))
+    if abs(cl - ref.CL) > ANCHOR_CL_RTOL * abs(ref.CL):
+        raise DataFileError(f"level flight at condition '{ref.anchor_condition}' needs C_L = {cl:.4f}, "
+                            f"not {ref.CL} within {ANCHOR_CL_RTOL:.0%}; remove anchor_condition or fix "
+                            f"the condition", field_name="reference.anchor_condition",
+                            path=aircraft.source_path)
+    if abs(c.speed_mps - ref.speed_mps) > 1e-9 * ref.speed_mps:
+        raise DataFileError("the anchor condition must fly at the reference speed",
+                            field_name="reference.anchor_condition", path=aircraft.source_path)
+    return cl
 
 
 def _check_schema_version(r: _Reader, doc: dict) -> None:

@@ -35,7 +35,7 @@ from dataclasses import dataclass
 from typing import Iterable, Sequence
 
 from . import units
-from .aircraft_data import AircraftData
+from .aircraft_data import AircraftData, anchored_CL
 
 SEVERITIES = ("ok", "info", "warning", "error")
 
@@ -202,7 +202,6 @@ def _level_flight(ac: AircraftData) -> list[AuditFinding]:
         f"C_L = {CL_needed:.4f}; the derivatives were taken at C_L = {ref.CL:g}"))
 
     if ref.anchor_condition is not None:
-        from rq4verify.linear.aero import anchored_CL
         CL_anchor = anchored_CL(ac)
         out.append(AuditFinding(
             "anchor_CL", "info", CL_anchor, ref.CL, "-",
@@ -440,8 +439,8 @@ def _plausible(ac: AircraftData) -> list[AuditFinding]:
 def _envelope(ac: AircraftData, flown=None) -> list[AuditFinding]:
     """Every named condition, and the flown one, against the data's envelope (Mach, altitude, the
     analytic trim's alpha): error outside it (the derivatives do not describe the aircraft there)."""
-    from .envelope import condition_violations
     from .flight_condition import FlightCondition
+    from .model import condition_violations
 
     env = ac.data_envelope
     conds = [(n, FlightCondition.from_isa(c.altitude_m, c.speed_kt, name=n))

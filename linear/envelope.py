@@ -32,7 +32,7 @@ from dataclasses import dataclass
 from . import units
 from .flight_condition import ALTITUDE_RANGE_M
 
-__all__ = ["Envelope", "default_mach_range", "condition_violations", "DEFAULT_COMPRESSIBILITY_CHANGE",
+__all__ = ["Envelope", "default_mach_range", "DEFAULT_COMPRESSIBILITY_CHANGE",
            "DEFAULT_ALPHA_HALF_WIDTH_DEG", "OUTSIDE_ENVELOPE", "OUTSIDE_ENVELOPE_OPTION"]
 
 #: Largest relative change [-] of the Prandtl-Glauert factor from the reference Mach in a default
@@ -121,17 +121,3 @@ class Envelope:
     def to_dict(self) -> dict:
         return {"mach_range": list(self.mach_range), "altitude_range_m": list(self.altitude_range_m),
                 "alpha_range_deg": list(self.alpha_range_deg), "reasons": dict(self.reasons)}
-
-
-def condition_violations(aircraft, condition, alpha_rad: float | None = None) -> list[str] | None:
-    """The limits of ``aircraft``'s envelope that ``condition`` crosses, with the trim alpha of the
-    analytic model (``alpha_rad`` when the caller has it); None when the condition has no level
-    trim at all (the caller's trim then fails with its own reason)."""
-    if alpha_rad is None:
-        from .errors import TrimError
-        from .model import trim_analytic   # model imports aircraft_data, which imports this module
-        try:
-            alpha_rad = trim_analytic(aircraft, condition).alpha_rad
-        except TrimError:
-            return None
-    return aircraft.data_envelope.violations(condition.altitude_m, condition.speed_mps, alpha_rad)

@@ -608,3 +608,30 @@ def reference_model(aircraft: AircraftData, condition: FlightCondition,
     """
     return build_linear_model(aircraft, condition, altitude_coupled,
                               trim=reference_trim(aircraft, condition))
+
+
+def condition_violations(aircraft, condition, alpha_rad: float | None = None) -> list[str] | None:
+    """The limits of ``aircraft``'s envelope (:class:`~rq4verify.linear.envelope.Envelope`) that
+    ``condition`` crosses, with the trim alpha of the analytic model (``alpha_rad`` when the caller
+    has it); None when the condition has no level trim at all (the caller's trim then fails with its
+    own reason). Here, not in :mod:`rq4verify.linear.envelope`: it needs the trim, and the model
+    reads the data file, which holds the envelope.
+
+    Parameters
+    ----------
+    aircraft : AircraftData
+    condition : FlightCondition
+    alpha_rad : float, optional
+        The analytic trim's alpha [rad] (default: trimmed here).
+
+    Returns
+    -------
+    list of str or None
+        One sentence per crossed limit (empty inside the envelope).
+    """
+    if alpha_rad is None:
+        try:
+            alpha_rad = trim_analytic(aircraft, condition).alpha_rad
+        except TrimError:
+            return None
+    return aircraft.data_envelope.violations(condition.altitude_m, condition.speed_mps, alpha_rad)

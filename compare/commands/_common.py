@@ -182,7 +182,8 @@ def envelope_checked(aircraft: "AircraftData", cond: "FlightCondition", allowed:
     import dataclasses
 
     # imported when the command runs, not at the top: keeps --help fast
-    from rq4verify.linear.envelope import OUTSIDE_ENVELOPE, OUTSIDE_ENVELOPE_OPTION, condition_violations
+    from rq4verify.linear.envelope import OUTSIDE_ENVELOPE, OUTSIDE_ENVELOPE_OPTION
+    from rq4verify.linear.model import condition_violations
     from rq4verify.linear.errors import InputError
 
     problems = condition_violations(aircraft, cond)

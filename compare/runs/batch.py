@@ -82,7 +82,7 @@ from rq4verify._tempdirs import TempDir
 from rq4verify.linear.aircraft_data import PACKAGED_AIRCRAFT, AircraftData, check_regular_file
 from rq4verify.linear.conventions import DERIVATIVE_FRAMES
 from rq4verify.linear.errors import ConfigFileError, InputError, Rq4VerifyError, TrimError
-from rq4verify.linear.envelope import condition_violations
+from rq4verify.linear.model import condition_violations
 from rq4verify.linear.flight_condition import FlightCondition
 
 from ..verdicts.checks import Check, Verdict, check_margin, check_passes
@@ -602,7 +602,7 @@ class CaseResult:
 
 def case_outside_envelope(aircraft: AircraftData, case: BatchCase) -> str:
     """The limits of the data's envelope the case's condition breaks, joined ("" inside it, or
-    when the condition does not trim: the run says so), :func:`rq4verify.linear.envelope.condition_violations`."""
+    when the condition does not trim: the run says so), :func:`rq4verify.linear.model.condition_violations`."""
     return "; ".join(condition_violations(aircraft, case.condition()) or ())
 
 

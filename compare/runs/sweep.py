@@ -36,7 +36,7 @@ from rq4verify._io import output_folder
 from rq4verify._tempdirs import TempDir
 from rq4verify.linear.aircraft_data import AircraftData
 from rq4verify.linear.errors import InputError, Rq4VerifyError, TrimError
-from rq4verify.linear.envelope import condition_violations
+from rq4verify.linear.model import condition_violations
 from rq4verify.linear.flight_condition import FlightCondition
 from rq4verify.linear.flying_qualities import MODES as FQ_MODES
 from rq4verify.linear.flying_qualities import (DEFAULT_CATEGORY, AircraftClass, assess, check_category,
@@ -78,7 +78,7 @@ def judge_point(p: PointResult, aircraft: AircraftData, tol: Tolerances) -> Poin
     checks of ``rq4-verify run`` with the tolerances ``tol`` (:func:`rq4verify.compare.verdicts.modes.mode_checks`
     of the compared modes, :func:`~rq4verify.compare.verdicts.modes.trim_checks`), and whether the
     point lies outside the data's envelope from ``aircraft`` and the analytic trim's alpha
-    (:func:`rq4verify.linear.envelope.condition_violations`): this is :func:`compute_point`'s
+    (:func:`rq4verify.linear.model.condition_violations`): this is :func:`compute_point`'s
     verdict and every reused point's -- a stored status is never taken. A point with neither
     trim keeps its stored ``no_trim`` or ``error`` (and its reason, the trim errors); one with a
     single trim is a mismatch.
