@@ -45,8 +45,8 @@ def write_outputs(comparisons, out_dir) -> list:
 
 
 def _document(condition, comparisons, checks, tol, **extra) -> tuple:
-    """The ``--json`` document (``extra`` first: a JSBSim model's aircraft, causes, feedback) and
-    the amplitude per surface [deg]."""
+    """The ``--json`` document (``extra``, a JSBSim model's aircraft, causes and feedback, before
+    the comparisons) and the amplitude per surface [deg]."""
     # imported when the command runs, not at the top: keeps --help fast
     from rq4verify.compare.verdicts.checks import Verdict
     verdict = Verdict.of(checks)

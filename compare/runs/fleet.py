@@ -520,7 +520,6 @@ def _verify_at_trim(spec, cond, model, trim, tol: Tolerances, times: dict) -> di
     t = time.perf_counter()
     cmp = compare_jsbsim_linearization(model, trim, ext, lin,
                                        mode_tolerances=tol.jsbsim_linearization.mode_tolerances(False))
-    checks = jsbsim_linearization_checks(cmp, tol)
     times["compare"] = time.perf_counter() - t
     found = {"agreement": tuple(cmp.agreement), "fcs_class": cmp.tolerance_class}
     t = time.perf_counter()
@@ -528,12 +527,13 @@ def _verify_at_trim(spec, cond, model, trim, tol: Tolerances, times: dict) -> di
         flown = fly_jsbsim_model(spec, cond, model, trim, ext, cmp, tolerances=tol)
     except Rq4VerifyError as exc:
         reason = f"not run: {exc}"
-        checks.append(not_judged_check(FLIGHT_CHECK, "flight", "", reason))
+        checks = jsbsim_linearization_checks(cmp, tol) + [not_judged_check(FLIGHT_CHECK, "flight", "", reason)]
         return {"checks": checks, **found, "flight": reason, "envelope": reason}
     finally:
         times["flight"] = time.perf_counter() - t
+    # its checks: the extraction against FGLinearization (jsbsim_linearization_checks), then the steps'
     time_checks = [c for c in flown.checks if c.stage == "time_domain"]
-    return {"checks": checks + time_checks, **found, "flight": _flight_text(time_checks, flown.causes),
+    return {"checks": list(flown.checks), **found, "flight": _flight_text(time_checks, flown.causes),
             "envelope": _envelope_text(flown.envelope)}
 
 

@@ -83,12 +83,8 @@ def longitudinal_window(model: LinearModel, rules: WindowRules) -> Window:
 
 def lateral_window(model: LinearModel, linear: pd.DataFrame, size: SizeClass, rules: WindowRules) -> Window:
     """Dutch-roll periods, cut where the linear |phi| or |beta| exceeds ``size.angle_rad`` (module doc)."""
-    dr = model.modes.dutch_roll
-    n = rules.dutch_roll_periods
-    if dr is None or dr.period_s is None:
-        raise InputError("the lateral model has no Dutch roll to size the window")
-    end, by = n * dr.period_s, "dutch_roll_periods"
-    detail = f"{n:g} Dutch-roll periods of {dr.period_s:.2f} s"
+    end, by = lateral_duration_s(model, rules), "dutch_roll_periods"
+    detail = f"{rules.dutch_roll_periods:g} Dutch-roll periods of {model.modes.dutch_roll.period_s:.2f} s"
     a_max = size.angle_rad
     t = linear["t_s"].to_numpy()
     for col in ("phi_deg", "beta_deg"):
