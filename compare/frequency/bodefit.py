@@ -332,6 +332,22 @@ def fit_transfer_function(estimate: FrequencyResponseEstimate, linear: FactoredT
                    fit_delay=fit_delay)
 
 
+def held_fit(linear: FactoredTF, why: str) -> BodeFit:
+    """The "fit" of a channel with too few coherent points to fit: the linear model's own
+    structure, every factor held at its value (``why`` on each), no delay, cost and band unset.
+    Its modes are then not judged (:func:`rq4verify.compare.verdicts.frequency.bode_checks`:
+    a held mode is never a measurement)."""
+    factors = tuple(FitFactor(role=x.role, kind=x.kind, root=complex(x.root),
+                              tau_s=(-1.0 / x.root.real) if x.kind == "real" else None,
+                              wn_rad_s=abs(x.root) if x.kind == "complex" else None,
+                              zeta=(-x.root.real / abs(x.root)) if x.kind == "complex" else None,
+                              fixed=True, linear_root=complex(x.root), why=why)
+                    for x in linear.factors)
+    return BodeFit(name=linear.name, gain=float(linear.gain), gain_unit=linear.gain_unit,
+                   origin_order=linear.origin_order, factors=factors, delay_s=0.0, cost=float("nan"),
+                   n_points=0, band_rad_s=None, linear_cost=float("nan"), fit_delay=False)
+
+
 def pole_near(fit: BodeFit, target: complex, kind: str):
     """The fitted pole factor of ``kind`` whose linear root is ``target`` (closest), or None."""
     cands = [f for f in fit.factors if f.role == "pole" and f.kind == kind]

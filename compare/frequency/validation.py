@@ -83,12 +83,13 @@ from rq4verify.vocabulary import FREQUENCY_CHANNELS
 
 from ..time.companion import integration_error
 from . import excitation as ex
-from .bodefit import BodeFit, fit_transfer_function, pole_near
+from .bodefit import BodeFit, fit_transfer_function, held_fit, pole_near
 from .freqresp import FrequencyResponseEstimate, coherent_run, estimate_h1, merge
 
 __all__ = ["CHANNELS", "SweepSettings", "BandRules", "SweepRecord", "ModalPoint", "ChannelValidation",
            "BodeValidation", "input_delay", "steps_at", "compared_band", "integration_limited",
            "estimate_limited", "fitted_modes", "modal_targets", "record_estimate", "estimate_from_records", "estimate_record",
+           "co_input_responses", "plant_estimate",
            "validation_from_records"]
 
 #: The validated channels (output, input).
@@ -189,7 +190,12 @@ class SweepRecord:
     """One flown excitation: the signal, the history, and the band it contributes [rad/s].
 
     ``estimates``: ``{output: FrequencyResponseEstimate}`` of the record alone (made where it
-    was flown, :func:`estimate_record`).
+    was flown, :func:`estimate_record`). ``input_column``: the history column of the MEASURED
+    input [deg] the estimates take as ``u`` (a JSBSim model's logged surface position, whose FCS
+    gears, lags or feeds back the command: :mod:`rq4verify.compare.time.measured`); None: the
+    commanded excitation. ``co_inputs``: ``{surface: column}`` of the subsystem's other measured
+    surfaces [deg], which the FCS may move with the excited one (a yaw damper's rudder in an
+    aileron sweep): :func:`plant_estimate` takes their share out.
     """
 
     excitation: ex.Excitation
@@ -197,6 +203,8 @@ class SweepRecord:
     dt_s: float
     range_rad_s: tuple
     estimates: dict = field(default_factory=dict, repr=False)
+    input_column: str | None = None
+    co_inputs: dict = field(default_factory=dict)
 
     def to_dict(self) -> dict:
         return {"excitation": self.excitation.to_dict(), "dt_s": self.dt_s,
@@ -206,13 +214,61 @@ class SweepRecord:
 
 
 def record_estimate(rec, output: str, surface: str, coherence_min: float) -> FrequencyResponseEstimate:
-    """H1 estimate of ``output/surface`` from one record (its history and its excitation)."""
+    """H1 estimate of ``output/surface`` from one record (its history and its excitation, or its
+    measured input column)."""
     col = column_of(output)
     h = rec.history
     t = h["t_s"].to_numpy()
-    u = np.interp(t, rec.excitation.t_s, rec.excitation.values_rad)
+    if rec.input_column is not None:
+        u = np.radians(h[rec.input_column].to_numpy())
+    else:
+        u = np.interp(t, rec.excitation.t_s, rec.excitation.values_rad)
     return estimate_h1(t, u, h[col].to_numpy() * si_factor(col), rec.excitation, output, surface,
                        coherence_min=coherence_min)
+
+
+def co_input_responses(records, surface: str, coherence_min: float) -> dict:
+    """``{other surface: FrequencyResponseEstimate}``: H1 of each co-input's measured position per
+    measured ``surface`` [rad/rad] from ``records`` (merged over their ranges), for the co-inputs
+    every record logged; empty for commanded records."""
+    shared = set.intersection(*(set(r.co_inputs) for r in records)) if records else set()
+    out = {}
+    for other in sorted(shared):
+        if not any(np.any(r.history[r.co_inputs[other]].to_numpy() != 0.0) for r in records):
+            continue   # never moved: no share to take out (and no spectrum to divide by)
+        ests = []
+        for rec in records:
+            h = rec.history
+            t = h["t_s"].to_numpy()
+            ests.append(estimate_h1(t, np.radians(h[rec.input_column].to_numpy()),
+                                    np.radians(h[rec.co_inputs[other]].to_numpy()), rec.excitation, other,
+                                    surface, coherence_min=coherence_min))
+        out[other] = merge(ests, [rec.range_rad_s for rec in records])
+    return out
+
+
+def plant_estimate(est: FrequencyResponseEstimate, co_responses: dict, model, output: str) -> tuple:
+    """The plant's own ``output/surface`` response from a measured-input estimate: ``est`` minus,
+    for each co-input s the FCS moved with the excited surface (``co_responses``: H_s of its
+    measured position per measured surface), the model's share ``G_output,s(j omega) H_s(j omega)``;
+    (estimate, {s: largest |H_s| over the lines [rad/rad]}).
+
+    With the co-inputs moving, ``est`` is the plant inside the FCS loop: y = G_a u_a + G_s u_s,
+    u_s = H_s u_a, so y/u_a = G_a + G_s H_s. The difference est - (G_a + G_s H_s) (the error the
+    checks judge) is then the same as the plant estimate's against G_a alone, and the Bode fit,
+    which takes G_a's structure, sees the open-loop plant: the one a control design uses. A
+    pure-gain FCS that feeds nothing back leaves H_s = 0 and the estimate unchanged."""
+    if not co_responses:
+        return est, {}
+    w = est.omega_rad_s
+    resp = est.response.copy()
+    shares = {}
+    for other, h in co_responses.items():
+        hs = np.interp(np.log(w), np.log(h.omega_rad_s), h.response.real) + 1j * np.interp(
+            np.log(w), np.log(h.omega_rad_s), h.response.imag)
+        resp = resp - _response_si(model, output, other, w) * hs
+        shares[other] = float(np.max(np.abs(hs))) if hs.size else 0.0
+    return dataclasses.replace(est, response=resp), shares
 
 
 def estimate_from_records(records, output: str, surface: str, coherence_min: float) -> FrequencyResponseEstimate:
@@ -334,6 +390,7 @@ class ChannelValidation:
     integration_error: dict = field(default_factory=dict)
     estimate_error: dict = field(default_factory=dict)
     model_band_rad_s: list | None = None
+    co_inputs: dict = field(default_factory=dict)
 
     def input_delay_at(self, omega_rad_s) -> np.ndarray:
         """The reference's input delay [s] at each ``omega_rad_s`` [rad/s]: the step of the record
@@ -353,7 +410,7 @@ class ChannelValidation:
              "vs_constant_density": self.vs_constant_density, "fit": self.fit.to_dict(),
              "fitted_modes": self.fitted_modes,
              "modal_magnitudes": {p.mode: p.to_dict() for p in self.modal_points},
-             "n_points": int(self.estimate.omega_rad_s.size),
+             "co_inputs": dict(self.co_inputs), "n_points": int(self.estimate.omega_rad_s.size),
              "n_excluded_low_coherence": int((~self.estimate.usable).sum()),
              "method": self.estimate.method}
         if with_data:
@@ -594,7 +651,8 @@ def estimate_record(source, spec, run, excitation) -> dict:
 
 def _sweep_record(flown) -> SweepRecord:
     return SweepRecord(flown.context, flown.run.history, flown.spec.dt_s, flown.spec.params["range"],
-                       estimates=dict(flown.analysis or {}))
+                       estimates=dict(flown.analysis or {}), input_column=flown.spec.params.get("input_column"),
+                       co_inputs=dict(flown.spec.params.get("co_inputs") or {}))
 
 
 def _modal_points(lm, lma, output: str, surface: str, est: FrequencyResponseEstimate,
@@ -611,6 +669,9 @@ def _modal_points(lm, lma, output: str, surface: str, est: FrequencyResponseEsti
         sine = sine_records.get(surface, {}).get(name)
         if sine is not None:
             s_est = sine.estimates.get(output) or record_estimate(sine, output, surface, coherence_min)
+            if sine.input_column is not None:    # the plant alone, as the channel's estimate
+                s_est, _ = plant_estimate(s_est, co_input_responses([sine], surface, coherence_min),
+                                          lma if surface == "elevator" else lm, output)
             est_db, coh, how = float(s_est.magnitude_db()[0]), float(s_est.coherence[0]), "sinestream"
         else:
             est_db, coh = _interp_db(est, wm)
@@ -623,12 +684,19 @@ def _validate_channel(lm, lma, output: str, surface: str, records: list, sine_re
                       settings: SweepSettings, rules: BandRules, integrators=None) -> ChannelValidation:
     """Estimate, compare (reference one frame late, :func:`input_delay`) and fit one channel
     ``output/surface`` from its flown records."""
+    ref_model, ref_name = (lma, "altitude_coupled") if surface == "elevator" else (lm, "constant_density")
     est = estimate_from_records(records, output, surface, rules.coherence_min)
+    # a measured input (a JSBSim model's logged surface) is the one the FCS computed a frame
+    # earlier: it already carries the frame the command would (rq4verify.compare.time.measured)
+    measured = all(r.input_column is not None for r in records)
+    co_shares = {}
+    if measured:
+        est, co_shares = plant_estimate(est, co_input_responses(records, surface, rules.coherence_min),
+                                        ref_model, output)
     w = est.omega_rad_s
     ranges = _step_ranges(records)
     pdt = steps_at(ranges, w)          # the step of the record each point came from [s]
-    delay = input_delay(w, pdt)
-    ref_model, ref_name = (lma, "altitude_coupled") if surface == "elevator" else (lm, "constant_density")
+    delay = np.ones(w.shape, dtype=complex) if measured else input_delay(w, pdt)
     ref_w = _response_si(ref_model, output, surface, w)
     dm, dp = _errors(est, ref_w * delay)
     integ = ({} if integrators is None else
@@ -655,10 +723,13 @@ def _validate_channel(lm, lma, output: str, surface: str, records: list, sine_re
     # records flown at different steps lag by different frames: the fitted pure delay is one
     # number, so the estimate is referred to the finest record's one-frame delay first (each
     # point advanced by omega (dt_record - dt_min); nothing changes when all records share a step)
-    fit_est = est if np.all(pdt == pdt.min()) else dataclasses.replace(
+    fit_est = est if measured or np.all(pdt == pdt.min()) else dataclasses.replace(
         est, response=est.response * np.exp(1j * w * (pdt - pdt.min())))
-    fit = fit_transfer_function(fit_est, ref_model.factored(output, surface), band_rad_s=band,
-                                fit_delay=settings.fit_delay, cancellation_rel=rules.cancellation_rel)
+    try:
+        fit = fit_transfer_function(fit_est, ref_model.factored(output, surface), band_rad_s=band,
+                                    fit_delay=settings.fit_delay, cancellation_rel=rules.cancellation_rel)
+    except InputError as exc:     # too few coherent lines: the modes are not judged, never fitted
+        fit = held_fit(ref_model.factored(output, surface), str(exc))
     steps = {r.dt_s for r in records}
     return ChannelValidation(
         name=f"{output}/{surface}", reference=ref_name, band_rad_s=band,
@@ -666,18 +737,24 @@ def _validate_channel(lm, lma, output: str, surface: str, records: list, sine_re
         vs_constant_density=vs_cd, estimate=est, magnitude_error_db=dm, phase_error_deg=dp,
         fit=fit, fitted_modes=fitted_modes(fit, ref_model, surface),
         modal_points=_modal_points(lm, lma, output, surface, est, sine_records, rules.coherence_min),
-        input_delay_s=float(steps.pop()) if len(steps) == 1 else float("nan"),
-        input_delay_ranges=ranges,
-        integration_error=integration, estimate_error=estimate_error, model_band_rad_s=model_band)
+        input_delay_s=0.0 if measured else float(steps.pop()) if len(steps) == 1 else float("nan"),
+        input_delay_ranges=() if measured else ranges,
+        integration_error=integration, estimate_error=estimate_error, model_band_rad_s=model_band,
+        co_inputs=co_shares)
 
 
 def validation_from_records(aircraft, condition, settings: SweepSettings, rules: BandRules, integrators,
-                            flown: dict, bands: dict, channels=CHANNELS) -> BodeValidation:
+                            flown: dict, bands: dict, channels=CHANNELS, models: tuple | None = None) -> BodeValidation:
     """Merge the flown frequency records (:func:`rq4verify.compare.experiments.plans.frequency_records`)
     per channel, compare with the linear models (``integrators``: those the records flew, for
-    the integration-error limit), fit."""
-    lm = build_linear_model(aircraft, condition)
-    lma = build_linear_model(aircraft, condition, altitude_coupled=True)
+    the integration-error limit), fit. ``models``: (constant-density, altitude-coupled)
+    LinearModel to compare with (default: both built from ``aircraft`` at ``condition``; a JSBSim
+    model's are the extraction's at JSBSim's trim)."""
+    if models is not None:
+        lm, lma = models
+    else:
+        lm = build_linear_model(aircraft, condition)
+        lma = build_linear_model(aircraft, condition, altitude_coupled=True)
     records, sine_records = {}, {}
     for key, f in flown.items():
         kind, surface, name = key.split("/", 2)
