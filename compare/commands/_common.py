@@ -20,7 +20,7 @@ if TYPE_CHECKING:   # annotations only: importing them pulls in numpy
 
 
 #: Commands that take ``--aircraft jsbsim:NAME`` (a JSBSim model; README, "Any JSBSim aircraft").
-JSBSIM_COMMANDS = ("trim", "derive", "linearize", "linear", "export", "steps", "run")
+JSBSIM_COMMANDS = ("trim", "derive", "linearize", "linear", "export", "steps", "bode", "run")
 
 
 def add_aircraft_argument(parser: argparse.ArgumentParser) -> None:
@@ -129,16 +129,22 @@ def tolerances_from_args(args):
     return default_tolerances() if path is None else Tolerances.load_overrides(path)
 
 
-def load_aircraft_arg(args) -> "AircraftData":
-    """The ``--aircraft`` data file with ``--derivative-frame`` applied (the one place it is)."""
-    # imported when the command runs, not at the top: keeps --help fast
-    from rq4verify.linear import load_aircraft
-    from rq4verify.linear.errors import InputError
+def refuse_jsbsim_model(args) -> None:
+    """InputError for ``--aircraft jsbsim:NAME`` (or ``--jsbsim-root``) on a command that flies data
+    files only, naming the commands that take a JSBSim model."""
+    from rq4verify.linear.errors import InputError   # numpy-free: keeps --help fast
     if isinstance(args.aircraft, str) and args.aircraft.startswith("jsbsim:"):
         raise InputError(f"rq4-verify {args.command} does not take a JSBSim model yet (--aircraft "
                          f"{args.aircraft}); the commands that do: {', '.join(JSBSIM_COMMANDS)}")
     if getattr(args, "jsbsim_root", None) is not None:
         raise InputError("--jsbsim-root needs --aircraft jsbsim:NAME (the model in that root)")
+
+
+def load_aircraft_arg(args) -> "AircraftData":
+    """The ``--aircraft`` data file with ``--derivative-frame`` applied (the one place it is)."""
+    # imported when the command runs, not at the top: keeps --help fast
+    from rq4verify.linear import load_aircraft
+    refuse_jsbsim_model(args)
     return load_aircraft(args.aircraft).with_derivative_frame(getattr(args, "derivative_frame", None))
 
 

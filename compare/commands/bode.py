@@ -14,6 +14,12 @@ JSON (``--json``): one key per channel (``"theta/elevator"``, ...) with
 records and (at the seed condition) the report's modal magnitudes.
 ``--out DIR`` writes ``bode.json`` (with the estimates), one CSV of each
 estimate and Bode/Nichols figures (SVG), atomically.
+
+With ``--aircraft jsbsim:NAME`` the same records fly through the JSBSim model's own surface
+commands, against the linear model of the derivatives extracted at JSBSim's trim, each output
+estimated per MEASURED surface with the share of a surface the FCS moves by itself taken out
+(:mod:`rq4verify.compare.runs.jsbsim_bode`); ``meta`` then also holds ``jsbsim`` (the model, the
+condition's source, the trim, the feedback loops, the notes).
 """
 
 from __future__ import annotations
@@ -22,8 +28,9 @@ from __future__ import annotations
 from rq4verify.errors import InputError
 
 from ._common import (add_aircraft_argument, add_condition_arguments, add_jobs_argument,
-                      add_output_arguments, add_tolerances_argument, jobs_from_args, load_aircraft_arg,
-                      output_folder, print_json, resolve_condition, tolerances_from_args)
+                      add_output_arguments, add_tolerances_argument, condition_label, jobs_from_args,
+                      jsbsim_spec_from_args, load_aircraft_arg, output_folder, print_json,
+                      resolve_condition, tolerances_from_args)
 
 NAME = "bode"
 HELP = "frequency sweeps in JSBSim vs the linear model: Bode/Nichols, coherence, TF fits"
@@ -69,20 +76,22 @@ def _settings(args):
     return SweepSettings(**kw)
 
 
-def bode_report(validation, tol) -> dict:
-    """The ``bode --json`` document."""
+def bode_report(validation, tol, jsbsim=None) -> dict:
+    """The ``bode --json`` document (``jsbsim``: a JSBSim model's JsbsimBodeResult, in ``meta``)."""
     # imported when the command runs, not at the top: keeps --help fast
     from rq4verify.compare.reference.magnitudes import seed_comparison   # numpy: when the command runs
     doc = {name: ch.to_dict() for name, ch in validation.channels.items()}
     meta = validation.to_dict()
     meta.pop("channels")
-    if validation.condition.name == "seed":
+    if validation.condition.name == "seed" and jsbsim is None:
         meta["seed_modal_magnitudes"] = [r.to_dict() for r in seed_comparison(validation, tol)]
+    if jsbsim is not None:
+        meta["jsbsim"] = jsbsim.to_dict()
     doc["meta"] = meta
     return doc
 
 
-def write_outputs(validation, out_dir, tol) -> list:
+def write_outputs(validation, out_dir, tol, jsbsim=None) -> list:
     """bode.json, <channel>.csv, <channel>_bode.svg, <channel>_nichols.svg in ``out_dir``
     (:data:`rq4verify.compare.report.style.FIGURE_FORMAT`)."""
     # imported when the command runs, not at the top: keeps --help fast
@@ -91,7 +100,7 @@ def write_outputs(validation, out_dir, tol) -> list:
     from rq4verify._text import json_text
     from rq4verify.compare.report.bode_plots import bode_figure, nichols_figure
     from rq4verify.compare.report.style import FIGURE_FORMAT, figure_bytes
-    doc = bode_report(validation, tol)
+    doc = bode_report(validation, tol, jsbsim=jsbsim)
     for name, ch in validation.channels.items():
         doc[name]["estimate"] = ch.estimate.to_dict()
     with OutputSet(out_dir, command="bode") as out:   # all or none; every path checked to stay inside out_dir
@@ -112,30 +121,60 @@ def _f(x, fmt):
     return "-" if x is None else format(x, fmt)
 
 
-def run(args) -> int:
-    # imported when the command runs, not at the top: keeps --help fast
-    from rq4verify.compare.runs.bode import SURFACES, validate   # numpy: imported when the command runs
-    tol = tolerances_from_args(args)
-    aircraft = load_aircraft_arg(args)
-    condition = resolve_condition(args, aircraft)
+def _surfaces(args) -> tuple:
+    from rq4verify.vocabulary import SURFACES   # numpy-free: keeps --help fast
     surfaces = tuple(s.strip() for s in args.surfaces.split(",") if s.strip())
     bad = [s for s in surfaces if s not in SURFACES]
     if bad or not surfaces:
         raise InputError(f"--surfaces takes a comma-separated subset of {', '.join(SURFACES)}")
+    return surfaces
+
+
+def run(args) -> int:
+    tol = tolerances_from_args(args)
+    surfaces = _surfaces(args)
+    spec = jsbsim_spec_from_args(args)
+    if spec is not None:
+        return _bode_jsbsim(args, spec, tol, surfaces)
+    # imported when the command runs, not at the top: keeps --help fast
+    from rq4verify.compare.runs.bode import validate   # numpy: imported when the command runs
+    aircraft = load_aircraft_arg(args)
+    condition = resolve_condition(args, aircraft)
     # imported when the command runs, not at the top: keeps --help fast
     from rq4verify.compare.flying.executor import ExecutorSpec
     validation = validate(aircraft, condition, _settings(args), tolerances=tol, surfaces=surfaces,
                           executor=ExecutorSpec(jobs=jobs_from_args(args)), quiet=args.quiet)
+    c = condition
+    return _report(args, validation, tol, f"{aircraft.title}: {c.altitude_m:.0f} m, {c.speed_kt:.1f} kt TAS; "
+                                          f"linear models at JSBSim's trim")
+
+
+def _bode_jsbsim(args, spec, tol, surfaces) -> int:
+    """``bode --aircraft jsbsim:NAME``: the records through the model's commands, estimated per
+    measured surface, against the extracted model (:func:`rq4verify.compare.runs.jsbsim_bode.jsbsim_bode`).
+    Records fly in this process (``--jobs`` is not used: a model's records share its trim)."""
+    # imported when the command runs, not at the top: keeps --help fast
+    from rq4verify.compare.runs.jsbsim_bode import jsbsim_bode
+
+    from ._jsbsim import jsbsim_condition_of   # keeps --help fast (it pulls in JSBSim)
+    condition, source = jsbsim_condition_of(args, spec)
+    result = jsbsim_bode(spec, condition, _settings(args), tolerances=tol, surfaces=surfaces,
+                         condition_source=source)
+    title = (f"{result.model} at {condition_label(condition)} ({source}); the extracted bare airframe at "
+             f"JSBSim's trim against estimates per measured surface")
+    return _report(args, result.validation, tol, title, jsbsim=result)
+
+
+def _report(args, validation, tol, title: str, jsbsim=None) -> int:
+    """Write ``--out``, print ``--json`` or the table; the exit code (0: the command measures)."""
     if args.out:
         with output_folder(args, args.out) as out:
-            write_outputs(validation, out, tol)
-    doc = bode_report(validation, tol)
+            write_outputs(validation, out, tol, jsbsim=jsbsim)
+    doc = bode_report(validation, tol, jsbsim=jsbsim)
     if args.json:
         print_json(doc)
         return 0
-    c = condition
-    print(f"{aircraft.title}: {c.altitude_m:.0f} m, {c.speed_kt:.1f} kt TAS; linear models at "
-          f"JSBSim's trim")
+    print(title)
     print("|dmag|, |dphase|: the JSBSim estimate against the reference model of each channel "
           "('vs': alt = altitude-coupled 5-state, 4st = constant-density 4-state), over the "
           "coherent band")
@@ -169,6 +208,18 @@ def run(args) -> int:
         for r in seed:
             print(f"  Table {r['table']:<5} {r['function']:<16} {r['quantity']:<22} "
                   f"{r['printed_db']:8.2f} {_f(r['estimate_db'], '8.2f')}  {r['verdict']}")
+    if jsbsim is not None:
+        # imported when the command runs, not at the top: keeps --help fast
+        from rq4verify.compare.verdicts.checks import Verdict
+        v = Verdict.of(validation.checks)
+        loops = jsbsim.feedback.get("loops") or {}
+        print(f"\nchecks ([frequency] tolerances): {v.n_passed} passed, {v.n_failed} failed, "
+              f"{v.n_not_judged} not judged of {v.n_checks}")
+        print("FCS loops (taken out of the estimates where they move another surface): "
+              + (", ".join(f"{k} <- {', '.join(f'{s} {g:.3g}' for s, g in d.items())}" for k, d in loops.items())
+                 or "none"))
+        for note in jsbsim.notes:
+            print(f"note: {note}")
     if args.out:
         print(f"\nwrote {args.out}")
     return 0

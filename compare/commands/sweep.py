@@ -6,7 +6,7 @@ import sys
 
 from ._common import (add_aircraft_argument, add_allow_not_judged_argument, add_category_argument,
                       add_output_arguments, add_tolerances_argument, output_folder, print_json,
-                      tolerances_from_args)
+                      refuse_jsbsim_model, tolerances_from_args)
 
 NAME = "sweep"
 HELP = ("trim sweep over an altitude x speed grid: analytic and JSBSim trim, linearization and "
@@ -109,6 +109,7 @@ def run(args) -> int:
     from ..runs.sweep import run_sweep
 
     tol = tolerances_from_args(args)
+    refuse_jsbsim_model(args)
     source = AircraftSource.load(args.aircraft, args.derivative_frame)
     altitudes = parse_range(args.altitude_m, "--altitude-m", ALTITUDE_RANGE_M, "m")
     speeds = parse_range(args.speed_kt, "--speed-kt", SPEED_RANGE_KT, "kt", open_interval=True)

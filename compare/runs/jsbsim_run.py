@@ -65,13 +65,14 @@ from ..verdicts.time import run_checks, size_classes, window_rules
 from ..verdicts.tolerances import Tolerances, default_tolerances
 
 __all__ = ["JsbsimRunResult", "EnvelopeEntry", "run_jsbsim_validation", "fly_jsbsim_model", "FEEDBACK_MODE", "NOT_RUN",
-           "RANGE_PAIRS"]
+           "RANGE_PAIRS", "matched_command"]
 
 #: How feedback inside a JSBSim model is treated (the report and summary.json state it).
 FEEDBACK_MODE = ("left in: the plant is compared open loop against the measured surfaces (the linear "
                  "reference is the bare airframe driven by the logged fcs/*-pos-rad)")
 #: The data-file job's stages not flown on a JSBSim model, with the reason.
-NOT_RUN = {"frequency": "the multisine sweeps are not flown on JSBSim models yet (steps only)",
+NOT_RUN = {"frequency": ("the multisine sweeps are flown by rq4-verify bode --aircraft jsbsim:NAME (the same "
+                         "records and checks, estimated per measured surface), not inside run"),
            "sas": "the SAS job writes into the data-file aircraft's own XML; a JSBSim model's FCS is its own"}
 #: Per subsystem: the (variable, coefficients) whose behaviour over the excited range is measured:
 #: the states and coefficients each subsystem's modes are governed by (short period: alpha, q with
@@ -342,7 +343,7 @@ MOVED_SHARE = 0.5
 MATCH_RTOL, MATCH_PROBES = 0.02, 16
 
 
-def _matched_command(sim, surface: str, amp_deg: float, rate: float) -> tuple[float, float, str]:
+def matched_command(sim, surface: str, amp_deg: float, rate: float) -> tuple[float, float, str]:
     """The command step [deg, this project's surface units] that moves the MEASURED surface by
     about ``amp_deg``; (command, measured surface step, note).
 
@@ -382,7 +383,7 @@ def _fly_step(sim, surface: str, amp_deg: float, duration: float, rate: float):
     """A matched step of ``amp_deg`` flown for ``duration`` [s] with the baseline removed, flown again
     for a quarter when it diverges (a model unstable in another axis leaves the atmosphere's range
     over a long phugoid window); (command InputSignal, run, matching note, shortened)."""
-    c, _, note = _matched_command(sim, surface, amp_deg, rate)
+    c, _, note = matched_command(sim, surface, amp_deg, rate)
     cmd = InputSignal.from_degrees(surface, "step", c)
     try:
         return cmd, sim.run([cmd], duration, rate, subtract_baseline=True), note, False
@@ -404,7 +405,7 @@ def _fly_like(sim, surface: str, amp_deg: float, run, rate: float):
     :mod:`rq4verify.compare.verdicts.causes`)."""
     duration = float(run.history["t_s"].iloc[-1])
     try:
-        c, _, _ = _matched_command(sim, surface, amp_deg, rate)
+        c, _, _ = matched_command(sim, surface, amp_deg, rate)
         return sim.run([InputSignal.from_degrees(surface, "step", c)], duration, rate,
                        subtract_baseline=True).history
     except InputError:
@@ -413,7 +414,7 @@ def _fly_like(sim, surface: str, amp_deg: float, run, rate: float):
 
 def _surface_step_deg(history, surface: str) -> float:
     """The measured surface step of a run [deg]: its value :data:`PROBE_S` after the step, where
-    :func:`_matched_command` matched it."""
+    :func:`matched_command` matched it."""
     return float(np.interp(PROBE_S, history["t_s"].to_numpy(), history[SURFACE_COLUMN[surface]].to_numpy()))
 
 
