@@ -124,7 +124,8 @@ DIMENSIONLESS_NAMES = ("coherence", "random_error", "usable", "zeta", "throttle"
                        "normalized")
 #: Columns that label a row rather than measure (verdicts, names, classes, JSBSim's integrator codes).
 LABEL_NAMES = ("record", "model", "channel", "unit", "case", "status", "reason", "key", "worst_check",
-               "fq_category", "fq_class", "name", "aircraft", "condition", "codes", "integrators")
+               "fq_category", "fq_class", "name", "aircraft", "condition", "codes", "integrators", "cause",
+               "fcs_class")
 #: Complex roots written as ``[re, im]`` in JSON: their unit is the s-plane's [1/s] (the name is the
 #: textbook's, kept since the first schema).
 COMPLEX_NAMES = {"eigenvalue": "1/s", "root": "1/s", "linear_root": "1/s"}

@@ -20,7 +20,7 @@ if TYPE_CHECKING:   # annotations only: importing them pulls in numpy
 
 
 #: Commands that take ``--aircraft jsbsim:NAME`` (a JSBSim model; README, "Any JSBSim aircraft").
-JSBSIM_COMMANDS = ("trim", "derive", "linearize", "linear", "export", "steps", "bode", "run")
+JSBSIM_COMMANDS = ("trim", "derive", "linearize", "linear", "export", "steps", "bode", "sweep", "run")
 
 
 def add_aircraft_argument(parser: argparse.ArgumentParser) -> None:

@@ -5,8 +5,8 @@ from __future__ import annotations
 import sys
 
 from ._common import (add_aircraft_argument, add_allow_not_judged_argument, add_category_argument,
-                      add_output_arguments, add_tolerances_argument, output_folder, print_json,
-                      refuse_jsbsim_model, tolerances_from_args)
+                      add_output_arguments, add_tolerances_argument, jsbsim_spec_from_args, output_folder,
+                      print_json, refuse_jsbsim_model, tolerances_from_args)
 
 NAME = "sweep"
 HELP = ("trim sweep over an altitude x speed grid: analytic and JSBSim trim, linearization and "
@@ -109,10 +109,13 @@ def run(args) -> int:
     from ..runs.sweep import run_sweep
 
     tol = tolerances_from_args(args)
-    refuse_jsbsim_model(args)
-    source = AircraftSource.load(args.aircraft, args.derivative_frame)
+    spec = jsbsim_spec_from_args(args)
     altitudes = parse_range(args.altitude_m, "--altitude-m", ALTITUDE_RANGE_M, "m")
     speeds = parse_range(args.speed_kt, "--speed-kt", SPEED_RANGE_KT, "kt", open_interval=True)
+    if spec is not None:
+        return _sweep_jsbsim(args, spec, tol, altitudes, speeds)
+    refuse_jsbsim_model(args)
+    source = AircraftSource.load(args.aircraft, args.derivative_frame)
     executor = executor_from_args(args, n_tasks=len(altitudes) * len(speeds))
     if executor.kind == "dask":
         probe_scheduler(executor.scheduler)   # before anything is written
@@ -157,6 +160,58 @@ def run(args) -> int:
     print(f"table: {written['csv']}")
     print(f"report: {written['html']}")
     return _exit(args, result)
+
+
+def _sweep_jsbsim(args, spec, tol, altitudes, speeds) -> int:
+    """``sweep --aircraft jsbsim:NAME``: at every point the model trimmed, its derivatives extracted and
+    compared with FGLinearization mode by mode (:func:`rq4verify.compare.runs.jsbsim_sweep.jsbsim_sweep`);
+    sweep.csv and sweep.json into ``--out``. The points are not cached."""
+    # imported when the command runs, not at the top: keeps --help fast
+    from rq4verify._io import OutputSet                  # keeps --help fast
+    from rq4verify._text import json_text                # keeps --help fast
+    from rq4verify.linear.errors import InputError       # keeps --help fast
+
+    from ..flying.executor import probe_scheduler        # keeps --help fast
+    from ..runs.jsbsim_sweep import jsbsim_sweep         # keeps --help fast
+    for flag, given in (("--sas", args.sas is not None), ("--sas-condition", args.sas_condition is not None),
+                        ("--verify-reused", args.verify_reused)):
+        if given:
+            raise InputError(f"{flag} takes a data file: a JSBSim model's sweep designs no SAS and keeps no "
+                             f"cache of points (drop {flag} with --aircraft {args.aircraft})")
+    executor = executor_from_args(args, n_tasks=len(altitudes) * len(speeds))
+    if executor.kind == "dask":
+        probe_scheduler(executor.scheduler)   # before anything is written
+    result = jsbsim_sweep(spec, altitudes, speeds, tolerances=tol, executor=executor, quiet=args.quiet)
+    doc = result.to_dict()
+    with output_folder(args, args.out) as out:
+        with OutputSet(out, command="sweep") as files:   # all or none; every path checked to stay inside out
+            csv = files.write_text("sweep.csv", result.to_pandas().to_csv(index=False, lineterminator="\n"))
+            js = files.write_text("sweep.json", json_text(doc))
+    if args.json:
+        print_json({**doc, "files": {"csv": str(csv), "json": str(js)}})
+    else:
+        c = result.counts()
+        print(f"{result.verdict.word}: {len(result.points)} points of {result.model} ({len(altitudes)} altitudes x "
+              f"{len(speeds)} speeds): {c['validated']} validated, {c['mismatch']} mismatch, {c['not_judged']} not "
+              f"judged, {c['no_trim']} no trim, {c['error']} error; the extraction against FGLinearization "
+              f"({result.wall_time_s:.1f} s on {executor.describe()})")
+        print(f"{'altitude m':>10} {'speed kt':>8} {'status':<10} {'alpha deg':>9} {'SP wn':>7} {'DR wn':>7} "
+              f"{'DR zeta':>7}  worst check / reason")
+        for p in result.points:
+            ext = p.modes.get("extraction", {})
+            sp, dr = ext.get("short_period", {}), ext.get("dutch_roll", {})
+            print(f"{p.altitude_m:10.0f} {p.speed_kt:8.1f} {p.status:<10} "
+                  f"{_num(p.alpha_deg, '9.3f')} {_num(sp.get('wn_rad_s'), '7.4f')} {_num(dr.get('wn_rad_s'), '7.4f')} "
+                  f"{_num(dr.get('zeta'), '7.4f')}  {p.worst_check if p.status == 'validated' else p.cause or p.reason[:90]}")
+        print(f"table: {csv}")
+    for p in result.points:
+        if p.status not in ("validated", "no_trim"):
+            print(f"  {p.status.upper()} {p.altitude_m:g} m, {p.speed_kt:g} kt: {p.reason}", file=sys.stderr)
+    return result.verdict.exit_code(args.allow_not_judged)
+
+
+def _num(x, fmt: str) -> str:
+    return format("-", f">{fmt.split('.')[0]}") if x is None else format(x, fmt)
 
 
 def _exit(args, result) -> int:
