@@ -9,8 +9,10 @@ from rq4verify._io import OutputSet
 from rq4verify._text import html_text, json_text
 
 from ..runs.batch import BatchResult, case_dir_name
+from ..runs.jsbsim_run import JsbsimRunResult
 from .html import CSS, SORT_JS, banner_html, frame_table_html, short_text, table_html, toc_html, verdict_css
 from .interactive import PLOTLY_JS, plotly_js_bytes
+from .jsbsim_report import write_jsbsim_report
 from .run_report import write_report
 
 __all__ = ["write_batch", "case_report_writer", "CASE_PLOTLY_SRC"]
@@ -23,7 +25,16 @@ def case_report_writer(static: bool = False):
     """The ``report`` of :func:`rq4verify.compare.runs.batch.run_batch`: each case's report
     folder, interactive pages sharing the batch folder's ``plotly.min.js`` (written by
     :func:`write_batch`), or ``static`` pages (picklable: it runs in the workers)."""
-    return partial(write_report, static=static, plotly_src=None if static else CASE_PLOTLY_SRC)
+    return partial(_write_case_report, static=static, plotly_src=None if static else CASE_PLOTLY_SRC)
+
+
+def _write_case_report(result, folder, static: bool = False, plotly_src=None):
+    """One case's report folder: a data file's run (:func:`write_report`) or a JSBSim model's
+    (:func:`~rq4verify.compare.report.jsbsim_report.write_jsbsim_report`, a text page: its figures are
+    ``run --out``'s)."""
+    if isinstance(result, JsbsimRunResult):
+        return write_jsbsim_report(result, folder)
+    return write_report(result, folder, static=static, plotly_src=plotly_src)
 
 
 def _pages_need_plotly(out_dir: Path, result: BatchResult) -> bool:

@@ -33,6 +33,15 @@ Configuration (TOML)
     condition = "seed"
     amplitude_deg = [0.5, 1.0, 2.0] # a list expands the case: one case per value
 
+A JSBSim model is a case's aircraft too: ``aircraft = "jsbsim:737"`` (the installed package's fleet,
+or ``jsbsim_root = "path"`` beside it, relative to this file); ``condition`` is then one of the
+model's airborne initialization files by name, or ``altitude_m``/``speed_kt``; ``input_set`` is
+``"all"`` (default: ``run --aircraft jsbsim:NAME``, the extraction against FGLinearization, the
+designed steps through the model's commands and the linearity envelope) or ``"steps"`` (without
+the envelope); ``amplitude_deg`` sets the step; ``stages`` and ``derivative_frame`` take a data file
+(the derivatives are extracted at the trim). Its key hashes the model's files
+(:class:`~rq4verify.compare.runs.fleet.JsbsimSource`).
+
 A list for ``aircraft``, ``condition``, ``altitude_m``, ``speed_kt``,
 ``input_set``, ``amplitude_deg`` or ``derivative_frame`` expands the case into the Cartesian
 product of its lists (in that key order); the expanded ids are
@@ -92,6 +101,8 @@ from ..verdicts.tolerances import Tolerances, default_tolerances
 from .pipeline import run_validation
 from ..flying.executor import ExecutorSpec, run_tasks
 from .points import package_version
+from .fleet import JsbsimSource
+from .jsbsim_run import run_jsbsim_validation
 from .source import AircraftSource
 
 _BASE = ("audit", "linear", "xml", "trim", "linearization")
@@ -105,7 +116,10 @@ INPUT_SETS = {
 }
 EMBEDDED_AIRCRAFT = "rq4a"
 _CASE_KEYS = ("id", "aircraft", "condition", "altitude_m", "speed_kt", "input_set", "stages",
-              "amplitude_deg", "derivative_frame")
+              "amplitude_deg", "derivative_frame", "jsbsim_root")
+#: The input sets of a JSBSim model's case: its stages (what ``run --aircraft jsbsim:NAME`` does).
+JSBSIM_INPUT_SETS = {"all": ("trim", "linearization", "time_domain", "envelope"),
+                     "steps": ("trim", "linearization", "time_domain")}
 _EXPANDABLE = ("aircraft", "condition", "altitude_m", "speed_kt", "input_set", "amplitude_deg",
                "derivative_frame")
 #: Most cases one batch accepts after expansion (counted before anything is expanded).
@@ -155,6 +169,8 @@ class BatchCase:
     derivative_frame : str
         The derivative frame the case runs in (``"stability"`` or
         ``"body_fixed"``; the data file's unless the case sets it).
+    jsbsim_root : str
+        A JSBSim model's root ("" for a data file, or the installed package's fleet).
     """
 
     case_id: str
@@ -167,6 +183,12 @@ class BatchCase:
     stages: tuple
     amplitude_deg: float | None
     derivative_frame: str = "stability"
+    jsbsim_root: str = ""
+
+    @property
+    def is_jsbsim(self) -> bool:
+        """The case flies a JSBSim model (``aircraft = "jsbsim:NAME"``)."""
+        return self.aircraft_label.startswith("jsbsim:")
 
     def condition(self) -> FlightCondition:
         return FlightCondition.from_isa(self.altitude_m, self.speed_kt, name=self.condition_name)
@@ -174,6 +196,8 @@ class BatchCase:
     def to_dict(self) -> dict:
         d = dataclasses.asdict(self)
         d["stages"] = list(self.stages)
+        if not self.jsbsim_root:
+            d.pop("jsbsim_root")     # a data file's case: its key as before the field
         return d
 
 
@@ -321,10 +345,15 @@ def _number(values, key, where, fail) -> float:
 def _make_case(cid, values, where, base_dir: Path, sources, fail, tol: Tolerances) -> BatchCase:
     ac = values.get("aircraft", EMBEDDED_AIRCRAFT)
     if not isinstance(ac, str) or not ac.strip():
-        fail(f"must be \"{EMBEDDED_AIRCRAFT}\" or the path of a data file, got {ac!r}", f"{where}.aircraft")
+        fail(f"must be \"{EMBEDDED_AIRCRAFT}\", the path of a data file or jsbsim:NAME, got {ac!r}",
+             f"{where}.aircraft")
     problem = text_problem(ac)
     if problem:
         fail(problem, f"{where}.aircraft")
+    if ac.startswith("jsbsim:"):
+        return _make_jsbsim_case(cid, ac, values, where, base_dir, sources, fail, tol)
+    if "jsbsim_root" in values:
+        fail("takes a JSBSim model: give aircraft = \"jsbsim:NAME\" with it, or drop it", f"{where}.jsbsim_root")
     if ac == EMBEDDED_AIRCRAFT:
         src_path = None
     else:
@@ -397,6 +426,60 @@ def _make_case(cid, values, where, base_dir: Path, sources, fail, tol: Tolerance
                      derivative_frame=frame)
 
 
+def _make_jsbsim_case(cid, ac, values, where, base_dir: Path, sources, fail, tol: Tolerances) -> BatchCase:
+    """A case whose aircraft is a JSBSim model (module docstring)."""
+    for key, why in (("stages", "the stages of a data file's pipeline; give input_set = \"all\" or \"steps\""),
+                     ("derivative_frame", "the frame of a data file's derivatives (a JSBSim model's are "
+                                          "extracted at the trim)")):
+        if key in values:
+            fail(f"takes a data file: {why}", f"{where}.{key}")
+    root = values.get("jsbsim_root")
+    if root is not None:
+        if not isinstance(root, str) or not root.strip() or text_problem(root):
+            fail(f"must be the path of a JSBSim root (the folder that holds aircraft/NAME/NAME.xml), got {root!r}",
+                 f"{where}.jsbsim_root")
+        root = str(Path(root) if Path(root).is_absolute() else (base_dir / root))
+    key = f"{ac}@{root or ''}"
+    if key not in sources:
+        try:
+            sources[key] = JsbsimSource.load(ac, root)
+        except InputError as exc:
+            fail(str(exc), f"{where}.aircraft")
+    source = sources[key]
+    # JSBSim side: the model's initialization files
+    from rq4verify.nonlinear.jsbsim_model import jsbsim_condition
+    if "condition" in values:
+        name = values["condition"]
+        if not isinstance(name, str):
+            fail(f"must be an initialization file's name (string), got {name!r}", f"{where}.condition")
+        try:
+            cond, _ = jsbsim_condition(source.spec, name)
+        except InputError as exc:
+            fail(str(exc), f"{where}.condition")
+        altitude_m, speed_kt, cname = float(cond.altitude_m), float(cond.speed_kt), name
+    else:
+        altitude_m = _number(values, "altitude_m", where, fail)
+        speed_kt = _number(values, "speed_kt", where, fail)
+        cname = "custom"
+        try:
+            FlightCondition.from_isa(altitude_m, speed_kt)
+        except InputError as exc:
+            fail(str(exc).replace("; give --altitude-m in that range", ""),
+                 f"{where}.{'altitude_m' if 'altitude' in str(exc) else 'speed_kt'}")
+    input_set = values.get("input_set", "all")
+    if input_set not in JSBSIM_INPUT_SETS:
+        fail(f"a JSBSim model's case takes input_set {' or '.join(repr(k) for k in JSBSIM_INPUT_SETS)} (the "
+             f"steps through its commands, with or without the linearity envelope), got {input_set!r}",
+             f"{where}.input_set")
+    amplitude = _number(values, "amplitude_deg", where, fail) if "amplitude_deg" in values else None
+    if amplitude is not None and not amplitude_ok(amplitude, tol):
+        fail(f"{amplitude:g} deg {amplitude_rule(tol)}", f"{where}.amplitude_deg")
+    return BatchCase(case_id=cid, aircraft_label=source.label, aircraft_sha256=source.sha256,
+                     condition_name=cname, altitude_m=altitude_m, speed_kt=speed_kt, input_set=input_set,
+                     stages=JSBSIM_INPUT_SETS[input_set], amplitude_deg=amplitude, derivative_frame="stability",
+                     jsbsim_root=root or "")
+
+
 # ---------------------------------------------------------------------------
 # running
 
@@ -416,9 +499,10 @@ class CaseTask:
     """One case to run (pickled to the worker)."""
 
     case: BatchCase
-    aircraft: AircraftData
+    aircraft: AircraftData | None
     tolerances: Tolerances | None = None
     report: Callable | None = None
+    spec: object = None     # a JSBSim model's JsbsimModelSpec (aircraft None)
 
 
 #: The statuses of a case: ``not_judged`` (no check failed, one or more could not be judged) and
@@ -600,9 +684,12 @@ class CaseResult:
         return d
 
 
-def case_outside_envelope(aircraft: AircraftData, case: BatchCase) -> str:
+def case_outside_envelope(aircraft: AircraftData | None, case: BatchCase) -> str:
     """The limits of the data's envelope the case's condition breaks, joined ("" inside it, or
-    when the condition does not trim: the run says so), :func:`rq4verify.linear.model.condition_violations`."""
+    when the condition does not trim: the run says so), :func:`rq4verify.linear.model.condition_violations`.
+    A JSBSim model (``aircraft`` None) has no data envelope: its envelope is where it trims."""
+    if aircraft is None:
+        return ""
     return "; ".join(condition_violations(aircraft, case.condition()) or ())
 
 
@@ -611,6 +698,8 @@ def run_case(task: CaseTask) -> CaseResult:
     case = task.case
     t0 = time.perf_counter()
     try:
+        if task.spec is not None:
+            return _run_jsbsim_case(task, t0)
         condition = case.condition()
         outside = case_outside_envelope(task.aircraft, case)
         if outside:   # run and report it, marked; never a passed case
@@ -637,6 +726,25 @@ def run_case(task: CaseTask) -> CaseResult:
     except Exception as exc:  # noqa: BLE001 - one bad case must not stop the batch
         return CaseResult(case=case, status="error", reason=f"internal error: {type(exc).__name__}: {exc}",
                           wall_time_s=time.perf_counter() - t0)
+
+
+def _run_jsbsim_case(task: CaseTask, t0: float) -> CaseResult:
+    """A JSBSim model's case: :func:`rq4verify.compare.runs.jsbsim_run.run_jsbsim_validation` (the
+    envelope with ``input_set = "all"``), its report folder by ``task.report``."""
+    case = task.case
+    source = ("the case's condition" if case.condition_name == "custom"
+              else f"initialization file {case.condition_name}")
+    result = run_jsbsim_validation(task.spec, case.condition(), condition_source=source, tolerances=task.tolerances,
+                                   amplitude_deg=case.amplitude_deg, envelope="envelope" in case.stages)
+    files = {}
+    if task.report is not None:
+        with TempDir("batch") as tmp:
+            report_dir = Path(tmp) / "report"
+            task.report(result, report_dir)
+            files = {f.relative_to(report_dir).as_posix(): f.read_bytes()
+                     for f in sorted(report_dir.rglob("*")) if f.is_file()}
+    return CaseResult.judged(case, [CaseCheck.from_check(c) for c in result.checks],
+                             wall_time_s=time.perf_counter() - t0, report_files=tuple(sorted(files)), files=files)
 
 
 # ---------------------------------------------------------------------------
@@ -946,10 +1054,11 @@ def run_batch(config: BatchConfig, out_dir: str | Path, *, tolerances: Tolerance
     # locked; a folder with another command's results is refused, a killed batch's temporaries go
     with output_folder(out_dir, command="batch") as out:
         store = CaseStore(out, tol.sha256)
-        sources = {s.label: s for s in config.aircraft.values()}
+        sources = {(s.label, s.sha256): s for s in config.aircraft.values()}
         t0 = time.perf_counter()
-        aircraft = [sources[c.aircraft_label].aircraft.with_derivative_frame(c.derivative_frame)
-                    for c in config.cases]
+        src = [sources[(c.aircraft_label, c.aircraft_sha256)] for c in config.cases]
+        aircraft = [None if s.aircraft is None else s.aircraft.with_derivative_frame(c.derivative_frame)
+                    for s, c in zip(src, config.cases)]
 
         def load(i: int) -> CaseResult | None:   # the envelope found again, never read from the record
             return store.load(config.cases[i], outside=case_outside_envelope(aircraft[i], config.cases[i]))
@@ -959,7 +1068,8 @@ def run_batch(config: BatchConfig, out_dir: str | Path, *, tolerances: Tolerance
         stored = {i: load(i) for i in checked}                          # with their checks, to compare
         todo = [i for i, r in enumerate(results) if r is None]
         work = todo + checked
-        tasks = [CaseTask(case=config.cases[i], aircraft=aircraft[i], tolerances=tol, report=report) for i in work]
+        tasks = [CaseTask(case=config.cases[i], aircraft=aircraft[i], tolerances=tol, report=report,
+                          spec=getattr(src[i], "spec", None)) for i in work]
         failures = []
 
         def save(j, res: CaseResult) -> CaseResult:

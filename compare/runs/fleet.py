@@ -75,7 +75,8 @@ from .points import package_version
 
 __all__ = ["FLEET_STATUSES", "VERIFIED_STATUSES", "UNVERIFIED_STATUSES", "FLEET_COLUMNS", "FleetModel",
            "ConditionAttempt", "FleetModelResult", "FleetTask", "FleetResult", "ReasonCount", "fleet_models",
-           "model_key", "verify_fleet_model", "FleetStore", "run_fleet", "fleet_table", "reason_histogram"]
+           "model_key", "verify_fleet_model", "FleetStore", "run_fleet", "fleet_table", "reason_histogram",
+           "JsbsimSource"]
 
 #: A model that trims: its status is derived from its checks.
 VERIFIED_STATUSES = ("passed", "failed", "not_judged")
@@ -183,6 +184,50 @@ def fleet_models(jsbsim_root: str | Path | None = None, names=None) -> tuple:
         _tree_digest(h, root, root / "aircraft" / n)
         out.append(FleetModel(name=n, root_dir=str(root), installed=installed, model_sha256=h.hexdigest()))
     return tuple(out)
+
+
+@dataclass(frozen=True, eq=False)
+class JsbsimSource:
+    """A JSBSim model for runs (a batch case's ``aircraft = "jsbsim:NAME"``): its spec and a digest of
+    every file JSBSim reads for it.
+
+    Parameters
+    ----------
+    spec : JsbsimModelSpec
+        The model (:func:`rq4verify.nonlinear.jsbsim_model.resolve_model`).
+    label : str
+        ``jsbsim:NAME`` (and its root when it is not the installed package's).
+    sha256 : str
+        SHA-256 of the model's :attr:`FleetModel.model_sha256` (its folder, the root's ``engine/``
+        and ``systems/``) and the JSBSim version: a case's key changes with any of them.
+    """
+
+    spec: object
+    label: str
+    sha256: str
+
+    #: A JSBSim model has no data file: its derivatives are extracted at each case's trim.
+    aircraft = None
+
+    @classmethod
+    def load(cls, text: str, jsbsim_root: str | Path | None = None) -> "JsbsimSource":
+        """Resolve ``jsbsim:NAME`` (in ``jsbsim_root``, default the installed package's fleet).
+
+        Raises
+        ------
+        InputError
+            The model is not in the root (the message gives the closest names).
+        """
+        # JSBSim side: the model and its files are resolved by rq4verify.nonlinear
+        from rq4verify.nonlinear.jsbsim_model import jsbsim_version, resolve_model
+        spec = resolve_model(text, jsbsim_root)
+        model = fleet_models(jsbsim_root, [spec.name])[0]
+        digest = hashlib.sha256(f"{model.model_sha256}:{jsbsim_version()}".encode()).hexdigest()
+        return cls(spec=spec, label=spec.label, sha256=digest)
+
+    def to_dict(self) -> dict:
+        """``name``, ``label`` and ``sha256``."""
+        return {"name": self.spec.name, "label": self.label, "sha256": self.sha256}
 
 
 def _condition_rule() -> dict:
