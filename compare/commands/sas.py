@@ -38,6 +38,12 @@ def run(args) -> int:
     from ..runs.sas import parse_loops, run_sas
 
     tol = tolerances_from_args(args)
+    if isinstance(args.aircraft, str) and args.aircraft.startswith("jsbsim:"):
+        from rq4verify.linear.errors import InputError   # numpy-free: keeps --help fast
+        raise InputError(f"rq4-verify sas writes its loops into the FCS of the JSBSim model it generates from a data "
+                         f"file, and a JSBSim model's FCS is its own; design on the model's extracted derivatives: "
+                         f"rq4-verify derive --aircraft {args.aircraft} --out model.toml, then rq4-verify sas "
+                         f"--aircraft model.toml")
     aircraft = load_aircraft_arg(args)
     condition = resolve_condition(args, aircraft)
     loops = parse_loops(args.loops)

@@ -207,3 +207,9 @@ def test_no_mirror_or_a_mirror_that_did_not_move_gives_no_candidate():
     flown, c = _mirrored(lambda s, t: s * np.ones_like(t), steps_deg=(0.5, 0.0))
     assert _amplitude_causes(flown, c) == []
     assert _amplitude_causes(_Flown("elevator", flown.command, c, flown.history), c) == []
+
+
+def test_sas_on_a_jsbsim_model_says_how_to_design_on_its_derivatives(capsys):
+    assert main(["sas", "--aircraft", "jsbsim:737"]) == EXIT_BAD_INPUT
+    err = capsys.readouterr().err
+    assert "rq4-verify derive --aircraft jsbsim:737 --out model.toml" in err and "Traceback" not in err
