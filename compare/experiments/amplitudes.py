@@ -111,42 +111,50 @@ def input_amplitudes(linear_model, tol: Tolerances, forced_deg: float | None = N
     if forced_deg is not None:
         return {s: Derived(float(forced_deg), "deg", FORCED_AMPLITUDE_REASON) for s in SURFACES}
     small = size_classes(tol)[0]
-    name, v_max, a_max = small.name, small.speed_rel, small.angle_rad
     rules = window_rules(tol)
-    dt = 1.0 / BASE_RATE_HZ
     out = {}
     for surf in SURFACES:
-        sizes = []
-        for kind in ("step", "ramp"):
-            inp = InputSignal.from_degrees(surf, kind, 1.0, ramp_time_s=REPORT_RAMP_TIME_S)
-            if surf == "elevator":
-                window = longitudinal_window(linear_model, rules)
-                t = np.arange(0.0, window.end_s + 1e-9, 0.1)
-                lin = linear_response(linear_model, [inp], t, dt)
-            else:
-                t = np.arange(0.0, lateral_duration_s(linear_model, rules) + 1e-9, 0.05)
-                lin = linear_response(linear_model, [inp], t, dt)
-                # the window of the amplitude at the cap (beta and phi bound it themselves)
-                at_cap = lin.copy()
-                cols = [c for c in at_cap.columns if c != "t_s"]
-                at_cap[cols] = at_cap[cols] * MAX_DESIGN_AMPLITUDE_DEG
-                window = lateral_window(linear_model, at_cap, small, rules)
-            sizes.append(response_size(linear_model, lin, window))
-        v1 = max(s["speed_rel"] for s in sizes)
-        a1 = max(s["angle_rad"] for s in sizes)
-        cap = (MAX_DESIGN_AMPLITUDE_DEG, f"the small class's measured amplitude {MAX_DESIGN_AMPLITUDE_DEG:g} deg")
-        limits = {}
-        if v1 > 0:
-            limits["speed"] = (v_max / v1, f"peak abs(dV/V) {100 * v1:.3g} %/deg of the linear "
-                                           f"step/ramp <= {100 * v_max:g} % ([nrmse.{name}] speed_rel)")
-        if a1 > 0:
-            limits["angle"] = (a_max / a1, f"peak abs(alpha), abs(beta) {math.degrees(a1):.3g} deg/deg "
-                                           f"<= {math.degrees(a_max):.3g} deg (a_max of [nrmse.{name}])")
-        chosen, _, why = limited_amplitude_deg(cap, limits, round_down_125)
-        resp = (f"; response at {chosen:g} deg: abs(dV/V) {100 * v1 * chosen:.3g} %, abs(alpha/beta) "
-                f"{math.degrees(a1) * chosen:.3g} deg")
-        out[surf] = Derived(chosen, "deg", f"largest 1-2-5 amplitude within: {why}{resp}")
+        try:
+            out[surf] = _surface_amplitude(linear_model, surf, small, rules)
+        except InputError as exc:     # nothing sizes the window: left undesigned, with the reason
+            out[surf] = Derived(None, "deg", str(exc))
     return out
+
+
+def _surface_amplitude(linear_model, surf: str, small, rules) -> Derived:
+    """:func:`input_amplitudes` of one surface."""
+    name, v_max, a_max = small.name, small.speed_rel, small.angle_rad
+    dt = 1.0 / BASE_RATE_HZ
+    sizes = []
+    for kind in ("step", "ramp"):
+        inp = InputSignal.from_degrees(surf, kind, 1.0, ramp_time_s=REPORT_RAMP_TIME_S)
+        if surf == "elevator":
+            window = longitudinal_window(linear_model, rules)
+            t = np.arange(0.0, window.end_s + 1e-9, 0.1)
+            lin = linear_response(linear_model, [inp], t, dt)
+        else:
+            t = np.arange(0.0, lateral_duration_s(linear_model, rules) + 1e-9, 0.05)
+            lin = linear_response(linear_model, [inp], t, dt)
+            # the window of the amplitude at the cap (beta and phi bound it themselves)
+            at_cap = lin.copy()
+            cols = [c for c in at_cap.columns if c != "t_s"]
+            at_cap[cols] = at_cap[cols] * MAX_DESIGN_AMPLITUDE_DEG
+            window = lateral_window(linear_model, at_cap, small, rules)
+        sizes.append(response_size(linear_model, lin, window))
+    v1 = max(s["speed_rel"] for s in sizes)
+    a1 = max(s["angle_rad"] for s in sizes)
+    cap = (MAX_DESIGN_AMPLITUDE_DEG, f"the small class's measured amplitude {MAX_DESIGN_AMPLITUDE_DEG:g} deg")
+    limits = {}
+    if v1 > 0:
+        limits["speed"] = (v_max / v1, f"peak abs(dV/V) {100 * v1:.3g} %/deg of the linear "
+                                       f"step/ramp <= {100 * v_max:g} % ([nrmse.{name}] speed_rel)")
+    if a1 > 0:
+        limits["angle"] = (a_max / a1, f"peak abs(alpha), abs(beta) {math.degrees(a1):.3g} deg/deg "
+                                       f"<= {math.degrees(a_max):.3g} deg (a_max of [nrmse.{name}])")
+    chosen, _, why = limited_amplitude_deg(cap, limits, round_down_125)
+    resp = (f"; response at {chosen:g} deg: abs(dV/V) {100 * v1 * chosen:.3g} %, abs(alpha/beta) "
+            f"{math.degrees(a1) * chosen:.3g} deg")
+    return Derived(chosen, "deg", f"largest 1-2-5 amplitude within: {why}{resp}")
 
 
 def closed_loop_amplitude_deg(model, inp_unit: InputSignal, duration_s: float, dt_s: float,

@@ -89,8 +89,16 @@ class ExperimentDesign:
     amplitude_deg: dict = field(default_factory=dict)
 
     def amplitude_of(self, surface: str, default: float = MAX_DESIGN_AMPLITUDE_DEG) -> float:
-        """The designed input amplitude [deg] of ``surface`` (:func:`input_amplitudes`)."""
+        """The designed input amplitude [deg] of ``surface`` (:func:`input_amplitudes`).
+
+        Raises
+        ------
+        InputError
+            The model left the surface's amplitude undesigned (its value None: a lateral model
+            without an oscillatory Dutch roll has no window to size it), with the reason."""
         d = self.amplitude_deg.get(surface)
+        if d is not None and d.value is None:
+            raise InputError(f"the {surface} amplitude is not designed: {d.reason}")
         return default if d is None else d.value
 
     @property

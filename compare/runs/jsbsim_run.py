@@ -533,12 +533,14 @@ def _fly(spec, condition, ext, design, models, tol, amplitude_deg, envelope: boo
         rate = 1.0 / dt
         for surface in SURFACES:
             sub = SUBSYSTEM_OF_SURFACE[surface]
-            amp = design.amplitude_of(surface) if amplitude_deg is None else amplitude_deg
-            duration = _duration_s(surface, models, rules)
-            try:
+            amp = amplitude_deg
+            try:      # a surface the design could not size (no Dutch roll) is not flown, with the reason
+                amp = design.amplitude_of(surface) if amplitude_deg is None else amplitude_deg
+                duration = _duration_s(surface, models, rules)
                 cmd, run, note, short = _fly_step(sim, surface, amp, duration, rate)
             except InputError as exc:
-                steps.append(_Flown(surface, InputSignal.from_degrees(surface, "step", amp), None, None, str(exc)))
+                steps.append(_Flown(surface, InputSignal.from_degrees(surface, "step", amp or 0.0), None, None,
+                                    str(exc)))
                 continue
             if note:
                 notes.append(note)
@@ -602,8 +604,9 @@ def _judge(model, ext, trim, flown: dict, models: dict, tol: Tolerances, lin_cmp
         sub = SUBSYSTEM_OF_SURFACE[f.surface]
         if f.comparison is None:
             for state_col in _channels(models[sub], sub):
-                checks.append(not_judged_check(f"time.{key}.{state_col}.nrmse", "time_domain", "%",
-                                               f"the step was not flown to its end: {f.failure}"))
+                why = (f"the step was not flown: {f.failure}" if "amplitude is not designed" in f.failure
+                       else f"the step was not flown to its end: {f.failure}")
+                checks.append(not_judged_check(f"time.{key}.{state_col}.nrmse", "time_domain", "%", why))
             continue
         c = f.comparison
         mine = [_judgeable(k) for k in run_checks(c, key, tol)]

@@ -213,3 +213,21 @@ def test_sas_on_a_jsbsim_model_says_how_to_design_on_its_derivatives(capsys):
     assert main(["sas", "--aircraft", "jsbsim:737"]) == EXIT_BAD_INPUT
     err = capsys.readouterr().err
     assert "rq4-verify derive --aircraft jsbsim:737 --out model.toml" in err and "Traceback" not in err
+
+
+@pytest.mark.slow
+def test_a_model_without_a_dutch_roll_keeps_its_lateral_steps_not_judged(tmp_path, capsys):
+    """The XB-70 at 9000 m, 311.5 kt (the fleet's cruise point): its extracted lateral model has two
+    real roots where the Dutch roll would be, so nothing sizes the lateral windows: the aileron and
+    rudder steps are not flown and their 10 channels are not judged, with that reason (exit 3);
+    the rest of the job runs (was: exit 2 for the whole model)."""
+    out = tmp_path / "out"
+    code = main(["run", "--aircraft", "jsbsim:XB-70", "--altitude-m", "9000", "--speed-kt", "311.5",
+                 "--out", str(out)])
+    assert code == 3
+    d = json.loads((out / "summary.json").read_text())
+    lateral = [c for c in d["checks"] if c["name"].startswith(("time.aileron_step.", "time.rudder_step."))]
+    assert len(lateral) == 10
+    assert all("amplitude is not designed: the lateral model has no Dutch roll" in c["not_judged"]
+               for c in lateral)
+    assert any(c["name"].startswith("jsbsim_linearization.") for c in d["checks"])
