@@ -362,7 +362,7 @@ def channel_band(linear_model, surface: str, decade_below: float = 10.0,
     if missing:
         raise InputError(f"the linear model has no classical {' and no '.join(missing)} mode for the "
                          f"{surface} band (its roots are not the classical pattern): the frequency "
-                         f"sweep cannot be designed from its modes; check the data file's derivatives")
+                         f"sweep cannot be designed from its modes; check the derivatives it is built from")
     lo = max(BAND_FLOOR_RAD_S, _mode_frequency_rad_s(slow) / decade_below)
     hi = min(BAND_CEILING_RAD_S, _mode_frequency_rad_s(fast) * factor_above)
     return ChannelBand(surface, float(lo), float(hi), slow.name, fast.name, excluded)

@@ -44,6 +44,7 @@ from ..frequency import excitation as ex
 from ..frequency.validation import BodeValidation, SweepSettings, validation_from_records
 from .jsbsim_run import matched_command
 from ..time.measured import SURFACE_COLUMN
+from ..verdicts.checks import not_judged_check
 from ..verdicts.frequency import band_rules, bode_checks
 from ..verdicts.tolerances import Tolerances
 
@@ -203,15 +204,34 @@ def jsbsim_bode(spec, condition, settings: SweepSettings | None = None, *, toler
     settings = dataclasses.replace(
         settings, coarse_dt_s=design.dt_s if settings.coarse_dt_s is None else settings.coarse_dt_s,
         fine_dt_s=design.dt_s if settings.fine_dt_s is None else settings.fine_dt_s)
-    bands, specs = frequency_records(lm, settings, design, tol, surfaces, channels)
+    bands, specs, unplanned = {}, [], {}
+    for surface in surfaces:      # a surface whose band the extracted modes cannot set: its channels not judged
+        try:
+            b, sp = frequency_records(lm, settings, design, tol, (surface,), channels)
+        except InputError as exc:
+            unplanned[surface] = str(exc)
+            continue
+        bands.update(b)
+        specs += sp
+    if not specs:
+        raise InputError("no frequency record can be designed from the extracted model's modes: "
+                         + "; ".join(f"{k}: {v}" for k, v in unplanned.items()))
     timings["extraction"] = time.perf_counter() - t0
     t0 = time.perf_counter()
     flown, notes = _fly_records(spec, condition, ext, specs, lm)
     timings["records"] = time.perf_counter() - t0
     t0 = time.perf_counter()
+    planned = tuple((o, s) for o, s in channels if s not in unplanned)
     v = validation_from_records(ac, cond, settings, band_rules(tol, settings), design.integrators, flown, bands,
-                                channels, models=(lm, lma))
+                                planned, models=(lm, lma))
     checks = [c for name, ch in v.channels.items() for c in bode_checks(name, ch, tol)]
+    for output, surface in channels:      # kept, not judged: a check is never passed by leaving it out
+        if surface in unplanned:
+            key = f"{output}_{surface}"
+            checks += [not_judged_check(f"bode.{key}.max_mag_error_db", "frequency", "dB", unplanned[surface],
+                                        tolerance=tol.frequency.magnitude_db),
+                       not_judged_check(f"bode.{key}.max_phase_error_deg", "frequency", "deg", unplanned[surface],
+                                        tolerance=tol.frequency.phase_deg)]
     v = dataclasses.replace(v, checks=tuple(checks), tolerances=tol)
     timings["analysis"] = time.perf_counter() - t0
     loops = {k: {s: g for s, g in ext.controls[k].fcs_gain.items() if abs(g) > 1e-9} for k in SURFACES}

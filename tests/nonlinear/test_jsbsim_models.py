@@ -320,7 +320,7 @@ def test_initialization_files_by_name():
 
 
 def test_jsbsim_aircraft_on_a_command_that_does_not_take_it(capsys):
-    assert main(["sweep", "--aircraft", "jsbsim:737"]) == EXIT_BAD_INPUT
+    assert main(["uncertainty", "--aircraft", "jsbsim:737"]) == EXIT_BAD_INPUT
     assert "does not take a JSBSim model yet" in capsys.readouterr().err
     assert main(["trim", "--jsbsim-root", "/tmp"]) == EXIT_BAD_INPUT
 
