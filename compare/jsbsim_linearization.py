@@ -46,6 +46,7 @@ from rq4verify.linear.model import LinearModel, build_linear_model, trim_point_a
 from rq4verify.linear.modes import Modes, identify_modes
 from rq4verify.linear.rigid_body import RIGID_BODY_STATES, rigid_body_statespace
 from rq4verify.vocabulary import MODES, OSCILLATORY_MODES
+from rq4verify.vocabulary import short_names
 
 __all__ = ["rigid_body_modes", "ModeAgreement", "Attribution", "JsbsimLinearizationComparison",
            "compare_jsbsim_linearization", "MODES", "DYNAMIC_FCS_SHARE"]
@@ -141,11 +142,11 @@ def with_fcs_feedback(lm: LinearModel, gains: dict) -> tuple[np.ndarray, np.ndar
     """A of the longitudinal and lateral models with u = K x closed (``gains[surface][state]``)."""
     lon = np.asarray(lm.longitudinal.A).copy()
     Blon = np.asarray(lm.longitudinal.B)
-    for j, s in enumerate(lm.longitudinal.state_labels):
+    for j, s in enumerate(short_names(lm.longitudinal.state_labels)):
         lon[:, j] += Blon[:, 0] * gains["elevator"].get(s, 0.0)
     lat = np.asarray(lm.lateral.A).copy()
     Blat = np.asarray(lm.lateral.B)
-    for j, s in enumerate(lm.lateral.state_labels):
+    for j, s in enumerate(short_names(lm.lateral.state_labels)):
         lat[:, j] += Blat[:, 0] * gains["aileron"].get(s, 0.0) + Blat[:, 1] * gains["rudder"].get(s, 0.0)
     return lon, lat
 
@@ -308,7 +309,7 @@ def _altitude_coupled(ac, cond, at, gains, lm, lin) -> tuple[Modes, Modes]:
     lon_h = build_linear_model(ac, cond, altitude_coupled=True, trim=at).longitudinal
     A = np.asarray(lon_h.A).copy()
     B = np.asarray(lon_h.B)
-    for j, s in enumerate(lon_h.state_labels):
+    for j, s in enumerate(short_names(lon_h.state_labels)):
         A[:, j] += B[:, 0] * gains["elevator"].get(s, 0.0)
     lat_k = with_fcs_feedback(lm, gains)[1]
     st = list(_LON) + ["h"]

@@ -30,6 +30,7 @@ from rq4verify.linear.flight_condition import FlightCondition
 from rq4verify.linear.model import build_linear_model, trim_analytic, trim_point_at
 from rq4verify.linear.modes import Modes, identify_modes
 from rq4verify.vocabulary import MODE_QUANTITIES
+from rq4verify.vocabulary import short_names
 
 __all__ = ["ModeDifference", "ElementDifference", "LinearizationComparison", "compare_modes",
            "compare_elements", "compare_linearization", "compare_with_jsbsim", "MODE_QUANTITY_PAIRS"]
@@ -199,9 +200,9 @@ class LinearizationComparison:
 
         def value(sys_map, e):
             sys = sys_map[e.system]
-            cols = list(sys.state_labels) if e.matrix == "A" else list(sys.input_labels)
+            cols = short_names(sys.state_labels) if e.matrix == "A" else short_names(sys.input_labels)
             M = np.asarray(getattr(sys, e.matrix))
-            return float(M[list(sys.state_labels).index(e.row), cols.index(e.column)])
+            return float(M[short_names(sys.state_labels).index(e.row), cols.index(e.column)])
 
         base = matrices(ac)
         best = {id(e): (None, 0.0) for e in worst}
@@ -298,8 +299,8 @@ def compare_modes(analytic: Modes, jsbsim: Modes, quantities=MODE_QUANTITY_PAIRS
 def compare_elements(system: str, analytic, jsbsim) -> list[ElementDifference]:
     """A and B element by element, matched by state and input names."""
     out = []
-    a_states, j_states = list(analytic.state_labels), list(jsbsim.state_labels)
-    a_in, j_in = list(analytic.input_labels), list(jsbsim.input_labels)
+    a_states, j_states = short_names(analytic.state_labels), short_names(jsbsim.state_labels)
+    a_in, j_in = short_names(analytic.input_labels), short_names(jsbsim.input_labels)
     for mat, cols_a, cols_j in (("A", a_states, j_states), ("B", a_in, j_in)):
         Ma, Mj = np.asarray(getattr(analytic, mat)), np.asarray(getattr(jsbsim, mat))
         for r in a_states:

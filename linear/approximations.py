@@ -70,6 +70,7 @@ from dataclasses import dataclass
 
 import control as ct
 import numpy as np
+from rq4verify.vocabulary import short_names
 
 from .modes import Mode
 
@@ -181,7 +182,7 @@ class ModeApproximation:
 
 # --- helpers -------------------------------------------------------------------------
 def _a(sys: ct.StateSpace) -> tuple[np.ndarray, list[str]]:
-    return np.asarray(sys.A, dtype=float), list(sys.state_labels)
+    return np.asarray(sys.A, dtype=float), short_names(sys.state_labels)
 
 
 def _block(A: np.ndarray, names: list[str], rows, cols) -> np.ndarray:

@@ -42,6 +42,8 @@ import numpy as np
 from scipy.linalg import eig
 from scipy.optimize import linear_sum_assignment
 
+from rq4verify.vocabulary import short_names
+
 from .aircraft_data import AircraftData
 from .errors import TrimError
 from .flight_condition import FlightCondition
@@ -69,7 +71,7 @@ N_CONTRIBUTIONS = 6
 def _state_matrix(lm: LinearModel, system: str) -> np.ndarray:
     """The matrix the modes are taken from (lateral without the ignorable psi)."""
     sys = lm.longitudinal if system == "longitudinal" else lm.lateral
-    names = list(sys.state_labels)
+    names = short_names(sys.state_labels)
     keep = [i for i, n in enumerate(names) if n != "psi"]
     return np.asarray(sys.A)[np.ix_(keep, keep)]
 

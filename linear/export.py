@@ -54,7 +54,7 @@ import numpy as np
 
 from rq4verify._io import atomic_write_bytes
 from rq4verify._text import json_text, mat_text, py_text
-from rq4verify.vocabulary import MODEL_NAME_OF
+from rq4verify.vocabulary import MODEL_NAME_OF, model_name, short_names
 
 from . import conventions as cv
 from .aircraft_data import AircraftData
@@ -148,9 +148,9 @@ class ExportedStateSpace:
         """The model of ``sys`` (the analytic model's state names) under the file names of
         :data:`rq4verify.vocabulary.MODEL_NAME_OF`: the unit in each name (``u_mps``, ``alpha_rad``,
         ``q_rad_s``, ``elevator_rad``), beside the same unit in the ``*_units`` lists."""
-        states, inputs, outputs = (tuple(sys.state_labels), tuple(sys.input_labels),
-                                   tuple(sys.output_labels))
-        named = lambda labels: tuple(MODEL_NAME_OF[x] for x in labels)   # noqa: E731
+        states, inputs, outputs = (tuple(short_names(sys.state_labels)), tuple(short_names(sys.input_labels)),
+                                   tuple(short_names(sys.output_labels)))
+        named = lambda labels: tuple(model_name(x) for x in labels)   # noqa: E731
         return cls(name=name, description=_DESCRIPTIONS[name],
                    A=np.array(sys.A, dtype=float), B=np.array(sys.B, dtype=float),
                    C=np.array(sys.C, dtype=float), D=np.array(sys.D, dtype=float),

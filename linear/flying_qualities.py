@@ -59,6 +59,7 @@ import numpy as np
 from . import units
 from rq4verify.vocabulary import MODES as VOCABULARY_MODES
 from rq4verify.vocabulary import OSCILLATORY_MODES, REAL_MODES
+from rq4verify.vocabulary import short_names
 
 from .aircraft_data import FLYING_QUALITIES_CLASSES, AircraftData
 from .errors import ConfigFileError, InputError
@@ -407,9 +408,9 @@ def n_alpha_g_per_rad(longitudinal, speed_mps: float, gravity_mps2: float) -> fl
     gravity_mps2 : float
         g [m/s^2].
     """
-    states = list(longitudinal.state_labels)
+    states = short_names(longitudinal.state_labels)
     ia, iq = _index(states, "alpha", "longitudinal"), _index(states, "q", "longitudinal")
-    inputs = list(longitudinal.input_labels)
+    inputs = short_names(longitudinal.input_labels)
     ie = inputs.index("elevator") if "elevator" in inputs else 0
     A = np.asarray(longitudinal.A)[np.ix_([ia, iq], [ia, iq])]
     B = np.asarray(longitudinal.B)[[ia, iq], ie]
@@ -428,7 +429,7 @@ def dutch_roll_phi_beta(lateral, eigenvalue: complex) -> float:
     ``lateral`` has states ``beta`` and ``phi`` [rad]; the eigenvector is that of the
     eigenvalue nearest ``eigenvalue`` (with psi, if present, dropped: it is ignorable).
     """
-    states = list(lateral.state_labels)
+    states = short_names(lateral.state_labels)
     keep = [i for i, n in enumerate(states) if n != "psi"]
     names = [states[i] for i in keep]
     ib, ip = _index(names, "beta", "lateral"), _index(names, "phi", "lateral")

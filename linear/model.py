@@ -56,6 +56,7 @@ import numpy as np
 from scipy.optimize import fsolve
 
 from rq4verify._display import MODE_COLUMNS, frame, html_table, mode_rows, result_html
+from rq4verify.vocabulary import model_name, short_name
 
 from . import conventions as cv
 from .aero import (AeroConstants, aero_constants, body_lateral_derivatives, max_thrust_N, thrust_factor,
@@ -359,10 +360,11 @@ def longitudinal_statespace(aircraft: AircraftData, trim: TrimPoint, altitude_co
         inputs.append(cv.THROTTLE_INPUT)
     Ainv = np.linalg.solve(E, A)
     Binv = np.linalg.solve(E, B)
-    states = list(cv.LONGITUDINAL_STATES) + ([cv.ALTITUDE_STATE[0]] if altitude_coupled else [])
+    states = [model_name(x) for x in
+              list(cv.LONGITUDINAL_STATES) + ([cv.ALTITUDE_STATE[0]] if altitude_coupled else [])]
     import control as ct   # here, not at import: the trim alone (the envelope check) needs no python-control
     return ct.ss(Ainv, Binv, np.eye(n), np.zeros((n, len(inputs))), states=states, outputs=states,
-                 inputs=inputs, name="longitudinal")
+                 inputs=[model_name(x) for x in inputs], name="longitudinal")
 
 
 def lateral_statespace(aircraft: AircraftData, trim: TrimPoint, include_psi: bool = True) -> ct.StateSpace:
@@ -397,10 +399,10 @@ def lateral_statespace(aircraft: AircraftData, trim: TrimPoint, include_psi: boo
         A[ipsi, ir] = 1.0 / math.cos(th0)
     Ainv = np.linalg.solve(E, A)
     Binv = np.linalg.solve(E, B)
-    states = list(cv.LATERAL_STATES[:n])
+    states = [model_name(x) for x in cv.LATERAL_STATES[:n]]
     import control as ct
     return ct.ss(Ainv, Binv, np.eye(n), np.zeros((n, 2)), states=states, outputs=states,
-                 inputs=list(cv.LATERAL_INPUTS), name="lateral")
+                 inputs=[model_name(x) for x in cv.LATERAL_INPUTS], name="lateral")
 
 
 @dataclass(frozen=True, eq=False)
@@ -431,7 +433,7 @@ class LinearModel:
     >>> aircraft = rq.default_aircraft()
     >>> model = rq.build_linear_model(aircraft, rq.FlightCondition.named(aircraft, "mission"))
     >>> model.longitudinal.state_labels
-    ['V', 'alpha', 'theta', 'q']
+    ['u_mps', 'alpha_rad', 'theta_rad', 'q_rad_s']
     >>> round(model.modes.short_period.wn_rad_s, 3), round(model.modes.short_period.zeta, 4)
     (4.944, 0.1812)
     """
@@ -482,7 +484,7 @@ class LinearModel:
         output : str
             As :meth:`transfer_function`.
         input : str
-            ``elevator``, ``aileron`` or ``rudder``.
+            ``elevator``, ``aileron`` or ``rudder`` (or ``elevator_rad``, ...).
 
         Returns
         -------
@@ -491,7 +493,8 @@ class LinearModel:
             :class:`rq4verify.linear.transfer.FactoredTF`, per degree of input.
         """
         from .transfer import factor
-        return factor(self.transfer_function(output, input, units="report"), output, input)
+        out = "u" if output == model_name("u") else short_name(output)     # the name it is shown under
+        return factor(self.transfer_function(output, input, units="report"), out, short_name(input))
 
     def to_dict(self) -> dict:
         """The model's condition, trim and modes as plain data.

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import control as ct
 import numpy as np
 
-from rq4verify.vocabulary import MODEL_NAME_OF
+from rq4verify.vocabulary import short_names
 
 
 @dataclass(frozen=True)
@@ -95,7 +95,7 @@ class Modes:
 
 def _reduced_a(sys: ct.StateSpace, drop: tuple[str, ...]) -> np.ndarray:
     """A matrix without the ignorable states in ``drop`` (by name)."""
-    names = list(sys.state_labels)
+    names = short_names(sys.state_labels)
     keep = [i for i, n in enumerate(names) if n not in drop]
     return np.asarray(sys.A)[np.ix_(keep, keep)]
 
@@ -123,8 +123,8 @@ def identify_modes(longitudinal: ct.StateSpace, lateral: ct.StateSpace) -> Modes
         ph = Mode.from_eigenvalue("phugoid", pairs[0])
     height = Mode.from_eigenvalue("height", reals[-1]) if len(reals) % 2 == 1 else None
 
-    # psi by the model's name or the export's (rq4verify.vocabulary.MODEL_NAME_OF)
-    lat_eig = np.linalg.eigvals(_reduced_a(lateral, ("psi", MODEL_NAME_OF["psi"])))
+    # psi by its short name (the labels are read through rq4verify.vocabulary.short_names)
+    lat_eig = np.linalg.eigvals(_reduced_a(lateral, ("psi",)))
     pairs, reals = _pairs_and_reals(lat_eig)
     dr = Mode.from_eigenvalue("dutch_roll", pairs[0]) if pairs else None
     roll = Mode.from_eigenvalue("roll", reals[0]) if len(reals) >= 2 else None

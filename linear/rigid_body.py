@@ -35,6 +35,8 @@ from dataclasses import dataclass, field
 import control as ct
 import numpy as np
 
+from rq4verify.vocabulary import model_name
+
 __all__ = ["ForceJacobian", "rigid_body_statespace", "RIGID_BODY_STATES", "FORCE_VARIABLES",
            "COEFFICIENTS", "PROPULSIVE"]
 
@@ -216,6 +218,6 @@ def rigid_body_statespace(j: ForceJacobian, rate_loop: str = "converged") -> ct.
         B[[ia, ib]] = rates_u
     else:
         raise ValueError(f"rate_loop must be 'converged' or 'one_pass', got {rate_loop!r}")
-    states = list(RIGID_BODY_STATES)
+    states = [model_name(x) for x in RIGID_BODY_STATES]       # the vocabulary's names, unit in each
     return ct.ss(A, B, np.eye(n), np.zeros((n, nu)), states=states, outputs=states,
-                 inputs=list(j.inputs) or None, name="rigid_body")
+                 inputs=[model_name(x) for x in j.inputs] or None, name="rigid_body")

@@ -57,6 +57,7 @@ import numpy as np
 from scipy.optimize import linear_sum_assignment
 
 from rq4verify.vocabulary import SUBSYSTEM_MODES
+from rq4verify.vocabulary import model_name, short_names
 
 from . import conventions as cv
 from .errors import InputError
@@ -137,7 +138,7 @@ def _kind(name: str) -> LoopKind:
 
 def rate_effectiveness(subsystem: ct.StateSpace, kind: LoopKind) -> float:
     """b = d(rate')/d(surface) [1/s^2]: the instantaneous rate acceleration per rad of surface."""
-    states, inputs = list(subsystem.state_labels), list(subsystem.input_labels)
+    states, inputs = short_names(subsystem.state_labels), short_names(subsystem.input_labels)
     return float(np.asarray(subsystem.B)[states.index(kind.sensor), inputs.index(kind.surface)])
 
 
@@ -329,8 +330,9 @@ class AugmentedSubsystem:
         """Pilot surfaces -> airframe states with the loops closed (StateSpace, named)."""
         return ct.ss(self.a_matrix(gains), self.B_pilot, self.C_out,
                      np.zeros((self.C_out.shape[0], self.B_pilot.shape[1])),
-                     states=list(self.states), inputs=list(self.pilot_inputs),
-                     outputs=list(self.outputs), name=name or self.name)
+                     states=[model_name(x) for x in self.states],
+                     inputs=[model_name(x) for x in self.pilot_inputs],
+                     outputs=[model_name(x) for x in self.outputs], name=name or self.name)
 
     def broken_loop(self, loop: str, gains: Mapping | None = None) -> ct.StateSpace:
         """P_l: from the SAS command of ``loop`` to its filtered signal, the other loops closed.
@@ -344,7 +346,7 @@ class AugmentedSubsystem:
         gains[loop] = 0.0
         A = self.a_matrix(gains)
         return ct.ss(A, self.b[loop][:, None], self.g[loop][None, :], np.zeros((1, 1)),
-                     states=list(self.states), inputs=[f"sas_{loop}_command"],
+                     states=[model_name(x) for x in self.states], inputs=[f"sas_{loop}_command"],
                      outputs=[f"sas_{loop}_signal"], name=f"{loop} broken loop")
 
     def loop_frequency_response(self, loop: str, omega_rad_s, gains: Mapping | None = None,
@@ -411,11 +413,12 @@ def augmented_subsystem(airframe: ct.StateSpace, design: SasDesign, name: str,
     drop_states : sequence of str
         Airframe states to leave out (e.g. ``psi``, which nothing feeds back).
     """
-    keep = [i for i, s in enumerate(airframe.state_labels) if s not in drop_states]
-    xs = tuple(airframe.state_labels[i] for i in keep)
+    names = short_names(airframe.state_labels)
+    keep = [i for i, s in enumerate(names) if s not in drop_states]
+    xs = tuple(names[i] for i in keep)
     A = np.asarray(airframe.A)[np.ix_(keep, keep)]
     B = np.asarray(airframe.B)[keep]
-    surfaces = tuple(airframe.input_labels)
+    surfaces = tuple(short_names(airframe.input_labels))
     loops = tuple(lp for lp in design.loops if lp.kind.subsystem == name)
     for lp in loops:
         if lp.kind.sensor not in xs or lp.kind.surface not in surfaces:
@@ -776,8 +779,8 @@ def closed_loop_model(longitudinal: ct.StateSpace, lateral: ct.StateSpace, desig
 
 
 def _drop(sys: ct.StateSpace, drop) -> ct.StateSpace:
-    keep = [i for i, s in enumerate(sys.state_labels) if s not in drop]
-    names = [sys.state_labels[i] for i in keep]
+    keep = [i for i, s in enumerate(short_names(sys.state_labels)) if s not in drop]
+    names = [list(sys.state_labels)[i] for i in keep]      # the model's own labels, kept
     return ct.ss(np.asarray(sys.A)[np.ix_(keep, keep)], np.asarray(sys.B)[keep], np.eye(len(keep)),
                  np.zeros((len(keep), sys.ninputs)), states=names, outputs=names,
                  inputs=list(sys.input_labels))

@@ -23,6 +23,7 @@ import numpy as np
 
 from . import units
 from rq4verify.vocabulary import COLUMN_OF_STATE, HISTORY_COLUMNS, OUTPUT_STATE, SUBSYSTEM_OF_SURFACE, SURFACES
+from rq4verify.vocabulary import short_name
 
 from .errors import InputError
 
@@ -40,7 +41,9 @@ INPUT_KINDS = ("step", "ramp", "doublet", "sampled")
 
 
 def column_of(name: str) -> str:
-    """History column of a state or transfer-function output name (``"u"`` or ``"V"`` -> ``u_mps``)."""
+    """History column of a state or transfer-function output name (``"u"``, ``"V"`` or the model's
+    ``"u_mps"`` -> ``u_mps``; ``"alpha_rad"`` -> ``alpha_deg``)."""
+    name = short_name(name)
     return STATE_COLUMNS[_OUTPUT_STATE.get(name, name)][0]
 
 

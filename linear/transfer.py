@@ -20,6 +20,7 @@ from dataclasses import dataclass
 
 import control as ct
 import numpy as np
+from rq4verify.vocabulary import model_name, short_name, short_names
 
 from . import conventions as cv
 
@@ -39,24 +40,27 @@ def transfer_function(model, output: str, input: str, units: str = "si") -> ct.T
     model : linear.model.LinearModel
     output : str
         ``u`` (= V), ``alpha``, ``theta``, ``q``, ``h`` (altitude-coupled model),
-        ``beta``, ``p``, ``r``, ``phi``, ``psi``.
+        ``beta``, ``p``, ``r``, ``phi``, ``psi``, or the model's label of one (``u_mps``,
+        ``alpha_rad``, ...: :func:`rq4verify.vocabulary.model_name`).
     input : str
-        ``elevator``, ``aileron`` or ``rudder``.
+        ``elevator``, ``aileron`` or ``rudder`` (or ``elevator_rad``, ...).
     units : {"si", "report"}
         ``si``: output in m/s, rad, rad/s, m per rad of input. ``report``: per
         degree of input with angles in deg, rates in deg/s, speed in m/s.
     """
+    output = "u" if output == model_name("u") else short_name(output)    # u_mps: the output u
+    input = short_name(input)
     if input not in _INPUT_OF:
         raise ValueError(f"unknown input '{input}'; use one of {', '.join(_INPUT_OF)}")
     sys = getattr(model, _INPUT_OF[input])
     state = _ALIASES.get(output, output)
-    if state not in sys.output_labels:
+    if state not in short_names(sys.output_labels):
         raise ValueError(f"output '{output}' is not in the {sys.name} model "
                          f"({', '.join(sys.output_labels)})")
-    sub = sys[state, input]
-    if state == "psi" or (state != "h" and "psi" in sys.state_labels):
+    sub = sys[model_name(state), model_name(input)]
+    if state == "psi" or (state != "h" and "psi" in short_names(sys.state_labels)):
         # psi is ignorable: drop it (its pole at the origin cancels) except for psi itself
-        keep = [i for i, n in enumerate(sys.state_labels) if n != "psi" or state == "psi"]
+        keep = [i for i, n in enumerate(short_names(sys.state_labels)) if n != "psi" or state == "psi"]
         A = np.asarray(sub.A)[np.ix_(keep, keep)]
         sub = ct.ss(A, np.asarray(sub.B)[keep], np.asarray(sub.C)[:, keep], sub.D)
     tf = ct.ss2tf(sub)

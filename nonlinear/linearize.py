@@ -42,6 +42,7 @@ from rq4verify.linear import units
 from rq4verify.linear.aircraft_data import AircraftData
 from rq4verify.linear.errors import TrimError
 from rq4verify.linear.flight_condition import FlightCondition
+from rq4verify.vocabulary import model_name
 
 from .fdm import LoadedModel, load_model
 from .trim import TrimResult, trim_fdm
@@ -130,8 +131,9 @@ def _subsystem(A: np.ndarray, B: np.ndarray, states, inputs, keep_states, keep_i
     a = A[np.ix_(si, si)]
     b = B[np.ix_(si, ui)]
     n = len(si)
-    return ct.ss(a, b, np.eye(n), np.zeros((n, len(ui))), states=list(keep_states),
-                 outputs=list(keep_states), inputs=list(keep_inputs), name=name)
+    names = [model_name(x) for x in keep_states]            # the vocabulary's names, unit in each
+    return ct.ss(a, b, np.eye(n), np.zeros((n, len(ui))), states=names,
+                 outputs=names, inputs=[model_name(x) for x in keep_inputs], name=name)
 
 
 def _reduce(A: np.ndarray, B: np.ndarray, states, inputs) -> dict[str, ct.StateSpace]:

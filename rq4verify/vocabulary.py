@@ -24,7 +24,7 @@ __all__ = ["SUBSYSTEMS", "SURFACES", "SUBSYSTEM_OF_SURFACE", "MODES", "HEIGHT_MO
            "HISTORY_COLUMNS", "OUTPUT_STATE", "FREQUENCY_CHANNELS", "UNIT_CONVENTIONS", "MODEL_NAME_OF",
            "UNIT_SUFFIXES", "QUANTITY_KIND", "UNITS_OF_KIND", "DIMENSIONLESS_NAMES", "LINEAR_SUFFIX",
            "FREQUENCY_RESPONSE_COLUMNS", "STEP_INFO_NAMES", "CHANNEL_UNIT_NAMES", "LABEL_NAMES", "COMPLEX_NAMES",
-           "unit_of"]
+           "unit_of", "SHORT_OF_MODEL_NAME", "model_name", "short_name", "short_names"]
 
 #: The two decoupled linear subsystems.
 SUBSYSTEMS = ("longitudinal", "lateral")
@@ -99,6 +99,35 @@ MODEL_NAME_OF = {"V": "u_mps", "alpha": "alpha_rad", "theta": "theta_rad", "q": 
                  "beta": "beta_rad", "p": "p_rad_s", "r": "r_rad_s", "phi": "phi_rad", "psi": "psi_rad",
                  "elevator": "elevator_rad", "aileron": "aileron_rad", "rudder": "rudder_rad",
                  "throttle": "throttle"}
+#: The quantity behind each model name (``u_mps`` -> ``V``): the short names the code keys on.
+SHORT_OF_MODEL_NAME = {v: k for k, v in MODEL_NAME_OF.items()}
+
+
+def model_name(name: str) -> str:
+    """The linear models' name of a state, input or output: the python-control signal label of
+    every ``StateSpace`` this package builds, the export's and the files' (unit in the name).
+
+    Takes a short name (``alpha``, ``u`` or ``V``, ``elevator``) or a model name (returned as is).
+
+    >>> model_name("alpha"), model_name("u"), model_name("q_rad_s"), model_name("throttle")
+    ('alpha_rad', 'u_mps', 'q_rad_s', 'throttle')
+    """
+    return MODEL_NAME_OF.get(OUTPUT_STATE.get(name, name), name)
+
+
+def short_name(label: str) -> str:
+    """The short name (``V``, ``alpha``, ``elevator``) of a model name (``u_mps``, ``alpha_rad``); a
+    short name, or a label of another model (FGLinearization's own), is returned as is.
+
+    >>> short_name("u_mps"), short_name("alpha_rad"), short_name("alpha")
+    ('V', 'alpha', 'alpha')
+    """
+    return SHORT_OF_MODEL_NAME.get(label, label)
+
+
+def short_names(labels) -> list:
+    """:func:`short_name` of each label (``sys.state_labels``, ...)."""
+    return [short_name(x) for x in labels]
 
 #: Unit suffixes of names, longest first (a name ends in one of them, or is dimensionless).
 UNIT_SUFFIXES = (("_g_per_rad", "g/rad"), ("_per_g_s2", "1/(g s^2)"), ("_rad2_s2", "rad^2/s^2"),

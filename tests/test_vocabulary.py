@@ -36,3 +36,32 @@ def test_unit_of(name, unit):
 def test_a_name_without_its_unit_or_with_the_wrong_one_is_refused(name):
     with pytest.raises(KeyError, match=name):
         v.unit_of(name)
+
+
+def test_the_live_models_carry_the_vocabulary_names():
+    """One name per quantity: the python-control models the package builds are labelled as the files
+    are (``u_mps``, ``alpha_rad``, ``elevator_rad``, ...), and every method that takes a channel takes
+    either name."""
+    import numpy as np
+
+    import rq4verify as rq
+    from rq4verify.linear.model import build_linear_model
+
+    aircraft = rq.default_aircraft()
+    cond = rq.FlightCondition.named(aircraft, "mission")
+    lm = build_linear_model(aircraft, cond, altitude_coupled=True, throttle=True)
+    lat = build_linear_model(aircraft, cond).lateral
+    assert list(lm.longitudinal.state_labels) == ["u_mps", "alpha_rad", "theta_rad", "q_rad_s", "h_m"]
+    assert list(lm.longitudinal.input_labels) == ["elevator_rad", "throttle"]
+    assert list(lat.state_labels) == ["beta_rad", "p_rad_s", "r_rad_s", "phi_rad", "psi_rad"]
+    assert list(lat.input_labels) == ["aileron_rad", "rudder_rad"]
+    for sys in (lm.longitudinal, lat):
+        for name in (*sys.state_labels, *sys.input_labels, *sys.output_labels):
+            assert v.unit_of(name) in ("m/s", "rad", "rad/s", "m", "-"), name
+            assert v.model_name(v.short_name(name)) == name
+    for short, label in (("alpha", "alpha_rad"), ("u", "u_mps"), ("q", "q_rad_s"), ("h", "h_m")):
+        a = lm.transfer_function(short, "elevator")
+        b = lm.transfer_function(label, "elevator_rad")
+        np.testing.assert_array_equal(a.num[0][0], b.num[0][0])
+        assert lm.factored(label, "elevator_rad").name == lm.factored(short, "elevator").name
+    assert v.model_name("u") == v.model_name("V") == "u_mps" and v.short_name("u_mps") == "V"

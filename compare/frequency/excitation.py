@@ -58,6 +58,7 @@ import control as ct
 from rq4verify.errors import InputError
 from rq4verify.linear import conventions as cv
 from rq4verify.linear.signals import SURFACES, InputSignal, column_of
+from rq4verify.vocabulary import short_names
 
 #: JSBSim's default integration step [s]; signals are sampled on this grid.
 DEFAULT_DT_S = 1.0 / 120.0
@@ -398,10 +399,10 @@ def scale_to_limits(excitation: Excitation, linear_model, speed_rel: float, limi
     step = max(1, int(round(1.0 / ((sample_rate_hz or 20.0) * excitation.dt_s))))
     tt, uu = t[::step], excitation.values_rad[::step]
     u = np.zeros((sys.ninputs, tt.size))
-    u[list(sys.input_labels).index(excitation.surface)] = uu
+    u[short_names(sys.input_labels).index(excitation.surface)] = uu
     resp = ct.forced_response(sys, tt, u)
     ratio = 0.0
-    for i, state in enumerate(sys.output_labels):
+    for i, state in enumerate(short_names(sys.output_labels)):
         col = column_of(state)
         if col not in limits:
             continue

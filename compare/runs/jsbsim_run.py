@@ -51,6 +51,7 @@ from rq4verify.linear.model import build_linear_model, trim_point_at
 from rq4verify.linear.rigid_body import rigid_body_statespace
 from rq4verify.linear.signals import STATE_COLUMNS, SUBSYSTEM_OF_SURFACE, SURFACES, InputSignal
 from rq4verify.vocabulary import MODES
+from rq4verify.vocabulary import short_names
 
 from ..experiments.amplitudes import check_amplitude_deg
 from ..experiments.design import design_experiments
@@ -662,7 +663,7 @@ def _judgeable(check):
 
 def _channels(model, sub: str) -> list:
     sys = model.longitudinal if sub == "longitudinal" else model.lateral
-    return [STATE_COLUMNS[s][0] for s in sys.output_labels]
+    return [STATE_COLUMNS[s][0] for s in short_names(sys.output_labels)]
 
 
 def _fmt_var(var: str, x: float) -> str:
@@ -782,7 +783,7 @@ def _unstable_plant_causes(c, model, sub: str, lin_cmp) -> list:
     difference of the subsystem's modes between the extraction (+FCS) and FGLinearization, at least
     :data:`PLANT_MISMATCH_FLOOR`; the share is eps e^{sigma T}."""
     sys = model.longitudinal if sub == "longitudinal" else model.lateral
-    labels = list(sys.state_labels)
+    labels = short_names(sys.state_labels)
     keep = [i for i, s in enumerate(labels) if s not in ("psi", "h")]
     A = np.asarray(sys.A)[np.ix_(keep, keep)]
     sigma = float(np.max(np.linalg.eigvals(A).real))

@@ -38,6 +38,7 @@ import numpy as np
 from rq4verify.linear.model import longitudinal_statespace
 from rq4verify.linear.modes import Mode
 from rq4verify.nonlinear.integration import SCHEMES, IntegratorSet, Scheme
+from rq4verify.vocabulary import short_names
 
 __all__ = ["characteristic_roots", "principal_root", "parasitic_radius", "companion_matrix",
            "predicted_modes", "discrete_frequency_response", "integration_error"]
@@ -139,7 +140,7 @@ def _longitudinal_pieces(linear_model):
     no_adot = dataclasses.replace(aircraft, longitudinal=dataclasses.replace(
         aircraft.longitudinal, CL_alphadot=0.0, Cm_alphadot=0.0))
     A0 = np.asarray(longitudinal_statespace(no_adot, trim, linear_model.altitude_coupled).A)
-    states = list(linear_model.longitudinal.state_labels)
+    states = short_names(linear_model.longitudinal.state_labels)
     ia = states.index("alpha")
     r = A[ia]
     b = (A - A0) @ r / (r @ r)            # A = A0 + b A[alpha]: alpha-dot enters through b
@@ -155,7 +156,7 @@ def _longitudinal_pieces(linear_model):
 def _lateral_pieces(linear_model):
     """(A, T, groups) of the lateral model: chi = beta + psi - phi sin(alpha_0)."""
     A = np.asarray(linear_model.lateral.A)
-    states = list(linear_model.lateral.state_labels)
+    states = short_names(linear_model.lateral.state_labels)
     n = A.shape[0]
     T = np.eye(n)
     ib = states.index("beta")
@@ -219,13 +220,13 @@ def discrete_frequency_response(linear_model, integrators: IntegratorSet, dt_s: 
     """
     lon = surface == "elevator"
     sys = linear_model.longitudinal if lon else linear_model.lateral
-    states = list(sys.state_labels)
+    states = short_names(sys.state_labels)
     state = {"u": "V"}.get(output, output)
     if state not in states:
         raise ValueError(f"output '{output}' is not a state of the {'longitudinal' if lon else 'lateral'} "
                          f"model ({', '.join(states)})")
     io = states.index(state)
-    Bf = np.asarray(sys.B)[:, list(sys.input_labels).index(surface)]
+    Bf = np.asarray(sys.B)[:, short_names(sys.input_labels).index(surface)]
     if lon:
         A0, b, T, groups, ia = _longitudinal_pieces(linear_model)
         B0 = Bf - b * Bf[ia]              # alpha-dot's share of B enters through the lagged history

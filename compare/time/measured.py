@@ -31,6 +31,7 @@ import pandas as pd
 from scipy.signal import cont2discrete
 
 from rq4verify.linear.signals import STATE_COLUMNS, SUBSYSTEM_OF_SURFACE, SURFACES, InputSignal
+from rq4verify.vocabulary import short_names
 
 from .metrics import RunComparison, channel_agreement, compare_run
 
@@ -89,10 +90,10 @@ def thrust_corrected_nrmse(cmp: RunComparison, model, dt_s: float, thrust_error_
     the linear model's dT/d(throttle) [N] (its ``throttle`` input's thrust).
     """
     sys = model.longitudinal
-    if "throttle" not in sys.input_labels or not thrust_per_throttle_N:
+    if "throttle" not in short_names(sys.input_labels) or not thrust_per_throttle_N:
         return {}
     A, B = np.asarray(sys.A), np.asarray(sys.B)
-    j = list(sys.input_labels).index("throttle")
+    j = short_names(sys.input_labels).index("throttle")
     t = cmp.linear["t_s"].to_numpy()
     u = (np.asarray(thrust_error_N) / thrust_per_throttle_N)[None, :]
     dx = _discrete_response(A, B[:, [j]], t, u, dt_s, cmp.input_hold)
@@ -100,8 +101,8 @@ def thrust_corrected_nrmse(cmp: RunComparison, model, dt_s: float, thrust_error_
     dy = dx @ C.T
     out = {}
     for c in cmp.channels:
-        state = next(s for s in sys.output_labels if STATE_COLUMNS[s][0] == c.channel)
-        i = list(sys.output_labels).index(state)
+        state = next(s for s in short_names(sys.output_labels) if STATE_COLUMNS[s][0] == c.channel)
+        i = short_names(sys.output_labels).index(state)
         lin = cmp.linear[c.channel].to_numpy() + dy[:, i] * STATE_COLUMNS[state][1]
         out[c.channel] = channel_agreement(t, lin, cmp.nonlinear[c.channel].to_numpy(), c.channel,
                                            c.window, None).nrmse
@@ -124,8 +125,8 @@ def coupled_nrmse(cmp: RunComparison, rigid_body, dt_s: float, speed_mps: float)
     dh/dt = V0 (theta - alpha), V0 = ``speed_mps`` [m/s]. Added to ``cmp.linear`` (superposition:
     both are linear)."""
     A, B = np.asarray(rigid_body.A), np.asarray(rigid_body.B)
-    states = list(rigid_body.state_labels)
-    inputs = list(rigid_body.input_labels)
+    states = short_names(rigid_body.state_labels)
+    inputs = short_names(rigid_body.input_labels)
     h = cmp.nonlinear
     t = h["t_s"].to_numpy()
     u = np.zeros((len(inputs), len(t)))

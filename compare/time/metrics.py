@@ -29,6 +29,7 @@ import pandas as pd
 from rq4verify.errors import InputError
 from rq4verify.linear.model import LinearModel
 from rq4verify.linear.signals import STATE_COLUMNS, SUBSYSTEM_OF_SURFACE, InputSignal
+from rq4verify.vocabulary import short_names
 
 from .simulation import linear_response, steady_value, subsystem
 from .windows import SizeClass, Window, WindowRules, lateral_window, longitudinal_window
@@ -291,7 +292,7 @@ def compare_run(run_history: pd.DataFrame, dt_s: float, inputs: Sequence, model:
     for i in inputs:
         final[i.surface] = final.get(i.surface, 0.0) + float(i.value_rad(1e9))
     chans = []
-    for state in sys.output_labels:
+    for state in short_names(sys.output_labels):
         col, f = STATE_COLUMNS[state]
         steady = None
         if len(final) == 1:

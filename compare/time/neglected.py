@@ -40,6 +40,7 @@ import numpy as np
 import pandas as pd
 
 from rq4verify.linear.model import LinearModel
+from rq4verify.vocabulary import short_names
 
 __all__ = ["NeglectedError", "lateral_neglected_error", "channel_error_estimate"]
 
@@ -75,7 +76,7 @@ def lateral_neglected_error(model: LinearModel, linear: pd.DataFrame) -> Neglect
     t = linear["t_s"].to_numpy()
     phi = np.radians(linear["phi_deg"].to_numpy())
     r = np.radians(linear["r_dps"].to_numpy())
-    states = list(sys.state_labels)
+    states = short_names(sys.state_labels)
     d = np.zeros((len(states), t.size))
     d[states.index("beta")] = g * math.cos(th0) / V * (np.sin(phi) - phi)
     d[states.index("phi")] = r * math.tan(th0) * (np.cos(phi) - 1.0)

@@ -42,6 +42,7 @@ from rq4verify.linear.errors import InputError
 from rq4verify.linear.flight_condition import FlightCondition
 from rq4verify.linear.model import LinearModel, build_linear_model
 from rq4verify.linear.signals import STATE_COLUMNS, SUBSYSTEM_OF_SURFACE
+from rq4verify.vocabulary import short_names
 
 __all__ = ["model_at_trim", "linear_response", "subsystem", "steady_value"]
 
@@ -136,7 +137,7 @@ def linear_response(model: LinearModel, inputs: Sequence, t_s, dt_s: float, *,
     n = int(k_out[-1]) + 1
     k = np.arange(n)
     u = np.zeros((sys.ninputs, n))
-    labels = list(sys.input_labels)
+    labels = short_names(sys.input_labels)
     for i in inputs:
         u[labels.index(i.surface)] += i.value_rad((k - input_delay_steps) * dt_s)
     if hold not in ("zoh", "foh"):
@@ -146,7 +147,7 @@ def linear_response(model: LinearModel, inputs: Sequence, t_s, dt_s: float, *,
     x = _states_at(Ad, (Bd @ u).T, k_out)
     y = x @ Cd.T + u[:, k_out].T @ Dd.T
     out = {"t_s": t_s}
-    for idx, name in enumerate(sys.output_labels):
+    for idx, name in enumerate(short_names(sys.output_labels)):
         col, f = STATE_COLUMNS[name]
         out[col] = y[:, idx] * f
     for idx, name in enumerate(labels):
@@ -180,11 +181,11 @@ def _states_at(Ad: np.ndarray, Bu: np.ndarray, k_out: np.ndarray) -> np.ndarray:
 def steady_value(sys: ct.StateSpace, state: str, input_name: str, final_input_rad: float):
     """DC gain x final input [SI] of ``state``, or None when the subsystem is not asymptotically
     stable (psi, a pure integral, is left out of the stability test and has no steady value)."""
-    keep = [i for i, s in enumerate(sys.state_labels) if s != "psi"]
+    keep = [i for i, s in enumerate(short_names(sys.state_labels)) if s != "psi"]
     A = np.asarray(sys.A)[np.ix_(keep, keep)]
     if state == "psi" or np.any(np.linalg.eigvals(A).real >= 0.0):
         return None
-    B = np.asarray(sys.B)[keep, list(sys.input_labels).index(input_name)]
+    B = np.asarray(sys.B)[keep, short_names(sys.input_labels).index(input_name)]
     x_ss = -np.linalg.solve(A, B) * final_input_rad
-    names = [sys.state_labels[i] for i in keep]
+    names = [short_names(sys.state_labels)[i] for i in keep]
     return float(x_ss[names.index(state)])

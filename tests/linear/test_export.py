@@ -28,7 +28,7 @@ from rq4verify.linear.approximations import mode_approximations
 from rq4verify.linear.flight_condition import FlightCondition
 from rq4verify.linear.model import build_linear_model, dimensional_derivatives, longitudinal_statespace
 from rq4verify.linear.modes import identify_modes
-from rq4verify.vocabulary import MODEL_NAME_OF, unit_of
+from rq4verify.vocabulary import unit_of
 
 CONDITIONS = ("mission", "seed")
 MODEL_NAMES = ("longitudinal", "longitudinal_altitude", "lateral")
@@ -60,10 +60,11 @@ def _assert_same_system(sys_rebuilt: ct.StateSpace, sys_ref: ct.StateSpace, unit
     for m in "ABCD":
         np.testing.assert_array_equal(np.asarray(getattr(sys_rebuilt, m)), np.asarray(getattr(sys_ref, m)),
                                       err_msg=f"{m} differs")
-    # the file's names: the model's, with the unit (V -> u_mps, alpha -> alpha_rad, ...)
-    assert list(sys_rebuilt.state_labels) == [MODEL_NAME_OF[x] for x in sys_ref.state_labels]
-    assert list(sys_rebuilt.input_labels) == [MODEL_NAME_OF[x] for x in sys_ref.input_labels]
-    assert list(sys_rebuilt.output_labels) == [MODEL_NAME_OF[x] for x in sys_ref.output_labels]
+    # the file's names are the live model's: one name per quantity, the unit in it (u_mps, alpha_rad, ...)
+    assert list(sys_rebuilt.state_labels) == list(sys_ref.state_labels)
+    assert list(sys_rebuilt.input_labels) == list(sys_ref.input_labels)
+    assert list(sys_rebuilt.output_labels) == list(sys_ref.output_labels)
+    assert list(sys_ref.state_labels)[:2] in (["u_mps", "alpha_rad"], ["beta_rad", "p_rad_s"])
 
 
 def _assert_modes(lon, lat, ref_model):
@@ -130,7 +131,7 @@ def test_mat_round_trip_through_loadmat(tmp_path, models, condition):
         s = raw[name][0, 0]
         cell = s["StateName"]
         assert cell.dtype == object and cell.shape == (len(models[condition][name].state_labels), 1)
-        names = [MODEL_NAME_OF[x] for x in models[condition][name].state_labels]
+        names = list(models[condition][name].state_labels)
         assert [c[0] for c in cell[:, 0]] == names  # char arrays
         assert [c[0] for c in s["StateUnit"][:, 0]] == [UNITS[x] for x in names]
     S = loadmat(path, simplify_cells=True)

@@ -11,6 +11,7 @@ from rq4verify.linear.model import build_linear_model, reference_model, trim_ana
 from rq4verify.linear.errors import TrimError
 from rq4verify.linear.transfer import ALL_PAIRS
 from rq4verify.linear.units import isa_density_kg_m3
+from rq4verify.vocabulary import model_name
 
 from eom_reference import jacobian, lateral_rates, longitudinal_rates
 
@@ -210,7 +211,7 @@ def test_transfer_function_equals_state_space(model, output, input):
     sys = model.longitudinal if input == "elevator" else model.lateral
     state = "V" if output == "u" else output
     tf = model.transfer_function(output, input)
-    i, j = sys.output_labels.index(state), sys.input_labels.index(input)
+    i, j = sys.output_labels.index(model_name(state)), sys.input_labels.index(model_name(input))
     for s in (0.05j, 0.7j, 3.0 + 2.0j, 20.0j):
         g_ss = (np.asarray(sys.C) @ np.linalg.solve(s * np.eye(sys.nstates) - np.asarray(sys.A),
                                                     np.asarray(sys.B)))[i, j]

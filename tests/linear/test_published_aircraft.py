@@ -37,6 +37,7 @@ from rq4verify.linear.modes import identify_modes
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 import cr2144  # noqa: E402  (tests/cr2144.py: the 747's printed values and their conversion)
+from rq4verify.vocabulary import short_names
 from golden import text_difference  # noqa: E402  (tests/golden.py: golden files at a stated precision)
 
 
@@ -124,10 +125,10 @@ def _residual_corrected_modes(lm, trim):
     a, V = trim.alpha_rad, trim.speed_mps
     a_n = -trim.udot_mps2 * math.sin(a) + trim.wdot_mps2 * math.cos(a)
     lon = lm.longitudinal
-    names = list(lon.state_labels)
+    names = short_names(lon.state_labels)
     A = np.array(lon.A, dtype=float)
     A[names.index("alpha"), names.index("V")] -= a_n / V**2
-    corrected = ct.ss(A, lon.B, lon.C, lon.D, states=names, inputs=list(lon.input_labels),
+    corrected = ct.ss(A, lon.B, lon.C, lon.D, states=list(lon.state_labels), inputs=list(lon.input_labels),
                       outputs=list(lon.output_labels))
     return identify_modes(corrected, lm.lateral), a_n
 

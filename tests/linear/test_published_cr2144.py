@@ -17,6 +17,7 @@ from rq4verify.linear.precision import printed_tolerance
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 import cr2144  # noqa: E402  (tests/cr2144.py: the 747's printed values and their conversion)
+from rq4verify.vocabulary import short_names
 
 # tests/linear/published_values.py: the sources' conventions, shared
 from published_values import (SLUGFT3_KGM3, FT_UNITS, mode_value, input_envelope, reference_state,
@@ -136,11 +137,11 @@ def test_cr2144_b747_lateral_matrices(b747):
     key, ac, cond, lm = b747
     d = cr2144.printed(key).values()
     lat = lm.lateral
-    names = list(lat.state_labels)
+    names = short_names(lat.state_labels)
     A = np.asarray(lat.A)
     B = np.asarray(lat.B)
     i = {n: names.index(n) for n in ("beta", "p", "r")}
-    j = {n: list(lat.input_labels).index(n) for n in ("aileron", "rudder")}
+    j = {n: short_names(lat.input_labels).index(n) for n in ("aileron", "rudder")}
     expected = {("p", "beta"): d["L_beta"], ("p", "p"): d["L_p"], ("p", "r"): d["L_r"],
                 ("r", "beta"): d["N_beta"], ("r", "p"): d["N_p"], ("r", "r"): d["N_r"],
                 ("beta", "beta"): d["Y_v"]}

@@ -240,7 +240,7 @@ def test_throttle_input_of_an_extracted_model(fleet):
     cond = trim.effective_condition()
     at = trim_point_at(ac, cond, trim.alpha_rad, trim.theta_rad, 0.0, trim.thrust_N)
     lon = build_linear_model(ac, cond, trim=at, throttle=True).longitudinal
-    assert list(lon.input_labels) == ["elevator", "throttle"]
+    assert list(lon.input_labels) == ["elevator_rad", "throttle"]
     b_fgl = lin.B[lin.states.index("V"), lin.inputs.index("throttle")]
     b_ext = lon.B[0, 1]
     assert b_ext == pytest.approx(b_fgl, rel=1e-5)

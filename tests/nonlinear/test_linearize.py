@@ -132,7 +132,7 @@ def test_fglinearization_alphadot_correction(seed_model):
     cd = central_difference(model, trim)
     raw = fglinearization(model, trim, correct_alphadot=False)
     fixed = fglinearization(model, trim, correct_alphadot=True)
-    ia = list(cd.longitudinal.state_labels).index("alpha")
+    ia = list(cd.longitudinal.state_labels).index("alpha_rad")
     # the raw alpha row is (1 + k) too large, k = Z_alphadot/(m V) ~ 8e-4 at the seed condition
     k = raw.longitudinal.A[ia, ia] / cd.longitudinal.A[ia, ia] - 1.0
     assert 7e-4 < k < 9e-4
@@ -160,10 +160,10 @@ def test_finite_difference_step_insensitive(seed_model):
 def test_state_names_and_units(seed_model):
     model, trim = seed_model
     lin = central_difference(model, trim)
-    assert list(lin.longitudinal.state_labels) == ["V", "alpha", "theta", "q"]
-    assert list(lin.longitudinal_altitude.state_labels) == ["V", "alpha", "theta", "q", "h"]
-    assert list(lin.lateral.state_labels) == ["beta", "p", "r", "phi", "psi"]
-    assert list(lin.lateral.input_labels) == ["aileron", "rudder"]
+    assert list(lin.longitudinal.state_labels) == ["u_mps", "alpha_rad", "theta_rad", "q_rad_s"]
+    assert list(lin.longitudinal_altitude.state_labels) == ["u_mps", "alpha_rad", "theta_rad", "q_rad_s", "h_m"]
+    assert list(lin.lateral.state_labels) == ["beta_rad", "p_rad_s", "r_rad_s", "phi_rad", "psi_rad"]
+    assert list(lin.lateral.input_labels) == ["aileron_rad", "rudder_rad"]
     # SI: the V row's theta entry is -g [m/s^2]
     assert lin.longitudinal.A[0, 2] == pytest.approx(-trim.gravity_mps2, rel=1e-6)
 

@@ -9,6 +9,7 @@ from rq4verify.compare.frequency import excitation as ex
 from rq4verify.linear.errors import InputError
 from rq4verify.linear.flight_condition import FlightCondition
 from rq4verify.linear.model import build_linear_model
+from rq4verify.vocabulary import short_names
 
 
 @pytest.fixture(scope="module")
@@ -118,7 +119,7 @@ def test_scale_to_limits_keeps_the_linear_response_small(mission_model):
     t = scaled.t_s[::6]
     u = np.vstack([scaled.values_rad[::6], 0 * t])
     y = ct.forced_response(mission_model.lateral, t, u).outputs
-    names = list(mission_model.lateral.output_labels)
+    names = short_names(mission_model.lateral.output_labels)
     assert np.degrees(np.abs(y[names.index("phi")]).max()) <= ex.RESPONSE_LIMITS["phi_deg"] * 1.01
     assert np.degrees(np.abs(y[names.index("beta")]).max()) <= ex.RESPONSE_LIMITS["beta_deg"] * 1.01
 
