@@ -97,13 +97,14 @@ class JsbsimBodeResult:
                 "timings_s": dict(self.timings_s)}
 
 
-def _fly_records(spec_model, condition, ext, specs, lm) -> dict:
-    """Every record of ``specs`` flown through the model's commands: ``{key: FlownRecord}`` whose
-    ``context`` is the scaled excitation and whose spec names the measured input columns."""
+def _fly_records(spec_model, condition, ext, specs, lm) -> tuple:
+    """Every record of ``specs`` flown through the model's commands: ``({key: FlownRecord}, notes,
+    {key: why}``): each flown record's ``context`` is the scaled excitation and its spec names the
+    measured input columns; a record that diverges is left out, with the reason."""
     # JSBSim side: compare/ imports without JSBSim
     from rq4verify.nonlinear.jsbsim_runner import JsbsimSimulator
 
-    flown, notes = {}, []
+    flown, notes, failed = {}, [], {}
     by_step: dict = {}
     for s in specs:
         by_step.setdefault((s.dt_s, s.integrators), []).append(s)
@@ -117,8 +118,13 @@ def _fly_records(spec_model, condition, ext, specs, lm) -> dict:
                 sig, note = _matched_excitation(sim, sig, dt_s)
                 if note:
                     notes.append(f"{s.key}: {note}")
-                run = sim.run([sig.to_input_signal()], s.duration_s, s.output_rate_hz,
-                              subtract_baseline=s.subtract_baseline)
+                try:
+                    run = sim.run([sig.to_input_signal()], s.duration_s, s.output_rate_hz,
+                                  subtract_baseline=s.subtract_baseline)
+                except InputError as exc:   # diverged: its band is not estimated (the note says why)
+                    failed[s.key] = str(exc)
+                    notes.append(f"{s.key}: not estimated: {exc}")
+                    continue
                 surface = sig.surface
                 co = {o: SURFACE_COLUMN[o] for o in SURFACES
                       if o != surface and SUBSYSTEM_OF_SURFACE[o] == SUBSYSTEM_OF_SURFACE[surface]}
@@ -127,7 +133,7 @@ def _fly_records(spec_model, condition, ext, specs, lm) -> dict:
                 flown[s.key] = FlownRecord(measured, run, analysis=None, context=sig,
                                            n_steps=int(round(s.duration_s / dt_s)),
                                            wall_s=time.perf_counter() - t0)
-    return flown, notes
+    return flown, notes, failed
 
 
 def _matched_excitation(sim, sig, dt_s: float):
@@ -218,7 +224,13 @@ def jsbsim_bode(spec, condition, settings: SweepSettings | None = None, *, toler
                          + "; ".join(f"{k}: {v}" for k, v in unplanned.items()))
     timings["extraction"] = time.perf_counter() - t0
     t0 = time.perf_counter()
-    flown, notes = _fly_records(spec, condition, ext, specs, lm)
+    flown, notes, failed = _fly_records(spec, condition, ext, specs, lm)
+    for surface in surfaces:      # every multisine of a surface diverged: its channels not judged
+        keys = [k for k in failed if k.startswith(f"frequency/{surface}/")]
+        if keys and not any(k.startswith(f"frequency/{surface}/") for k in flown):
+            unplanned[surface] = "every multisine record diverged: " + "; ".join(failed[k] for k in keys)
+    if not any(k.startswith("frequency/") for k in flown):
+        raise InputError("no frequency record could be flown: " + "; ".join(f"{k}: {v}" for k, v in failed.items()))
     timings["records"] = time.perf_counter() - t0
     t0 = time.perf_counter()
     planned = tuple((o, s) for o, s in channels if s not in unplanned)
@@ -232,6 +244,16 @@ def jsbsim_bode(spec, condition, settings: SweepSettings | None = None, *, toler
                                         tolerance=tol.frequency.magnitude_db),
                        not_judged_check(f"bode.{key}.max_phase_error_deg", "frequency", "deg", unplanned[surface],
                                         tolerance=tol.frequency.phase_deg)]
+    ranges = {sp.key: sp.params["range"] for sp in specs}
+    for key, why in failed.items():      # a band not estimated keeps a check, not judged
+        kind, surface, i = key.split("/", 2)
+        if kind != "frequency" or surface in unplanned:
+            continue
+        lo, hi = ranges[key]
+        for output, s_ in channels:
+            if s_ == surface:
+                checks.append(not_judged_check(f"bode.{output}_{surface}.record_{i}", "frequency", "",
+                                               f"its {lo:.3g}-{hi:.3g} rad/s record was not estimated: {why}"))
     v = dataclasses.replace(v, checks=tuple(checks), tolerances=tol)
     timings["analysis"] = time.perf_counter() - t0
     loops = {k: {s: g for s, g in ext.controls[k].fcs_gain.items() if abs(g) > 1e-9} for k in SURFACES}

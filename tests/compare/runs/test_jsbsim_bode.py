@@ -120,3 +120,21 @@ def test_bode_on_the_737_takes_its_yaw_damper_out_of_the_aileron_channels(tmp_pa
         assert dr["fitted"]["wn_rad_s"] == pytest.approx(dr["linear"]["wn_rad_s"], rel=0.005)
         assert dr["fitted"]["zeta"] == pytest.approx(dr["linear"]["zeta"], abs=0.005)
     assert (out / "bode.json").is_file() and (out / "p_aileron.csv").is_file()
+
+
+@pytest.mark.slow
+@pytest.mark.jsbsim
+def test_a_record_that_diverges_keeps_its_band_not_judged(capsys):
+    """The f16 at 9000 m, 364.9 kt (the fleet's cruise point): the 4309 s low-band elevator record
+    leaves the atmosphere (its fly-by-wire holds no altitude); the other records are estimated and
+    that band's channels keep a not-judged check each, with the reason (never passed by leaving it
+    out)."""
+    pytest.importorskip("rq4verify.nonlinear.jsbsim_model")
+    assert main(["bode", "--aircraft", "jsbsim:f16", "--altitude-m", "9000", "--speed-kt", "364.9",
+                 "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    nj = {c["name"]: c["not_judged"] for c in d["meta"]["checks"] if c["status"] == "not_judged"}
+    for out in ("u", "alpha", "theta", "q"):
+        assert "record was not estimated: the run diverged" in nj[f"bode.{out}_elevator.record_0"]
+    assert any("not estimated" in n for n in d["meta"]["jsbsim"]["notes"])
+    assert d["p/aileron"]["band_rad_s"] is not None                     # the lateral records flew
