@@ -342,6 +342,24 @@ def _number(values, key, where, fail) -> float:
     return float(v)
 
 
+def _check_isa(altitude_m: float, speed_kt: float, fld: str | None, fail, where: str = "") -> None:
+    """``fail`` when the condition is outside ISA's range, naming ``fld`` (None: ``where``'s
+    ``altitude_m`` or ``speed_kt``, whichever the message names)."""
+    try:
+        FlightCondition.from_isa(altitude_m, speed_kt)
+    except InputError as exc:
+        fld = fld or f"{where}.{'altitude_m' if 'altitude' in str(exc) else 'speed_kt'}"
+        fail(str(exc).replace("; give --altitude-m in that range", ""), fld)
+
+
+def _custom_condition(values, where, fail) -> tuple:
+    """(altitude [m], speed [kt], "custom") of a case's ``altitude_m`` and ``speed_kt``, checked."""
+    altitude_m = _number(values, "altitude_m", where, fail)
+    speed_kt = _number(values, "speed_kt", where, fail)
+    _check_isa(altitude_m, speed_kt, None, fail, where)
+    return altitude_m, speed_kt, "custom"
+
+
 def _make_case(cid, values, where, base_dir: Path, sources, fail, tol: Tolerances) -> BatchCase:
     ac = values.get("aircraft", EMBEDDED_AIRCRAFT)
     if not isinstance(ac, str) or not ac.strip():
@@ -381,16 +399,9 @@ def _make_case(cid, values, where, base_dir: Path, sources, fail, tol: Tolerance
             fail(f"'{name}' is not a condition of {source.label} (known: {known})", f"{where}.condition")
         nc = aircraft.condition(name)
         altitude_m, speed_kt, cname = float(nc.altitude_m), float(nc.speed_kt), name
+        _check_isa(altitude_m, speed_kt, f"{where}.condition", fail)
     else:
-        altitude_m = _number(values, "altitude_m", where, fail)
-        speed_kt = _number(values, "speed_kt", where, fail)
-        cname = "custom"
-    try:
-        FlightCondition.from_isa(altitude_m, speed_kt)
-    except InputError as exc:
-        fld = "altitude_m" if "altitude" in str(exc) else "speed_kt"
-        fail(str(exc).replace("; give --altitude-m in that range", ""),
-             f"{where}.{fld if cname == 'custom' else 'condition'}")
+        altitude_m, speed_kt, cname = _custom_condition(values, where, fail)
 
     if "stages" in values:
         stages = values["stages"]
@@ -458,14 +469,7 @@ def _make_jsbsim_case(cid, ac, values, where, base_dir: Path, sources, fail, tol
             fail(str(exc), f"{where}.condition")
         altitude_m, speed_kt, cname = float(cond.altitude_m), float(cond.speed_kt), name
     else:
-        altitude_m = _number(values, "altitude_m", where, fail)
-        speed_kt = _number(values, "speed_kt", where, fail)
-        cname = "custom"
-        try:
-            FlightCondition.from_isa(altitude_m, speed_kt)
-        except InputError as exc:
-            fail(str(exc).replace("; give --altitude-m in that range", ""),
-                 f"{where}.{'altitude_m' if 'altitude' in str(exc) else 'speed_kt'}")
+        altitude_m, speed_kt, cname = _custom_condition(values, where, fail)
     input_set = values.get("input_set", "all")
     if input_set not in JSBSIM_INPUT_SETS:
         fail(f"a JSBSim model's case takes input_set {' or '.join(repr(k) for k in JSBSIM_INPUT_SETS)} (the "
