@@ -204,13 +204,20 @@ def test_100_random_sigterms_of_run_all_exit_143_within_1_s_with_the_previous_re
             t_handler = time.monotonic()
             time.sleep(at_s)
             if proc.poll() is None:
-                break
-            proc.communicate()                  # it ended first: a quicker run than the shortest seen
+                t_signal = time.monotonic()
+                # Popen.send_signal polls first and sends nothing to a process that has ended (its
+                # returncode is then set at once): one that ended between the poll above and this
+                # call ended first too
+                proc.send_signal(signal.SIGTERM)
+                if proc.returncode is None:
+                    proc.wait(timeout=60)
+                    break
+            else:
+                proc.communicate()
+            # it ended first: a quicker run than the shortest seen, its results whole
+            assert proc.returncode == 0 and _whole(out), proc.communicate()[1][-2000:]
             run_s, redrawn = min(run_s, time.monotonic() - t_handler), redrawn + 1
             before = _snapshot(out)             # its results are the previous ones now
-        t_signal = time.monotonic()
-        proc.send_signal(signal.SIGTERM)
-        proc.wait(timeout=60)
         exits_s.append(time.monotonic() - t_signal)
         _, err = proc.communicate(timeout=60)
         where = f"signal {k} at {at_s:.2f} s of {run_s:.1f} s"
