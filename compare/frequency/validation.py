@@ -681,9 +681,11 @@ def _modal_points(lm, lma, output: str, surface: str, est: FrequencyResponseEsti
 
 
 def _validate_channel(lm, lma, output: str, surface: str, records: list, sine_records: dict,
-                      settings: SweepSettings, rules: BandRules, integrators=None) -> ChannelValidation:
+                      settings: SweepSettings, rules: BandRules, integrators=None,
+                      co_responses: dict | None = None) -> ChannelValidation:
     """Estimate, compare (reference one frame late, :func:`input_delay`) and fit one channel
-    ``output/surface`` from its flown records."""
+    ``output/surface`` from its flown records (``co_responses``: :func:`co_input_responses` of
+    ``records``, made once per surface by the caller)."""
     ref_model, ref_name = (lma, "altitude_coupled") if surface == "elevator" else (lm, "constant_density")
     est = estimate_from_records(records, output, surface, rules.coherence_min)
     # a measured input (a JSBSim model's logged surface) is the one the FCS computed a frame
@@ -691,8 +693,9 @@ def _validate_channel(lm, lma, output: str, surface: str, records: list, sine_re
     measured = all(r.input_column is not None for r in records)
     co_shares = {}
     if measured:
-        est, co_shares = plant_estimate(est, co_input_responses(records, surface, rules.coherence_min),
-                                        ref_model, output)
+        if co_responses is None:
+            co_responses = co_input_responses(records, surface, rules.coherence_min)
+        est, co_shares = plant_estimate(est, co_responses, ref_model, output)
     w = est.omega_rad_s
     ranges = _step_ranges(records)
     pdt = steps_at(ranges, w)          # the step of the record each point came from [s]
@@ -762,8 +765,10 @@ def validation_from_records(aircraft, condition, settings: SweepSettings, rules:
             records.setdefault(surface, []).append(_sweep_record(f))
         elif kind == "sinestream":
             sine_records.setdefault(surface, {})[name] = _sweep_record(f)
+    # the co-inputs' responses per surface, once for all its channels (empty for commanded records)
+    co = {surface: co_input_responses(recs, surface, rules.coherence_min) for surface, recs in records.items()}
     out = {f"{output}/{surface}": _validate_channel(lm, lma, output, surface, records[surface],
-                                                    sine_records, settings, rules, integrators)
+                                                    sine_records, settings, rules, integrators, co[surface])
            for output, surface in channels if surface in records}
     if not out:
         raise InputError("no channel to validate: check the surfaces and channels asked for")

@@ -184,7 +184,9 @@ def jsbsim_bode(spec, condition, settings: SweepSettings | None = None, *, toler
     Raises
     ------
     InputError
-        The model does not load, cannot be driven, does not trim, or a record diverges.
+        The model does not load, cannot be driven, does not trim, or no multisine record can be
+        designed or flown (a surface that cannot, or a record that diverges, keeps its checks, not
+        judged).
     """
     # JSBSim side: compare/ imports without JSBSim
     from rq4verify.nonlinear.extract import extract_derivatives
